@@ -1,0 +1,104 @@
+"""The two non-learning controllers. Both act only on what the environment observes, so
+every comparison (tracking, rules, learners) runs through one code path: `act(obs)`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from sumo_env import OBS_FEATURES
+from sumo_env.actions import encode
+
+_F = {name: i for i, name in enumerate(OBS_FEATURES)}
+ROUTE_DISTANCES = [_F[f"route_distance_{d}"] for d in ("north", "east", "south", "west")]
+ACCELERATE, HOLD, DECELERATE, STOP = range(4)
+KEEP, LEFT, RIGHT = range(3)
+
+
+def shortest_direction(vec: np.ndarray, mask: np.ndarray) -> int:
+    """The direction whose aisle gives the shortest network distance to the target."""
+    route_ok = mask.reshape(4, 3, 4)[0, 0].astype(bool)
+    dist = np.where(route_ok, vec[ROUTE_DISTANCES], np.inf)
+    return int(np.argmin(dist))
+
+
+class TrackingController:
+    """The paper's "traditional tracking model": each robot follows its fixed shortest route
+    at full speed and simply waits whenever the way ahead is occupied. Run it with the
+    environment's safety="shield": SUMO's safe car-following and right of way do the
+    waiting, like an AGV's safety scanner."""
+
+    name = "tracking"
+    safety = "shield"
+
+    def act(self, observations: dict) -> dict:
+        return {agent: encode(ACCELERATE, KEEP, shortest_direction(o["observation"], o["action_mask"]))
+                for agent, o in observations.items()}
+
+
+# The paper's Table 1: rows = quadrant of robot i (as seen from robot i-1), columns =
+# quadrant of robot i-1 (as seen from robot i) -> where robot i should move.
+TABLE_1 = {
+    1: {1: "q4", 2: "q3->q4", 3: "q4", 4: "q4"},
+    2: {1: "q1", 2: "q1", 3: "q4", 4: "q1"},
+    3: {1: "q1", 2: "q1", 3: "q4", 4: "q3->q4"},
+    4: {1: "q1", 2: "q1", 3: "q1", 4: "q1"},
+}
+# How "move towards quadrant q" maps onto the discrete controls (speed, lane):
+#   q1 front-left  -> accelerate, change to the left lane
+#   q2 rear-left   -> decelerate, change to the left lane
+#   q3 rear-right  -> decelerate, change to the right lane
+#   q4 front-right -> accelerate, change to the right lane
+#   "q3 turns to q4" -> hold speed, change to the right lane (drop back and to the right,
+#                       then on: the rear-right quadrant turning into the front-right one)
+# A lane change that does not exist (no lane there, or docking) becomes "keep lane"; if the
+# other robot is then ahead and closing, the robot decelerates instead of accelerating.
+MOVES = {"q1": (ACCELERATE, LEFT), "q2": (DECELERATE, LEFT), "q3": (DECELERATE, RIGHT),
+         "q4": (ACCELERATE, RIGHT), "q3->q4": (HOLD, RIGHT)}
+
+
+def _quadrant(bearing_over_pi: float) -> int:
+    """Quadrant 1-4 of a bearing in the robot frame (in units of pi)."""
+    b = bearing_over_pi * np.pi
+    x, y = np.cos(b), np.sin(b)
+    return 1 if x >= 0 and y >= 0 else 2 if y >= 0 else 3 if x < 0 else 4
+
+
+class QuadrantRuleController:
+    """Applies Table 1 to the nearest other robot within `trigger` metres; otherwise drives
+    like the tracking controller. Route: always the shortest way to the target."""
+
+    name = "quadrant_rules"
+    safety = "none"
+
+    def __init__(self, trigger: float = 4.0, sensor_range: float = 10.0):
+        self.trigger = trigger / sensor_range  # observation distances are divided by the range
+
+    def act(self, observations: dict) -> dict:
+        out = {}
+        for agent, o in observations.items():
+            vec, mask = o["observation"], o["action_mask"]
+            route = shortest_direction(vec, mask)
+            dists = vec[[_F[f"robot_q{q}_distance"] for q in range(1, 5)]]
+            q_near = int(np.argmin(dists)) + 1
+            if dists[q_near - 1] > self.trigger:
+                out[agent] = encode(ACCELERATE, KEEP, route)
+                continue
+            bearing = vec[_F[f"robot_q{q_near}_bearing"]] * np.pi
+            rel_heading = vec[_F[f"robot_q{q_near}_heading"]] * np.pi
+            # where robot i stands in the other robot's frame
+            back = np.array([-np.cos(bearing), -np.sin(bearing)])
+            c, s = np.cos(-rel_heading), np.sin(-rel_heading)
+            x, y = c * back[0] - s * back[1], s * back[0] + c * back[1]
+            q_me = _quadrant(np.arctan2(y, x) / np.pi)
+            speed, lane = MOVES[TABLE_1[q_me][q_near]]
+            lane_ok = mask.reshape(4, 3, 4)[0, :, route].astype(bool)
+            if not lane_ok[lane]:
+                lane = KEEP
+                closing = vec[_F[f"robot_q{q_near}_closing_speed"]]
+                if q_near in (1, 4) and closing > 0 and speed == ACCELERATE:
+                    speed = DECELERATE
+            out[agent] = encode(speed, lane, route)
+        return out
+
+
+CONTROLLERS = {"tracking": TrackingController, "quadrant_rules": QuadrantRuleController}

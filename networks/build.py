@@ -1,0 +1,220 @@
+"""Turn a layout into a SUMO network with SUMO's own netconvert, plus the stations file.
+
+    python -m networks.build networks/layouts/paper.yaml   # validate and build one
+    python -m networks.build --all                         # every bundled layout
+
+Outputs go to ``networks/built/``: ``<name>.net.xml`` (aisles and junctions),
+``<name>.add.xml`` (robot and obstacle vehicle types, the K and M stations as SUMO
+container stops, obstacle markers) and ``<name>.sumocfg`` (to open both in sumo-gui or
+netedit). A build is written to a temporary folder and moved into place only when it is
+complete, so a failed build leaves no half-written files. Builds are cached by the
+layout file's hash.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import sumo
+import sumolib
+
+from networks.layout import Layout, LayoutError, bundled_layouts, edge_id, load_layout, node_id
+
+BUILT_DIR = Path(__file__).resolve().parent / "built"
+ROBOT_VCLASS = "custom1"
+JUNCTION_RADIUS = 0.5  # m; robots turn on the spot, cars need metres
+BUILDER_VERSION = 1    # bump when the files this module writes change, to invalidate caches
+
+
+@dataclass(frozen=True)
+class BuiltNetwork:
+    layout: Layout
+    net_file: Path
+    additional_file: Path
+    config_file: Path
+
+
+def sumo_binary(name: str) -> str:
+    """Path of a SUMO tool shipped inside the eclipse-sumo wheel (no system SUMO needed)."""
+    path = Path(sumo.SUMO_HOME) / "bin" / name
+    if not path.exists():
+        raise FileNotFoundError(f"{path} is missing; reinstall with `make setup`")
+    return str(path)
+
+
+def station_span(layout: Layout, edge_length: float) -> tuple[float, float]:
+    """Start and end position of a station centred on an aisle edge of the given length."""
+    start = max(0.5, (edge_length - layout.station_length) / 2)
+    return start, min(edge_length - 0.5, start + layout.station_length)
+
+
+def _aisle_speed(layout: Layout, a, b) -> float:
+    for zone in layout.zones:
+        if zone.contains(a) and zone.contains(b):
+            return zone.speed
+    return layout.speed
+
+
+def _write_plain(layout: Layout, folder: Path) -> tuple[Path, Path]:
+    nodes = folder / f"{layout.name}.nod.xml"
+    edges = folder / f"{layout.name}.edg.xml"
+    with nodes.open("w") as f:
+        f.write("<nodes>\n")
+        for r in range(layout.rows):
+            for c in range(layout.columns):
+                f.write(f'  <node id="{node_id((c, r))}" x="{c * layout.spacing:.2f}" '
+                        f'y="{r * layout.spacing:.2f}" type="priority"/>\n')
+        f.write("</nodes>\n")
+    with edges.open("w") as f:
+        f.write("<edges>\n")
+        for a, b in layout.aisles():
+            speed = _aisle_speed(layout, a, b)
+            for frm, to in ((a, b), (b, a)):
+                f.write(f'  <edge id="{edge_id((frm, to))}" from="{node_id(frm)}" to="{node_id(to)}" '
+                        f'numLanes="{layout.lanes}" speed="{speed}" width="{layout.lane_width}" '
+                        f'allow="{ROBOT_VCLASS}"/>\n')
+        f.write("</edges>\n")
+    return nodes, edges
+
+
+def _write_connections(layout: Layout, folder: Path) -> Path:
+    """Every lane of an aisle leads to every aisle at the junction ahead (same lane index).
+
+    netconvert would reserve turns for particular lanes, as for cars; an AGV choosing its
+    lane to pass others must still be able to take any turn, so the lane action and the
+    route action stay independent.
+    """
+    path = folder / f"{layout.name}.con.xml"
+    out: dict = {}
+    for a, b in layout.aisles():
+        for frm, to in ((a, b), (b, a)):
+            out.setdefault(frm, []).append(to)
+    with path.open("w") as f:
+        f.write("<connections>\n")
+        for mid, neighbours in out.items():
+            for src in neighbours:          # incoming aisle src -> mid
+                for dst in neighbours:      # outgoing aisle mid -> dst (dst == src: turn round)
+                    for lane in range(layout.lanes):
+                        f.write(f'  <connection from="{edge_id((src, mid))}" to="{edge_id((mid, dst))}" '
+                                f'fromLane="{lane}" toLane="{lane}"/>\n')
+        f.write("</connections>\n")
+    return path
+
+
+def _write_additional(layout: Layout, net, path: Path) -> None:
+    rb = layout.robot
+    lines = [
+        "<additional>",
+        f'  <vType id="agv" vClass="{ROBOT_VCLASS}" length="{rb.length}" width="{rb.width}" '
+        f'minGap="{rb.min_gap}" maxSpeed="{rb.max_speed}" accel="{rb.accel}" decel="{rb.decel}" '
+        f'emergencyDecel="{2 * rb.decel}" sigma="0" speedFactor="1" guiShape="truck" color="0,0.45,0.9"/>',
+        f'  <vType id="obstacle" vClass="{ROBOT_VCLASS}" length="1.0" width="{layout.lane_width}" '
+        f'minGap="0" maxSpeed="0.01" guiShape="passenger" color="0.85,0.1,0.1"/>',
+    ]
+    for kind, stations in (("pickup", layout.pickups), ("dropoff", layout.dropoffs)):
+        for name, aisle in stations.items():
+            edge = net.getEdge(edge_id(aisle))
+            start, end = station_span(layout, edge.getLength())
+            lines.append(f'  <containerStop id={quoteattr(name)} lane="{edge.getID()}_0" '
+                         f'startPos="{start:.2f}" endPos="{end:.2f}" name="{kind}"/>')
+    for name, (a, b) in layout.obstacles.items():
+        x = (a[0] + b[0]) / 2 * layout.spacing
+        y = (a[1] + b[1]) / 2 * layout.spacing
+        lines.append(f'  <poi id={quoteattr(name)} type="obstacle" x="{x:.2f}" y="{y:.2f}" '
+                     f'color="0.85,0.1,0.1" width="2" height="2"/>')
+    lines.append("</additional>")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _write_config(layout: Layout, path: Path) -> None:
+    path.write_text(
+        "<configuration>\n  <input>\n"
+        f'    <net-file value="{layout.name}.net.xml"/>\n'
+        f'    <additional-files value="{layout.name}.add.xml"/>\n'
+        "  </input>\n</configuration>\n")
+
+
+def built_paths(name: str, out_dir: Path = BUILT_DIR) -> tuple[Path, Path, Path, Path]:
+    return (out_dir / f"{name}.net.xml", out_dir / f"{name}.add.xml",
+            out_dir / f"{name}.sumocfg", out_dir / f"{name}.stamp")
+
+
+def build_network(layout: Layout | str | Path, out_dir: Path = BUILT_DIR,
+                  force: bool = False) -> BuiltNetwork:
+    """Validate and build a layout (cached by its hash); raise LayoutError if it is invalid."""
+    if not isinstance(layout, Layout):
+        layout = load_layout(layout)
+    net_file, add_file, cfg_file, stamp = built_paths(layout.name, out_dir)
+    stamp_text = f"{layout.digest} builder-{BUILDER_VERSION}"
+    if (not force and stamp.exists() and stamp.read_text() == stamp_text
+            and net_file.exists() and add_file.exists()):
+        return BuiltNetwork(layout, net_file, add_file, cfg_file)
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=out_dir, prefix=f".{layout.name}-") as tmp:
+        tmp = Path(tmp)
+        nodes, edges = _write_plain(layout, tmp)
+        connections = _write_connections(layout, tmp)
+        tmp_net = tmp / net_file.name
+        cmd = [sumo_binary("netconvert"), "--node-files", str(nodes), "--edge-files", str(edges),
+               "--connection-files", str(connections),
+               "--output-file", str(tmp_net), "--offset.disable-normalization", "true",
+               "--default.junctions.radius", str(JUNCTION_RADIUS), "--junctions.corner-detail", "0",
+               "--no-warnings", "true", "--no-turnarounds", "false"]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            first = (proc.stderr.strip().splitlines() or ["no output"])[0]
+            raise LayoutError(f"{layout.source}: netconvert failed: {first}")
+        net = sumolib.net.readNet(str(tmp_net), withInternal=False)
+        _check_built(layout, net)
+        _write_additional(layout, net, tmp / add_file.name)
+        _write_config(layout, tmp / cfg_file.name)
+        (tmp / stamp.name).write_text(stamp_text)
+        for f in (net_file, add_file, cfg_file, stamp):  # stamp last: it marks a whole build
+            os.replace(tmp / f.name, f)
+    return BuiltNetwork(layout, net_file, add_file, cfg_file)
+
+
+def _check_built(layout: Layout, net) -> None:
+    """The network netconvert made has every edge the layout refers to, long enough."""
+    for kind in ("pickups", "dropoffs", "robots"):
+        for name, aisle in getattr(layout, kind).items():
+            if not net.hasEdge(edge_id(aisle)):
+                raise LayoutError(f"{layout.source}: {kind}.{name}: netconvert built no aisle "
+                                  f"{edge_id(aisle)}; check aisles.removed")
+            length = net.getEdge(edge_id(aisle)).getLength()
+            if kind != "robots" and length < layout.station_length + 1:
+                raise LayoutError(f"{layout.source}: stations.length: {layout.station_length} m "
+                                  f"does not fit aisle {edge_id(aisle)} ({length:.1f} m); shorten it")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m networks.build", description=__doc__.split("\n")[0])
+    parser.add_argument("layouts", nargs="*", help="layout files (.yaml) or bundled names")
+    parser.add_argument("--all", action="store_true", help="build every bundled layout")
+    parser.add_argument("--force", action="store_true", help="rebuild even if cached")
+    args = parser.parse_args(argv)
+    targets = list(args.layouts) + (bundled_layouts() if args.all else [])
+    if not targets:
+        parser.error("name a layout file, or use --all")
+    for target in targets:
+        try:
+            built = build_network(target, force=args.force)
+        except LayoutError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        net = sumolib.net.readNet(str(built.net_file))
+        print(f"built {built.layout.name}: {len(net.getNodes())} junctions, "
+              f"{len(net.getEdges())} aisle edges -> {built.net_file}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,54 @@
+"""Robot commands: speed, lane and route, as one Discrete index or a continuous Box.
+
+Discrete index = speed * 12 + lane * 4 + route, with
+  speed: 0 accelerate, 1 hold, 2 decelerate, 3 stop (brake at full deceleration)
+  lane:  0 keep, 1 left, 2 right
+  route: the aisle to take at the coming junction, 0 north, 1 east, 2 south, 3 west.
+Continuous vector in [-1, 1]^6 (for DDPG and TD3), the same controls:
+  [0] acceleration: +1 full acceleration, -1 full deceleration
+  [1] lane: above +1/3 left, below -1/3 right, otherwise keep
+  [2:6] a score per direction; the highest-scoring aisle that exists is taken.
+"""
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+
+SPEEDS = ("accelerate", "hold", "decelerate", "stop")
+LANES = ("keep", "left", "right")
+ROUTES = ("north", "east", "south", "west")
+N_ACTIONS = len(SPEEDS) * len(LANES) * len(ROUTES)
+CONTINUOUS_SIZE = 6
+
+
+def encode(speed: int, lane: int, route: int) -> int:
+    return speed * 12 + lane * 4 + route
+
+
+def decode(index: np.ndarray):
+    """(speed, lane, route) arrays from Discrete indices."""
+    index = np.asarray(index, dtype=np.int64)
+    return index // 12, (index // 4) % 3, index % 4
+
+
+def decode_continuous(vec: np.ndarray, route_ok: np.ndarray):
+    """(acceleration fraction in [-1, 1], lane, route) from continuous actions, shape (n, 6)."""
+    vec = np.clip(np.asarray(vec, dtype=float).reshape(-1, CONTINUOUS_SIZE), -1, 1)
+    lane = np.where(vec[:, 1] > 1 / 3, 1, np.where(vec[:, 1] < -1 / 3, 2, 0))
+    route = np.argmax(np.where(route_ok, vec[:, 2:], -np.inf), axis=1)
+    return vec[:, 0], lane, route
+
+
+def masks(lane_left_ok: np.ndarray, lane_right_ok: np.ndarray, route_ok: np.ndarray) -> np.ndarray:
+    """Action masks (n, 48) int8: 1 where the lane move and the route exist."""
+    lane_ok = np.stack([np.ones_like(lane_left_ok), lane_left_ok, lane_right_ok], axis=1)  # (n, 3)
+    m = np.ones((len(route_ok), len(SPEEDS), 1, 1), dtype=bool) & lane_ok[:, None, :, None] & route_ok[:, None, None, :]
+    return m.reshape(len(route_ok), N_ACTIONS).astype(np.int8)
+
+
+def discrete_space() -> spaces.Discrete:
+    return spaces.Discrete(N_ACTIONS)
+
+
+def continuous_space() -> spaces.Box:
+    return spaces.Box(-1.0, 1.0, shape=(CONTINUOUS_SIZE,), dtype=np.float32)

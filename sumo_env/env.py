@@ -1,0 +1,642 @@
+"""The AGV fleet as a native PettingZoo ParallelEnv, driving SUMO through libsumo.
+
+One step of the environment is one SUMO step (``step_length`` seconds, 1 s by default).
+Each robot has one handling task: drive to its pick-up station K, dock and load, drive
+to its drop-off station M, dock and unload. Its task ends (and it leaves ``agents`` and
+the floor) when it is delivered, collides, or misses its deadline:
+
+    deadline = deadline_factor * free_time + deadline_slack,
+    free_time = (network distance start -> K -> M) / max_speed + load_time + unload_time,
+
+counted from the episode start. The episode truncates at ``max_time`` (by default the
+latest deadline of the fleet). See README.md for the observation, actions and rewards.
+"""
+from __future__ import annotations
+
+import math
+import os
+import shutil
+from dataclasses import dataclass, field
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from networks.build import build_network, sumo_binary
+from networks.layout import LayoutError, load_layout
+from sumo_env import actions as act
+from sumo_env import rewards as rw
+from sumo_env.floor import Floor, Routes
+from sumo_env.observation import headings, nearest_per_quadrant, to_frame
+from sumo_env.tasks import ALLOCATORS, allocate, make_tasks
+
+SAFETY = ("none", "shield")
+REWARDS = ("paper", "shaped")
+ACTION_TYPES = ("discrete", "continuous")
+OBSTACLE_MODES = ("fixed", "random")
+RENDER_MODES = ("rgb_array", "human")
+
+OBS_FEATURES = (
+    [f"robot_{q}_{f}" for q in ("q1", "q2", "q3", "q4") for f in ("distance", "bearing", "closing_speed", "heading")]
+    + [f"obstacle_{q}_{f}" for q in ("q1", "q2", "q3", "q4") for f in ("distance", "bearing", "closing_speed")]
+    + ["target_cos", "target_sin", "target_distance"]
+    + [f"route_distance_{d}" for d in ("north", "east", "south", "west")] + ["route_distance"]
+    + ["heading_east", "heading_north", "speed", "acceleration", "lane", "loaded", "docking",
+       "dwelling", "edge_remaining", "time_left"]
+)
+OBS_SIZE = len(OBS_FEATURES)
+
+# Phases of a robot's task
+TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING, DONE = "to_pickup", "loading", "to_dropoff", "unloading", "done"
+STATIONARY = 0.05   # m/s; slower than this counts as standing still (idle time)
+FAR = 2.0           # normalised value for "nothing there" / "no way through"
+
+_active_env = None  # libsumo runs one simulation per process
+
+
+class ConfigError(ValueError):
+    """A wrong environment option; the message names the option and the fix."""
+
+
+def _choice(name, value, allowed):
+    if value not in allowed:
+        raise ConfigError(f"{name}={value!r} is unknown; use one of {', '.join(map(repr, allowed))}")
+    return value
+
+
+@dataclass
+class Robot:
+    """Book-keeping for one robot's task during an episode."""
+    name: str
+    index: int
+    pickup: str
+    dropoff: str
+    deadline: float
+    task_distance: float
+    phase: str = TO_PICKUP
+    outcome: str = "running"
+    collided_with: str = ""
+    completion_time: float = math.nan
+    idle_time: float = 0.0
+    distance: float = 0.0
+    steps: int = 0
+    route: list = field(default_factory=list)   # edge indices of the SUMO route
+    docked_for: str = ""                        # station whose stop is set
+    rewards: dict = field(default_factory=dict)
+    path: list = field(default_factory=list)
+
+
+class AGVFleetEnv(ParallelEnv):
+    metadata = {"name": "agv_fleet_v0", "render_modes": list(RENDER_MODES), "is_parallelizable": True}
+
+    def __init__(self, layout="paper", num_robots=4, seed=None, safety="none", reward="paper",
+                 action_type="discrete", allocator="optimal", obstacles="fixed", step_length=1.0,
+                 sensor_range=10.0, deadline_factor=2.0, deadline_slack=60.0, max_time=None,
+                 gamma=0.99, record_paths=False, collision_output=None, render_mode=None):
+        self.safety = _choice("safety", safety, SAFETY)
+        self.reward_mode = _choice("reward", reward, REWARDS)
+        self.action_type = _choice("action_type", action_type, ACTION_TYPES)
+        self.allocator = _choice("allocator", allocator, ALLOCATORS)
+        self.obstacle_mode = _choice("obstacles", obstacles, OBSTACLE_MODES)
+        if render_mode is not None:
+            _choice("render_mode", render_mode, RENDER_MODES)
+        if render_mode == "human" and not os.environ.get("DISPLAY"):
+            raise ConfigError("render_mode='human' opens sumo-gui and needs a display, but DISPLAY "
+                              "is not set; use render_mode='rgb_array' or run under a desktop/Xvfb")
+        for name, value, low in (("step_length", step_length, 0.05), ("sensor_range", sensor_range, 1.0),
+                                 ("deadline_factor", deadline_factor, 1.0), ("deadline_slack", deadline_slack, 0.0)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value < low:
+                raise ConfigError(f"{name}={value!r} must be a number of at least {low}")
+        if not (isinstance(gamma, (int, float)) and 0 < gamma <= 1):
+            raise ConfigError(f"gamma={gamma!r} must be a number in (0, 1]")
+        if isinstance(num_robots, bool) or not isinstance(num_robots, (int, np.integer)) or num_robots < 1:
+            raise ConfigError(f"num_robots={num_robots!r} must be a whole number of at least 1")
+        self.render_mode = render_mode
+        self.step_length = float(step_length)
+        self.sensor_range = float(sensor_range)
+        self.deadline_factor, self.deadline_slack = float(deadline_factor), float(deadline_slack)
+        self.max_time_option = max_time
+        self.gamma = float(gamma)
+        self.record_paths = record_paths
+        self.collision_output = collision_output
+
+        self.layout = load_layout(layout) if not hasattr(layout, "pickups") else layout
+        self.floor = Floor(build_network(self.layout))
+        blocked = self._blocked_edges(self.layout.obstacles)
+        capacity = len(self.floor.named_starts) + len(self.floor.extra_starts(blocked))
+        if num_robots > capacity:
+            fix = ("add extra_starts to the layout" if self.layout.extra_start_spacing is None
+                   else "lower extra_starts.spacing in the layout")
+            raise ConfigError(f"num_robots={num_robots} but layout {self.layout.name!r} has only "
+                              f"{capacity} start places; lower num_robots or {fix}")
+        self.num_robots = int(num_robots)
+        extra = [f"R{i:04d}" for i in range(len(self.floor.named_starts), self.num_robots)]
+        self.possible_agents = [s.name for s in self.floor.named_starts][: self.num_robots] + extra
+        self.agent_index = {a: i for i, a in enumerate(self.possible_agents)}
+        self.agents = []
+        self._rng = np.random.default_rng(seed)
+        self._obs_space = spaces.Dict({
+            "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32),
+            "action_mask": spaces.Box(0, 1, shape=(act.N_ACTIONS,), dtype=np.int8),
+        })
+        self._act_space = act.discrete_space() if action_type == "discrete" else act.continuous_space()
+        self._sumo = None
+        self._renderer = None
+
+    # ------------------------------------------------------------------ spaces
+    def observation_space(self, agent):
+        return self._obs_space
+
+    def action_space(self, agent):
+        return self._act_space
+
+    # ------------------------------------------------------------------ episode set-up
+    def _blocked_edges(self, obstacles) -> set[int]:
+        return {e for a in obstacles.values() for e in self.floor.aisle_edges(a)}
+
+    def _random_obstacles(self, rng):
+        """As many obstacles as the layout has, on random free aisles, keeping every
+        station reachable from every other (fig. 12's generalisation test)."""
+        fl, lay = self.floor, self.layout
+        reserved = {s.edge for s in fl.stations.values()} | {s.edge for s in fl.named_starts}
+        candidates = [a for a in lay.aisles() if not (set(fl.aisle_edges(a)) & reserved)]
+        for _ in range(200):
+            picks = rng.choice(len(candidates), size=len(lay.obstacles), replace=False)
+            obstacles = {name: candidates[k] for name, k in zip(lay.obstacles, picks)}
+            routes = Routes(fl, self._blocked_edges(obstacles))
+            edges = [s.edge for s in fl.stations.values()] + [s.edge for s in fl.named_starts]
+            if np.isfinite(routes.cost[:, edges]).all():
+                return obstacles
+        raise LayoutError(f"{lay.source}: could not place {len(lay.obstacles)} random obstacles "
+                          "without cutting a station off; use fewer obstacles")
+
+    def _sumo_args(self, seed: int) -> list[str]:
+        b = self.floor.built
+        args = ["-n", str(b.net_file), "-a", str(b.additional_file),
+                "--step-length", str(self.step_length), "--seed", str(seed),
+                "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
+                "--collision.action", "warn", "--collision.check-junctions", "true",
+                "--collision.mingap-factor", "0", "--time-to-teleport", "-1",
+                "--default.carfollowmodel", "Krauss"]
+        if self.collision_output:
+            args += ["--collision-output", str(self.collision_output)]
+        return args
+
+    def _start_sumo(self, seed: int):
+        global _active_env
+        if _active_env is not None and _active_env is not self and _active_env._sumo is not None:
+            raise RuntimeError("libsumo runs one simulation per process: close the other "
+                               "environment first, or run each environment in its own process")
+        if self.render_mode == "human":
+            import traci as sim
+            if self._sumo is not None:
+                sim.load(self._sumo_args(seed) + ["--start", "--quit-on-end"])
+            else:
+                sim.start([sumo_binary("sumo-gui")] + self._sumo_args(seed) + ["--start", "--quit-on-end"])
+        else:
+            import libsumo as sim
+            if self._sumo is not None:
+                sim.load(self._sumo_args(seed))
+            else:
+                sim.start([sumo_binary("sumo")] + self._sumo_args(seed))
+        self._sumo = sim
+        _active_env = self
+
+    def reset(self, seed=None, options=None):
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        rng = self._rng
+        fl, lay = self.floor, self.layout
+        self.obstacles = self._random_obstacles(rng) if self.obstacle_mode == "random" else dict(lay.obstacles)
+        blocked = self._blocked_edges(self.obstacles)
+        self.routes = Routes(fl, blocked)
+
+        n = self.num_robots
+        named = fl.named_starts[: min(n, len(fl.named_starts))]
+        extra = fl.extra_starts(blocked)
+        picks = rng.choice(len(extra), size=n - len(named), replace=False) if n > len(named) else []
+        self.starts = named + [extra[k] for k in sorted(picks)]
+        tasks = make_tasks(rng, n, list(lay.pickups), list(lay.dropoffs))
+        start_edge = np.array([s.edge for s in self.starts])
+        start_pos = np.array([s.pos for s in self.starts])
+        k_index = {k: self.routes.station_index(k) for k in lay.pickups}
+        cost = np.stack([self.routes.distance(k_index[t.pickup], start_edge, start_pos) for t in tasks], axis=1)
+        assignment = allocate(np.where(np.isfinite(cost), cost, 1e9), self.allocator)
+
+        self.robots: list[Robot] = []
+        vmax = lay.robot.max_speed
+        for i, name in enumerate(self.possible_agents):
+            task = tasks[assignment[i]]
+            k, m = fl.stations[task.pickup], fl.stations[task.dropoff]
+            d_km = self.routes.distance(self.routes.station_index(task.dropoff), np.array([k.edge]), np.array([k.end]))[0]
+            task_distance = cost[i, assignment[i]] + d_km
+            free_time = task_distance / vmax + lay.load_time + lay.unload_time
+            self.robots.append(Robot(name, i, task.pickup, task.dropoff,
+                                     deadline=float(self.deadline_factor * free_time + self.deadline_slack),
+                                     task_distance=float(task_distance),
+                                     rewards={t: 0.0 for t in self._term_names()}))
+        self.max_time = (float(self.max_time_option) if self.max_time_option is not None
+                         else max(r.deadline for r in self.robots))
+
+        self._start_sumo(int(rng.integers(0, 2**31 - 1)))
+        self._add_vehicles()
+        self._sumo.simulationStep()
+        sim = self._sumo
+        expected = n + len(fl.obstacle_places(self.obstacles))
+        if sim.vehicle.getIDCount() != expected:
+            raise RuntimeError(f"SUMO inserted {sim.vehicle.getIDCount()} of {expected} vehicles; "
+                               "start places overlap, check the layout's start places")
+        self.t0 = sim.simulation.getTime()
+        self.time = 0.0
+        self.agents = list(self.possible_agents)
+        self._state = self._empty_state(n)
+        self._read_state(np.arange(n))
+        self._dock(np.arange(n))
+        obs = self._observations(np.arange(n))
+        self._phi = self._potential(np.arange(n))
+        infos = {a: {"phase": self.robots[i].phase, "pickup": self.robots[i].pickup,
+                     "dropoff": self.robots[i].dropoff, "deadline": self.robots[i].deadline}
+                 for i, a in enumerate(self.agents)}
+        return obs, infos
+
+    def _term_names(self):
+        return list(rw.TERMS) + (["progress", "events"] if self.reward_mode == "shaped" else [])
+
+    def _add_vehicles(self):
+        sim, fl = self._sumo, self.floor
+        for vid, e, lane, pos in fl.obstacle_places(self.obstacles):
+            rid = self._route_id(e)
+            sim.vehicle.add(vid, rid, typeID="obstacle", departLane=str(lane), departPos=f"{pos:.2f}", departSpeed="0")
+            sim.vehicle.setStop(vid, fl.edge_ids[e], pos=pos, laneIndex=lane, duration=1e7)
+        speed_mode = 0 if self.safety == "none" else 31
+        lane_mode = 0 if self.safety == "none" else 2 << 8
+        for r, s in zip(self.robots, self.starts):
+            sim.vehicle.add(r.name, self._route_id(s.edge), typeID="agv", departLane=str(s.lane),
+                            departPos=f"{s.pos:.2f}", departSpeed="0")
+            sim.vehicle.setSpeedMode(r.name, speed_mode)
+            sim.vehicle.setLaneChangeMode(r.name, lane_mode)
+            self._set_route(r, self.routes.path(self._target_index(r), s.edge))
+            sim.vehicle.subscribe(r.name, self._SUBSCRIBED)
+
+    def _route_id(self, edge: int) -> str:
+        rid = f"route:{self.floor.edge_ids[edge]}"
+        if rid not in self._sumo.route.getIDList():
+            self._sumo.route.add(rid, [self.floor.edge_ids[edge]])
+        return rid
+
+    def _set_route(self, robot: Robot, edges: list[int]):
+        self._sumo.vehicle.setRoute(robot.name, [self.floor.edge_ids[e] for e in edges])
+        robot.route = edges
+
+    def _target_index(self, robot: Robot) -> int:
+        return self.routes.station_index(robot.pickup if robot.phase in (TO_PICKUP, LOADING) else robot.dropoff)
+
+    # ------------------------------------------------------------------ state from SUMO
+    @property
+    def _SUBSCRIBED(self):
+        from libsumo import constants as tc
+        return [tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION, tc.VAR_LANE_INDEX,
+                tc.VAR_ROAD_ID, tc.VAR_LANEPOSITION, tc.VAR_ROUTE_INDEX, tc.VAR_DISTANCE]
+
+    @staticmethod
+    def _empty_state(n):
+        z = lambda: np.zeros(n)
+        return {"x": z(), "y": z(), "angle": z(), "speed": z(), "accel": z(), "lane": np.zeros(n, dtype=np.int64),
+                "edge": np.zeros(n, dtype=np.int64), "pos": z(), "internal": np.zeros(n, dtype=bool),
+                "odometer": z()}
+
+    def _read_state(self, idx: np.ndarray):
+        from libsumo import constants as tc
+        results = self._sumo.vehicle.getAllSubscriptionResults()
+        st, fl = self._state, self.floor
+        for i in idx:
+            r = self.robots[i]
+            res = results.get(r.name)
+            if res is None:
+                continue
+            st["x"][i], st["y"][i] = res[tc.VAR_POSITION]
+            st["angle"][i] = res[tc.VAR_ANGLE]
+            st["speed"][i] = res[tc.VAR_SPEED]
+            st["accel"][i] = res[tc.VAR_ACCELERATION]
+            st["lane"][i] = res[tc.VAR_LANE_INDEX]
+            st["odometer"][i] = res[tc.VAR_DISTANCE]
+            road = res[tc.VAR_ROAD_ID]
+            k = res[tc.VAR_ROUTE_INDEX]
+            if road.startswith(":"):  # crossing a junction: SUMO's route index already
+                st["internal"][i] = True  # points at the aisle ahead; plan for that one
+                st["edge"][i] = r.route[min(k, len(r.route) - 1)]
+                st["pos"][i] = 0.0
+            else:
+                st["internal"][i] = False
+                st["edge"][i] = fl.index[road]
+                st["pos"][i] = res[tc.VAR_LANEPOSITION]
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, actions):
+        sim, fl, lay = self._sumo, self.floor, self.layout
+        live = np.array([self.agent_index[a] for a in self.agents], dtype=np.int64)
+        self._apply_actions(live, actions)
+        sim.simulationStep()
+        self.time = sim.simulation.getTime() - self.t0
+        self._read_state(live)
+        st = self._state
+
+        ended: dict[int, str] = {}
+        events = np.zeros(len(self.robots))
+        for c in sim.simulation.getCollisions():
+            for me, other in ((c.collider, c.victim), (c.victim, c.collider)):
+                i = self.agent_index.get(me)
+                if i is not None and self.robots[i].phase != DONE and i not in ended:
+                    ended[i] = "collision"
+                    self.robots[i].collided_with = other.split("/")[0]
+        for vid in sim.simulation.getStopStartingVehiclesIDList():
+            i = self.agent_index.get(vid)
+            if i is not None and i not in ended:
+                r = self.robots[i]
+                r.phase = LOADING if r.phase == TO_PICKUP else UNLOADING if r.phase == TO_DROPOFF else r.phase
+        for vid in sim.simulation.getStopEndingVehiclesIDList():
+            i = self.agent_index.get(vid)
+            if i is None or i in ended:
+                continue
+            r = self.robots[i]
+            if r.phase == LOADING:
+                r.phase = TO_DROPOFF
+                events[i] += rw.PICKUP_BONUS
+                self._set_route(r, self.routes.path(self._target_index(r), int(st["edge"][i])))
+            elif r.phase == UNLOADING:
+                ended[i] = "delivered"
+                events[i] += rw.DELIVERY_BONUS
+        for i in live:
+            if i not in ended and self.time >= self.robots[i].deadline:
+                ended[i] = "timeout"
+
+        # book-keeping for everyone who acted this step
+        dwelling = np.array([self.robots[i].phase in (LOADING, UNLOADING) for i in live])
+        still = (st["speed"][live] < STATIONARY) & ~dwelling
+        for k, i in enumerate(live):
+            r = self.robots[i]
+            r.steps += 1
+            r.idle_time += self.step_length if still[k] else 0.0
+            r.distance = float(st["odometer"][i])
+            if self.record_paths:
+                r.path.append((self.time, st["x"][i], st["y"][i], r.phase))
+        self._dock(live)
+
+        for i, why in ended.items():
+            r = self.robots[i]
+            r.outcome = why
+            if why == "delivered":
+                r.completion_time = self.time
+            else:
+                events[i] += rw.FAILURE_PENALTY
+        truncate = self.time >= self.max_time - 1e-9
+
+        obs = self._observations(live)
+        rewards, infos = self._rewards(live, ended, events)
+        terminations = {self.robots[i].name: i in ended for i in live}
+        truncations = {self.robots[i].name: bool(truncate and i not in ended) for i in live}
+        for i in live:
+            r = self.robots[i]
+            if i in ended or truncate:
+                if i not in ended:
+                    r.outcome = "truncated"
+                r.phase = DONE
+                infos[r.name]["metrics"] = self.record(r)
+                # unsubscribe first: libsumo fails on the next step if a removed vehicle
+                # still has a subscription
+                sim.vehicle.unsubscribe(r.name)
+                sim.vehicle.remove(r.name)
+        self.agents = [a for a in self.agents if not (terminations[a] or truncations[a])]
+        return obs, rewards, terminations, truncations, infos
+
+    def _apply_actions(self, live: np.ndarray, actions: dict):
+        sim, fl, st = self._sumo, self.floor, self._state
+        rb = self.layout.robot
+        idx = np.array([i for i in live if self.robots[i].name in actions], dtype=np.int64)
+        if len(idx) == 0:
+            return
+        raw = [actions[self.robots[i].name] for i in idx]
+        route_ok = fl.out[st["edge"][idx]] >= 0
+        if self.action_type == "discrete":
+            speed_cmd, lane_cmd, route_cmd = act.decode(np.array(raw))
+            v = st["speed"][idx]
+            target = np.select([speed_cmd == 0, speed_cmd == 1, speed_cmd == 2],
+                               [v + rb.accel * self.step_length, v, v - rb.decel * self.step_length],
+                               v - 2 * rb.decel * self.step_length)
+        else:
+            frac, lane_cmd, route_cmd = act.decode_continuous(np.stack(raw), route_ok)
+            v = st["speed"][idx]
+            target = v + np.where(frac >= 0, frac * rb.accel, frac * rb.decel) * self.step_length
+        target = np.clip(target, 0.0, np.minimum(rb.max_speed, fl.speed[st["edge"][idx]]))
+        lanes = fl.lanes[st["edge"][idx]]
+        for k, i in enumerate(idx):
+            r = self.robots[i]
+            if r.phase in (LOADING, UNLOADING):
+                continue
+            sim.vehicle.setSpeed(r.name, float(target[k]))
+            if st["internal"][i]:
+                continue
+            docking = r.docked_for != ""
+            lane = st["lane"][i]
+            if not docking and lane_cmd[k] == 1 and lane < lanes[k] - 1:
+                sim.vehicle.changeLane(r.name, int(lane + 1), self.step_length)
+            elif not docking and lane_cmd[k] == 2 and lane > 0:
+                sim.vehicle.changeLane(r.name, int(lane - 1), self.step_length)
+            d = int(route_cmd[k])
+            e = int(st["edge"][i])
+            if route_ok[k, d] and len(r.route) > 1 and r.route[0] == e and r.route[1] != fl.out[e, d]:
+                self._set_route(r, self.routes.path(self._target_index(r), e, first_direction=d))
+            elif r.route[0] != e:
+                # the robot has moved on to the next aisle: re-plan from where it is
+                self._set_route(r, self.routes.path(self._target_index(r), e, first_direction=d if route_ok[k, d] else None))
+
+    def _dock(self, idx: np.ndarray):
+        """Set the SUMO stop at the station when a robot is on the station's aisle ahead of it
+        with room to brake; it then keeps to the station lane (lane actions masked)."""
+        from libsumo import constants as tc
+        st, fl, rb = self._state, self.floor, self.layout.robot
+        for i in idx:
+            r = self.robots[i]
+            if r.phase not in (TO_PICKUP, TO_DROPOFF) or st["internal"][i]:
+                continue
+            name = r.pickup if r.phase == TO_PICKUP else r.dropoff
+            station = fl.stations[name]
+            if r.docked_for == name or st["edge"][i] != station.edge:
+                if r.docked_for and st["edge"][i] != station.edge:
+                    r.docked_for = ""  # overshot and left the aisle: try again next time round
+                continue
+            braking = st["speed"][i] ** 2 / (2 * rb.decel) + 0.5
+            if st["pos"][i] + braking > station.end:
+                continue
+            dwell = self.layout.load_time if r.phase == TO_PICKUP else self.layout.unload_time
+            if r.route[0] != station.edge or len(r.route) < 2:
+                self._set_route(r, self.routes.path(self._target_index(r), station.edge))
+            self._sumo.vehicle.setStop(r.name, name, duration=max(dwell, self.step_length * 0.5),
+                                       flags=tc.STOP_CONTAINER_STOP)
+            if st["lane"][i] != 0:
+                self._sumo.vehicle.changeLane(r.name, 0, 1e6)
+            r.docked_for = name
+
+    # ------------------------------------------------------------------ observations
+    def _geometry(self, idx):
+        st, rb = self._state, self.layout.robot
+        head = headings(st["angle"][idx])
+        front = np.stack([st["x"][idx], st["y"][idx]], axis=1)
+        centre = front - head * rb.length / 2
+        vel = head * st["speed"][idx][:, None]
+        return head, front, centre, vel
+
+    def _neighbours(self, idx):
+        """Quadrant features of robots `idx` (every robot still on the floor) against each
+        other and against the obstacles."""
+        head, front, centre, vel = self._geometry(idx)
+        rob = nearest_per_quadrant(centre, head, vel, centre, vel, head, self.sensor_range, same_set=True)
+        obs_xy = self._obstacle_xy()
+        obs = nearest_per_quadrant(centre, head, vel, obs_xy, np.zeros_like(obs_xy), None,
+                                   self.sensor_range, same_set=False)
+        return head, front, centre, vel, rob, obs
+
+    def _obstacle_xy(self):
+        if getattr(self, "_obstacle_cache", None) is None or self._obstacle_cache[0] is not self.obstacles:
+            fl = self.floor
+            pts = [fl.lane_point(e, lane, pos - 0.5) for _, e, lane, pos in fl.obstacle_places(self.obstacles)]
+            self._obstacle_cache = (self.obstacles, np.array(pts).reshape(-1, 2))
+        return self._obstacle_cache[1]
+
+    def _observations(self, idx):
+        fl, st, rb = self.floor, self._state, self.layout.robot
+        if len(idx) == 0:
+            return {}
+        head, front, centre, vel, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(idx)
+        self._last_nearest = (rd.min(axis=1), od.min(axis=1))
+        rng_ = self.sensor_range
+        norm_d = lambda d: np.where(np.isfinite(d), d / rng_, FAR)
+        robot_f = np.stack([norm_d(rd), rbear / np.pi, np.clip(rcl / rb.max_speed, -FAR, FAR), rhd / np.pi], axis=2)
+        obst_f = np.stack([norm_d(od), obear / np.pi, np.clip(ocl / rb.max_speed, -FAR, FAR)], axis=2)
+
+        targets = np.array([self._target_index(self.robots[i]) for i in idx])
+        txy = np.array([fl.stations[fl.station_names[s]].xy for s in targets])
+        tx, ty = to_frame(txy - front, head)
+        tdist = np.hypot(tx, ty)
+        self._last_target_distance = tdist
+        edge, pos = st["edge"][idx], st["pos"][idx]
+        through = np.empty((len(idx), 4))
+        direct = np.empty(len(idx))
+        for s in np.unique(targets):
+            sel = targets == s
+            through[sel] = self.routes.via_directions(s, edge[sel], pos[sel])
+            direct[sel] = self.routes.distance(s, edge[sel], pos[sel])
+        scale = fl.scale
+        norm_route = lambda d: np.where(np.isfinite(d), np.clip(d / scale, 0, FAR), FAR)
+        phase = [self.robots[i].phase for i in idx]
+        loaded = np.array([p in (TO_DROPOFF, UNLOADING) for p in phase], dtype=float)
+        dwelling = np.array([p in (LOADING, UNLOADING) for p in phase], dtype=float)
+        docking = np.array([self.robots[i].docked_for != "" for i in idx], dtype=float)
+        lanes = fl.lanes[edge]
+        deadline = np.array([self.robots[i].deadline for i in idx])
+        own = np.stack([
+            head[:, 0], head[:, 1], st["speed"][idx] / rb.max_speed,
+            np.clip(st["accel"][idx] / rb.accel, -FAR * 2, FAR * 2),
+            np.where(lanes > 1, st["lane"][idx] / np.maximum(lanes - 1, 1), 0.0),
+            loaded, docking, dwelling,
+            np.clip((fl.length[edge] - pos) / self.layout.spacing, 0, FAR),
+            np.clip((deadline - self.time) / deadline, -1, 1),
+        ], axis=1)
+        vec = np.concatenate([
+            robot_f.reshape(len(idx), -1), obst_f.reshape(len(idx), -1),
+            np.stack([np.where(tdist > 0, tx / np.maximum(tdist, 1e-9), 1.0),
+                      np.where(tdist > 0, ty / np.maximum(tdist, 1e-9), 0.0),
+                      np.clip(tdist / scale, 0, FAR)], axis=1),
+            norm_route(through), norm_route(direct)[:, None], own,
+        ], axis=1).astype(np.float32)
+
+        lane = st["lane"][idx]
+        changeable = (~st["internal"][idx]) & (docking == 0) & (dwelling == 0)
+        mask = act.masks(changeable & (lane < lanes - 1), changeable & (lane > 0), fl.out[edge] >= 0)
+        self._last_masks = mask
+        return {self.robots[i].name: {"observation": vec[k], "action_mask": mask[k]} for k, i in enumerate(idx)}
+
+    # ------------------------------------------------------------------ rewards
+    def _potential(self, idx):
+        """phi = -(remaining task distance) / (max speed * step): see rewards.py."""
+        st, fl = self._state, self.floor
+        phi = np.zeros(len(self.robots))
+        for i in idx:
+            r = self.robots[i]
+            if r.phase == DONE:
+                continue
+            s = self._target_index(r)
+            remaining = self.routes.distance(s, st["edge"][i:i + 1], st["pos"][i:i + 1])[0]
+            if r.phase in (TO_PICKUP, LOADING):
+                k = fl.stations[r.pickup]
+                m = self.routes.station_index(r.dropoff)
+                remaining += self.routes.distance(m, np.array([k.edge]), np.array([k.end]))[0]
+            phi[i] = -min(remaining, 1e6) / (self.layout.robot.max_speed * self.step_length)
+        return phi
+
+    def _rewards(self, idx, ended, events):
+        st = self._state
+        d_robot, d_obst = self._last_nearest
+        terms = rw.paper_terms(d_robot, self._last_target_distance, d_obst, st["speed"][idx], st["accel"][idx])
+        total = sum(terms.values())
+        if self.reward_mode == "shaped":
+            phi_after = self._potential(idx)
+            failed = np.array([ended.get(i) in ("collision", "timeout") for i in idx])
+            after = np.where(failed, self._phi[idx], phi_after[idx])
+            terms["progress"] = rw.progress(self._phi[idx], after, self.gamma)
+            terms["events"] = events[idx]
+            total = total + terms["progress"] + terms["events"]
+            self._phi[idx] = after
+        rewards, infos = {}, {}
+        for k, i in enumerate(idx):
+            r = self.robots[i]
+            t = {name: float(v[k]) for name, v in terms.items()}
+            for name, value in t.items():
+                r.rewards[name] += value
+            rewards[r.name] = float(total[k])
+            infos[r.name] = {"reward_terms": t, "phase": r.phase}
+        return rewards, infos
+
+    # ------------------------------------------------------------------ records
+    def record(self, r: Robot) -> dict:
+        """The episode record of one robot: its task, outcome and summed reward terms."""
+        rec = {
+            "robot": r.name, "pickup": r.pickup, "dropoff": r.dropoff,
+            "outcome": r.outcome, "success": r.outcome == "delivered",
+            "collision": r.outcome == "collision", "collided_with": r.collided_with,
+            "timed_out": r.outcome == "timeout",
+            "completion_time": r.completion_time, "idle_time": r.idle_time, "distance": r.distance,
+            "task_distance": r.task_distance, "deadline": r.deadline, "steps": r.steps,
+        }
+        rec.update({f"reward_{k}": v for k, v in r.rewards.items()})
+        rec["reward_total"] = sum(r.rewards.values())
+        return rec
+
+    def episode_records(self) -> list[dict]:
+        return [self.record(r) for r in self.robots]
+
+    def paths(self) -> dict[str, list]:
+        return {r.name: r.path for r in self.robots}
+
+    # ------------------------------------------------------------------ rendering and closing
+    def render(self):
+        if self.render_mode is None:
+            return None
+        if self.render_mode == "human":
+            return None  # sumo-gui draws itself
+        from sumo_env.render import draw_frame
+        live = np.array([i for i, r in enumerate(self.robots) if r.phase != DONE], dtype=np.int64)
+        st = self._state
+        return draw_frame(self.floor, self.obstacles, st["x"][live], st["y"][live],
+                          [self.robots[i].phase for i in live], title=f"t = {self.time:.0f} s")
+
+    def close(self):
+        global _active_env
+        if self._sumo is not None:
+            try:
+                self._sumo.close()
+            except Exception:
+                pass
+            self._sumo = None
+        if _active_env is self:
+            _active_env = None

@@ -1,0 +1,79 @@
+"""The robot-centric four-quadrant features of the SPEC (paper 3.1, Figure 2), vectorised.
+
+Each robot's frame has its origin at the robot and its x axis along its heading, y to its
+left. Quadrant q1 is front-left (x >= 0, y >= 0), q2 rear-left, q3 rear-right, q4
+front-right. For every quadrant we keep the nearest robot and the nearest obstacle within
+sensor range. Neighbours are found with a k-d tree (scipy's cKDTree), so the cost grows
+with the number of nearby pairs, not with the square of the fleet.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+QUADRANTS = ("q1_front_left", "q2_rear_left", "q3_rear_right", "q4_front_right")
+
+
+def quadrant_of(x, y):
+    """Quadrant index 0..3 (q1..q4) of points (x, y) in a robot frame."""
+    x, y = np.asarray(x), np.asarray(y)
+    return np.where(y >= 0, np.where(x >= 0, 0, 1), np.where(x < 0, 2, 3))
+
+
+def headings(angle_deg):
+    """Unit heading vectors from SUMO angles (degrees, clockwise from north)."""
+    rad = np.radians(angle_deg)
+    return np.stack([np.sin(rad), np.cos(rad)], axis=-1)
+
+
+def to_frame(vec, heading):
+    """Vectors in a robot frame: x along heading, y to its left."""
+    hx, hy = heading[..., 0], heading[..., 1]
+    return vec[..., 0] * hx + vec[..., 1] * hy, -vec[..., 0] * hy + vec[..., 1] * hx
+
+
+def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading, sensor_range,
+                         same_set: bool):
+    """Nearest neighbour of each robot in each quadrant.
+
+    Returns (dist, bearing, closing, rel_heading), each of shape (n, 4): distance in m
+    (inf where none), bearing in the robot frame in rad, closing speed in m/s (positive
+    when approaching), the neighbour's heading relative to the robot's in rad (0 for
+    obstacles, which have none). `same_set` means others are the robots themselves, so a
+    robot is not its own neighbour.
+    """
+    n = len(pos)
+    dist = np.full((n, 4), np.inf)
+    bearing = np.zeros((n, 4))
+    closing = np.zeros((n, 4))
+    rel_heading = np.zeros((n, 4))
+    if n == 0 or len(other_pos) == 0:
+        return dist, bearing, closing, rel_heading
+    if same_set:
+        pairs = cKDTree(pos).query_pairs(sensor_range, output_type="ndarray")
+        i = np.concatenate([pairs[:, 0], pairs[:, 1]])
+        j = np.concatenate([pairs[:, 1], pairs[:, 0]])
+    else:
+        sparse = cKDTree(pos).sparse_distance_matrix(cKDTree(other_pos), sensor_range, output_type="ndarray")
+        i, j = sparse["i"].astype(np.int64), sparse["j"].astype(np.int64)
+    if len(i) == 0:
+        return dist, bearing, closing, rel_heading
+    rel = other_pos[j] - pos[i]
+    d = np.hypot(rel[:, 0], rel[:, 1])
+    x, y = to_frame(rel, heading[i])
+    q = quadrant_of(x, y)
+    dv = other_vel[j] - vel[i]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cl = np.where(d > 0, -(rel[:, 0] * dv[:, 0] + rel[:, 1] * dv[:, 1]) / d, 0.0)
+    # nearest first within each (robot, quadrant) cell
+    order = np.lexsort((d, q, i))
+    cell = i[order] * 4 + q[order]
+    first = order[np.unique(cell, return_index=True)[1]]
+    ri, rq = i[first], q[first]
+    dist[ri, rq] = d[first]
+    bearing[ri, rq] = np.arctan2(y[first], x[first])
+    closing[ri, rq] = cl[first]
+    if other_heading is not None:
+        hx, hy = to_frame(other_heading[j[first]], heading[ri])
+        rel_heading[ri, rq] = np.arctan2(hy, hx)
+    return dist, bearing, closing, rel_heading
