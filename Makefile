@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 LAYOUT ?= paper
 
-.PHONY: setup demo test net net-edit clean
+.PHONY: setup demo test net net-edit bench clean
 
 setup: $(STAMP)
 
@@ -27,6 +27,9 @@ net: $(STAMP)
 
 net-edit: $(STAMP)
 	$(PY) -m networks.edit $(LAYOUT)
+
+bench: $(STAMP)
+	$(PY) -m sumo_env.bench --robots 4 20 160
 
 clean:
 	rm -rf networks/built reports/demo .pytest_cache

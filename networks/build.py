@@ -30,7 +30,7 @@ from networks.layout import Layout, LayoutError, bundled_layouts, edge_id, load_
 BUILT_DIR = Path(__file__).resolve().parent / "built"
 ROBOT_VCLASS = "custom1"
 JUNCTION_RADIUS = 0.5  # m; robots turn on the spot, cars need metres
-BUILDER_VERSION = 1    # bump when the files this module writes change, to invalidate caches
+BUILDER_VERSION = 3    # bump when the files this module writes change, to invalidate caches
 
 
 @dataclass(frozen=True)

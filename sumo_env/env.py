@@ -81,6 +81,7 @@ class Robot:
     distance: float = 0.0
     steps: int = 0
     route: list = field(default_factory=list)   # edge indices of the SUMO route
+    route_offset: int = 0                       # SUMO's route index of route[0]
     docked_for: str = ""                        # station whose stop is set
     rewards: dict = field(default_factory=dict)
     path: list = field(default_factory=list)
@@ -135,9 +136,14 @@ class AGVFleetEnv(ParallelEnv):
         self.agent_index = {a: i for i, a in enumerate(self.possible_agents)}
         self.agents = []
         self._rng = np.random.default_rng(seed)
+        # Discrete actions come with PettingZoo's usual "action_mask"; the continuous variant
+        # gets "route_mask" (which of north, east, south, west has an aisle) instead.
+        mask_key, mask_size = (("action_mask", act.N_ACTIONS) if action_type == "discrete"
+                               else ("route_mask", len(act.ROUTES)))
+        self._mask_key = mask_key
         self._obs_space = spaces.Dict({
             "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32),
-            "action_mask": spaces.Box(0, 1, shape=(act.N_ACTIONS,), dtype=np.int8),
+            mask_key: spaces.Box(0, 1, shape=(mask_size,), dtype=np.int8),
         })
         self._act_space = act.discrete_space() if action_type == "discrete" else act.continuous_space()
         self._sumo = None
@@ -287,6 +293,8 @@ class AGVFleetEnv(ParallelEnv):
     def _set_route(self, robot: Robot, edges: list[int]):
         self._sumo.vehicle.setRoute(robot.name, [self.floor.edge_ids[e] for e in edges])
         robot.route = edges
+        # SUMO keeps the edges already driven at the head of its route: remember where ours starts
+        robot.route_offset = self._sumo.vehicle.getRouteIndex(robot.name)
 
     def _target_index(self, robot: Robot) -> int:
         return self.routes.station_index(robot.pickup if robot.phase in (TO_PICKUP, LOADING) else robot.dropoff)
@@ -322,9 +330,9 @@ class AGVFleetEnv(ParallelEnv):
             st["odometer"][i] = res[tc.VAR_DISTANCE]
             road = res[tc.VAR_ROAD_ID]
             k = res[tc.VAR_ROUTE_INDEX]
-            if road.startswith(":"):  # crossing a junction: SUMO's route index already
-                st["internal"][i] = True  # points at the aisle ahead; plan for that one
-                st["edge"][i] = r.route[min(k, len(r.route) - 1)]
+            if road.startswith(":"):  # crossing a junction: plan for the aisle ahead
+                st["internal"][i] = True
+                st["edge"][i] = r.route[min(k - r.route_offset + 1, len(r.route) - 1)]
                 st["pos"][i] = 0.0
             else:
                 st["internal"][i] = False
@@ -552,9 +560,12 @@ class AGVFleetEnv(ParallelEnv):
 
         lane = st["lane"][idx]
         changeable = (~st["internal"][idx]) & (docking == 0) & (dwelling == 0)
-        mask = act.masks(changeable & (lane < lanes - 1), changeable & (lane > 0), fl.out[edge] >= 0)
-        self._last_masks = mask
-        return {self.robots[i].name: {"observation": vec[k], "action_mask": mask[k]} for k, i in enumerate(idx)}
+        route_ok = fl.out[edge] >= 0
+        if self.action_type == "discrete":
+            mask = act.masks(changeable & (lane < lanes - 1), changeable & (lane > 0), route_ok)
+        else:
+            mask = route_ok.astype(np.int8)
+        return {self.robots[i].name: {"observation": vec[k], self._mask_key: mask[k]} for k, i in enumerate(idx)}
 
     # ------------------------------------------------------------------ rewards
     def _potential(self, idx):

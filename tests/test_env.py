@@ -1,0 +1,173 @@
+"""The environment on real libsumo runs: API, collisions, shield, idle time, determinism."""
+import numpy as np
+import pytest
+from pettingzoo.test import parallel_api_test
+
+from agents.controllers import TrackingController
+from agents.rollout import run_episode
+from sumo_env import OBS_SIZE, ConfigError
+from sumo_env.actions import encode
+
+ACCELERATE, HOLD, DECELERATE, STOP = range(4)
+EAST = 1
+
+
+@pytest.mark.parametrize("robots", [1, 4, 20])
+def test_parallel_api(make_env, robots):
+    env = make_env(layout="paper", num_robots=robots, seed=1)
+    parallel_api_test(env, num_cycles=300)
+
+
+def test_continuous_variant_api(make_env):
+    env = make_env(layout="tiny", num_robots=2, seed=0, action_type="continuous")
+    parallel_api_test(env, num_cycles=100)
+
+
+def test_observation_is_fixed_size_float32_with_mask(make_env):
+    env = make_env(layout="paper", num_robots=4, seed=0)
+    obs, _ = env.reset(seed=0)
+    for o in obs.values():
+        assert o["observation"].shape == (OBS_SIZE,) and o["observation"].dtype == np.float32
+        assert o["action_mask"].shape == (48,) and o["action_mask"].any()
+    # A starts heading east on the top row: no aisle to the north at the junction ahead
+    m = obs["A"]["action_mask"].reshape(4, 3, 4)
+    assert m[:, :, 0].sum() == 0 and m[:, 0, 1].all()
+    # on lane 0 of two: left allowed, right not
+    assert m[0, 1].any() and not m[0, 2].any()
+
+
+def drive_east_into_obstacle(env, steps=120):
+    """tiny: robot A heads north from [0,0]; turn east twice into the obstacle aisle."""
+    env.reset(seed=0)
+    infos = {}
+    for _ in range(steps):
+        if not env.agents:
+            break
+        _, _, term, trunc, infos = env.step({"A": encode(ACCELERATE, 0, EAST)})
+    return infos
+
+
+def test_collision_with_parked_obstacle_fails_the_task(make_env):
+    env = make_env(layout="tiny", num_robots=1, seed=0, safety="none")
+    infos = drive_east_into_obstacle(env)
+    rec = env.episode_records()[0]
+    assert rec["outcome"] == "collision" and rec["collided_with"] == "Z1"
+    assert not rec["success"] and env.agents == []
+    assert infos["A"]["metrics"]["collision"]
+
+
+def test_shield_stops_short_of_the_obstacle(make_env):
+    env = make_env(layout="tiny", num_robots=1, seed=0, safety="shield")
+    drive_east_into_obstacle(env)
+    assert env.agents == ["A"] and env.robots[0].outcome == "running"
+    st = env._state
+    assert env.floor.edge_ids[st["edge"][0]] == "x1y1-x2y1"
+    assert st["speed"][0] == 0.0
+    obstacle_front = env.floor.length[st["edge"][0]] / 2 + 0.5 - 1.0  # obstacle rear bumper
+    assert st["pos"][0] < obstacle_front
+
+
+def test_idle_time_counts_time_held_still(make_env):
+    env = make_env(layout="tiny", num_robots=1, seed=0)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step({"A": encode(ACCELERATE, 0, EAST)})
+    for _ in range(7):
+        env.step({"A": encode(STOP, 0, EAST)})
+    for _ in range(3):
+        env.step({"A": encode(ACCELERATE, 0, EAST)})
+    assert env.robots[0].idle_time == pytest.approx(7.0)
+
+
+def test_tracking_controller_delivers_all_four_on_paper(make_env):
+    controller = TrackingController()
+    env = make_env(layout="paper", num_robots=4, seed=0, safety=controller.safety)
+    records = run_episode(env, controller, seed=0)
+    assert list(records["robot"]) == ["A", "B", "C", "D"]
+    assert records["success"].all()
+    assert (records["completion_time"] > 0).all() and (records["completion_time"] <= records["deadline"]).all()
+
+
+def random_episode(env, seed, steps=150):
+    env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    trace = []
+    obs, _ = env.reset(seed=seed)
+    for _ in range(steps):
+        if not env.agents:
+            break
+        acts = {a: int(rng.choice(np.flatnonzero(obs[a]["action_mask"]))) for a in env.agents}
+        obs, rew, *_ = env.step(acts)
+        trace.append((sorted(rew.items()), {a: o["observation"].tobytes() for a, o in obs.items()}))
+    return trace, env.episode_records()
+
+
+def test_same_seed_same_episode(make_env):
+    env = make_env(layout="paper", num_robots=12, seed=3)
+    a = random_episode(env, seed=5)
+    b = random_episode(env, seed=5)
+    c = random_episode(env, seed=6)
+    assert a[0] == b[0] and a[1] == b[1]
+    assert a[0] != c[0]
+
+
+def test_reward_terms_in_infos_sum_to_reward(make_env):
+    for mode in ("paper", "shaped"):
+        env = make_env(layout="tiny", num_robots=2, seed=0, reward=mode)
+        env.reset(seed=0)
+        _, rew, _, _, infos = env.step({a: encode(ACCELERATE, 0, EAST) for a in env.agents})
+        for a in rew:
+            assert rew[a] == pytest.approx(sum(infos[a]["reward_terms"].values()))
+        env.close()
+
+
+def test_shaped_progress_rewards_driving_towards_the_target(make_env):
+    from agents.controllers import shortest_direction
+    env = make_env(layout="tiny", num_robots=1, seed=0, reward="shaped")
+    obs, _ = env.reset(seed=0)
+    gained = []
+    for _ in range(10):
+        d = shortest_direction(obs["A"]["observation"], obs["A"]["action_mask"])
+        obs, _, _, _, infos = env.step({"A": encode(ACCELERATE, 0, d)})
+        gained.append(infos["A"]["reward_terms"]["progress"])
+    assert gained[-1] > 0.5  # at full speed on the shortest way: about +1 per step
+
+
+def test_rgb_render(make_env):
+    env = make_env(layout="tiny", num_robots=2, seed=0, render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
+    assert frame.std() > 0
+
+
+@pytest.mark.parametrize("kwargs, needle", [
+    ({"num_robots": 100000}, "start places"),
+    ({"num_robots": 0}, "num_robots"),
+    ({"safety": "maybe"}, "safety"),
+    ({"reward": "dense"}, "reward"),
+    ({"action_type": "multi"}, "action_type"),
+    ({"allocator": "random"}, "allocator"),
+    ({"step_length": 0}, "step_length"),
+])
+def test_bad_options_are_named(make_env, kwargs, needle):
+    with pytest.raises(ConfigError, match=needle) as exc:
+        make_env(layout="tiny", **kwargs)
+    assert "\n" not in str(exc.value)
+
+
+def test_human_render_needs_a_display(make_env, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    with pytest.raises(ConfigError, match="display"):
+        make_env(layout="tiny", render_mode="human")
+
+
+def test_allocators_assign_every_task_once(make_env):
+    from sumo_env.tasks import allocate
+    cost = np.array([[1.0, 5.0, 9.0], [1.0, 2.0, 9.0], [9.0, 9.0, 1.0]])
+    assert sorted(allocate(cost, "optimal")) == [0, 1, 2]
+    assert list(allocate(cost, "optimal")) == [0, 1, 2]
+    assert list(allocate(cost, "nearest")) == [0, 1, 2]
+    greedy_bad = np.array([[1.0, 2.0], [1.0, 100.0]])
+    assert list(allocate(greedy_bad, "nearest")) == [0, 1]   # robot 0 grabs task 0 first
+    assert list(allocate(greedy_bad, "optimal")) == [1, 0]   # the optimum leaves it to robot 1
