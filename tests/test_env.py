@@ -171,3 +171,26 @@ def test_allocators_assign_every_task_once(make_env):
     greedy_bad = np.array([[1.0, 2.0], [1.0, 100.0]])
     assert list(allocate(greedy_bad, "nearest")) == [0, 1]   # robot 0 grabs task 0 first
     assert list(allocate(greedy_bad, "optimal")) == [1, 0]   # the optimum leaves it to robot 1
+
+
+def test_random_obstacles_move_per_seed_and_keep_stations_reachable(make_env):
+    env = make_env(layout="paper", num_robots=4, seed=0, obstacles="random")
+    env.reset(seed=1)
+    first = dict(env.obstacles)
+    env.reset(seed=2)
+    assert env.obstacles != first and len(env.obstacles) == len(env.layout.obstacles)
+    stations = [s.edge for s in env.floor.stations.values()]
+    assert np.isfinite(env.routes.cost[:, stations]).all()
+
+
+def test_robot_robot_collisions_end_both_tasks(make_env):
+    env = make_env(layout="paper", num_robots=40, seed=0, safety="none")
+    rng = np.random.default_rng(0)
+    obs, _ = env.reset(seed=0)
+    while env.agents:
+        obs, *_ = env.step({a: int(rng.choice(np.flatnonzero(obs[a]["action_mask"]))) for a in env.agents})
+    rec = {r["robot"]: r for r in env.episode_records()}
+    hits = [r for r in rec.values() if r["outcome"] == "collision" and r["collided_with"] in rec]
+    assert hits, "random driving without the shield should make robots collide"
+    for r in hits:
+        assert rec[r["collided_with"]]["outcome"] == "collision"
