@@ -13,6 +13,7 @@ problem and the fix; nothing is built from an invalid layout.
 from __future__ import annotations
 
 import hashlib
+import math
 from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +28,10 @@ Aisle = tuple[Node, Node]  # directed where it matters: from-node, to-node
 
 class LayoutError(ValueError):
     """A layout that cannot be built; the message is one line naming field, problem and fix."""
+
+    def __init__(self, message: str = ""):
+        # Keep the one-line promise even when a quoted name or path holds a line break.
+        super().__init__("\\n".join(str(message).splitlines()))
 
 
 @dataclass(frozen=True)
@@ -137,7 +142,11 @@ def bundled_layouts() -> list[str]:
 def load_layout(layout: str | Path) -> Layout:
     """Read and validate a layout file (or bundled name); raise LayoutError on any problem."""
     path = resolve_layout_path(layout)
-    text = path.read_text()
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise LayoutError(f"{path}: not UTF-8 text (bad byte at offset {exc.start}); "
+                          f"save the file as UTF-8") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -163,8 +172,8 @@ def parse_layout(data, source: str = "<layout>") -> Layout:
     v.keys("(top level)", data, _TOP_KEYS, required=_REQUIRED)
 
     grid = v.mapping("grid", data["grid"], {"columns", "rows", "spacing"}, required=("columns", "rows"))
-    columns = v.integer("grid.columns", grid["columns"], minimum=2)
-    rows = v.integer("grid.rows", grid["rows"], minimum=2)
+    columns = v.integer("grid.columns", grid["columns"], minimum=2, maximum=200)
+    rows = v.integer("grid.rows", grid["rows"], minimum=2, maximum=200)
     spacing = v.number("grid.spacing", grid.get("spacing", 28.0), minimum=5.0)
     v.columns, v.rows = columns, rows
 
@@ -233,19 +242,24 @@ def _check_geometry(lay: Layout, v: "_Validator") -> None:
 
     kinds = (("obstacles", lay.obstacles), ("pickups", lay.pickups),
              ("dropoffs", lay.dropoffs), ("robots", lay.robots))
-    seen: dict[Aisle, str] = {}
+    # An obstacle takes its whole aisle; any other feature takes one direction (one edge).
+    obstacle_at: dict[Aisle, str] = {}   # undirected aisle -> obstacle
+    seen: dict[Aisle, str] = {}          # directed aisle -> station or robot start
     for kind, named in kinds:
         for name, a in named.items():
             where = f"{kind}.{name}"
             u = _undirected(a)
             if u not in existing:
                 v.fail(where, f"aisle {_fmt(a)} is listed in aisles.removed; put it on an existing aisle")
-            key = u if kind == "obstacles" else a
-            other = seen.get(key) or (seen.get(u) if kind != "obstacles" else None)
+            if kind == "obstacles":
+                other = obstacle_at.get(u)
+                obstacle_at[u] = where
+            else:
+                other = obstacle_at.get(u) or seen.get(a)
+                seen[a] = where
             if other is not None:
                 v.fail(where, f"aisle {_fmt(a)} is already taken by {other}; "
                        f"features may not stand on top of each other, move one")
-            seen[key] = where
 
     # Reachability over aisles; every aisle can be driven both ways and robots may turn
     # round at any junction, so this is connectivity of the undirected grid graph.
@@ -328,6 +342,12 @@ class _Validator:
     def number(self, where, x, minimum=None, maximum=None):
         if isinstance(x, bool) or not isinstance(x, (int, float)):
             self.fail(where, f"must be a number, not {x!r}")
+        try:
+            finite = math.isfinite(x)
+        except OverflowError:       # an int too large for a float
+            finite = False
+        if not finite:
+            self.fail(where, f"must be a finite number, not {x!r}")
         self._range(where, x, minimum, maximum)
         return float(x)
 
