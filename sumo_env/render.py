@@ -62,7 +62,8 @@ def draw_paths(floor, obstacles, paths: dict, starts: dict, out_file, title=""):
         ax.scatter([sx], [sy], marker="o", s=70, color=c, edgecolor="k", zorder=5)
         ax.annotate(robot, (sx, sy), xytext=(-12, 6), textcoords="offset points", fontsize=10, weight="bold")
     ax.set_title(title)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8)
+    if len(paths) <= 10:  # a legend for a whole fleet would hide the floor
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8)
     fig.tight_layout()
     fig.savefig(out_file)
     plt.close(fig)
