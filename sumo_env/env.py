@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from gymnasium import spaces
+from libsumo import constants as tc
 from pettingzoo import ParallelEnv
 
 from networks.build import build_network, sumo_binary
@@ -51,6 +52,9 @@ STATIONARY = 0.05   # m/s; slower than this counts as standing still (idle time)
 FAR = 2.0           # normalised value for "nothing there" / "no way through"
 
 _active_env = None  # libsumo runs one simulation per process
+# What every robot reports each step, read in one call through a libsumo subscription
+SUBSCRIBED = [tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION, tc.VAR_LANE_INDEX,
+              tc.VAR_ROAD_ID, tc.VAR_LANEPOSITION, tc.VAR_ROUTE_INDEX, tc.VAR_DISTANCE]
 
 
 class ConfigError(ValueError):
@@ -232,7 +236,7 @@ class AGVFleetEnv(ParallelEnv):
         vmax = lay.robot.max_speed
         for i, name in enumerate(self.possible_agents):
             task = tasks[assignment[i]]
-            k, m = fl.stations[task.pickup], fl.stations[task.dropoff]
+            k = fl.stations[task.pickup]
             d_km = self.routes.distance(self.routes.station_index(task.dropoff), np.array([k.edge]), np.array([k.end]))[0]
             task_distance = cost[i, assignment[i]] + d_km
             free_time = task_distance / vmax + lay.load_time + lay.unload_time
@@ -281,7 +285,7 @@ class AGVFleetEnv(ParallelEnv):
             sim.vehicle.setSpeedMode(r.name, speed_mode)
             sim.vehicle.setLaneChangeMode(r.name, lane_mode)
             self._set_route(r, self.routes.path(self._target_index(r), s.edge))
-            sim.vehicle.subscribe(r.name, self._SUBSCRIBED)
+            sim.vehicle.subscribe(r.name, SUBSCRIBED)
 
     def _route_id(self, edge: int) -> str:
         rid = f"route:{self.floor.edge_ids[edge]}"
@@ -299,12 +303,6 @@ class AGVFleetEnv(ParallelEnv):
         return self.routes.station_index(robot.pickup if robot.phase in (TO_PICKUP, LOADING) else robot.dropoff)
 
     # ------------------------------------------------------------------ state from SUMO
-    @property
-    def _SUBSCRIBED(self):
-        from libsumo import constants as tc
-        return [tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION, tc.VAR_LANE_INDEX,
-                tc.VAR_ROAD_ID, tc.VAR_LANEPOSITION, tc.VAR_ROUTE_INDEX, tc.VAR_DISTANCE]
-
     @staticmethod
     def _empty_state(n):
         z = lambda: np.zeros(n)
@@ -313,7 +311,6 @@ class AGVFleetEnv(ParallelEnv):
                 "odometer": z()}
 
     def _read_state(self, idx: np.ndarray):
-        from libsumo import constants as tc
         results = self._sumo.vehicle.getAllSubscriptionResults()
         st, fl = self._state, self.floor
         for i in idx:
@@ -340,7 +337,7 @@ class AGVFleetEnv(ParallelEnv):
 
     # ------------------------------------------------------------------ stepping
     def step(self, actions):
-        sim, fl, lay = self._sumo, self.floor, self.layout
+        sim = self._sumo
         live = np.array([self.agent_index[a] for a in self.agents], dtype=np.int64)
         self._apply_actions(live, actions)
         sim.simulationStep()
@@ -460,7 +457,6 @@ class AGVFleetEnv(ParallelEnv):
     def _dock(self, idx: np.ndarray):
         """Set the SUMO stop at the station when a robot is on the station's aisle ahead of it
         with room to brake; it then keeps to the station lane (lane actions masked)."""
-        from libsumo import constants as tc
         st, fl, rb = self._state, self.floor, self.layout.robot
         for i in idx:
             r = self.robots[i]
@@ -514,7 +510,7 @@ class AGVFleetEnv(ParallelEnv):
         fl, st, rb = self.floor, self._state, self.layout.robot
         if len(idx) == 0:
             return {}
-        head, front, centre, vel, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(idx)
+        head, front, _, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(idx)
         self._last_nearest = (rd.min(axis=1), od.min(axis=1))
         rng_ = self.sensor_range
         norm_d = lambda d: np.where(np.isfinite(d), d / rng_, FAR)

@@ -89,7 +89,6 @@ def test_tracking_controller_delivers_all_four_on_paper(make_env):
 
 
 def random_episode(env, seed, steps=150):
-    env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     trace = []
     obs, _ = env.reset(seed=seed)
