@@ -9,7 +9,7 @@ from sumo_env import OBS_FEATURES
 from sumo_env.actions import encode
 
 _F = {name: i for i, name in enumerate(OBS_FEATURES)}
-ROUTE_DISTANCES = [_F[f"route_distance_{d}"] for d in ("north", "east", "south", "west")]
+ROUTE_DETOURS = [_F[f"route_detour_{d}"] for d in ("north", "east", "south", "west")]
 ACCELERATE, HOLD, DECELERATE, STOP = range(4)
 KEEP, LEFT, RIGHT = range(3)
 
@@ -17,7 +17,7 @@ KEEP, LEFT, RIGHT = range(3)
 def shortest_direction(vec: np.ndarray, mask: np.ndarray) -> int:
     """The direction whose aisle gives the shortest network distance to the target."""
     route_ok = mask.reshape(4, 3, 4)[0, 0].astype(bool)
-    dist = np.where(route_ok, vec[ROUTE_DISTANCES], np.inf)
+    dist = np.where(route_ok, vec[ROUTE_DETOURS], np.inf)
     return int(np.argmin(dist))
 
 

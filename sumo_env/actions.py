@@ -39,10 +39,16 @@ def decode_continuous(vec: np.ndarray, route_ok: np.ndarray):
     return vec[:, 0], lane, route
 
 
-def masks(lane_left_ok: np.ndarray, lane_right_ok: np.ndarray, route_ok: np.ndarray) -> np.ndarray:
-    """Action masks (n, 48) int8: 1 where the lane move and the route exist."""
+def masks(lane_left_ok: np.ndarray, lane_right_ok: np.ndarray, route_ok: np.ndarray,
+          speed_free: np.ndarray | None = None) -> np.ndarray:
+    """Action masks (n, 48) int8: 1 where the lane move and the route exist. Where
+    `speed_free` is False only "accelerate" is allowed (docking: SUMO's stop brakes)."""
+    n = len(route_ok)
     lane_ok = np.stack([np.ones_like(lane_left_ok), lane_left_ok, lane_right_ok], axis=1)  # (n, 3)
-    m = np.ones((len(route_ok), len(SPEEDS), 1, 1), dtype=bool) & lane_ok[:, None, :, None] & route_ok[:, None, None, :]
+    speed_ok = np.ones((n, len(SPEEDS)), dtype=bool)
+    if speed_free is not None:
+        speed_ok[:, 1:] = np.asarray(speed_free, dtype=bool)[:, None]
+    m = speed_ok[:, :, None, None] & lane_ok[:, None, :, None] & route_ok[:, None, None, :]
     return m.reshape(len(route_ok), N_ACTIONS).astype(np.int8)
 
 

@@ -27,7 +27,7 @@ from networks.layout import LayoutError, load_layout
 from sumo_env import actions as act
 from sumo_env import rewards as rw
 from sumo_env.floor import Floor, Routes
-from sumo_env.observation import headings, nearest_per_quadrant, to_frame
+from sumo_env.observation import headings, nearest_per_quadrant, occupancy_grid, to_frame
 from sumo_env.tasks import ALLOCATORS, allocate, make_tasks
 
 SAFETY = ("none", "shield")
@@ -40,7 +40,7 @@ OBS_FEATURES = (
     [f"robot_{q}_{f}" for q in ("q1", "q2", "q3", "q4") for f in ("distance", "bearing", "closing_speed", "heading")]
     + [f"obstacle_{q}_{f}" for q in ("q1", "q2", "q3", "q4") for f in ("distance", "bearing", "closing_speed")]
     + ["target_cos", "target_sin", "target_distance"]
-    + [f"route_distance_{d}" for d in ("north", "east", "south", "west")] + ["route_distance"]
+    + [f"route_detour_{d}" for d in ("north", "east", "south", "west")] + ["route_distance"]
     + ["heading_east", "heading_north", "speed", "acceleration", "lane", "loaded", "docking",
        "dwelling", "edge_remaining", "time_left"]
 )
@@ -96,7 +96,8 @@ class AGVFleetEnv(ParallelEnv):
     def __init__(self, layout="paper", num_robots=4, seed=None, safety="none", reward="paper",
                  action_type="discrete", allocator="optimal", obstacles="fixed", step_length=1.0,
                  sensor_range=10.0, deadline_factor=2.0, deadline_slack=60.0, max_time=None,
-                 gamma=0.99, record_paths=False, collision_output=None, render_mode=None):
+                 record_paths=False, collision_output=None, render_mode=None,
+                 occupancy_patch=0, patch_cell=1.0):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -111,8 +112,11 @@ class AGVFleetEnv(ParallelEnv):
                                  ("deadline_factor", deadline_factor, 1.0), ("deadline_slack", deadline_slack, 0.0)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or value < low:
                 raise ConfigError(f"{name}={value!r} must be a number of at least {low}")
-        if not (isinstance(gamma, (int, float)) and 0 < gamma <= 1):
-            raise ConfigError(f"gamma={gamma!r} must be a number in (0, 1]")
+        if (isinstance(occupancy_patch, bool) or not isinstance(occupancy_patch, (int, np.integer))
+                or occupancy_patch < 0 or (occupancy_patch and occupancy_patch % 2 == 0)):
+            raise ConfigError(f"occupancy_patch={occupancy_patch!r} must be 0 (off) or an odd number of cells, e.g. 9")
+        if isinstance(patch_cell, bool) or not isinstance(patch_cell, (int, float)) or not patch_cell > 0:
+            raise ConfigError(f"patch_cell={patch_cell!r} must be a positive number of metres")
         if isinstance(num_robots, bool) or not isinstance(num_robots, (int, np.integer)) or num_robots < 1:
             raise ConfigError(f"num_robots={num_robots!r} must be a whole number of at least 1")
         self.render_mode = render_mode
@@ -120,9 +124,9 @@ class AGVFleetEnv(ParallelEnv):
         self.sensor_range = float(sensor_range)
         self.deadline_factor, self.deadline_slack = float(deadline_factor), float(deadline_slack)
         self.max_time_option = max_time
-        self.gamma = float(gamma)
         self.record_paths = record_paths
         self.collision_output = collision_output
+        self.occupancy_patch, self.patch_cell = int(occupancy_patch), float(patch_cell)
 
         self.layout = load_layout(layout) if not hasattr(layout, "pickups") else layout
         self.floor = Floor(build_network(self.layout))
@@ -145,7 +149,8 @@ class AGVFleetEnv(ParallelEnv):
                                else ("route_mask", len(act.ROUTES)))
         self._mask_key = mask_key
         self._obs_space = spaces.Dict({
-            "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32),
+            "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE + 2 * self.occupancy_patch ** 2,),
+                                      dtype=np.float32),
             mask_key: spaces.Box(0, 1, shape=(mask_size,), dtype=np.int8),
         })
         self._act_space = act.discrete_space() if action_type == "discrete" else act.continuous_space()
@@ -262,14 +267,14 @@ class AGVFleetEnv(ParallelEnv):
         self._read_state(np.arange(n))
         self._dock(np.arange(n))
         obs = self._observations(np.arange(n))
-        self._phi = self._potential(np.arange(n))
+        self._remaining = self._remaining_steps(np.arange(n))
         infos = {a: {"phase": self.robots[i].phase, "pickup": self.robots[i].pickup,
                      "dropoff": self.robots[i].dropoff, "deadline": self.robots[i].deadline}
                  for i, a in enumerate(self.agents)}
         return obs, infos
 
     def _term_names(self):
-        return list(rw.TERMS) + (["progress", "events"] if self.reward_mode == "shaped" else [])
+        return list(rw.TERMS if self.reward_mode == "paper" else rw.SHAPED_TERMS)
 
     def _add_vehicles(self):
         sim, fl = self._sumo, self.floor
@@ -277,7 +282,7 @@ class AGVFleetEnv(ParallelEnv):
             rid = self._route_id(e)
             sim.vehicle.add(vid, rid, typeID="obstacle", departLane=str(lane), departPos=f"{pos:.2f}", departSpeed="0")
             sim.vehicle.setStop(vid, fl.edge_ids[e], pos=pos, laneIndex=lane, duration=1e7)
-        speed_mode = 0 if self.safety == "none" else 31
+        speed_mode = self._speed_mode = 0 if self.safety == "none" else 31
         lane_mode = 0 if self.safety == "none" else 2 << 8
         for r, s in zip(self.robots, self.starts):
             sim.vehicle.add(r.name, self._route_id(s.edge), typeID="agv", departLane=str(s.lane),
@@ -432,19 +437,20 @@ class AGVFleetEnv(ParallelEnv):
             v = st["speed"][idx]
             target = v + np.where(frac >= 0, frac * rb.accel, frac * rb.decel) * self.step_length
         target = np.clip(target, 0.0, np.minimum(rb.max_speed, fl.speed[st["edge"][idx]]))
+        docking = np.array([self.robots[i].docked_for != "" for i in idx], dtype=bool)
         lanes = fl.lanes[st["edge"][idx]]
         for k, i in enumerate(idx):
             r = self.robots[i]
             if r.phase in (LOADING, UNLOADING):
                 continue
-            sim.vehicle.setSpeed(r.name, float(target[k]))
+            if not docking[k]:  # a docking robot is driven by SUMO (see _dock)
+                sim.vehicle.setSpeed(r.name, float(target[k]))
             if st["internal"][i]:
                 continue
-            docking = r.docked_for != ""
             lane = st["lane"][i]
-            if not docking and lane_cmd[k] == 1 and lane < lanes[k] - 1:
+            if not docking[k] and lane_cmd[k] == 1 and lane < lanes[k] - 1:
                 sim.vehicle.changeLane(r.name, int(lane + 1), self.step_length)
-            elif not docking and lane_cmd[k] == 2 and lane > 0:
+            elif not docking[k] and lane_cmd[k] == 2 and lane > 0:
                 sim.vehicle.changeLane(r.name, int(lane - 1), self.step_length)
             d = int(route_cmd[k])
             e = int(st["edge"][i])
@@ -453,6 +459,19 @@ class AGVFleetEnv(ParallelEnv):
             elif r.route[0] != e:
                 # the robot has moved on to the next aisle: re-plan from where it is
                 self._set_route(r, self.routes.path(self._target_index(r), e, first_direction=d if route_ok[k, d] else None))
+
+    def _docking(self, r: Robot, station: str):
+        """Docking is automatic, as on a real AGV: from the moment its stop is set until it
+        leaves the station, SUMO's own safe driving takes the robot into the station and
+        queues it behind others there; its speed and lane actions are masked meanwhile.
+        (Under speedMode 0 a commanded speed overrides the stop, so a learner would have to
+        hit the stop position to the decimetre.)"""
+        r.docked_for = station
+        mode = 31 if station else self._speed_mode
+        if self.safety == "none":
+            self._sumo.vehicle.setSpeedMode(r.name, mode)
+        if station:
+            self._sumo.vehicle.setSpeed(r.name, -1)  # hand the speed back to SUMO
 
     def _dock(self, idx: np.ndarray):
         """Set the SUMO stop at the station when a robot is on the station's aisle ahead of it
@@ -466,7 +485,7 @@ class AGVFleetEnv(ParallelEnv):
             station = fl.stations[name]
             if r.docked_for == name or st["edge"][i] != station.edge:
                 if r.docked_for and st["edge"][i] != station.edge:
-                    r.docked_for = ""  # overshot and left the aisle: try again next time round
+                    self._docking(r, "")  # left the station's aisle (done, or overshot: try again)
                 continue
             braking = st["speed"][i] ** 2 / (2 * rb.decel) + 0.5
             if st["pos"][i] + braking > station.end:
@@ -478,7 +497,7 @@ class AGVFleetEnv(ParallelEnv):
                                        flags=tc.STOP_CONTAINER_STOP)
             if st["lane"][i] != 0:
                 self._sumo.vehicle.changeLane(r.name, 0, 1e6)
-            r.docked_for = name
+            self._docking(r, name)
 
     # ------------------------------------------------------------------ observations
     def _geometry(self, idx):
@@ -510,7 +529,7 @@ class AGVFleetEnv(ParallelEnv):
         fl, st, rb = self.floor, self._state, self.layout.robot
         if len(idx) == 0:
             return {}
-        head, front, _, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(idx)
+        head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(idx)
         self._last_nearest = (rd.min(axis=1), od.min(axis=1))
         rng_ = self.sensor_range
         norm_d = lambda d: np.where(np.isfinite(d), d / rng_, FAR)
@@ -531,6 +550,10 @@ class AGVFleetEnv(ParallelEnv):
             direct[sel] = self.routes.distance(s, edge[sel], pos[sel])
         scale = fl.scale
         norm_route = lambda d: np.where(np.isfinite(d), np.clip(d / scale, 0, FAR), FAR)
+        # how much longer the way through each aisle is than the shortest, in aisle lengths:
+        # 0 for the best turn(s), 2 for turning back one aisle; FAR if no way through
+        with np.errstate(invalid="ignore"):
+            detour = np.where(np.isfinite(through), np.clip((through - direct[:, None]) / self.layout.spacing, 0, FAR), FAR)
         phase = [self.robots[i].phase for i in idx]
         loaded = np.array([p in (TO_DROPOFF, UNLOADING) for p in phase], dtype=float)
         dwelling = np.array([p in (LOADING, UNLOADING) for p in phase], dtype=float)
@@ -550,49 +573,71 @@ class AGVFleetEnv(ParallelEnv):
             np.stack([np.where(tdist > 0, tx / np.maximum(tdist, 1e-9), 1.0),
                       np.where(tdist > 0, ty / np.maximum(tdist, 1e-9), 0.0),
                       np.clip(tdist / scale, 0, FAR)], axis=1),
-            norm_route(through), norm_route(direct)[:, None], own,
+            detour, norm_route(direct)[:, None], own,
         ], axis=1).astype(np.float32)
+        if self.occupancy_patch:
+            # the local occupancy grid (robots, obstacles), flattened after the features
+            p, c = self.occupancy_patch, self.patch_cell
+            grids = [occupancy_grid(centre, head, centre, p, c, same_set=True),
+                     occupancy_grid(centre, head, self._obstacle_xy(), p, c, same_set=False)]
+            vec = np.concatenate([vec, np.stack(grids, axis=1).reshape(len(idx), -1)], axis=1)
 
         lane = st["lane"][idx]
         changeable = (~st["internal"][idx]) & (docking == 0) & (dwelling == 0)
         route_ok = fl.out[edge] >= 0
         if self.action_type == "discrete":
-            mask = act.masks(changeable & (lane < lanes - 1), changeable & (lane > 0), route_ok)
+            mask = act.masks(changeable & (lane < lanes - 1), changeable & (lane > 0), route_ok,
+                             speed_free=(docking == 0) & (dwelling == 0))
         else:
             mask = route_ok.astype(np.int8)
         return {self.robots[i].name: {"observation": vec[k], self._mask_key: mask[k]} for k, i in enumerate(idx)}
 
     # ------------------------------------------------------------------ rewards
-    def _potential(self, idx):
-        """phi = -(remaining task distance) / (max speed * step): see rewards.py."""
-        st, fl = self._state, self.floor
-        phi = np.zeros(len(self.robots))
+    def _remaining_steps(self, idx):
+        """Network distance each robot still has to drive (to K, then K -> M), in steps at
+        full speed: the potential of the shaped reward (see rewards.py)."""
+        st, fl, routes = self._state, self.floor, self.routes
+        remaining = np.zeros(len(self.robots))
+        phase = np.array([self.robots[i].phase for i in idx])
+        idx = idx[phase != DONE]
+        if len(idx) == 0:
+            return remaining
+        targets = np.array([self._target_index(self.robots[i]) for i in idx])
+        for s in np.unique(targets):
+            sel = idx[targets == s]
+            remaining[sel] = routes.distance(s, st["edge"][sel], st["pos"][sel])
+        # robots still to load have the K -> M leg ahead as well
         for i in idx:
             r = self.robots[i]
-            if r.phase == DONE:
-                continue
-            s = self._target_index(r)
-            remaining = self.routes.distance(s, st["edge"][i:i + 1], st["pos"][i:i + 1])[0]
             if r.phase in (TO_PICKUP, LOADING):
-                k = fl.stations[r.pickup]
-                m = self.routes.station_index(r.dropoff)
-                remaining += self.routes.distance(m, np.array([k.edge]), np.array([k.end]))[0]
-            phi[i] = -min(remaining, 1e6) / (self.layout.robot.max_speed * self.step_length)
-        return phi
+                remaining[i] += self._leg_length(r.pickup, r.dropoff)
+        return np.minimum(remaining, 1e6) / (self.layout.robot.max_speed * self.step_length)
+
+    def _leg_length(self, pickup: str, dropoff: str) -> float:
+        key = (pickup, dropoff)
+        cache = self.__dict__.setdefault("_legs", {})
+        if cache.get("routes") is not self.routes:
+            cache.clear()
+            cache["routes"] = self.routes
+        if key not in cache:
+            k = self.floor.stations[pickup]
+            cache[key] = float(self.routes.distance(self.routes.station_index(dropoff), np.array([k.edge]),
+                                                    np.array([k.end]))[0])
+        return cache[key]
 
     def _rewards(self, idx, ended, events):
         st = self._state
         d_robot, d_obst = self._last_nearest
-        terms = rw.paper_terms(d_robot, self._last_target_distance, d_obst, st["speed"][idx], st["accel"][idx])
+        if self.reward_mode == "paper":
+            terms = rw.paper_terms(d_robot, self._last_target_distance, d_obst, st["speed"][idx], st["accel"][idx])
+        else:
+            after = self._remaining_steps(idx)
+            # a failed task keeps the distance it had (no progress is paid for ending it)
+            failed = np.array([ended.get(i) in ("collision", "timeout") for i in idx], dtype=bool)
+            after_idx = np.where(failed, self._remaining[idx], after[idx])
+            terms = rw.shaped_terms(self._remaining[idx], after_idx, events[idx], d_robot, d_obst)
+            self._remaining[idx] = after_idx
         total = sum(terms.values())
-        if self.reward_mode == "shaped":
-            phi_after = self._potential(idx)
-            failed = np.array([ended.get(i) in ("collision", "timeout") for i in idx])
-            after = np.where(failed, self._phi[idx], phi_after[idx])
-            terms["progress"] = rw.progress(self._phi[idx], after, self.gamma)
-            terms["events"] = events[idx]
-            total = total + terms["progress"] + terms["events"]
-            self._phi[idx] = after
         rewards, infos = {}, {}
         for k, i in enumerate(idx):
             r = self.robots[i]

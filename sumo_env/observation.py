@@ -77,3 +77,29 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
         hx, hy = to_frame(other_heading[j[first]], heading[ri])
         rel_heading[ri, rq] = np.arctan2(hy, hx)
     return dist, bearing, closing, rel_heading
+
+
+def occupancy_grid(pos, heading, other_pos, patch: int, cell: float, same_set: bool):
+    """A patch x patch grid around each robot in its own frame (x ahead, y to the left):
+    1 where a neighbour's centre lies in the cell. Row 0 is the far left, column 0 the
+    far rear; the robot sits in the middle cell. Shape (n, patch, patch), float32."""
+    n = len(pos)
+    grid = np.zeros((n, patch, patch), dtype=np.float32)
+    if n == 0 or len(other_pos) == 0:
+        return grid
+    reach = patch * cell * 0.5 * np.sqrt(2.0)
+    if same_set:
+        pairs = cKDTree(pos).query_pairs(reach, output_type="ndarray")
+        i = np.concatenate([pairs[:, 0], pairs[:, 1]])
+        j = np.concatenate([pairs[:, 1], pairs[:, 0]])
+    else:
+        sparse = cKDTree(pos).sparse_distance_matrix(cKDTree(other_pos), reach, output_type="ndarray")
+        i, j = sparse["i"].astype(np.int64), sparse["j"].astype(np.int64)
+    if len(i) == 0:
+        return grid
+    x, y = to_frame(other_pos[j] - pos[i], heading[i])
+    col = np.floor(x / cell + patch / 2).astype(np.int64)
+    row = np.floor(-y / cell + patch / 2).astype(np.int64)
+    inside = (col >= 0) & (col < patch) & (row >= 0) & (row < patch)
+    grid[i[inside], row[inside], col[inside]] = 1.0
+    return grid

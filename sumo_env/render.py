@@ -42,10 +42,8 @@ def draw_frame(floor, obstacles, x, y, phases, title=""):
     return frame
 
 
-def draw_paths(floor, obstacles, paths: dict, starts: dict, out_file, title=""):
-    """The floor with each robot's driven path; the leg to K solid, the leg to M dashed."""
-    fig, ax = plt.subplots(figsize=(8, 8), dpi=110)
-    draw_floor(ax, floor, obstacles)
+def draw_path_lines(ax, paths: dict, starts: dict):
+    """Each robot's driven path on `ax`: the leg to K solid, the leg to M dashed."""
     colours = plt.cm.tab10(np.linspace(0, 1, 10))
     for k, (robot, path) in enumerate(paths.items()):
         if not path:
@@ -61,6 +59,13 @@ def draw_paths(floor, obstacles, paths: dict, starts: dict, out_file, title=""):
         sx, sy = starts[robot]
         ax.scatter([sx], [sy], marker="o", s=70, color=c, edgecolor="k", zorder=5)
         ax.annotate(robot, (sx, sy), xytext=(-12, 6), textcoords="offset points", fontsize=10, weight="bold")
+
+
+def draw_paths(floor, obstacles, paths: dict, starts: dict, out_file, title=""):
+    """The floor with each robot's driven path, saved to `out_file`."""
+    fig, ax = plt.subplots(figsize=(8, 8), dpi=110)
+    draw_floor(ax, floor, obstacles)
+    draw_path_lines(ax, paths, starts)
     ax.set_title(title)
     if len(paths) <= 10:  # a legend for a whole fleet would hide the floor
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8)

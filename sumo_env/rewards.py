@@ -53,19 +53,39 @@ def paper_terms(d_robot, d_target, d_obstacle, v, a) -> dict[str, np.ndarray]:
 
 
 # ------------------------------------------------------------------ the "shaped" option
-# R_shaped = R_all + progress + events, where
-#   progress = PROGRESS_WEIGHT * (gamma * phi(s') - phi(s)),  phi(s) = -(remaining task
-#              distance) / (v_max * step_length): the network distance still to drive, to the
-#              pick-up and then on to the drop-off. Potential-based (Ng et al. 1999), so it
-#              leaves the optimal policy unchanged; driving the shortest way at full speed
-#              earns about +1 per step. phi is 0 once the task has ended.
-#   events   = +PICKUP_BONUS when loading ends, +DELIVERY_BONUS when unloading ends,
-#              FAILURE_PENALTY on a collision or a missed deadline.
-PROGRESS_WEIGHT = 1.0
+# The paper's terms pay about +1 a step for merely driving on (robot_robot, robot_obstacle
+# and speed are +1 when nothing is near at full speed), so a learner maximising them is
+# paid to drive around rather than to deliver. The shaped reward keeps what they say about
+# safety and pays for the task instead:
+#   R_shaped = progress + events + near_robot + near_obstacle + time, where
+#   progress      = phi(s) - phi(s'), phi = (remaining task distance) / (v_max * step_length):
+#                   the network distance still to drive, to the pick-up and on to the drop-off.
+#                   About +1 a step at full speed on the shortest way, 0 standing, negative
+#                   driving away; over a task it sums to the task's length whatever the route,
+#                   so loops earn nothing (potential-based with gamma = 1; the gamma < 1 form
+#                   would pay (1 - gamma) * phi for standing still, which is large far away).
+#   events        = +PICKUP_BONUS when loading ends, +DELIVERY_BONUS when unloading ends,
+#                   FAILURE_PENALTY on a collision or a missed deadline.
+#   near_robot    = min(0, eq. 3) and near_obstacle = min(0, eq. 5): the paper's near-miss
+#                   penalties without the +1 for being far.
+#   time          = -TIME_COST a step, so standing still is never free.
+SHAPED_TERMS = ("progress", "events", "near_robot", "near_obstacle", "time")
 PICKUP_BONUS = 10.0
 DELIVERY_BONUS = 20.0
 FAILURE_PENALTY = -20.0
+TIME_COST = 0.1
 
 
-def progress(phi_before, phi_after, gamma):
-    return PROGRESS_WEIGHT * (gamma * np.asarray(phi_after) - np.asarray(phi_before))
+def progress(remaining_before, remaining_after):
+    """Metres of task distance covered, in units of one step at full speed."""
+    return np.asarray(remaining_before, dtype=float) - np.asarray(remaining_after, dtype=float)
+
+
+def shaped_terms(remaining_before, remaining_after, events, d_robot, d_obstacle) -> dict[str, np.ndarray]:
+    return {
+        "progress": progress(remaining_before, remaining_after),
+        "events": np.asarray(events, dtype=float),
+        "near_robot": np.minimum(0.0, robot_robot(d_robot)),
+        "near_obstacle": np.minimum(0.0, robot_obstacle(d_obstacle)),
+        "time": np.full(np.shape(events), -TIME_COST),
+    }

@@ -28,3 +28,29 @@ def test_no_self_match_and_sensor_range():
     head = headings(np.array([0.0, 0.0]))
     d, *_ = nearest_per_quadrant(pos, head, np.zeros((2, 2)), pos, np.zeros((2, 2)), head, 10.0, same_set=True)
     assert np.isinf(d).all()
+
+
+def test_occupancy_grid_marks_neighbours_in_the_robot_frame():
+    from sumo_env.observation import occupancy_grid
+    # robot 0 at the origin heading east (+x); robot 1 heading north
+    pos = np.array([[0.0, 0.0], [10.0, 10.0]])
+    heading = np.array([[1.0, 0.0], [0.0, 1.0]])
+    others = np.array([[2.2, 0.1],     # 2 m ahead of robot 0
+                       [0.1, -1.6],    # to its right
+                       [10.2, 12.4]])  # 2 m ahead of robot 1
+    grid = occupancy_grid(pos, heading, others, patch=5, cell=1.0, same_set=False)
+    assert grid.shape == (2, 5, 5)
+    # row 0 is the far left, column 0 the far rear; the robot is in the middle cell (2, 2)
+    assert grid[0, 2, 4] == 1 and grid[0, 4, 2] == 1 and grid[0].sum() == 2
+    assert grid[1, 2, 4] == 1 and grid[1].sum() == 1
+
+
+def test_environment_appends_the_grid_to_the_features(make_env):
+    from sumo_env import OBS_SIZE
+    env = make_env(layout="paper", num_robots=40, seed=0, occupancy_patch=9, patch_cell=4.0)
+    obs, _ = env.reset(seed=0)
+    vec = obs["A"]["observation"]
+    assert vec.shape == (OBS_SIZE + 2 * 81,)
+    assert env.observation_space("A")["observation"].shape == vec.shape
+    grids = np.stack([o["observation"][OBS_SIZE:] for o in obs.values()])
+    assert set(np.unique(grids)) <= {0.0, 1.0} and grids.sum() > 0  # a 36 m square around each robot: neighbours show

@@ -45,6 +45,17 @@ def test_total_is_sum_of_terms_vectorised():
     np.testing.assert_allclose(total, [-1 + 1 + 1 + 1 + 2.5, 1 - 1 + 0.5 - 1 - 1])
 
 
-def test_progress_shaping_is_potential_difference():
-    assert rw.progress(-10.0, -9.0, 1.0) == pytest.approx(1.0)
-    assert rw.progress(-10.0, -10.0, 0.9) == pytest.approx(1.0)  # gamma * phi' - phi
+def test_progress_is_distance_covered_in_steps():
+    assert rw.progress(10.0, 9.0) == pytest.approx(1.0)
+    assert rw.progress(10.0, 10.0) == pytest.approx(0.0)   # standing still earns nothing
+    assert rw.progress(10.0, 10.5) == pytest.approx(-0.5)  # driving away costs
+
+
+def test_shaped_terms_keep_only_the_near_miss_penalties():
+    t = rw.shaped_terms(np.array([5.0, 5.0]), np.array([4.0, 5.0]), np.array([0.0, rw.DELIVERY_BONUS]),
+                        np.array([1.25, np.inf]), np.array([0.5, 3.0]))
+    np.testing.assert_allclose(t["progress"], [1.0, 0.0])
+    np.testing.assert_allclose(t["near_robot"], [-0.5, 0.0])     # on eq. 3's ramp; far pays nothing
+    np.testing.assert_allclose(t["near_obstacle"], [-1.0, 0.0])
+    np.testing.assert_allclose(t["events"], [0.0, 20.0])
+    np.testing.assert_allclose(t["time"], [-rw.TIME_COST, -rw.TIME_COST])
