@@ -6,7 +6,14 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 LAYOUT ?= paper
 
-.PHONY: setup demo test net net-edit bench clean
+ALGO   ?= ddqn
+ROBOTS ?= 8
+WORKERS ?= 0
+EPISODES ?=
+ARGS   ?=
+PRETRAINED_RUN := runs/pretrained-ddqn-paper
+
+.PHONY: setup demo test net net-edit bench clean train eval pretrained
 
 setup: $(STAMP)
 
@@ -18,6 +25,22 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	$(PY) -m agents.demo
+
+# Train a learner: make train ALGO=ddqn ROBOTS=8 [WORKERS=2] [EPISODES=200] [ARGS="--set lr=0.0005"]
+train: $(STAMP)
+	$(PY) -m agents.train --algo $(ALGO) --robots $(ROBOTS) --workers $(WORKERS) $(if $(EPISODES),--episodes $(EPISODES)) $(ARGS)
+
+# Greedy evaluation on unseen seeds: make eval CHECKPOINT=runs/<name>/policy.pt [ARGS="--baseline tracking"]
+eval: $(STAMP)
+	@test -n "$(CHECKPOINT)" || { echo "error: give the policy to evaluate, e.g. make eval CHECKPOINT=runs/<name>/policy.pt" >&2; exit 2; }
+	$(PY) -m agents.evaluate --checkpoint $(CHECKPOINT) $(ARGS)
+
+# Retrain the policy bundled for `make demo` from scratch (agents/configs/ddqn-paper.yaml)
+pretrained: $(STAMP)
+	rm -rf $(PRETRAINED_RUN)
+	$(PY) -m agents.train --config agents/configs/ddqn-paper.yaml --out $(PRETRAINED_RUN) $(ARGS)
+	$(PY) -c "import os, shutil; shutil.copyfile('$(PRETRAINED_RUN)/best_policy.pt', 'agents/pretrained/.ddqn-paper.pt.tmp'); os.replace('agents/pretrained/.ddqn-paper.pt.tmp', 'agents/pretrained/ddqn-paper.pt')"
+	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --episodes 50 --baseline tracking --out $(PRETRAINED_RUN)/evaluate.csv
 
 test: $(STAMP)
 	$(PY) -m pytest -n 2 -q

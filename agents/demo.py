@@ -1,6 +1,11 @@
-"""`make demo`: robots A-D on the paper's floor under the tracking controller.
+"""`make demo`: the trained distributed Double-DQN beside the tracking controller.
 
-Prints a per-robot table and writes reports/demo/episode.csv and reports/demo/map.png.
+Robots A-D on the paper's floor, one handling task each, the same seed for both: prints
+the paper's Table 3 comparison (fleet completion time, accumulated idle time, success) and
+per-robot tables, and writes reports/demo/episodes.csv, table3.csv and paths.png (both
+runs' paths side by side). The Double-DQN runs with the safety it was trained with
+(`none`: it must avoid collisions itself); the tracking controller relies on SUMO's shield.
+The bundled policy is agents/pretrained/ddqn-paper.pt; `make pretrained` retrains it.
 """
 from __future__ import annotations
 
@@ -10,45 +15,125 @@ import sys
 import tempfile
 from pathlib import Path
 
-import sumo_env
-from agents.controllers import TrackingController
-from agents.rollout import run_episode
-from analysis.episodes import summary_table, write_csv_atomic
-from networks.layout import LayoutError
-from sumo_env.render import draw_paths
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import torch  # noqa: E402
+
+from agents import checkpoint  # noqa: E402
+from agents.config import ConfigError  # noqa: E402
+from agents.controllers import TrackingController  # noqa: E402
+from agents.evaluate import load_policy  # noqa: E402
+from agents.rollout import run_episode  # noqa: E402
+from agents.worker import make_env, stack  # noqa: E402
+from analysis.episodes import summary_table, write_csv_atomic  # noqa: E402
+from networks.layout import LayoutError  # noqa: E402
+from sumo_env import ConfigError as EnvConfigError  # noqa: E402
+from sumo_env.render import draw_floor, draw_path_lines  # noqa: E402
+
+PRETRAINED = Path(__file__).parent / "pretrained" / "ddqn-paper.pt"
+
+
+class PolicyController:
+    """A trained learner acting greedily through the same `act(obs)` as the controllers."""
+
+    def __init__(self, learner, name: str, safety: str):
+        self.learner, self.name, self.safety = learner, name, safety
+        self.mask_key = "action_mask" if learner.discrete else "route_mask"
+        self.rng = np.random.default_rng(0)
+
+    def act(self, observations: dict) -> dict:
+        agents = list(observations)
+        actions = self.learner.act(stack(observations, agents, "observation"),
+                                   stack(observations, agents, self.mask_key), 0.0, self.rng)
+        return dict(zip(agents, actions))
+
+
+def run(controller, cfg, layout: str, robots: int, seed: int, **env_options):
+    env = make_env(cfg, layout=layout, num_robots=robots, safety=controller.safety, record_paths=True,
+                   **env_options)
+    try:
+        records = run_episode(env, controller, seed=seed)
+        starts = {r.name: tuple(env.floor.lane_point(s.edge, s.lane, s.pos)) for r, s in zip(env.robots, env.starts)}
+        return records, env.paths(), starts, env.floor, env.obstacles
+    finally:
+        env.close()
+
+
+def table3(records: pd.DataFrame) -> pd.DataFrame:
+    """The paper's Table 3: per controller, the time until the whole fleet has delivered
+    (if it did), the idle time summed over robots, and the success rate."""
+    rows = []
+    for name, r in records.groupby("controller", sort=False):
+        all_done = bool(r["success"].all())
+        rows.append({"controller": name, "robots": len(r), "success_rate": r["success"].mean(),
+                     "completion_time_s": r["completion_time"].max() if all_done else float("nan"),
+                     "mean_completion_time_s": r.loc[r["success"], "completion_time"].mean(),
+                     "accumulated_idle_time_s": r["idle_time"].sum(), "collisions": int(r["collision"].sum())})
+    return pd.DataFrame(rows)
+
+
+def draw_side_by_side(runs: list, out_file: Path, title: str):
+    fig, axes = plt.subplots(1, len(runs), figsize=(7 * len(runs), 7), dpi=100)
+    for ax, (name, paths, starts, floor, obstacles) in zip(np.atleast_1d(axes), runs):
+        draw_floor(ax, floor, obstacles)
+        draw_path_lines(ax, paths, starts)
+        ax.set_title(name)
+        ax.legend(loc="upper left", fontsize=7, ncol=2)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fd, tmp = tempfile.mkstemp(dir=out_file.parent, prefix=f".{out_file.name}.", suffix=".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp)
+        os.replace(tmp, out_file)
+    finally:
+        plt.close(fig)
+        Path(tmp).unlink(missing_ok=True)
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m agents.demo", description=__doc__.split("\n")[0])
-    p.add_argument("--layout", default="paper", help="bundled layout name or .yaml file (default paper)")
-    p.add_argument("--robots", type=int, default=4, help="number of robots (default 4: A-D)")
-    p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
-    p.add_argument("--out", default="reports/demo", help="output folder (default reports/demo)")
+    p = argparse.ArgumentParser(prog="python -m agents.demo", description=__doc__.split("\n")[0],
+                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--checkpoint", default=str(PRETRAINED), help="trained policy to show")
+    p.add_argument("--layout", default="paper", help="bundled layout name or .yaml file")
+    p.add_argument("--robots", type=int, default=4, help="number of robots (4: A-D)")
+    p.add_argument("--seed", type=int, default=0, help="episode seed, the same for both controllers")
+    p.add_argument("--out", default="reports/demo", help="output folder")
     args = p.parse_args(argv)
-    controller = TrackingController()
+    torch.set_num_threads(1)
     try:
-        env = sumo_env.parallel_env(layout=args.layout, num_robots=args.robots, seed=args.seed,
-                                    safety=controller.safety, record_paths=True)
-    except (LayoutError, sumo_env.ConfigError) as exc:
+        if not Path(args.checkpoint).is_file():
+            raise checkpoint.CheckpointError(f"no trained policy at {args.checkpoint}; run `make pretrained` "
+                                             "to train it, or give --checkpoint runs/<name>/policy.pt")
+        learner, cfg, _ = load_policy(args.checkpoint)
+        learned = PolicyController(learner, f"{cfg.algo} (trained)", safety=cfg.safety)
+        tracking = TrackingController()
+        results = [run(learned, cfg, args.layout, args.robots, args.seed),
+                   run(tracking, cfg, args.layout, args.robots, args.seed, action_type="discrete",
+                       occupancy_patch=0)]
+    except (LayoutError, EnvConfigError, ConfigError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    try:
-        records = run_episode(env, controller, seed=args.seed)
-        starts = {r.name: tuple(env.floor.lane_point(s.edge, s.lane, s.pos)) for r, s in zip(env.robots, env.starts)}
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        print(f"{controller.name} controller, layout {env.layout.name}, {args.robots} robots, seed {args.seed}, "
-              f"safety {env.safety}\n")
-        print(summary_table(records))
-        write_csv_atomic(records, out / "episode.csv")
-        fd, tmp = tempfile.mkstemp(dir=out, prefix=".map.", suffix=".png")
-        os.close(fd)
-        draw_paths(env.floor, env.obstacles, env.paths(), starts, tmp,
-                   title=f"{env.layout.name}: {controller.name} controller, paths of robots")
-        os.replace(tmp, out / "map.png")
-        print(f"\nwrote {out / 'episode.csv'} and {out / 'map.png'}")
-    finally:
-        env.close()
+    records = pd.concat([r[0] for r in results], ignore_index=True)
+    t3 = table3(records)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"layout {args.layout}, {args.robots} robots, seed {args.seed}\n")
+    for (rec, *_), controller in zip(results, (learned, tracking)):
+        print(f"{controller.name} controller, safety {controller.safety}")
+        print(summary_table(rec) + "\n")
+    print("Table 3 (paper: tracking 178 s / 98 s idle, proposed 56 s / 12 s)")
+    print(t3.to_string(index=False, float_format=lambda v: f"{v:.1f}", na_rep="-"))
+    write_csv_atomic(records, out / "episodes.csv")
+    write_csv_atomic(t3, out / "table3.csv")
+    draw_side_by_side([(c.name, paths, starts, floor, obstacles)
+                       for c, (_, paths, starts, floor, obstacles) in zip((learned, tracking), results)],
+                      out / "paths.png", f"{args.layout}: paths of robots, seed {args.seed}")
+    print(f"\nwrote {out / 'episodes.csv'}, {out / 'table3.csv'} and {out / 'paths.png'}")
     return 0
 
 

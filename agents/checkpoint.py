@@ -1,0 +1,89 @@
+"""Checkpoints: the learner's weights with everything needed to trust them later.
+
+A checkpoint carries its format number, the code version, the full training config, the
+observation size and the training progress. It is written atomically (temporary file in
+the same folder, fsync, rename), so a run killed mid-write leaves the previous one intact.
+Loading checks all of it and refuses a file that does not fit with a one-line
+`CheckpointError` that says why and what to do.
+"""
+from __future__ import annotations
+
+import io
+import os
+import pickle
+import tempfile
+import zipfile
+from importlib import metadata
+from pathlib import Path
+
+import torch
+
+FORMAT = 1
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that is missing, corrupt, or made for something else."""
+
+
+def code_version() -> str:
+    try:
+        return metadata.version("agv-fleet")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def save(path, *, cfg: dict, obs_size: int, learner_state: dict, progress: dict, policy_only: bool = False):
+    """Write a checkpoint atomically. `policy_only` keeps just the acting weights (small
+    files for deployment and the bundled demo); a full one can resume training."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    payload = {"format": FORMAT, "code_version": code_version(), "algo": cfg["algo"], "config": cfg,
+               "obs_size": int(obs_size), "progress": progress, "policy_only": policy_only,
+               "learner": learner_state}
+    buffer = io.BytesIO()
+    torch.save(payload, buffer)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(buffer.getvalue())
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    dir_fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(dir_fd)
+    finally:
+        os.close(dir_fd)
+
+
+def load(path, *, obs_size: int | None = None, algo: str | None = None, need_full: bool = False) -> dict:
+    """Read and check a checkpoint; every failure is a one-line CheckpointError."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint {path} does not exist; give the path of a .pt file from runs/<name>/")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=False)
+    except (RuntimeError, EOFError, pickle.UnpicklingError, zipfile.BadZipFile, ValueError, OSError) as exc:
+        raise CheckpointError(f"checkpoint {path} is truncated or corrupt ({type(exc).__name__}); "
+                              "use an earlier checkpoint or retrain") from None
+    if not isinstance(payload, dict) or "format" not in payload:
+        raise CheckpointError(f"{path} is not a checkpoint of this project; give one written by agents.train")
+    if payload["format"] != FORMAT:
+        raise CheckpointError(f"checkpoint {path} has format {payload['format']}, this code reads format {FORMAT}; "
+                              "retrain or use the code version that wrote it "
+                              f"({payload.get('code_version', 'unknown')})")
+    if algo is not None and payload["algo"] != algo:
+        raise CheckpointError(f"checkpoint {path} holds a {payload['algo']} learner, not {algo}; "
+                              f"use --algo {payload['algo']} or another checkpoint")
+    if obs_size is not None and payload["obs_size"] != obs_size:
+        raise CheckpointError(f"checkpoint {path} expects observations of {payload['obs_size']} values but this "
+                              f"environment gives {obs_size}; use the occupancy_patch it was trained with "
+                              f"({payload['config'].get('occupancy_patch', 0)}) or retrain")
+    if need_full and payload.get("policy_only"):
+        raise CheckpointError(f"checkpoint {path} holds only a policy and cannot resume training; "
+                              "resume from runs/<name>/checkpoint.pt")
+    return payload

@@ -1,0 +1,206 @@
+"""All hyperparameters of a training run, in one place and one file format (YAML).
+
+Defaults follow the paper's Table 2 (gamma 0.99, batch 120, learning rate 0.001, 200
+episodes, tau 0.01 read from the "Q network parameter" 0.99). A config file holds any
+subset of the fields below; command-line flags and `--set key=value` override it. Every
+value is checked, and a wrong one gets a one-line `ConfigError` naming the key and the fix.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+ALGOS = ("ddqn", "dqn", "ddpg", "td3")
+DISCRETE_ALGOS = ("ddqn", "dqn")
+
+
+class ConfigError(ValueError):
+    """A wrong training option; the message names it and says how to fix it."""
+
+
+@dataclass
+class TrainConfig:
+    # what to train, where
+    algo: str = "ddqn"
+    layout: str = "paper"
+    robots: int = 8
+    episodes: int = 200
+    seed: int = 0
+    # environment (see sumo_env.env.AGVFleetEnv)
+    safety: str = "none"
+    reward: str = "shaped"
+    obstacles: str = "fixed"
+    allocator: str = "optimal"
+    occupancy_patch: int = 0          # cells per side of the local occupancy grid; 0 = off
+    # learner
+    gamma: float = 0.99
+    n_step: int = 3                   # n-step returns, as in Ape-X
+    batch_size: int = 120
+    lr: float = 0.001
+    optimizer: str = "rmsprop"        # rmsprop (the paper) or adam
+    optimizer_eps: float = 0.01       # RMSprop's floor on the gradient scale (as in Mnih et al. 2015)
+    tau: float = 0.01                 # soft target update per learner step
+    target_update: str = "soft"       # soft, or hard (copy every `target_period` steps)
+    target_period: int = 1000
+    hidden: list = field(default_factory=lambda: [128, 128])
+    encoder: str = "mlp"              # mlp, or conv (needs occupancy_patch > 0)
+    q_head: str = "factored"          # factored (dueling over speed, lane, route) or joint
+    grad_clip: float = 10.0
+    huber_delta: float = 1.0
+    # replay
+    replay: str = "prioritized"       # prioritized or uniform
+    replay_capacity: int = 200_000
+    replay_shards: int = 0            # 0: one per worker (Ray); ignored with workers 0
+    alpha: float = 0.6
+    beta_start: float = 0.4           # importance-sampling exponent, annealed to 1
+    learning_starts: int = 2_000      # transitions stored before the first update
+    updates_per_step: float = 1.0     # learner updates per environment step (all robots)
+    # exploration
+    exploration: str = "auto"         # auto: linear with one worker, apex with several
+    explore_start: float = 1.0        # epsilon (DQN family) or action-noise std (DDPG/TD3)
+    explore_final: float = 0.02
+    explore_episodes: int = 100       # linear schedule length
+    apex_base: float = 0.4            # Ape-X: eps_i = base^(1 + 7 i / (N - 1))
+    # DDPG / TD3
+    actor_lr: float = 0.0003
+    policy_delay: int = 2             # TD3
+    target_noise: float = 0.2         # TD3 target policy smoothing
+    noise_clip: float = 0.5
+    # distribution
+    workers: int = 0                  # 0: everything in this process, no Ray
+    ray_address: str = ""
+    sync_every: int = 200             # environment steps between weight pulls
+    collect_steps: int = 100          # environment steps per worker call
+    # operations
+    eval_every: int = 20              # episodes between greedy evaluations (0: never)
+    eval_episodes: int = 5
+    checkpoint_every: int = 20        # episodes between checkpoints
+    tensorboard: bool = False
+    torch_threads: int = 1
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+CHOICES = {
+    "algo": ALGOS, "safety": ("none", "shield"), "reward": ("paper", "shaped"),
+    "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
+    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "q_head": ("factored", "joint"),
+    "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
+}
+# (low, high) inclusive bounds; None = unbounded
+BOUNDS = {
+    "robots": (1, None), "episodes": (1, None), "seed": (0, 2**31 - 1), "occupancy_patch": (0, 64),
+    "gamma": (1e-6, 1.0), "n_step": (1, 100), "batch_size": (1, None), "lr": (1e-8, 1.0), "optimizer_eps": (1e-12, 1.0), "tau": (1e-6, 1.0),
+    "target_period": (1, None), "grad_clip": (0.0, None), "huber_delta": (1e-6, None),
+    "replay_capacity": (1, None), "replay_shards": (0, 256), "alpha": (0.0, 1.0), "beta_start": (0.0, 1.0),
+    "learning_starts": (0, None), "updates_per_step": (0.0, 64.0), "explore_start": (0.0, 1.0),
+    "explore_final": (0.0, 1.0), "explore_episodes": (1, None), "apex_base": (1e-6, 1.0),
+    "actor_lr": (1e-8, 1.0), "policy_delay": (1, None), "target_noise": (0.0, 2.0), "noise_clip": (0.0, 2.0),
+    "workers": (0, 256), "sync_every": (1, None), "collect_steps": (1, None), "eval_every": (0, None),
+    "eval_episodes": (1, None), "checkpoint_every": (1, None), "torch_threads": (1, 256),
+}
+FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
+
+
+def _coerce(key: str, value, default):
+    """`value` as the type of `default`; strings from the command line are parsed as YAML."""
+    if isinstance(value, str) and not isinstance(default, str):
+        try:
+            value = yaml.safe_load(value)
+        except yaml.YAMLError:
+            raise ConfigError(f"{key}={value!r} is not a valid value; give a {type(default).__name__}") from None
+    kind = type(default)
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key}={value!r} must be true or false")
+        return value
+    if kind is int:
+        if isinstance(value, bool) or not (isinstance(value, int) or (isinstance(value, float) and value.is_integer())):
+            raise ConfigError(f"{key}={value!r} must be a whole number")
+        return int(value)
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
+            raise ConfigError(f"{key}={value!r} must be a number")
+        return float(value)
+    if kind is list:
+        if (not isinstance(value, list) or not value
+                or not all(isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= 65536 for v in value)):
+            raise ConfigError(f"{key}={value!r} must be a list of layer widths, e.g. [256, 256]")
+        return list(value)
+    if value is None:
+        value = ""
+    if not isinstance(value, str):
+        raise ConfigError(f"{key}={value!r} must be text")
+    return value
+
+
+def _check(cfg: TrainConfig) -> TrainConfig:
+    for key, allowed in CHOICES.items():
+        if getattr(cfg, key) not in allowed:
+            raise ConfigError(f"{key}={getattr(cfg, key)!r} is unknown; use one of {', '.join(allowed)}")
+    for key, (low, high) in BOUNDS.items():
+        v = getattr(cfg, key)
+        if (low is not None and v < low) or (high is not None and v > high):
+            span = f"at least {low}" if high is None else f"between {low} and {high}"
+            raise ConfigError(f"{key}={v!r} is out of range; use a value {span}")
+    if cfg.encoder == "conv" and cfg.occupancy_patch == 0:
+        raise ConfigError("encoder='conv' needs the occupancy grid; set occupancy_patch to an odd size such as 9")
+    if cfg.occupancy_patch and cfg.occupancy_patch % 2 == 0:
+        raise ConfigError(f"occupancy_patch={cfg.occupancy_patch} must be odd so the robot sits in the middle cell")
+    if cfg.algo in DISCRETE_ALGOS and cfg.explore_final > cfg.explore_start:
+        raise ConfigError("explore_final is above explore_start; exploration should decrease")
+    return cfg
+
+
+def algo_defaults(algo: str) -> dict:
+    """Per-algorithm defaults that differ from the DQN family's (the classic ones of each)."""
+    if algo == "dqn":  # the plain DQN of Mnih et al.: uniform replay, periodic hard copy
+        return {"replay": "uniform", "target_update": "hard"}
+    if algo in ("ddpg", "td3"):  # Gaussian action noise instead of epsilon, Adam as usual
+        return {"explore_start": 0.5, "explore_final": 0.1, "optimizer": "adam", "replay": "uniform"}
+    return {}
+
+
+def read_config_file(path) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"config file {path} does not exist; check the path")
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ConfigError(f"config file {path} is not valid YAML ({first}); fix the syntax") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"config file {path} must be a mapping of key: value lines")
+    return data
+
+
+def make_config(file_values: dict | None = None, overrides: dict | None = None) -> TrainConfig:
+    """Defaults, then the algorithm's own defaults, then the file, then the overrides."""
+    merged: dict = {}
+    for source in (file_values or {}, overrides or {}):
+        for key, value in source.items():
+            if key not in FIELDS:
+                close = [k for k in FIELDS if k.startswith(str(key)[:3])]
+                hint = f"; did you mean {close[0]}?" if close else "; see agents/config.py for the keys"
+                raise ConfigError(f"unknown config key {key!r}{hint}")
+            merged[key] = value
+    algo = merged.get("algo", TrainConfig.algo)
+    if algo not in ALGOS:
+        raise ConfigError(f"algo={algo!r} is unknown; use one of {', '.join(ALGOS)}")
+    values = {**algo_defaults(algo), **merged}
+    cfg = TrainConfig()
+    for key, value in values.items():
+        setattr(cfg, key, _coerce(key, value, FIELDS[key].default if FIELDS[key].default is not dataclasses.MISSING
+                                  else FIELDS[key].default_factory()))
+    return _check(cfg)
+
+
+def save_config(cfg: TrainConfig, path):
+    Path(path).write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False), encoding="utf-8")

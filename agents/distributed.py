@@ -1,0 +1,211 @@
+"""Distributed training on Ray, the paper's Figure 6 in four parts:
+
+1. data parallelism: N rollout workers (Ray actors, each with its own SUMO process and its
+   own exploration eps_i = 0.4^(1 + 7 i / (N - 1)), as in Ape-X) act and collect in parallel;
+   the learner, in the trainer's process, is the parameter server: it publishes its weights
+   to a small ParameterServer actor, and each worker pulls the newest ones every
+   `sync_every` environment steps;
+2. distributed replay: the pool is split into shards (Ray actors); each worker writes its
+   transitions in batches straight to its own shard, stored compactly (float16, packed
+   masks); the learner keeps several sample requests in flight to the shards (prefetch),
+   so the next batches travel while it trains on the current one, and sends the new
+   priorities back without waiting;
+3. stability: prioritized replay in every shard and soft target updates (agents/dqn.py);
+4. model capacity: the networks of agents/networks.py.
+
+The algorithm is the same object as in the one-process runner: only where its inputs come
+from changes. `--ray-address` joins an existing cluster (every node needs this package
+installed); otherwise a local Ray is started and shut down at the end.
+"""
+from __future__ import annotations
+
+import os
+from collections import deque
+
+import numpy as np
+import ray
+
+from agents.algorithms import action_spec, make_learner
+from agents.replay import make_replay
+from agents.run import beta, exploration, validation_seeds
+from agents.worker import RolloutWorker, greedy_episodes, make_env
+
+PREFETCH = 4  # sample requests in flight
+
+
+@ray.remote(num_cpus=0)
+class ReplayShard:
+    """One part of the replay pool; the workers that own it write, the learner samples."""
+
+    def __init__(self, capacity: int, obs_size: int, spec: dict, prioritized: bool, alpha: float, seed: int):
+        self.replay = make_replay(prioritized, capacity, obs_size, spec["mask_size"], spec["action_shape"],
+                                  spec["action_dtype"], alpha=alpha, seed=seed)
+        self.by_worker: dict[int, int] = {}
+
+    def add(self, batch: dict, worker: int) -> int:
+        self.replay.add(batch)
+        n = len(batch["reward"])
+        self.by_worker[worker] = self.by_worker.get(worker, 0) + n
+        return n
+
+    def sample(self, batch_size: int, beta_: float):
+        if len(self.replay) < batch_size:
+            return None
+        return self.replay.sample(batch_size, beta_)
+
+    def update_priorities(self, index, td_error):
+        self.replay.update_priorities(index, td_error)
+
+    def stats(self) -> dict:
+        return {"size": len(self.replay), "by_worker": dict(self.by_worker), "nbytes": self.replay.nbytes}
+
+
+@ray.remote(num_cpus=0)
+class ParameterServer:
+    """Holds the newest published weights; workers pull them when they are due."""
+
+    def __init__(self):
+        self.version, self.weights = -1, None
+
+    def publish(self, weights: dict, version: int):
+        self.version, self.weights = version, weights
+
+    def latest(self, have: int):
+        return (self.version, self.weights) if self.version > have else (self.version, None)
+
+
+@ray.remote(num_cpus=1)
+class RemoteWorker:
+    """A RolloutWorker in its own process, writing to its replay shard."""
+
+    def __init__(self, cfg, index: int, shard, params):
+        import torch
+        torch.set_num_threads(1)
+        self.worker = RolloutWorker(cfg, index)
+        self.shard, self.params = shard, params
+        self.sync_every = cfg.sync_every
+        self.since_sync = cfg.sync_every  # pull before the first step
+
+    def collect(self, steps: int, explore: float, episodes_started: int | None = None) -> dict:
+        if episodes_started is not None:
+            self.worker.episodes_started = episodes_started
+        if self.since_sync >= self.sync_every:
+            version, weights = ray.get(self.params.latest.remote(self.worker.weights_version))
+            if weights is not None:
+                self.worker.set_weights(weights, version)
+            self.since_sync = 0
+        batch, taken, finished = self.worker.collect(steps, explore)
+        self.since_sync += taken
+        n = len(batch["reward"])
+        if n:
+            self.shard.add.remote(batch, self.worker.index)  # calls from one actor arrive in order
+        return {"worker": self.worker.index, "transitions": n, "steps": taken, "episode": finished,
+                "episodes_started": self.worker.episodes_started, "weights_version": self.worker.weights_version}
+
+
+@ray.remote(num_cpus=0)
+class Evaluator:
+    """Greedy evaluations on the validation seeds, in their own SUMO process."""
+
+    def __init__(self, cfg, obs_size: int):
+        import torch
+        torch.set_num_threads(1)
+        self.env = make_env(cfg)
+        self.policy = make_learner(cfg, obs_size)
+        self.mask_key = "action_mask" if self.policy.discrete else "route_mask"
+
+    def evaluate(self, weights: dict, seeds: list[int]):
+        self.policy.load_policy_state(weights)
+        return greedy_episodes(self.env, self.policy, self.mask_key, seeds)
+
+
+def _start_ray(cfg):
+    if ray.is_initialized():
+        return False
+    if cfg.ray_address:
+        ray.init(address=cfg.ray_address, log_to_driver=False)
+    else:
+        ray.init(num_cpus=max(os.cpu_count() or 1, cfg.workers), include_dashboard=False,
+                 log_to_driver=False, configure_logging=False)
+    return True
+
+
+def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
+    started_here = _start_ray(cfg)
+    p = run.progress
+    n_workers = cfg.workers
+    n_shards = cfg.replay_shards or n_workers
+    spec = action_spec(cfg.algo)
+    rng = np.random.default_rng([cfg.seed, 99])
+    try:
+        shards = [ReplayShard.remote(max(1, cfg.replay_capacity // n_shards), obs_size, spec,
+                                     cfg.replay == "prioritized", cfg.alpha, cfg.seed * 1000 + s)
+                  for s in range(n_shards)]
+        params = ParameterServer.remote()
+        version = 0
+        params.publish.remote(learner.policy_state(), version)
+        workers = [RemoteWorker.remote(cfg, i, shards[i % n_shards], params) for i in range(n_workers)]
+        evaluator = Evaluator.remote(cfg, obs_size) if cfg.eval_every > 0 else None
+        shard_size = np.zeros(n_shards)
+
+        def submit(i: int, first: bool = False):
+            start = p.episodes_started.get(str(i), 0) if first else None
+            ref = workers[i].collect.remote(cfg.collect_steps, exploration(cfg, i, n_workers, p.episodes), start)
+            pending[ref] = i
+
+        pending: dict = {}
+        for i in range(n_workers):
+            submit(i, first=True)
+        in_flight: deque = deque()
+        owed = 0.0
+        published_at = 0
+        while p.episodes < cfg.episodes:
+            can_learn = p.transitions >= max(cfg.learning_starts, cfg.batch_size) and owed >= 1
+            ready, _ = ray.wait(list(pending), num_returns=1, timeout=0 if can_learn else 1.0)
+            for ref in ready:
+                i = pending.pop(ref)
+                result = ray.get(ref)
+                n = result["transitions"]
+                p.transitions += n
+                p.env_steps += result["steps"]
+                key = str(i)
+                p.transitions_by_worker[key] = p.transitions_by_worker.get(key, 0) + n
+                p.episodes_started[key] = result["episodes_started"]
+                shard_size[i % n_shards] += n
+                if p.transitions >= max(cfg.learning_starts, cfg.batch_size):
+                    owed += result["steps"] * cfg.updates_per_step
+                if learner.updates > published_at:
+                    version += 1
+                    params.publish.remote(learner.policy_state(), version)
+                    published_at = learner.updates
+                if result["episode"] is not None and p.episodes < cfg.episodes:
+                    run.episode_finished(result["episode"])
+                    bar.update(1)
+                    if run.evaluation_due() and evaluator is not None:
+                        records = ray.get(evaluator.evaluate.remote(learner.policy_state(), validation_seeds(cfg)))
+                        run.record_evaluation(records, learner, obs_size)
+                    if run.checkpoint_due() or p.episodes >= cfg.episodes:
+                        run.save(learner, obs_size)
+                    bar.set_postfix(run.postfix())
+                submit(i)
+            if not can_learn:
+                continue
+            # keep PREFETCH sample requests in flight, each to a shard chosen by its size
+            while len(in_flight) < PREFETCH:
+                s = int(rng.choice(n_shards, p=shard_size / shard_size.sum()))
+                in_flight.append((s, shards[s].sample.remote(cfg.batch_size, beta(cfg, p.episodes))))
+            s, ref = in_flight.popleft()
+            batch = ray.get(ref)
+            if batch is None:  # that shard is still filling
+                continue
+            batch = {k: np.array(v) for k, v in batch.items()}  # Ray hands out read-only arrays
+            info = learner.update(batch)
+            shards[s].update_priorities.remote(batch["index"], info["td_error"])
+            run.learner_step(info)
+            owed -= 1
+        run.shard_stats = ray.get([s.stats.remote() for s in shards])
+        if p.episodes >= cfg.episodes:
+            run.save(learner, obs_size)
+    finally:
+        if started_here:
+            ray.shutdown()

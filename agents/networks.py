@@ -1,0 +1,114 @@
+"""The neural networks: a Q network (MLP, or a convolutional encoder over the local
+occupancy grid beside the MLP), and the actor and critic of DDPG and TD3.
+
+Observations arrive flat: the 46 features, followed (when the environment's
+`occupancy_patch` is on) by the occupancy grid of 2 channels x P x P cells.
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+from sumo_env import OBS_SIZE
+
+
+def mlp(sizes: list[int], out_act: nn.Module | None = None) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for i in range(len(sizes) - 1):
+        layers.append(nn.Linear(sizes[i], sizes[i + 1]))
+        if i < len(sizes) - 2:
+            layers.append(nn.ReLU())
+    if out_act is not None:
+        layers.append(out_act)
+    return nn.Sequential(*layers)
+
+
+class Encoder(nn.Module):
+    """Features -> a vector. `conv`: the occupancy grid goes through two small convolutions
+    (the paper's "model capacity" quadrant) and is joined to the feature vector."""
+
+    def __init__(self, obs_size: int, kind: str = "mlp", patch: int = 0):
+        super().__init__()
+        self.kind, self.patch = kind, patch
+        if kind == "conv":
+            if obs_size != OBS_SIZE + 2 * patch * patch:
+                raise ValueError(f"observation of {obs_size} values does not hold a {patch}x{patch} grid")
+            self.conv = nn.Sequential(
+                nn.Conv2d(2, 16, 3, padding=1), nn.ReLU(),
+                nn.Conv2d(16, 16, 3, stride=2, padding=1), nn.ReLU(), nn.Flatten())
+            with torch.no_grad():
+                conv_out = self.conv(torch.zeros(1, 2, patch, patch)).shape[1]
+            self.size = OBS_SIZE + conv_out
+        else:
+            self.size = obs_size
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        if self.kind != "conv":
+            return obs
+        grid = obs[:, OBS_SIZE:].reshape(-1, 2, self.patch, self.patch)
+        return torch.cat([obs[:, :OBS_SIZE], self.conv(grid)], dim=1)
+
+
+class QNetwork(nn.Module):
+    """Q(s, .) for every discrete action.
+
+    head="joint": one output per action (48). head="factored" (the default): a dueling head
+    over the action's parts, Q(s, speed, lane, route) = V(s) + A_speed + A_lane + A_route,
+    each advantage centred on its mean (Wang et al. 2016; Tavakoli et al. 2018). The 48
+    joint values are still what acting and the Double-DQN target use; the factoring lets
+    what is learned about a route choice hold for every speed and lane at once.
+    """
+
+    def __init__(self, obs_size: int, n_actions: int, hidden: list[int], encoder: str = "mlp", patch: int = 0,
+                 head: str = "factored", branches: tuple[int, ...] = (4, 3, 4)):
+        super().__init__()
+        self.encoder = Encoder(obs_size, encoder, patch)
+        self.kind = head
+        if head == "factored":
+            if int(np.prod(branches)) != n_actions:
+                raise ValueError(f"action branches {branches} do not make {n_actions} actions")
+            self.branches = tuple(branches)
+            self.trunk = nn.Sequential(mlp([self.encoder.size, *hidden]), nn.ReLU())
+            self.value = nn.Linear(hidden[-1], 1)
+            self.advantages = nn.ModuleList(nn.Linear(hidden[-1], k) for k in branches)
+        else:
+            self.head = mlp([self.encoder.size, *hidden, n_actions])
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        x = self.encoder(obs)
+        if self.kind != "factored":
+            return self.head(x)
+        h = self.trunk(x)
+        ones = [1] * len(self.branches)
+        q = self.value(h).reshape(len(h), *ones)
+        for k, layer in enumerate(self.advantages):
+            a = layer(h)
+            shape = list(ones)
+            shape[k] = self.branches[k]
+            q = q + (a - a.mean(dim=1, keepdim=True)).reshape(len(h), *shape)
+        return q.reshape(len(h), -1)  # index = speed * 12 + lane * 4 + route
+
+
+class Actor(nn.Module):
+    """Deterministic policy mu(s) in [-1, 1]^action_size."""
+
+    def __init__(self, obs_size: int, action_size: int, hidden: list[int], encoder: str = "mlp", patch: int = 0):
+        super().__init__()
+        self.encoder = Encoder(obs_size, encoder, patch)
+        self.head = mlp([self.encoder.size, *hidden, action_size], nn.Tanh())
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.head(self.encoder(obs))
+
+
+class Critic(nn.Module):
+    """Q(s, a) for a continuous action."""
+
+    def __init__(self, obs_size: int, action_size: int, hidden: list[int], encoder: str = "mlp", patch: int = 0):
+        super().__init__()
+        self.encoder = Encoder(obs_size, encoder, patch)
+        self.head = mlp([self.encoder.size + action_size, *hidden, 1])
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        return self.head(torch.cat([self.encoder(obs), action], dim=1)).squeeze(1)

@@ -1,0 +1,201 @@
+"""Experience replay: a uniform ring buffer and proportional prioritized replay.
+
+Transitions are stored compactly in preallocated numpy arrays: observations as float16
+(the features are normalised to a few units, so 3 significant digits are plenty), action
+masks as packed bits. Prioritized replay (Schaul et al. 2016, proportional variant) keeps
+the priorities p_i^alpha in a sum tree, so sampling and updating cost O(log n) each and
+are vectorised over the batch.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+FIELDS = ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount")
+
+
+class SumTree:
+    """A binary tree whose leaves hold priorities and whose inner nodes hold sums."""
+
+    def __init__(self, capacity: int):
+        self.capacity = int(capacity)
+        self.size = 1
+        while self.size < self.capacity:
+            self.size *= 2
+        self.tree = np.zeros(2 * self.size)
+
+    @property
+    def total(self) -> float:
+        return float(self.tree[1])
+
+    def update(self, index: np.ndarray, value: np.ndarray):
+        """Set leaves `index` to `value` and repair the sums above them."""
+        index = np.asarray(index, dtype=np.int64)
+        value = np.asarray(value, dtype=float)
+        # the last write wins for repeated indices, as in a loop
+        order = np.arange(len(index))
+        _, last = np.unique(index[::-1], return_index=True)
+        keep = order[::-1][last]
+        node = index[keep] + self.size
+        self.tree[node] = value[keep]
+        node = np.unique(node // 2)
+        while node[0] >= 1:
+            self.tree[node] = self.tree[2 * node] + self.tree[2 * node + 1]
+            if node[0] == 1:
+                break
+            node = np.unique(node // 2)
+
+    def find(self, mass: np.ndarray) -> np.ndarray:
+        """Leaf indices where the prefix sums reach `mass` (one descent per value)."""
+        mass = np.asarray(mass, dtype=float).copy()
+        node = np.ones(len(mass), dtype=np.int64)
+        while node[0] < self.size:
+            left = 2 * node
+            go_right = mass > self.tree[left]
+            mass = np.where(go_right, mass - self.tree[left], mass)
+            node = np.where(go_right, left + 1, left)
+        return np.minimum(node - self.size, self.capacity - 1)
+
+    def leaves(self, index: np.ndarray) -> np.ndarray:
+        return self.tree[np.asarray(index, dtype=np.int64) + self.size]
+
+
+class UniformReplay:
+    """A ring buffer of transitions, sampled uniformly."""
+
+    prioritized = False
+
+    def __init__(self, capacity: int, obs_size: int, mask_size: int, action_shape=(), action_dtype=np.int64,
+                 seed: int | None = None):
+        self.capacity = int(capacity)
+        self.mask_size = int(mask_size)
+        self.obs = np.zeros((self.capacity, obs_size), dtype=np.float16)
+        self.next_obs = np.zeros((self.capacity, obs_size), dtype=np.float16)
+        self.next_mask = np.zeros((self.capacity, (mask_size + 7) // 8), dtype=np.uint8)
+        self.action = np.zeros((self.capacity, *action_shape), dtype=action_dtype)
+        self.reward = np.zeros(self.capacity, dtype=np.float32)
+        self.done = np.zeros(self.capacity, dtype=np.float32)
+        self.discount = np.zeros(self.capacity, dtype=np.float32)  # gamma^n of an n-step transition
+        self.cursor = 0
+        self.count = 0
+        self.added = 0
+        self.rng = np.random.default_rng(seed)
+
+    def __len__(self):
+        return self.count
+
+    @property
+    def nbytes(self) -> int:
+        return sum(getattr(self, f).nbytes for f in FIELDS)
+
+    def add(self, batch: dict) -> np.ndarray:
+        """Store a batch of transitions (dict of arrays with a leading batch axis)."""
+        n = len(batch["reward"])
+        if n == 0:
+            return np.zeros(0, dtype=np.int64)
+        self.added += n
+        if n > self.capacity:  # only the newest fit
+            batch = {k: v[-self.capacity:] for k, v in batch.items()}
+            n = self.capacity
+        index = (self.cursor + np.arange(n)) % self.capacity
+        self.obs[index] = batch["obs"]
+        self.next_obs[index] = batch["next_obs"]
+        self.next_mask[index] = np.packbits(np.asarray(batch["next_mask"], dtype=bool), axis=1)
+        self.action[index] = batch["action"]
+        self.reward[index] = batch["reward"]
+        self.done[index] = batch["done"]
+        self.discount[index] = batch["discount"]
+        self.cursor = int((self.cursor + n) % self.capacity)
+        self.count = min(self.count + n, self.capacity)
+        return index
+
+    def _gather(self, index: np.ndarray) -> dict:
+        return {
+            "obs": self.obs[index].astype(np.float32),
+            "action": self.action[index],
+            "reward": self.reward[index],
+            "next_obs": self.next_obs[index].astype(np.float32),
+            "next_mask": np.unpackbits(self.next_mask[index], axis=1, count=self.mask_size).astype(bool),
+            "done": self.done[index],
+            "discount": self.discount[index],
+            "index": index,
+        }
+
+    def sample(self, batch_size: int, beta: float = 0.0) -> dict:
+        index = self.rng.integers(0, self.count, size=batch_size)
+        batch = self._gather(index)
+        batch["weight"] = np.ones(batch_size, dtype=np.float32)
+        return batch
+
+    def update_priorities(self, index, td_error):
+        """Uniform replay has no priorities."""
+
+    def state(self) -> dict:
+        """Everything needed to rebuild the buffer exactly (for checkpoints)."""
+        keep = {f: getattr(self, f)[: self.count].copy() for f in FIELDS}
+        return {"fields": keep, "cursor": self.cursor, "count": self.count, "added": self.added,
+                "rng": self.rng.bit_generator.state}
+
+    def load_state(self, state: dict):
+        for f, arr in state["fields"].items():
+            getattr(self, f)[: len(arr)] = arr
+        self.cursor, self.count, self.added = state["cursor"], state["count"], state["added"]
+        self.rng.bit_generator.state = state["rng"]
+
+
+class PrioritizedReplay(UniformReplay):
+    """Proportional prioritized replay: P(i) = p_i^alpha / sum p^alpha, p_i = |delta_i| + eps,
+    with importance weights w_i = (N P(i))^-beta / max w. New transitions get the highest
+    priority seen so far, so each is replayed at least about once."""
+
+    prioritized = True
+
+    def __init__(self, capacity: int, obs_size: int, mask_size: int, action_shape=(), action_dtype=np.int64,
+                 alpha: float = 0.6, eps: float = 1e-3, seed: int | None = None):
+        super().__init__(capacity, obs_size, mask_size, action_shape, action_dtype, seed)
+        self.alpha, self.eps = float(alpha), float(eps)
+        self.tree = SumTree(self.capacity)
+        self.max_priority = 1.0
+
+    def add(self, batch: dict) -> np.ndarray:
+        index = super().add(batch)
+        if len(index):
+            self.tree.update(index, np.full(len(index), self.max_priority ** self.alpha))
+        return index
+
+    def sample(self, batch_size: int, beta: float = 0.4) -> dict:
+        total = self.tree.total
+        # stratified: one draw from each of batch_size equal slices of the total mass
+        edges = np.arange(batch_size) * (total / batch_size)
+        mass = edges + self.rng.random(batch_size) * (total / batch_size)
+        index = self.tree.find(np.minimum(mass, total * (1 - 1e-12)))
+        index = np.minimum(index, self.count - 1)
+        batch = self._gather(index)
+        prob = self.tree.leaves(index) / total
+        weight = (self.count * np.maximum(prob, 1e-12)) ** (-beta)
+        batch["weight"] = (weight / weight.max()).astype(np.float32)
+        return batch
+
+    def update_priorities(self, index, td_error):
+        p = np.abs(np.asarray(td_error, dtype=float)) + self.eps
+        self.max_priority = max(self.max_priority, float(p.max()))
+        self.tree.update(index, p ** self.alpha)
+
+    def state(self) -> dict:
+        s = super().state()
+        s["priorities"] = self.tree.leaves(np.arange(self.count))
+        s["max_priority"] = self.max_priority
+        return s
+
+    def load_state(self, state: dict):
+        super().load_state(state)
+        self.tree = SumTree(self.capacity)
+        if self.count:
+            self.tree.update(np.arange(self.count), state["priorities"])
+        self.max_priority = state["max_priority"]
+
+
+def make_replay(prioritized: bool, capacity: int, obs_size: int, mask_size: int, action_shape=(),
+                action_dtype=np.int64, alpha: float = 0.6, seed: int | None = None) -> UniformReplay:
+    if prioritized:
+        return PrioritizedReplay(capacity, obs_size, mask_size, action_shape, action_dtype, alpha=alpha, seed=seed)
+    return UniformReplay(capacity, obs_size, mask_size, action_shape, action_dtype, seed=seed)

@@ -1,0 +1,188 @@
+"""A rollout worker: one environment (one SUMO process), a copy of the policy, and its own
+exploration level. The same class runs in the trainer's process (`--workers 0`) and inside
+a Ray actor (`agents.distributed`).
+
+Every robot's step is one transition (s, a, r, s', mask(s'), done) in the shared pool:
+centralised training on everyone's experience, decentralised execution on each robot's own
+observation. `done` is 1 only when a robot's task ended (delivered, collided, timed out);
+an episode cut at max_time is a truncation, and its last transition still bootstraps.
+With `n_step` > 1 the transitions are n-step ones (as in Ape-X): the reward is the
+discounted sum of the next n rewards and `discount` is gamma^n (fewer steps at a task's end).
+"""
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+import pandas as pd
+
+import sumo_env
+from agents.algorithms import action_type, make_learner
+
+TRAIN_SEED_STRIDE = 1_000_000   # training episode seeds: seed * 10^6 + worker * 10^5 + k
+VALIDATION_SEED_BASE = 1_500_000_000  # greedy evaluations during training
+TEST_SEED_BASE = 2_000_000_000        # `agents.evaluate`: never seen in training
+
+
+def train_seed(cfg_seed: int, worker: int, k: int) -> int:
+    return cfg_seed * TRAIN_SEED_STRIDE + worker * 100_000 + k
+
+
+def make_env(cfg, **overrides):
+    options = dict(layout=cfg.layout, num_robots=cfg.robots, safety=cfg.safety, reward=cfg.reward,
+                   obstacles=cfg.obstacles, allocator=cfg.allocator,
+                   action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch)
+    options.update(overrides)
+    return sumo_env.parallel_env(**options)
+
+
+def stack(observations: dict, agents: list, key: str):
+    return np.stack([observations[a][key] for a in agents])
+
+
+def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int) -> dict:
+    """One row of the metrics CSV from the environment's per-robot episode records."""
+    delivered = records[records["success"]]
+    return {
+        "robots": len(records),
+        "success_rate": float(records["success"].mean()),
+        "collisions": int(records["collision"].sum()),
+        "timeouts": int(records["timed_out"].sum()),
+        "completion_time": float(delivered["completion_time"].mean()) if len(delivered) else float("nan"),
+        "fleet_completion_time": float(records["completion_time"].max()) if len(delivered) == len(records) else float("nan"),
+        "idle_time": float(records["idle_time"].mean()),
+        "reward_per_step": reward_sum / max(robot_steps, 1),
+        "robot_steps": robot_steps,
+    }
+
+
+FIELDS = ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount")
+
+
+class NStepAccumulator:
+    """Turns each robot's one-step experience into n-step transitions
+    (s_t, a_t, sum_{k<m} gamma^k r_{t+k}, s_{t+m}, mask(s_{t+m}), done, gamma^m), m = n,
+    or the steps left when the robot's task ends."""
+
+    def __init__(self, n: int, gamma: float):
+        self.n, self.gamma = n, gamma
+        self.pending: dict[str, deque] = {}
+
+    def clear(self):
+        self.pending.clear()
+
+    def step(self, agents, obs, actions, rewards, next_obs, next_mask, done, ended, out: dict):
+        for k, agent in enumerate(agents):
+            q = self.pending.setdefault(agent, deque())
+            q.append((obs[k], actions[k], rewards[k]))
+            if len(q) < self.n and not ended[k]:
+                continue
+            while q:
+                ret = sum(r * self.gamma ** j for j, (_, _, r) in enumerate(q))
+                o, a, _ = q[0]
+                for key, value in (("obs", o), ("action", a), ("reward", ret), ("next_obs", next_obs[k]),
+                                   ("next_mask", next_mask[k]), ("done", done[k]),
+                                   ("discount", self.gamma ** len(q))):
+                    out[key].append(value)
+                q.popleft()
+                if not ended[k]:
+                    break
+            if ended[k]:
+                del self.pending[agent]
+
+
+class RolloutWorker:
+    def __init__(self, cfg, index: int = 0, explore: float | None = None):
+        self.cfg, self.index = cfg, index
+        self.env = make_env(cfg)
+        self.mask_key = "action_mask" if action_type(cfg.algo) == "discrete" else "route_mask"
+        obs_size = self.env.observation_space(self.env.possible_agents[0])["observation"].shape[0]
+        self.policy = make_learner(cfg, obs_size)
+        self.obs_size = obs_size
+        self.explore = explore          # None: the trainer sets it per call (linear schedule)
+        self.rng = np.random.default_rng([cfg.seed, index, 7])
+        self.episodes_started = 0
+        self.observations = None
+        self.weights_version = -1
+        self.nstep = NStepAccumulator(cfg.n_step, cfg.gamma)
+
+    # ------------------------------------------------------------------ parameters
+    def set_weights(self, state: dict, version: int):
+        self.policy.load_policy_state(state)
+        self.weights_version = version
+
+    # ------------------------------------------------------------------ collecting
+    def _start_episode(self):
+        self.seed = train_seed(self.cfg.seed, self.index, self.episodes_started)
+        self.episodes_started += 1
+        self.observations, _ = self.env.reset(seed=self.seed)
+        self.nstep.clear()
+        self.reward_sum, self.robot_steps, self.sim_steps = 0.0, 0, 0
+
+    def collect(self, steps: int, explore: float | None = None):
+        """Run up to `steps` environment steps, stopping early at the end of an episode.
+
+        Returns (transitions as a dict of arrays, environment steps taken, summary of the
+        finished episode or None).
+        """
+        eps = self.explore if explore is None else explore
+        if self.observations is None:
+            self._start_episode()
+        parts = {k: [] for k in FIELDS}
+        finished = None
+        taken = 0
+        for _ in range(steps):
+            taken += 1
+            agents = list(self.observations)
+            obs = stack(self.observations, agents, "observation")
+            actions = self.policy.act(obs, stack(self.observations, agents, self.mask_key), eps, self.rng)
+            next_obs, rewards, terms, truncs, _ = self.env.step(dict(zip(agents, actions)))
+            reward = np.array([rewards[a] for a in agents], dtype=np.float32)
+            done = np.array([terms[a] for a in agents], dtype=np.float32)
+            ended = [terms[a] or truncs[a] for a in agents]
+            self.nstep.step(agents, obs, actions, reward, stack(next_obs, agents, "observation"),
+                            stack(next_obs, agents, self.mask_key), done, ended, parts)
+            self.reward_sum += float(reward.sum())
+            self.robot_steps += len(agents)
+            self.sim_steps += 1
+            self.observations = {a: next_obs[a] for a in self.env.agents}
+            if not self.env.agents:
+                records = pd.DataFrame(self.env.episode_records())
+                finished = {"worker": self.index, "seed": self.seed, "explore": eps, "sim_steps": self.sim_steps,
+                            **episode_summary(records, self.reward_sum, self.robot_steps)}
+                self.observations = None
+                break
+        batch = {k: np.asarray(v) for k, v in parts.items()}
+        return batch, taken, finished
+
+    # ------------------------------------------------------------------ evaluating
+    def evaluate(self, seeds) -> pd.DataFrame:
+        """Greedy episodes on `seeds`: one row per robot (the environment's episode record).
+        Abandons any episode in progress (call it between episodes)."""
+        self.observations = None
+        self.nstep.clear()
+        return greedy_episodes(self.env, self.policy, self.mask_key, seeds)
+
+    def close(self):
+        self.env.close()
+
+
+def greedy_episodes(env, policy, mask_key: str, seeds) -> pd.DataFrame:
+    rows = []
+    rng = np.random.default_rng(0)
+    for seed in seeds:
+        observations, _ = env.reset(seed=int(seed))
+        reward_sum, robot_steps = 0.0, 0
+        while env.agents:
+            agents = list(observations)
+            actions = policy.act(stack(observations, agents, "observation"), stack(observations, agents, mask_key),
+                                 0.0, rng)
+            observations, rewards, *_ = env.step(dict(zip(agents, actions)))
+            reward_sum += sum(rewards.values())
+            robot_steps += len(agents)
+            observations = {a: observations[a] for a in env.agents}
+        records = pd.DataFrame(env.episode_records())
+        records.insert(0, "seed", int(seed))
+        records["reward_per_step"] = reward_sum / max(robot_steps, 1)
+        rows.append(records)
+    return pd.concat(rows, ignore_index=True)

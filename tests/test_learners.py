@@ -1,0 +1,184 @@
+"""The learners' update rules on hand-made batches: Double-DQN's target, the action mask,
+DDPG and TD3 changing their policy, checkpoints round-tripping."""
+import numpy as np
+import pytest
+import torch
+
+from agents import checkpoint
+from agents.algorithms import make_learner
+from agents.config import make_config
+from sumo_env.actions import CONTINUOUS_SIZE, N_ACTIONS
+
+OBS = 46
+
+
+def batch(n=32, seed=0, discrete=True, mask_fill=True):
+    rng = np.random.default_rng(seed)
+    return {"obs": rng.normal(size=(n, OBS)).astype(np.float32),
+            "action": (rng.integers(0, N_ACTIONS, n) if discrete
+                       else rng.uniform(-1, 1, (n, CONTINUOUS_SIZE)).astype(np.float32)),
+            "reward": rng.normal(size=n).astype(np.float32),
+            "next_obs": rng.normal(size=(n, OBS)).astype(np.float32),
+            "next_mask": np.full((n, N_ACTIONS if discrete else 4), mask_fill),
+            "done": np.zeros(n, dtype=np.float32), "discount": np.full(n, 0.99, dtype=np.float32),
+            "weight": np.ones(n, dtype=np.float32)}
+
+
+class FixedQ(torch.nn.Module):
+    """Q(s, .) = a fixed row, whatever s: lets a test read off the target."""
+
+    def __init__(self, row):
+        super().__init__()
+        self.row = torch.nn.Parameter(torch.tensor(row, dtype=torch.float32))
+
+    def forward(self, obs):
+        return self.row.expand(len(obs), -1)
+
+
+def dqn_target(double: bool, mask):
+    cfg = make_config(overrides={"algo": "ddqn" if double else "dqn", "gamma": 0.5})
+    learner = make_learner(cfg, OBS)
+    online = np.zeros(N_ACTIONS)
+    online[5], online[7] = 10.0, 1.0      # online net prefers action 5, then 7
+    target = np.zeros(N_ACTIONS)
+    target[5], target[7], target[9] = 2.0, 4.0, 100.0
+    learner.q, learner.q_target = FixedQ(online), FixedQ(target)
+    b = batch(1)
+    b["reward"][:] = 0.0
+    b["discount"][:] = cfg.gamma
+    b["next_mask"] = mask[None, :]
+    # y = r + gamma * value of s'; read it back through the TD error with Q(s, a) = online[a]
+    b["action"][:] = 0
+    info = learner.update(b)
+    return float(info["td_error"][0]) / cfg.gamma  # |y - 0| / gamma
+
+
+def test_double_dqn_scores_the_online_choice_with_the_target_net():
+    mask = np.ones(N_ACTIONS, dtype=bool)
+    mask[9] = False                       # the target's best action is not allowed
+    assert dqn_target(double=True, mask=mask) == pytest.approx(2.0)   # Q_target(s', argmax Q_online) = Q_target[5]
+    assert dqn_target(double=False, mask=mask) == pytest.approx(4.0)  # max over allowed of Q_target = [7]
+
+
+def test_the_mask_binds_in_the_target_and_when_acting():
+    mask = np.ones(N_ACTIONS, dtype=bool)
+    mask[5] = False                       # online favourite masked: next best online is 7
+    assert dqn_target(double=True, mask=mask) == pytest.approx(4.0)
+    learner = make_learner(make_config(), OBS)
+    rng = np.random.default_rng(0)
+    obs = np.random.default_rng(1).normal(size=(200, OBS)).astype(np.float32)
+    allowed = np.zeros((200, N_ACTIONS), dtype=np.int8)
+    allowed[:, [3, 17, 40]] = 1
+    for eps in (0.0, 0.5, 1.0):
+        assert set(learner.act(obs, allowed, eps, rng)) <= {3, 17, 40}
+
+
+def test_terminal_transitions_do_not_bootstrap():
+    learner = make_learner(make_config(overrides={"gamma": 0.9}), OBS)
+    learner.q, learner.q_target = FixedQ(np.zeros(N_ACTIONS)), FixedQ(np.full(N_ACTIONS, 50.0))
+    b = batch(2)
+    b["reward"][:] = 1.0
+    b["discount"][:] = 0.9
+    b["done"][:] = [1.0, 0.0]
+    info = learner.update(b)
+    np.testing.assert_allclose(info["td_error"], [1.0, 1.0 + 0.9 * 50.0], rtol=1e-5)
+
+
+def test_soft_target_update_moves_by_tau():
+    learner = make_learner(make_config(overrides={"tau": 0.25}), OBS)
+    before = [p.detach().clone() for p in learner.q_target.parameters()]
+    learner.update(batch())
+    for t, o, b in zip(learner.q_target.parameters(), learner.q.parameters(), before):
+        torch.testing.assert_close(t, b + 0.25 * (o.detach() - b))
+
+
+def test_dqn_hard_copies_its_target_every_period():
+    learner = make_learner(make_config(overrides={"algo": "dqn", "target_period": 3}), OBS)
+    assert learner.cfg.target_update == "hard" and learner.cfg.replay == "uniform"
+    first = [p.detach().clone() for p in learner.q_target.parameters()]
+    for _ in range(2):
+        learner.update(batch())
+    assert all(torch.equal(a, b) for a, b in zip(first, learner.q_target.parameters()))
+    learner.update(batch())
+    assert all(torch.equal(a, b) for a, b in zip(learner.q.parameters(), learner.q_target.parameters()))
+
+
+@pytest.mark.parametrize("algo", ["ddpg", "td3"])
+def test_actor_critic_updates_change_the_policy(algo):
+    torch.manual_seed(0)
+    learner = make_learner(make_config(overrides={"algo": algo}), OBS)
+    obs = batch(16, seed=5, discrete=False)["obs"]
+    before = learner.act(obs, np.ones((16, 4)), 0.0, np.random.default_rng(0))
+    for k in range(6):
+        info = learner.update(batch(64, seed=k, discrete=False))
+        assert np.isfinite(info["loss"]) and info["td_error"].shape == (64,)
+    after = learner.act(obs, np.ones((16, 4)), 0.0, np.random.default_rng(0))
+    assert after.shape == (16, CONTINUOUS_SIZE) and np.abs(after).max() <= 1.0
+    assert np.abs(after - before).max() > 1e-4
+    assert len(learner.critics) == (2 if algo == "td3" else 1)
+
+
+def test_td3_delays_its_actor():
+    learner = make_learner(make_config(overrides={"algo": "td3", "policy_delay": 3}), OBS)
+    start = [p.detach().clone() for p in learner.actor.parameters()]
+    learner.update(batch(32, discrete=False))
+    learner.update(batch(32, seed=1, discrete=False))
+    assert all(torch.equal(a, b) for a, b in zip(start, learner.actor.parameters()))
+    learner.update(batch(32, seed=2, discrete=False))
+    assert not all(torch.equal(a, b) for a, b in zip(start, learner.actor.parameters()))
+
+
+@pytest.mark.parametrize("algo", ["ddqn", "td3"])
+def test_checkpoint_round_trip_gives_the_same_greedy_actions(tmp_path, algo):
+    cfg = make_config(overrides={"algo": algo})
+    learner = make_learner(cfg, OBS)
+    for k in range(3):
+        learner.update(batch(32, seed=k, discrete=algo == "ddqn"))
+    path = tmp_path / "c.pt"
+    checkpoint.save(path, cfg=cfg.to_dict(), obs_size=OBS, learner_state=learner.state_dict(), progress={})
+    payload = checkpoint.load(path, obs_size=OBS, algo=algo)
+    other = make_learner(make_config(payload["config"]), OBS)
+    other.load_state_dict(payload["learner"])
+    obs = batch(50, seed=9)["obs"]
+    mask = np.ones((50, N_ACTIONS if algo == "ddqn" else 4), dtype=np.int8)
+    rng = np.random.default_rng(0)
+    np.testing.assert_array_equal(learner.act(obs, mask, 0.0, rng), other.act(obs, mask, 0.0, rng))
+    assert not list(tmp_path.glob(".*.tmp"))  # the temporary file was renamed away
+
+
+def test_bad_checkpoints_are_refused_in_one_line(tmp_path):
+    cfg = make_config()
+    learner = make_learner(cfg, OBS)
+    good = tmp_path / "good.pt"
+    checkpoint.save(good, cfg=cfg.to_dict(), obs_size=OBS, learner_state=learner.policy_state(), progress={},
+                    policy_only=True)
+    truncated = tmp_path / "truncated.pt"
+    truncated.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    garbage = tmp_path / "garbage.pt"
+    garbage.write_bytes(b"not a checkpoint at all")
+    cases = [(tmp_path / "missing.pt", {}, "does not exist"),
+             (truncated, {}, "truncated or corrupt"),
+             (garbage, {}, "truncated or corrupt"),
+             (good, {"obs_size": OBS + 162}, "expects observations of 46 values"),
+             (good, {"algo": "td3"}, "holds a ddqn learner"),
+             (good, {"need_full": True}, "cannot resume")]
+    for path, kwargs, words in cases:
+        with pytest.raises(checkpoint.CheckpointError) as e:
+            checkpoint.load(path, **kwargs)
+        assert words in str(e.value) and "\n" not in str(e.value)
+
+
+def test_conv_encoder_reads_the_occupancy_grid():
+    cfg = make_config(overrides={"occupancy_patch": 9, "encoder": "conv"})
+    size = OBS + 2 * 81
+    learner = make_learner(cfg, size)
+    b = batch(16)
+    for key in ("obs", "next_obs"):
+        b[key] = np.concatenate([b[key], np.zeros((16, 162), dtype=np.float32)], axis=1)
+    assert np.isfinite(learner.update(b)["loss"])
+    obs = b["obs"][:1].copy()
+    with torch.no_grad():
+        empty = learner.q(torch.as_tensor(obs))
+        obs[0, OBS + 40] = 1.0  # a robot in the middle of the grid
+        occupied = learner.q(torch.as_tensor(obs))
+    assert not torch.allclose(empty, occupied)

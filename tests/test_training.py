@@ -1,0 +1,126 @@
+"""Training end to end on real SUMO runs: learning the tiny floor, the Ray runner with two
+workers and two shards, resuming, the command lines and their errors."""
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from agents import checkpoint, train
+from agents.config import ConfigError, make_config, read_config_file
+from agents.worker import NStepAccumulator
+
+TINY = ["--layout", "tiny", "--robots", "1", "--quiet"]
+
+
+def run_train(*args):
+    return train.main([*TINY, *args])
+
+
+def test_double_dqn_learns_the_tiny_floor(tmp_path):
+    """One robot on the 3 x 3 floor: a random policy never delivers (0 of 40 episodes);
+    after a short training the greedy policy delivers on most validation seeds."""
+    out = tmp_path / "run"
+    code = run_train("--episodes", "60", "--out", str(out), "--seed", "1",
+                     "--set", "learning_starts=500", "--set", "explore_episodes=25",
+                     "--set", "eval_every=20", "--set", "eval_episodes=10")
+    assert code == 0
+    evals = pd.read_csv(out / "eval.csv")
+    assert evals["success_rate"].iloc[-1] >= 0.6, evals.to_string()
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert list(metrics["episode"]) == list(range(1, 61))
+    assert (out / "checkpoint.pt").is_file() and (out / "policy.pt").is_file()
+    best = checkpoint.load(out / "best_policy.pt")
+    assert best["progress"]["best_eval"][0] == evals["success_rate"].max()
+
+
+def test_ray_runner_two_workers_two_shards(tmp_path):
+    out = tmp_path / "ray"
+    code = run_train("--episodes", "4", "--workers", "2", "--out", str(out),
+                     "--set", "replay_shards=2", "--set", "learning_starts=100", "--set", "eval_every=0",
+                     "--set", "collect_steps=50")
+    assert code == 0
+    payload = checkpoint.load(out / "checkpoint.pt")
+    by_worker = payload["progress"]["transitions_by_worker"]
+    assert set(by_worker) == {"0", "1"} and min(by_worker.values()) > 0
+    assert payload["progress"]["updates"] > 0
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert list(metrics["episode"]) == [1, 2, 3, 4]
+    assert set(metrics["worker"]) == {0, 1}
+    # each worker explores with its own Ape-X epsilon: 0.4 and 0.4^8
+    assert sorted(set(metrics["explore"].round(6))) == [round(0.4 ** 8, 6), 0.4]
+
+
+def test_resume_continues_without_duplicate_episodes(tmp_path):
+    out = tmp_path / "resume"
+    assert run_train("--episodes", "3", "--out", str(out), "--set", "checkpoint_every=1",
+                     "--set", "eval_every=0", "--set", "learning_starts=100") == 0
+    assert run_train("--episodes", "3", "--out", str(out)) == 2  # already a run there: refused
+    assert run_train("--episodes", "5", "--out", str(out), "--resume") == 0
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert list(metrics["episode"]) == [1, 2, 3, 4, 5]
+    assert metrics["seed"].is_unique  # the resumed run went on to new training seeds
+    assert checkpoint.load(out / "checkpoint.pt")["progress"]["episodes"] == 5
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--algo", "ppo"], "invalid choice"),
+    (["--set", "lr=-1"], "lr=-1.0 is out of range"),
+    (["--set", "gama=0.9"], "unknown config key 'gama'"),
+    (["--set", "batch_size=many"], "batch_size='many' must be a whole number"),
+    (["--set", "replay=huge"], "replay='huge' is unknown"),
+    (["--set", "encoder=conv"], "needs the occupancy grid"),
+    (["--robots", "0"], "robots=0 is out of range"),
+    (["--robots", "500"], "has only"),
+    (["--layout", "nowhere"], "nowhere"),
+    (["--set", "noequals"], "KEY=VALUE"),
+    (["--resume"], "--resume needs --out"),
+])
+def test_bad_training_options_fail_in_one_line(tmp_path, args, words):
+    out = tmp_path / "bad"
+    cmd = [sys.executable, "-m", "agents.train", "--layout", "tiny", "--quiet", "--out", str(out), *args]
+    if "--resume" in args:
+        cmd.remove("--out")
+        cmd.remove(str(out))
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    lines = [line for line in proc.stderr.strip().splitlines() if line.strip()]
+    assert words in lines[-1], proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not out.exists()
+
+
+def test_config_file_values_and_errors(tmp_path):
+    good = tmp_path / "good.yaml"
+    good.write_text("algo: td3\nbatch_size: 64\nhidden: [32, 32]\n")
+    cfg = make_config(read_config_file(good), {"lr": "0.0005"})
+    assert (cfg.algo, cfg.batch_size, cfg.hidden, cfg.lr) == ("td3", 64, [32, 32], 0.0005)
+    assert cfg.optimizer == "adam"  # TD3's own default
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("algo: [unclosed\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        read_config_file(bad)
+    with pytest.raises(ConfigError, match="does not exist"):
+        read_config_file(tmp_path / "missing.yaml")
+    listing = tmp_path / "list.yaml"
+    listing.write_text("- 1\n- 2\n")
+    with pytest.raises(ConfigError, match="mapping"):
+        read_config_file(listing)
+
+
+def test_n_step_returns_sum_discounted_rewards_and_stop_at_the_task_end():
+    acc = NStepAccumulator(3, 0.5)
+    out = {k: [] for k in ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount")}
+    for t in range(5):
+        ended = [t == 4]
+        acc.step(["A"], np.array([[t]]), np.array([t]), np.array([1.0 + t]), np.array([[t + 1]]),
+                 np.ones((1, 2)), np.array([float(ended[0])]), ended, out)
+    # t=0..2 -> first transition once three rewards are in: 1 + 0.5 * 2 + 0.25 * 3
+    assert out["reward"][0] == pytest.approx(1 + 1 + 0.75)
+    assert out["discount"][0] == pytest.approx(0.125) and out["next_obs"][0][0] == 3
+    # at the task end the last three starts are flushed with shorter horizons
+    assert [o[0] for o in out["obs"]] == [0, 1, 2, 3, 4]
+    assert out["reward"][-1] == pytest.approx(5.0) and out["discount"][-1] == pytest.approx(0.5)
+    assert out["reward"][-2] == pytest.approx(4 + 0.5 * 5) and out["done"][-1] == 1.0
+    assert not acc.pending
