@@ -57,12 +57,12 @@ class TrainConfig:
     alpha: float = 0.6
     beta_start: float = 0.4           # importance-sampling exponent, annealed to 1
     learning_starts: int = 2_000      # transitions stored before the first update
-    updates_per_step: float = 1.0     # learner updates per environment step (all robots)
+    updates_per_step: float = 0.5     # learner updates per environment step (all robots)
     # exploration
     exploration: str = "auto"         # auto: linear with one worker, apex with several
     explore_start: float = 1.0        # epsilon (DQN family) or action-noise std (DDPG/TD3)
     explore_final: float = 0.02
-    explore_episodes: int = 100       # linear schedule length
+    explore_episodes: int = 20        # linear schedule length
     apex_base: float = 0.4            # Ape-X: eps_i = base^(1 + 7 i / (N - 1))
     # DDPG / TD3
     actor_lr: float = 0.0003

@@ -27,7 +27,7 @@ from networks.layout import LayoutError, load_layout
 from sumo_env import actions as act
 from sumo_env import rewards as rw
 from sumo_env.floor import Floor, Routes
-from sumo_env.observation import headings, nearest_per_quadrant, occupancy_grid, to_frame
+from sumo_env.observation import headings, junction_foes, nearest_per_quadrant, occupancy_grid, to_frame
 from sumo_env.tasks import ALLOCATORS, allocate, make_tasks
 
 SAFETY = ("none", "shield")
@@ -43,6 +43,7 @@ OBS_FEATURES = (
     + [f"route_detour_{d}" for d in ("north", "east", "south", "west")] + ["route_distance"]
     + ["heading_east", "heading_north", "speed", "acceleration", "lane", "loaded", "docking",
        "dwelling", "edge_remaining", "time_left"]
+    + ["junction_distance", "junction_foe_eta_gap", "junction_foe_distance", "junction_foe_side"]
 )
 OBS_SIZE = len(OBS_FEATURES)
 
@@ -568,12 +569,23 @@ class AGVFleetEnv(ParallelEnv):
             np.clip((fl.length[edge] - pos) / self.layout.spacing, 0, FAR),
             np.clip((deadline - self.time) / deadline, -1, 1),
         ], axis=1)
+        # who else is heading for the junction ahead, from another aisle (or is on it)
+        internal = st["internal"][idx]
+        j_dist = np.where(internal, 0.0, fl.length[edge] - pos)
+        approach = np.where(internal, -1 - idx, edge)
+        eta = np.minimum(j_dist / np.maximum(st["speed"][idx], 0.1), 600.0)
+        gap, foe_d, side = junction_foes(np.where(internal, fl.from_node[edge], fl.to_node[edge]), approach,
+                                         fl.direction[edge], eta, j_dist)
+        sp = self.layout.spacing
+        junction = np.stack([np.clip(j_dist / sp, 0, FAR),
+                             np.where(np.isfinite(gap), np.clip(gap / 10.0, -FAR, FAR), FAR),
+                             np.where(np.isfinite(foe_d), np.clip(foe_d / sp, 0, FAR), FAR), side], axis=1)
         vec = np.concatenate([
             robot_f.reshape(len(idx), -1), obst_f.reshape(len(idx), -1),
             np.stack([np.where(tdist > 0, tx / np.maximum(tdist, 1e-9), 1.0),
                       np.where(tdist > 0, ty / np.maximum(tdist, 1e-9), 0.0),
                       np.clip(tdist / scale, 0, FAR)], axis=1),
-            detour, norm_route(direct)[:, None], own,
+            detour, norm_route(direct)[:, None], own, junction,
         ], axis=1).astype(np.float32)
         if self.occupancy_patch:
             # the local occupancy grid (robots, obstacles), flattened after the features

@@ -66,6 +66,10 @@ class Floor:
                 crossing = min(net.getLane(c.getViaLaneID()).getLength() for c in conns if c.getViaLaneID())
                 self.out[i, d], self.via[i, d] = j, crossing
         self.direction = np.array([self._direction(e) for e in edges], dtype=np.int64)
+        nodes = sorted({e.getToNode().getID() for e in edges} | {e.getFromNode().getID() for e in edges})
+        node_index = {nid: k for k, nid in enumerate(nodes)}
+        self.from_node = np.array([node_index[e.getFromNode().getID()] for e in edges], dtype=np.int64)
+        self.to_node = np.array([node_index[e.getToNode().getID()] for e in edges], dtype=np.int64)
         self.lane_shapes = {e.getID(): [np.array(l.getShape()) for l in e.getLanes()] for e in edges}
         xs = [xy for e in edges for xy in e.getShape()]
         self.bounds = (np.min(xs, axis=0), np.max(xs, axis=0))

@@ -103,3 +103,43 @@ def occupancy_grid(pos, heading, other_pos, patch: int, cell: float, same_set: b
     inside = (col >= 0) & (col < patch) & (row >= 0) & (row < patch)
     grid[i[inside], row[inside], col[inside]] = 1.0
     return grid
+
+
+def junction_foes(junction, approach, direction, eta, distance):
+    """For each robot, the most pressing other robot heading for the same junction from
+    another aisle (or already on it): the one whose arrival time is closest to its own.
+
+    junction, approach, direction: (n,) int arrays: the next junction, the edge a robot
+    arrives by (unique per robot when it is on the junction already) and its compass
+    direction (0 N, 1 E, 2 S, 3 W); eta, distance: (n,) seconds and metres to the junction.
+    Returns (eta_gap, foe_distance, side), each (n,): the foe's arrival minus our own in s
+    (inf if no foe), its distance to the junction in m (inf if none), and +1 if it comes from
+    our right, -1 from our left, 0 from ahead or none. Pairs are formed within each
+    junction's group only, so the cost grows with the robots that meet, not with n^2.
+    """
+    n = len(junction)
+    gap, foe_d, side = np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
+    if n < 2:
+        return gap, foe_d, side
+    order = np.argsort(junction, kind="stable")
+    sj = junction[order]
+    starts = np.flatnonzero(np.r_[True, sj[1:] != sj[:-1]])
+    sizes = np.diff(np.r_[starts, n])
+    group = np.repeat(np.arange(len(starts)), sizes)
+    reps = sizes[group]
+    a = np.repeat(np.arange(n), reps)
+    b = starts[group[a]] + np.arange(len(a)) - np.repeat(np.cumsum(reps) - reps, reps)
+    i, j = order[a], order[b]
+    keep = approach[i] != approach[j]
+    i, j = i[keep], j[keep]
+    if len(i) == 0:
+        return gap, foe_d, side
+    g = eta[j] - eta[i]
+    first = np.lexsort((np.abs(g), i))
+    first = first[np.unique(i[first], return_index=True)[1]]
+    ri = i[first]
+    gap[ri] = g[first]
+    foe_d[ri] = distance[j[first]]
+    rel = (direction[j[first]] - direction[ri]) % 4
+    side[ri] = np.where(rel == 3, 1.0, np.where(rel == 1, -1.0, 0.0))
+    return gap, foe_d, side

@@ -9,7 +9,7 @@ from agents.algorithms import make_learner
 from agents.config import make_config
 from sumo_env.actions import CONTINUOUS_SIZE, N_ACTIONS
 
-OBS = 46
+from sumo_env import OBS_SIZE as OBS  # noqa: E402
 
 
 def batch(n=32, seed=0, discrete=True, mask_fill=True):
@@ -159,7 +159,7 @@ def test_bad_checkpoints_are_refused_in_one_line(tmp_path):
     cases = [(tmp_path / "missing.pt", {}, "does not exist"),
              (truncated, {}, "truncated or corrupt"),
              (garbage, {}, "truncated or corrupt"),
-             (good, {"obs_size": OBS + 162}, "expects observations of 46 values"),
+             (good, {"obs_size": OBS + 162}, f"expects observations of {OBS} values"),
              (good, {"algo": "td3"}, "holds a ddqn learner"),
              (good, {"need_full": True}, "cannot resume")]
     for path, kwargs, words in cases:

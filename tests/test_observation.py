@@ -54,3 +54,22 @@ def test_environment_appends_the_grid_to_the_features(make_env):
     assert env.observation_space("A")["observation"].shape == vec.shape
     grids = np.stack([o["observation"][OBS_SIZE:] for o in obs.values()])
     assert set(np.unique(grids)) <= {0.0, 1.0} and grids.sum() > 0  # a 36 m square around each robot: neighbours show
+
+
+def test_junction_foes_pick_the_closest_arrival_from_another_aisle():
+    from sumo_env.observation import junction_foes
+    # junction 7: robot 0 arrives eastbound in 5 s, robot 1 northbound in 6 s (from 0's right),
+    # robot 2 behind robot 0 on the same aisle (not a foe), robot 3 southbound in 20 s;
+    # robot 4 alone at junction 9
+    junction = np.array([7, 7, 7, 7, 9])
+    approach = np.array([10, 11, 10, 12, 13])
+    direction = np.array([1, 0, 1, 2, 3])
+    eta = np.array([5.0, 6.0, 9.0, 20.0, 3.0])
+    dist = eta * 1.0
+    gap, foe_d, side = junction_foes(junction, approach, direction, eta, dist)
+    np.testing.assert_allclose(gap[:4], [1.0, -1.0, -3.0, -11.0])
+    np.testing.assert_allclose(foe_d[:4], [6.0, 5.0, 6.0, 9.0])
+    # 1 (northbound) is on 0's right; 0 on 1's left; for 3 (southbound) the closest is 2,
+    # eastbound, which comes from the west: 3's right
+    assert side.tolist()[:4] == [1.0, -1.0, 1.0, 1.0]
+    assert np.isinf(gap[4]) and side[4] == 0.0

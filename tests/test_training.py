@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from agents import checkpoint, train
+from agents import checkpoint, evaluate, train
 from agents.config import ConfigError, make_config, read_config_file
-from agents.worker import NStepAccumulator
+from agents.worker import TEST_SEED_BASE, NStepAccumulator
 
 TINY = ["--layout", "tiny", "--robots", "1", "--quiet"]
 
@@ -20,19 +20,22 @@ def run_train(*args):
 
 def test_double_dqn_learns_the_tiny_floor(tmp_path):
     """One robot on the 3 x 3 floor: a random policy never delivers (0 of 40 episodes);
-    after a short training the greedy policy delivers on most validation seeds."""
+    after a short training the policy chosen on validation seeds delivers on unseen test
+    seeds."""
     out = tmp_path / "run"
     code = run_train("--episodes", "60", "--out", str(out), "--seed", "1",
                      "--set", "learning_starts=500", "--set", "explore_episodes=25",
-                     "--set", "eval_every=20", "--set", "eval_episodes=10")
+                     "--set", "eval_every=10", "--set", "eval_episodes=5")
     assert code == 0
-    evals = pd.read_csv(out / "eval.csv")
-    assert evals["success_rate"].iloc[-1] >= 0.6, evals.to_string()
     metrics = pd.read_csv(out / "metrics.csv")
     assert list(metrics["episode"]) == list(range(1, 61))
     assert (out / "checkpoint.pt").is_file() and (out / "policy.pt").is_file()
+    evals = pd.read_csv(out / "eval.csv")
     best = checkpoint.load(out / "best_policy.pt")
     assert best["progress"]["best_eval"][0] == evals["success_rate"].max()
+    learner, cfg, payload = evaluate.load_policy(out / "best_policy.pt")
+    test = evaluate.evaluate(learner, cfg, range(TEST_SEED_BASE, TEST_SEED_BASE + 10), payload["obs_size"])
+    assert test["success"].mean() >= 0.6, evals.to_string()
 
 
 def test_ray_runner_two_workers_two_shards(tmp_path):

@@ -8,6 +8,5 @@ safety: none
 reward: shaped
 seed: 0
 episodes: 200
-explore_episodes: 30
 eval_every: 20
 eval_episodes: 10
