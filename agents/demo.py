@@ -82,7 +82,7 @@ def draw_side_by_side(runs: list, out_file: Path, title: str):
         draw_floor(ax, floor, obstacles)
         draw_path_lines(ax, paths, starts)
         ax.set_title(name)
-        ax.legend(loc="upper left", fontsize=7, ncol=2)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), fontsize=8, ncol=4)
     fig.suptitle(title)
     fig.tight_layout()
     fd, tmp = tempfile.mkstemp(dir=out_file.parent, prefix=f".{out_file.name}.", suffix=".png")

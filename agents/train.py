@@ -73,8 +73,7 @@ def default_name(cfg) -> str:
 
 
 def parse_args(argv):
-    p = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n")[0],
-                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n")[0])
     p.add_argument("--algo", choices=ALGOS, help="learner (default ddqn)")
     p.add_argument("--layout", help="bundled layout name or .yaml file (default paper)")
     p.add_argument("--robots", type=int, help="robots per episode (default 8)")

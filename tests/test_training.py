@@ -25,7 +25,8 @@ def test_double_dqn_learns_the_tiny_floor(tmp_path):
     out = tmp_path / "run"
     code = run_train("--episodes", "60", "--out", str(out), "--seed", "1",
                      "--set", "learning_starts=500", "--set", "explore_episodes=25",
-                     "--set", "eval_every=10", "--set", "eval_episodes=5")
+                     "--set", "eval_every=10", "--set", "eval_episodes=5",
+                     "--set", "updates_per_step=1", "--set", "lr=0.0003")
     assert code == 0
     metrics = pd.read_csv(out / "metrics.csv")
     assert list(metrics["episode"]) == list(range(1, 61))
@@ -127,3 +128,12 @@ def test_n_step_returns_sum_discounted_rewards_and_stop_at_the_task_end():
     assert out["reward"][-1] == pytest.approx(5.0) and out["discount"][-1] == pytest.approx(0.5)
     assert out["reward"][-2] == pytest.approx(4 + 0.5 * 5) and out["done"][-1] == 1.0
     assert not acc.pending
+
+
+def test_throughput_command_reports_a_rate(capsys):
+    from agents import throughput
+    assert throughput.main(["--workers", "0", "--episodes", "4", "--warmup", "1", "--layout", "tiny",
+                            "--robots", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "transitions_per_s" in out
+    assert throughput.main(["--episodes", "2", "--warmup", "2"]) == 2
