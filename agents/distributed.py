@@ -203,7 +203,9 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
             shards[s].update_priorities.remote(batch["index"], info["td_error"])
             run.learner_step(info)
             owed -= 1
-        run.shard_stats = ray.get([s.stats.remote() for s in shards])
+        # what the shards actually hold, per worker (the learner sampled from these)
+        p.replay_by_worker = {str(w): n for stats in ray.get([s.stats.remote() for s in shards])
+                              for w, n in stats["by_worker"].items()}
         if p.episodes >= cfg.episodes:
             run.save(learner, obs_size)
     finally:

@@ -43,6 +43,7 @@ class Progress:
     wall_time: float = 0.0
     episodes_started: dict = field(default_factory=dict)   # per worker: next training seed index
     transitions_by_worker: dict = field(default_factory=dict)
+    replay_by_worker: dict = field(default_factory=dict)     # Ray: transitions in the shards, per worker
     best_eval: list = field(default_factory=list)           # [success, reward, episode] of best_policy.pt
 
 

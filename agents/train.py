@@ -126,8 +126,9 @@ def main(argv=None) -> int:
                       "raise --episodes to train more", file=sys.stderr)
                 return 0
         out = Path(args.out or Path("runs") / default_name(cfg))
-        if not args.resume and (out / "checkpoint.pt").exists():
-            raise ConfigError(f"{out} already holds a run; add --resume to continue it or choose another --out")
+        if not args.resume and any((out / f).exists() for f in ("checkpoint.pt", "metrics.csv")):
+            raise ConfigError(f"{out} already holds a run; add --resume to continue it, or choose another --out "
+                              "(or delete the folder)")
         tensorboard = _tensorboard(cfg, out)
         return _train(cfg, out, progress, learner_state, tensorboard, args.quiet)
     except (ConfigError, EnvConfigError, LayoutError, checkpoint.CheckpointError) as exc:

@@ -225,6 +225,7 @@ class AGVFleetEnv(ParallelEnv):
         self.obstacles = self._random_obstacles(rng) if self.obstacle_mode == "random" else dict(lay.obstacles)
         blocked = self._blocked_edges(self.obstacles)
         self.routes = Routes(fl, blocked)
+        self._legs = {}
 
         n = self.num_robots
         named = fl.named_starts[: min(n, len(fl.named_starts))]
@@ -626,16 +627,13 @@ class AGVFleetEnv(ParallelEnv):
         return np.minimum(remaining, 1e6) / (self.layout.robot.max_speed * self.step_length)
 
     def _leg_length(self, pickup: str, dropoff: str) -> float:
+        """K -> M network distance, cached per episode (the routes change with the obstacles)."""
         key = (pickup, dropoff)
-        cache = self.__dict__.setdefault("_legs", {})
-        if cache.get("routes") is not self.routes:
-            cache.clear()
-            cache["routes"] = self.routes
-        if key not in cache:
+        if key not in self._legs:
             k = self.floor.stations[pickup]
-            cache[key] = float(self.routes.distance(self.routes.station_index(dropoff), np.array([k.edge]),
-                                                    np.array([k.end]))[0])
-        return cache[key]
+            self._legs[key] = float(self.routes.distance(self.routes.station_index(dropoff), np.array([k.edge]),
+                                                         np.array([k.end]))[0])
+        return self._legs[key]
 
     def _rewards(self, idx, ended, events):
         st = self._state

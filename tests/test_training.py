@@ -48,6 +48,8 @@ def test_ray_runner_two_workers_two_shards(tmp_path):
     payload = checkpoint.load(out / "checkpoint.pt")
     by_worker = payload["progress"]["transitions_by_worker"]
     assert set(by_worker) == {"0", "1"} and min(by_worker.values()) > 0
+    in_shards = payload["progress"]["replay_by_worker"]
+    assert set(in_shards) == {"0", "1"} and min(in_shards.values()) > 0
     assert payload["progress"]["updates"] > 0
     metrics = pd.read_csv(out / "metrics.csv")
     assert list(metrics["episode"]) == [1, 2, 3, 4]
