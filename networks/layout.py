@@ -285,7 +285,7 @@ def _check_geometry(lay: Layout, v: "_Validator") -> None:
                 if da[0] in with_obs:
                     continue
                 if da[0] in without:
-                    v.fail(f"obstacles", f"the obstacles cut every path from {src_kind}.{sname} "
+                    v.fail("obstacles", f"the obstacles cut every path from {src_kind}.{sname} "
                            f"to {dst_kind}.{dname}; move or remove an obstacle")
                 v.fail(f"{dst_kind}.{dname}", f"is unreachable from {src_kind}.{sname} "
                        f"(aisles.removed cuts the floor); restore an aisle or move it")

@@ -609,7 +609,7 @@ class AGVFleetEnv(ParallelEnv):
     def _remaining_steps(self, idx):
         """Network distance each robot still has to drive (to K, then K -> M), in steps at
         full speed: the potential of the shaped reward (see rewards.py)."""
-        st, fl, routes = self._state, self.floor, self.routes
+        st, routes = self._state, self.routes
         remaining = np.zeros(len(self.robots))
         phase = np.array([self.robots[i].phase for i in idx])
         idx = idx[phase != DONE]
