@@ -80,6 +80,14 @@ def comparison(records: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+def default_out(checkpoint_path: Path) -> Path:
+    """evaluate.csv in the checkpoint's run folder, or reports/eval/<name>.csv for a policy
+    that lives elsewhere (such as the bundled one)."""
+    if (checkpoint_path.parent / "config.yaml").is_file():
+        return checkpoint_path.parent / "evaluate.csv"
+    return Path("reports") / "eval" / f"{checkpoint_path.stem}.csv"
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.evaluate", description=__doc__.split("\n")[0],
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -90,7 +98,8 @@ def main(argv=None) -> int:
     p.add_argument("--obstacles", choices=("fixed", "random"), help="obstacle placement (default: as trained)")
     p.add_argument("--seed", type=int, default=TEST_SEED_BASE, help="first evaluation seed")
     p.add_argument("--baseline", choices=("tracking",), help="also run this controller on the same seeds")
-    p.add_argument("--out", help="CSV to write (default: evaluate.csv beside the checkpoint)")
+    p.add_argument("--out", help="CSV to write (default: evaluate.csv in the checkpoint's run folder, "
+                                 "else reports/eval/<name>.csv)")
     args = p.parse_args(argv)
     try:
         if args.episodes < 1:
@@ -101,7 +110,7 @@ def main(argv=None) -> int:
         learner, cfg, payload = load_policy(args.checkpoint, robots=args.robots, layout=args.layout,
                                             obstacles=args.obstacles)
         seeds = list(range(args.seed, args.seed + args.episodes))
-        out = Path(args.out) if args.out else Path(args.checkpoint).parent / "evaluate.csv"
+        out = Path(args.out) if args.out else default_out(Path(args.checkpoint))
         records = evaluate(learner, cfg, seeds, payload["obs_size"])
         if args.baseline == "tracking":
             records = pd.concat([records, evaluate_tracking(cfg, seeds)], ignore_index=True)
