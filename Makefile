@@ -55,4 +55,4 @@ bench: $(STAMP)
 	$(PY) -m sumo_env.bench --robots 4 20 160
 
 clean:
-	rm -rf networks/built reports/demo .pytest_cache
+	rm -rf networks/built reports/demo reports/eval .pytest_cache
