@@ -9,6 +9,7 @@ import pytest
 
 from agents import checkpoint, evaluate, train
 from agents.config import ConfigError, make_config, read_config_file
+from agents.run import exploration
 from agents.worker import TEST_SEED_BASE, NStepAccumulator
 
 TINY = ["--layout", "tiny", "--robots", "1", "--quiet"]
@@ -53,9 +54,16 @@ def test_ray_runner_two_workers_two_shards(tmp_path):
     assert payload["progress"]["updates"] > 0
     metrics = pd.read_csv(out / "metrics.csv")
     assert list(metrics["episode"]) == [1, 2, 3, 4]
-    assert set(metrics["worker"]) == {0, 1}
-    # each worker explores with its own Ape-X epsilon: 0.4 and 0.4^8
-    assert sorted(set(metrics["explore"].round(6))) == [round(0.4 ** 8, 6), 0.4]
+    # which worker finishes first is a race; whichever it is explored with its own epsilon
+    assert set(metrics["explore"].round(6)) <= {round(0.4 ** 8, 6), 0.4}
+
+
+def test_exploration_schedules():
+    cfg = make_config(overrides={"explore_start": 1.0, "explore_final": 0.1, "explore_episodes": 10})
+    # one worker: linear from start to final, then flat
+    assert [exploration(cfg, 0, 1, e) for e in (0, 5, 10, 50)] == pytest.approx([1.0, 0.55, 0.1, 0.1])
+    # several workers: Ape-X, eps_i = 0.4^(1 + 7 i / (N - 1)), fixed for the run
+    assert [exploration(cfg, i, 3, 99) for i in range(3)] == pytest.approx([0.4, 0.4 ** 4.5, 0.4 ** 8])
 
 
 def test_resume_continues_without_duplicate_episodes(tmp_path):
