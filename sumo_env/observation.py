@@ -32,6 +32,16 @@ def to_frame(vec, heading):
     return vec[..., 0] * hx + vec[..., 1] * hy, -vec[..., 0] * hy + vec[..., 1] * hx
 
 
+def neighbour_pairs(pos, other_pos, radius: float, same_set: bool):
+    """Index pairs (i, j) with other_pos[j] within `radius` of pos[i], from k-d trees;
+    `same_set` means the two sets are one (both orders of each pair, no self-pairs)."""
+    if same_set:
+        pairs = cKDTree(pos).query_pairs(radius, output_type="ndarray")
+        return np.concatenate([pairs[:, 0], pairs[:, 1]]), np.concatenate([pairs[:, 1], pairs[:, 0]])
+    sparse = cKDTree(pos).sparse_distance_matrix(cKDTree(other_pos), radius, output_type="ndarray")
+    return sparse["i"].astype(np.int64), sparse["j"].astype(np.int64)
+
+
 def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading, sensor_range,
                          same_set: bool):
     """Nearest neighbour of each robot in each quadrant.
@@ -49,13 +59,7 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
     rel_heading = np.zeros((n, 4))
     if n == 0 or len(other_pos) == 0:
         return dist, bearing, closing, rel_heading
-    if same_set:
-        pairs = cKDTree(pos).query_pairs(sensor_range, output_type="ndarray")
-        i = np.concatenate([pairs[:, 0], pairs[:, 1]])
-        j = np.concatenate([pairs[:, 1], pairs[:, 0]])
-    else:
-        sparse = cKDTree(pos).sparse_distance_matrix(cKDTree(other_pos), sensor_range, output_type="ndarray")
-        i, j = sparse["i"].astype(np.int64), sparse["j"].astype(np.int64)
+    i, j = neighbour_pairs(pos, other_pos, sensor_range, same_set)
     if len(i) == 0:
         return dist, bearing, closing, rel_heading
     rel = other_pos[j] - pos[i]
@@ -88,13 +92,7 @@ def occupancy_grid(pos, heading, other_pos, patch: int, cell: float, same_set: b
     if n == 0 or len(other_pos) == 0:
         return grid
     reach = patch * cell * 0.5 * np.sqrt(2.0)
-    if same_set:
-        pairs = cKDTree(pos).query_pairs(reach, output_type="ndarray")
-        i = np.concatenate([pairs[:, 0], pairs[:, 1]])
-        j = np.concatenate([pairs[:, 1], pairs[:, 0]])
-    else:
-        sparse = cKDTree(pos).sparse_distance_matrix(cKDTree(other_pos), reach, output_type="ndarray")
-        i, j = sparse["i"].astype(np.int64), sparse["j"].astype(np.int64)
+    i, j = neighbour_pairs(pos, other_pos, reach, same_set)
     if len(i) == 0:
         return grid
     x, y = to_frame(other_pos[j] - pos[i], heading[i])
