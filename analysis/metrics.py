@@ -1,0 +1,61 @@
+"""Metric functions for the experiments: confidence intervals over training seeds, the
+paper's R^2 (eq. 19) and the discounted returns it is fitted against.
+
+All take plain arrays or pandas objects and compute nothing from global state, so they
+can be checked on hand-made records.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+
+def mean_ci(values, confidence: float = 0.95) -> tuple[float, float, float]:
+    """(mean, low, high): the mean and its Student-t confidence interval. With one value
+    the interval is that value; NaNs are ignored."""
+    x = np.asarray(values, dtype=float)
+    x = x[np.isfinite(x)]
+    if len(x) == 0:
+        return float("nan"), float("nan"), float("nan")
+    m = float(x.mean())
+    if len(x) == 1:
+        return m, m, m
+    half = float(stats.t.ppf(0.5 + confidence / 2, df=len(x) - 1) * x.std(ddof=1) / np.sqrt(len(x)))
+    return m, m - half, m + half
+
+
+def aggregate(frame: pd.DataFrame, by: list[str], metric: str, confidence: float = 0.95) -> pd.DataFrame:
+    """One row per group of `by`: n, mean, ci_low, ci_high of `metric` (for example one
+    value per training seed, grouped by learner and robot count)."""
+    rows = []
+    for key, group in frame.groupby(by, sort=True):
+        key = key if isinstance(key, tuple) else (key,)
+        m, lo, hi = mean_ci(group[metric], confidence)
+        rows.append({**dict(zip(by, key)), "n": int(group[metric].notna().sum()),
+                     "mean": m, "ci_low": lo, "ci_high": hi})
+    return pd.DataFrame(rows)
+
+
+def r_squared(observed, predicted) -> float:
+    """Eq. (19): R^2 = 1 - sum (Y - Y_hat)^2 / sum (Y - mean Y)^2. NaN when Y is constant."""
+    y = np.asarray(observed, dtype=float)
+    y_hat = np.asarray(predicted, dtype=float)
+    if y.shape != y_hat.shape:
+        raise ValueError(f"observed {y.shape} and predicted {y_hat.shape} differ in shape")
+    total = float(((y - y.mean()) ** 2).sum())
+    if total == 0:
+        return float("nan")
+    return 1.0 - float(((y - y_hat) ** 2).sum()) / total
+
+
+def discounted_returns(rewards, gamma: float) -> np.ndarray:
+    """G_t = r_t + gamma * G_{t+1} for one robot's rewards r_0..r_T-1 (the task ends at T):
+    what a Q value at step t should predict, the Y of fig. 10's fit."""
+    r = np.asarray(rewards, dtype=float)
+    g = np.zeros_like(r)
+    running = 0.0
+    for t in range(len(r) - 1, -1, -1):
+        running = r[t] + gamma * running
+        g[t] = running
+    return g
