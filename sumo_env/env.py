@@ -77,6 +77,7 @@ class Robot:
     dropoff: str
     deadline: float
     task_distance: float
+    leg_distance: float                         # network distance K -> M
     phase: str = TO_PICKUP
     outcome: str = "running"
     collided_with: str = ""
@@ -225,7 +226,6 @@ class AGVFleetEnv(ParallelEnv):
         self.obstacles = self._random_obstacles(rng) if self.obstacle_mode == "random" else dict(lay.obstacles)
         blocked = self._blocked_edges(self.obstacles)
         self.routes = Routes(fl, blocked)
-        self._legs = {}
 
         n = self.num_robots
         named = fl.named_starts[: min(n, len(fl.named_starts))]
@@ -249,7 +249,7 @@ class AGVFleetEnv(ParallelEnv):
             free_time = task_distance / vmax + lay.load_time + lay.unload_time
             self.robots.append(Robot(name, i, task.pickup, task.dropoff,
                                      deadline=float(self.deadline_factor * free_time + self.deadline_slack),
-                                     task_distance=float(task_distance),
+                                     task_distance=float(task_distance), leg_distance=float(d_km),
                                      rewards={t: 0.0 for t in self._term_names()}))
         self.max_time = (float(self.max_time_option) if self.max_time_option is not None
                          else max(r.deadline for r in self.robots))
@@ -620,20 +620,9 @@ class AGVFleetEnv(ParallelEnv):
             sel = idx[targets == s]
             remaining[sel] = routes.distance(s, st["edge"][sel], st["pos"][sel])
         # robots still to load have the K -> M leg ahead as well
-        for i in idx:
-            r = self.robots[i]
-            if r.phase in (TO_PICKUP, LOADING):
-                remaining[i] += self._leg_length(r.pickup, r.dropoff)
+        to_load = np.array([self.robots[i].phase in (TO_PICKUP, LOADING) for i in idx])
+        remaining[idx[to_load]] += [self.robots[i].leg_distance for i in idx[to_load]]
         return np.minimum(remaining, 1e6) / (self.layout.robot.max_speed * self.step_length)
-
-    def _leg_length(self, pickup: str, dropoff: str) -> float:
-        """K -> M network distance, cached per episode (the routes change with the obstacles)."""
-        key = (pickup, dropoff)
-        if key not in self._legs:
-            k = self.floor.stations[pickup]
-            self._legs[key] = float(self.routes.distance(self.routes.station_index(dropoff), np.array([k.edge]),
-                                                         np.array([k.end]))[0])
-        return self._legs[key]
 
     def _rewards(self, idx, ended, events):
         st = self._state
