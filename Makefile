@@ -13,7 +13,7 @@ EPISODES ?=
 ARGS   ?=
 PRETRAINED_RUN := runs/pretrained-ddqn-paper
 
-.PHONY: setup demo test net net-edit bench clean train eval pretrained
+.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report
 
 setup: $(STAMP)
 
@@ -42,6 +42,18 @@ pretrained: $(STAMP)
 	$(PY) -c "import os, shutil; shutil.copyfile('$(PRETRAINED_RUN)/best_policy.pt', 'agents/pretrained/.ddqn-paper.pt.tmp'); os.replace('agents/pretrained/.ddqn-paper.pt.tmp', 'agents/pretrained/ddqn-paper.pt')"
 	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --episodes 50 --baseline tracking --out $(PRETRAINED_RUN)/evaluate.csv
 
+# The paper's experiments (fig7-fig14, table3), resumable: make experiments [QUICK=1] [JOBS=2]
+# Full size is about 2 hours on 2 cores; QUICK=1 runs every one small, in minutes, into reports/quick/.
+QUICK ?=
+JOBS  ?= 2
+experiments: $(STAMP)
+	$(PY) -m agents.experiments $(if $(QUICK),--quick) --jobs $(JOBS) $(ARGS)
+
+# Rebuild figures, aggregated CSVs and summary.md from the CSVs on disk, without training
+report: $(STAMP)
+	$(PY) -m analysis.report --reports reports
+	@if [ -d reports/quick ]; then $(PY) -m analysis.report --reports reports/quick; fi
+
 test: $(STAMP)
 	$(PY) -m pytest -n 2 -q
 
@@ -55,4 +67,4 @@ bench: $(STAMP)
 	$(PY) -m sumo_env.bench --robots 4 20 160
 
 clean:
-	rm -rf networks/built reports/demo reports/eval .pytest_cache
+	rm -rf networks/built reports/demo reports/eval reports/quick .pytest_cache

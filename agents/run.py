@@ -4,6 +4,8 @@ runs/<name>/
   config.yaml      the full config the run used
   metrics.csv      one row per training episode (in the order episodes finished)
   eval.csv         one row per greedy evaluation on held-out validation seeds
+  eval_episodes.csv  the same evaluations, one row per validation episode (the spread
+                   the experiments' figures show)
   checkpoint.pt    the newest full checkpoint (resume from here)
   policy.pt        the newest acting weights alone (small; for agents.evaluate and demos)
   best_policy.pt   the acting weights of the best greedy evaluation so far (highest
@@ -31,6 +33,8 @@ METRIC_COLUMNS = ["episode", "worker", "seed", "explore", "sim_steps", "robots",
                   "robot_steps", "transitions", "updates", "loss", "q_mean", "wall_time", "transitions_per_s"]
 EVAL_COLUMNS = ["episode", "transitions", "updates", "wall_time", "eval_episodes", "success_rate", "collisions",
                 "timeouts", "completion_time", "idle_time", "reward_per_step"]
+EVAL_EPISODE_COLUMNS = ["episode", "seed", "robots", "success_rate", "collisions", "timeouts", "completion_time",
+                        "fleet_completion_time", "idle_time", "reward_per_step"]
 
 
 @dataclass
@@ -89,6 +93,7 @@ class Run:
         self.folder.mkdir(parents=True, exist_ok=True)
         self.metrics_path = self.folder / "metrics.csv"
         self.eval_path = self.folder / "eval.csv"
+        self.eval_episodes_path = self.folder / "eval_episodes.csv"
         self.checkpoint_path = self.folder / "checkpoint.pt"
         self.policy_path = self.folder / "policy.pt"
         self.best_path = self.folder / "best_policy.pt"
@@ -105,7 +110,7 @@ class Run:
 
     def _truncate_logs(self, episodes: int):
         """On resume: drop rows written after the checkpoint, so no episode appears twice."""
-        for path in (self.metrics_path, self.eval_path):
+        for path in (self.metrics_path, self.eval_path, self.eval_episodes_path):
             if path.exists() and path.stat().st_size > 0:
                 df = pd.read_csv(path)
                 write_csv_atomic(df[df["episode"] <= episodes], path)
@@ -154,6 +159,17 @@ class Run:
                "completion_time": float(delivered["completion_time"].mean()) if len(delivered) else float("nan"),
                "idle_time": float(records["idle_time"].mean()), "reward_per_step": float(per_episode.mean())}
         _append_row(self.eval_path, EVAL_COLUMNS, row)
+        for seed, episode in records.groupby("seed", sort=True):
+            delivered_here = episode[episode["success"]]
+            _append_row(self.eval_episodes_path, EVAL_EPISODE_COLUMNS, {
+                "episode": p.episodes, "seed": int(seed), "robots": len(episode),
+                "success_rate": float(episode["success"].mean()), "collisions": int(episode["collision"].sum()),
+                "timeouts": int(episode["timed_out"].sum()),
+                "completion_time": float(delivered_here["completion_time"].mean()) if len(delivered_here) else float("nan"),
+                "fleet_completion_time": (float(episode["completion_time"].max())
+                                          if len(delivered_here) == len(episode) else float("nan")),
+                "idle_time": float(episode["idle_time"].mean()),
+                "reward_per_step": float(episode["reward_per_step"].iloc[0])})
         score = [row["success_rate"], row["reward_per_step"]]
         if learner is not None and (not p.best_eval or score > p.best_eval[:2]):
             p.best_eval = score + [p.episodes]

@@ -40,3 +40,23 @@ def summary_table(records: pd.DataFrame) -> str:
     text += (f"\nsuccess rate {success_rate(records):.2f}; fleet completion time "
              f"{done:.1f} s; accumulated idle time {records['idle_time'].sum():.1f} s")
     return text
+
+
+def per_episode(records: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
+    """One row per episode (per group of `keys`, which should include the seed) from
+    per-robot records: the fleet's success rate, collisions, timeouts, mean completion time
+    of the delivered, the fleet completion time (the last delivery, only if all delivered),
+    the accumulated and the mean idle time, and the reward per robot step if recorded."""
+    rows = []
+    for key, r in records.groupby(keys, sort=False, dropna=False):
+        key = key if isinstance(key, tuple) else (key,)
+        delivered = r[r["success"].astype(bool)]
+        row = {**dict(zip(keys, key)), "robots": len(r), "success_rate": float(r["success"].mean()),
+               "collisions": int(r["collision"].sum()), "timeouts": int(r["timed_out"].sum()),
+               "completion_time": float(delivered["completion_time"].mean()) if len(delivered) else float("nan"),
+               "fleet_completion_time": float(r["completion_time"].max()) if len(delivered) == len(r) else float("nan"),
+               "accumulated_idle_time": float(r["idle_time"].sum()), "idle_time": float(r["idle_time"].mean())}
+        if "reward_per_step" in r:
+            row["reward_per_step"] = float(r["reward_per_step"].iloc[0])
+        rows.append(row)
+    return pd.DataFrame(rows)

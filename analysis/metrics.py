@@ -59,3 +59,17 @@ def discounted_returns(rewards, gamma: float) -> np.ndarray:
         running = r[t] + gamma * running
         g[t] = running
     return g
+
+
+def r_squared_from_sums(points, sum_y, sum_y2, sum_sq_error) -> float:
+    """Eq. (19) pooled over several episodes from per-episode sums: with n points,
+    sum Y, sum Y^2 and sum (Y - Y_hat)^2 added up, SS_tot = sum Y^2 - (sum Y)^2 / n.
+    Gives the same value as `r_squared` on the concatenated points."""
+    n = float(np.sum(points))
+    if n < 2:
+        return float("nan")
+    sy, sy2, sse = float(np.sum(sum_y)), float(np.sum(sum_y2)), float(np.sum(sum_sq_error))
+    total = sy2 - sy * sy / n
+    if total <= 1e-12 * max(sy2, 1.0):
+        return float("nan")
+    return 1.0 - sse / total

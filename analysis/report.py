@@ -1,0 +1,404 @@
+"""Rebuild every figure, aggregated table and reports/summary.md from the raw CSVs on disk,
+without training or simulating: python -m analysis.report [--reports reports]
+
+Reads reports/<experiment>/episodes.csv (written by agents.experiments), writes beside it
+aggregated.csv (mean and 95% confidence interval over training seeds, one row per group and
+metric) and the experiment's PNG, then reports/summary.md: our numbers beside the
+paper's, with a sentence where they differ. Every number comes from the CSVs.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from analysis import figures
+from analysis.episodes import write_csv_atomic
+from analysis.metrics import aggregate, r_squared_from_sums
+
+PAPER = {
+    "fig7": "success rate above 80% overall, for groups of 1, 2, 4 and 8 robots",
+    "fig8": "the proposed Double-DQN reaches the highest success rate at 8 robots",
+    "fig9": "the proposed learner converges fastest, to an average reward of about 0.6",
+    "fig10": "R^2 of the proposed learner above 0.9",
+    "fig11": "success rate 0.80 at 20 robots and 0.78 at 40-160",
+    "fig12": "success rate 0.80 at 20 robots and 0.78 at 40-160 with obstacles placed at random",
+    "fig13_14": "the optimal paths of robots A and D drawn on the map",
+    "table3": "tracking model 178 s completion / 98 s idle; proposed 56 s / 12 s",
+}
+PAPER_CAPACITY = {20: 0.80, 40: 0.78, 80: 0.78, 160: 0.78}
+
+
+def _long(frames: list[pd.DataFrame]) -> pd.DataFrame:
+    return pd.concat([f for f in frames if len(f)], ignore_index=True)
+
+
+def _agg(per_unit: pd.DataFrame, by: list[str], metrics: list[str]) -> pd.DataFrame:
+    """Mean and CI over the rows of `per_unit` (one per training seed) for each metric."""
+    out = []
+    for m in metrics:
+        a = aggregate(per_unit, by, m)
+        a.insert(len(by), "metric", m)
+        out.append(a)
+    return _long(out)
+
+
+def _units(df: pd.DataFrame) -> pd.DataFrame:
+    """The unit of spread: the training seed for a learner; for the tracking controller,
+    which is not trained, the episode."""
+    df = df.copy()
+    if "train_seed" not in df:
+        df["train_seed"] = np.nan
+    df["unit"] = np.where(df["train_seed"].notna(), "train_seed " + df["train_seed"].astype(str),
+                          "episode " + df["seed"].astype(str))
+    return df
+
+
+def _value(agg, metric, **where):
+    rows = agg[agg["metric"] == metric]
+    for k, v in where.items():
+        rows = rows[rows[k] == v]
+    return float(rows["mean"].iloc[0]) if len(rows) else float("nan")
+
+
+def _fmt(v, digits=2) -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
+
+
+def _ci(row, digits=2) -> str:
+    return f"{_fmt(row['mean'], digits)} [{_fmt(row['ci_low'], digits)}, {_fmt(row['ci_high'], digits)}]"
+
+
+def _pivot(agg: pd.DataFrame, metric: str, index: str, columns: str, digits=2) -> str:
+    """A markdown table of "mean [low, high]" cells."""
+    a = agg[agg["metric"] == metric].copy()
+    a["cell"] = a.apply(lambda r: _ci(r, digits), axis=1)
+    t = a.pivot(index=index, columns=columns, values="cell")
+    t.index = [figures.label(i) for i in t.index]
+    t.columns = [figures.label(c) for c in t.columns]
+    return _markdown(t, index_name=index)
+
+
+def _markdown(t: pd.DataFrame, index_name: str = "") -> str:
+    head = "| " + " | ".join([index_name] + [str(c) for c in t.columns]) + " |"
+    sep = "|" + "---|" * (len(t.columns) + 1)
+    rows = ["| " + " | ".join([str(i)] + [str(v) if not pd.isna(v) else "-" for v in r]) + " |"
+            for i, r in zip(t.index, t.to_numpy())]
+    return "\n".join([head, sep] + rows)
+
+
+# ---------------------------------------------------------------------------- experiments
+def training_curve(raw: pd.DataFrame, series: str, folder: Path, title: str, exp: str) -> tuple[pd.DataFrame, str]:
+    """fig7 / fig8: greedy validation success over training, mean over seeds with CI."""
+    per_seed = raw.groupby([series, "episode", "train_seed"], as_index=False)[
+        ["success_rate", "reward_per_step", "collisions"]].mean()
+    agg = _agg(per_seed, [series, "episode"], ["success_rate", "reward_per_step", "collisions"])
+    s = agg[agg["metric"] == "success_rate"]
+    figures.lines_with_band(s, "episode", series, title, "training episodes", "success rate (validation, greedy)",
+                            folder / f"{exp}.png", floor=0.8, floor_label="paper's floor (0.8)",
+                            colours=figures.COLOURS if series == "algo" else None)
+    last = s[s["episode"] == s.groupby(series)["episode"].transform("max")]
+    table = last.set_index(series)[["episode", "n", "mean", "ci_low", "ci_high"]]
+    lines = [f"Validation success at the end of training ({int(last['episode'].max())} episodes; "
+             f"mean [95% CI] over {int(last['n'].max())} training seeds):", "",
+             _markdown(pd.DataFrame({"success rate": [_ci(r) for _, r in table.iterrows()]},
+                                    index=[figures.label(i) if series == "algo" else f"{i} robot{'s' if i != 1 else ''}"
+                                           for i in table.index]), series), ""]
+    below = [str(i) for i, r in table.iterrows() if round(r["mean"], 3) < 0.8]
+    if series == "robots":
+        lines.append("All groups end above the paper's 0.8." if not below else
+                     f"Below the paper's 0.8 at the end: {', '.join(below)} robots.")
+    else:
+        best = table["mean"].idxmax()
+        lines.append(f"Highest at the end: {figures.label(best)}"
+                     + (" as in the paper." if best == "ddqn" else
+                        f"; the paper has the proposed Double-DQN highest, here it ends at "
+                        f"{_fmt(table.loc['ddqn', 'mean']) if 'ddqn' in table.index else '-'}."))
+    return agg, "\n".join(lines)
+
+
+def fig9(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
+    """Average reward per robot step of the training episodes, in 10 windows of training."""
+    total = int(raw["episode"].max())
+    window = max(1, math.ceil(total / 10))
+    raw = raw.assign(window_end=np.minimum(np.ceil(raw["episode"] / window) * window, total).astype(int))
+    per_seed = raw.groupby(["algo", "window_end", "train_seed"], as_index=False)[
+        ["reward_per_step", "success_rate"]].mean()
+    agg = _agg(per_seed, ["algo", "window_end"], ["reward_per_step", "success_rate"])
+    r = agg[agg["metric"] == "reward_per_step"]
+    figures.lines_with_band(r, "window_end", "algo", "Fig. 9: average reward per robot step during training",
+                            f"training episodes (mean over windows of {window})",
+                            "reward per robot step (shaped reward)", folder / "fig9.png", colours=figures.COLOURS)
+    final = r[r["window_end"] == total].set_index("algo")
+    # convergence: the first window whose mean is within 10% of the run's final level
+    conv = {}
+    for algo, g in r.groupby("algo"):
+        g = g.sort_values("window_end")
+        end = g["mean"].iloc[-1]
+        spread = max(g["mean"].max() - g["mean"].min(), 1e-9)
+        conv[algo] = int(g.loc[(g["mean"] - end).abs() <= 0.1 * spread, "window_end"].iloc[0])
+    t = pd.DataFrame({"reward per step, last window": [_ci(final.loc[a]) for a in final.index],
+                      "episodes to within 10% of it": [conv[a] for a in final.index]},
+                     index=[figures.label(a) for a in final.index])
+    fastest = min(conv, key=conv.get)
+    text = "\n".join([
+        f"Reward per robot step in the last window of training (episodes {total - window + 1}-{total}):", "",
+        _markdown(t, "learner"), "",
+        f"Fastest to settle: {figures.label(fastest)}. The paper's 0.6 is on its own reward scale; ours is the "
+        "shaped reward (progress in full-speed steps, +10 pick-up, +20 delivery, -20 failure, -0.1 per step), "
+        "so only the ordering and the shape compare."])
+    return agg, text
+
+
+def fig10(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
+    """R^2 (eq. 19) of Q(s, a) against the discounted return collected, pooled per run."""
+    per_seed = (raw.groupby(["algo", "robots", "train_seed"])
+                .apply(lambda g: pd.Series({
+                    "r_squared": r_squared_from_sums(g["points"], g["sum_y"], g["sum_y2"], g["sum_sq_error"]),
+                    "bias": (g["sum_y_hat"].sum() - g["sum_y"].sum()) / max(g["points"].sum(), 1)}),
+                       include_groups=False)
+                .reset_index())
+    agg = _agg(per_seed, ["algo", "robots"], ["r_squared", "bias"])
+    r = agg[agg["metric"] == "r_squared"]
+    figures.grouped_bars(r, "robots", "algo", "Fig. 10: R^2 of Q(s, a) against the discounted return collected",
+                         "robots in the test episodes", "R^2 (eq. 19)", folder / "fig10.png",
+                         reference={None: 0.9}, reference_label="paper: proposed > 0.9")
+    d = r[r["algo"] == "ddqn"]
+    text = "\n".join([
+        "R^2 per learner (rows) and robot count (columns); the policies were trained with 8 robots:", "",
+        _pivot(agg, "r_squared", "algo", "robots"), "",
+        "Mean bias Q - Y (positive: overestimates):", "", _pivot(agg, "bias", "algo", "robots", 1), "",
+        "Definition: one point per robot step of greedy test episodes, Y = the discounted return "
+        "(gamma 0.99) the robot collected until its task ended, Y_hat = the learner's Q(s, a) "
+        "(DDPG/TD3: the first critic); robots cut off by the time limit are left out (agents/value_fit.py).",
+        "",
+        (f"Double-DQN's R^2 ranges {_fmt(d['mean'].min())} to {_fmt(d['mean'].max())}, "
+         + ("above the paper's 0.9." if d["mean"].min() > 0.9 else
+            "below the paper's 0.9: its Q values explain only part of the variation of the returns "
+            "(a collision or a delivery, worth -20 or +20, is decided late and is hard to foresee, "
+            "and Q was learned under exploration)."))])
+    return agg, text
+
+
+def capacity(raw: pd.DataFrame, folder: Path, exp: str, title: str) -> tuple[pd.DataFrame, str]:
+    """fig11 / fig12: success rate by fleet size, learner (spread over seeds) and tracking
+    (spread over episodes)."""
+    raw = _units(raw)
+    metrics = ["success_rate", "collisions", "completion_time", "idle_time"]
+    per_unit = raw.groupby(["controller", "robots", "unit"], as_index=False)[metrics].mean()
+    agg = _agg(per_unit, ["controller", "robots"], metrics)
+    s = agg[agg["metric"] == "success_rate"]
+    figures.grouped_bars(s, "robots", "controller", title, "robots", "success rate (test episodes)",
+                         folder / f"{exp}.png", reference=PAPER_CAPACITY, reference_label="paper (proposed)")
+    d = s[s["controller"] == "ddqn"].set_index("robots")["mean"]
+    gaps = [f"{n}: {_fmt(d.get(n, float('nan')))} vs {PAPER_CAPACITY[n]:.2f}" for n in PAPER_CAPACITY]
+    text = "\n".join([
+        "Success rate by fleet size (the Double-DQN policies were trained with 8 robots; spread over "
+        "training seeds for the learner, over episodes for the tracking controller):", "",
+        _pivot(agg, "success_rate", "controller", "robots"), "",
+        "Collisions per episode:", "", _pivot(agg, "collisions", "controller", "robots", 1), "",
+        "Double-DQN against the paper (robots: ours vs paper): " + "; ".join(gaps) + "."
+        + ("" if (d.reindex(list(PAPER_CAPACITY)).round(3) >= pd.Series(PAPER_CAPACITY)).all() else
+           " Where ours is lower, the policy meets fleets far denser than the 8 robots it was trained with, "
+           "and without SUMO's safety it collides more as the aisles fill.")])
+    return agg, text
+
+
+def table3(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
+    raw = _units(raw)
+    metrics = ["fleet_completion_time", "accumulated_idle_time", "success_rate", "collisions"]
+    per_unit = raw.groupby(["controller", "unit"], as_index=False)[metrics].mean()
+    agg = _agg(per_unit, ["controller"], metrics)
+    agg.insert(1, "robots", int(raw["robots"].max()))
+    write_csv_atomic(agg, folder / "table3.csv")
+    c = agg[agg["metric"] == "fleet_completion_time"].assign(panel="fleet completion time (s)")
+    i = agg[agg["metric"] == "accumulated_idle_time"].assign(panel="accumulated idle time (s)")
+    both = pd.concat([c, i]).rename(columns={"panel": "quantity"})
+    figures.grouped_bars(both, "quantity", "controller", "Table 3: 4 robots, one task each",
+                         "", "seconds (test episodes)", folder / "table3.png")
+    rows = {}
+    for ctrl, g in agg.groupby("controller", sort=False):
+        m = g.set_index("metric")
+        rows[figures.label(ctrl)] = {"fleet completion (s)": _ci(m.loc["fleet_completion_time"], 1),
+                                     "accumulated idle (s)": _ci(m.loc["accumulated_idle_time"], 1),
+                                     "success rate": _ci(m.loc["success_rate"])}
+    t = pd.DataFrame(rows).T
+    t.loc["paper: tracking"] = ["178", "98", "-"]
+    t.loc["paper: proposed"] = ["56", "12", "-"]
+    dq = _value(agg, "fleet_completion_time", controller="ddqn")
+    tr = _value(agg, "fleet_completion_time", controller="tracking")
+    di = _value(agg, "accumulated_idle_time", controller="ddqn")
+    ti = _value(agg, "accumulated_idle_time", controller="tracking")
+    text = "\n".join([
+        "Fleet completion time (the last delivery, in episodes where all 4 delivered) and idle time summed "
+        "over the 4 robots:", "", _markdown(t, "controller"), "",
+        f"The paper's proposed fleet finishes in {56 / 178:.2f} of the tracking model's time and idles "
+        f"{12 / 98:.2f} of it; ours: {_fmt(dq / tr)} and {_fmt(di / ti) if ti > 0 else '-'}. "
+        "Our tracking controller drives its shortest route at full speed under SUMO's own car-following, "
+        "so it wastes far less than the paper's (which is not specified further); the gap to beat is small."])
+    return agg, text
+
+
+def fig13_14(folder: Path) -> tuple[pd.DataFrame, str]:
+    floor = pd.read_csv(folder / "map.csv")
+    paths = pd.read_csv(folder / "paths.csv")
+    episodes = pd.read_csv(folder / "episodes.csv")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 7))
+    figures.draw_map(ax, floor)
+    starts = paths[(paths["phase"] == "start") & (paths["controller"] == paths["controller"].iloc[0])]
+    for r in starts.itertuples():
+        ax.scatter([r.x], [r.y], s=80, color="tab:blue", edgecolor="k", zorder=5)
+        ax.annotate(r.robot, (r.x, r.y), xytext=(-12, 6), textcoords="offset points", fontsize=10, weight="bold")
+    ax.set_title("Fig. 13: the floor, pick-up K, drop-off M, obstacles Z, robots A-D")
+    fig.tight_layout()
+    figures.save(fig, folder / "fig13.png")
+    controllers = list(dict.fromkeys(paths["controller"]))
+    fig, axes = plt.subplots(1, len(controllers), figsize=(7 * len(controllers), 7))
+    for ax, ctrl in zip(np.atleast_1d(axes), controllers):
+        figures.draw_map(ax, floor)
+        figures.draw_paths(ax, paths[paths["controller"] == ctrl], ["A", "D"])
+        ax.set_title(f"{figures.label(ctrl)}: paths of A and D")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), fontsize=8, ncol=4)
+    fig.suptitle("Fig. 14: driven paths of robots A and D (same episode, seed 0)")
+    fig.tight_layout()
+    figures.save(fig, folder / "fig14.png")
+    moving = paths[paths["phase"] != "start"].sort_values(["controller", "robot", "t"])
+    steps = moving.groupby(["controller", "robot"])[["x", "y"]].diff()
+    moving = moving.assign(step=np.hypot(steps["x"], steps["y"]).fillna(0.0))
+    length = moving.groupby(["controller", "robot"], as_index=False)["step"].sum().rename(
+        columns={"step": "path_length_m"})
+    agg = length.merge(episodes[["controller", "robot", "outcome", "completion_time", "idle_time"]],
+                       on=["controller", "robot"], how="left")
+    ad = agg[agg["robot"].isin(["A", "D"])].copy()
+    ad["controller"] = ad["controller"].map(figures.label)
+    t = ad.set_index(["controller", "robot"])[["outcome", "path_length_m", "completion_time", "idle_time"]]
+    t.index = [f"{c}, {r}" for c, r in t.index]
+    t = t.map(lambda v: _fmt(v, 1) if isinstance(v, float) else v)
+    text = "\n".join(["Robots A and D in the demo episode (seed 0), both controllers:", "",
+                      _markdown(t, "controller, robot"), "",
+                      "The paper draws the optimal paths; ours are the paths the controllers actually drove."])
+    return agg, text
+
+
+EXPERIMENTS = [
+    ("fig7", "Fig. 7: success rate against training, 1-8 robots"),
+    ("fig8", "Fig. 8: success rate at 8 robots, four learners"),
+    ("fig9", "Fig. 9: average reward during training"),
+    ("fig10", "Fig. 10: R^2 of the value fit"),
+    ("fig11", "Fig. 11: capacity, 20-160 robots"),
+    ("fig12", "Fig. 12: generalisation, obstacles placed at random"),
+    ("fig13_14", "Fig. 13-14: the map and the paths of A and D"),
+    ("table3", "Table 3: completion and idle time, 4 robots"),
+]
+
+
+def build_one(exp: str, folder: Path) -> str:
+    if exp == "fig13_14":
+        agg, text = fig13_14(folder)
+    else:
+        raw = pd.read_csv(folder / "episodes.csv")
+        if exp == "fig7":
+            agg, text = training_curve(raw, "robots", folder, "Fig. 7: Double-DQN success rate against training",
+                                       exp)
+        elif exp == "fig8":
+            agg, text = training_curve(raw, "algo", folder, "Fig. 8: success rate at 8 robots against training",
+                                       exp)
+        elif exp == "fig9":
+            agg, text = fig9(raw, folder)
+        elif exp == "fig10":
+            agg, text = fig10(raw, folder)
+        elif exp in ("fig11", "fig12"):
+            agg, text = capacity(raw, folder, exp, "Fig. 11: success rate by fleet size, fixed obstacles"
+                                 if exp == "fig11" else "Fig. 12: success rate by fleet size, obstacles at random")
+        else:
+            agg, text = table3(raw, folder)
+    write_csv_atomic(agg, folder / "aggregated.csv")
+    return text
+
+
+def describe(reports: Path) -> str:
+    """What the runs were, read off the CSVs: seeds, episodes, evaluation sizes."""
+    parts = []
+    f8 = reports / "fig8" / "episodes.csv"
+    if f8.exists():
+        d = pd.read_csv(f8)
+        parts.append(f"{d['train_seed'].nunique()} training seeds per learner, {int(d['episode'].max())} "
+                     f"training episodes per run, {d.groupby(['algo', 'train_seed', 'episode'])['seed'].nunique().max()} "
+                     f"validation episodes at each of {d['episode'].nunique()} points")
+    f11 = reports / "fig11" / "episodes.csv"
+    if f11.exists():
+        d = pd.read_csv(f11)
+        n = d[d["controller"] == "ddqn"].groupby(["train_seed", "robots"])["seed"].nunique().max()
+        parts.append(f"{n} test episodes per seed and fleet size in fig11/fig12")
+    return "; ".join(parts)
+
+
+def build(reports) -> list[str]:
+    """Rebuild every experiment found under `reports`, then reports/summary.md."""
+    reports = Path(reports)
+    sections, built = [], []
+    for exp, title in EXPERIMENTS:
+        folder = reports / exp
+        needed = folder / ("paths.csv" if exp == "fig13_14" else "episodes.csv")
+        if not needed.exists():
+            sections.append(f"## {title}\n\nNot run yet: `make experiments` writes {needed}.\n")
+            continue
+        text = build_one(exp, folder)
+        pngs = sorted(p.name for p in folder.glob("*.png"))
+        images = "\n".join(f"![{exp}]({exp}/{p})" for p in pngs)
+        sections.append(f"## {title}\n\n{images}\n\n**Paper:** {PAPER[exp]}.\n\n{text}\n\n"
+                        f"Data: [`{exp}/episodes.csv`]({exp}/episodes.csv) (raw), "
+                        f"[`{exp}/aggregated.csv`]({exp}/aggregated.csv) (mean, 95% CI).\n")
+        built.append(exp)
+    if not built:
+        return built
+    header = ("# Experiments: our results beside the paper's\n\n"
+              "Produced by `make experiments` (training and evaluation) and `make report` (this file, the "
+              "aggregated CSVs and the figures, rebuilt from the raw CSVs alone). Every number below is computed "
+              "from the CSVs in this folder; none is typed by hand. Intervals are 95% Student-t confidence "
+              "intervals of the mean over training seeds (for the untrained tracking controller: over "
+              "episodes).\n\n"
+              + (f"Size of these runs: {describe(reports)}.\n\n" if describe(reports) else ""))
+    _write_text(reports / "summary.md", header + "\n".join(sections))
+    return built
+
+
+def _write_text(path: Path, text: str):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m analysis.report", description=__doc__.split("\n")[0])
+    p.add_argument("--reports", default="reports", help="folder holding the experiments' CSVs")
+    args = p.parse_args(argv)
+    reports = Path(args.reports)
+    if not reports.is_dir():
+        print(f"error: {reports} does not exist; run `make experiments` (or QUICK=1) first", file=sys.stderr)
+        return 2
+    try:
+        built = build(reports)
+    except (KeyError, ValueError, pd.errors.ParserError) as exc:
+        print(f"error: a CSV under {reports} is not what agents.experiments writes ({exc}); "
+              "rerun `make experiments` to rewrite it", file=sys.stderr)
+        return 2
+    if not built:
+        print(f"error: no experiment CSVs under {reports}; run `make experiments` (or QUICK=1) first",
+              file=sys.stderr)
+        return 2
+    print(f"rebuilt {', '.join(built)} and {reports / 'summary.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,179 @@
+"""The experiments' bookkeeping and `make report`: pooled R^2, per-episode tables, the plan,
+resuming, and rebuilding every figure and summary.md from CSVs alone."""
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from agents import experiments
+from analysis import report
+from analysis.episodes import per_episode
+from analysis.metrics import r_squared, r_squared_from_sums
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_pooled_r_squared_equals_r_squared_of_all_points():
+    rng = np.random.default_rng(3)
+    y = [rng.normal(10, 4, size=n) for n in (5, 17, 9)]
+    y_hat = [v + rng.normal(0, 1.5, size=len(v)) for v in y]
+    sums = [(len(a), a.sum(), (a ** 2).sum(), ((a - b) ** 2).sum()) for a, b in zip(y, y_hat)]
+    n, sy, sy2, sse = (np.array(c) for c in zip(*sums))
+    assert r_squared_from_sums(n, sy, sy2, sse) == pytest.approx(r_squared(np.concatenate(y), np.concatenate(y_hat)))
+    assert np.isnan(r_squared_from_sums([3], [6.0], [12.0], [1.0]))   # Y constant (2, 2, 2)
+    assert np.isnan(r_squared_from_sums([1], [2.0], [4.0], [0.0]))    # one point
+
+
+def records(success, completion, idle):
+    return pd.DataFrame({"seed": 7, "success": success, "collision": [not s for s in success],
+                         "timed_out": False, "completion_time": completion, "idle_time": idle})
+
+
+def test_per_episode_fleet_completion_needs_every_delivery():
+    done = per_episode(records([True, True], [100.0, 140.0], [3.0, 5.0]), ["seed"]).iloc[0]
+    assert done["fleet_completion_time"] == 140.0 and done["accumulated_idle_time"] == 8.0
+    assert done["completion_time"] == 120.0 and done["success_rate"] == 1.0
+    part = per_episode(records([True, False], [100.0, np.nan], [3.0, 5.0]), ["seed"]).iloc[0]
+    assert np.isnan(part["fleet_completion_time"]) and part["collisions"] == 1 and part["success_rate"] == 0.5
+
+
+def test_plan_trains_three_seeds_of_everything_and_evaluates_only_trained_policies(tmp_path):
+    size = experiments.SIZES["quick"]
+    trains, evals = experiments.plan(size, tmp_path)
+    folders = {j.kwargs()["folder"] for j in trains}
+    assert len(folders) == len(trains) == 21  # (1, 2, 4, 8 robots + 3 more learners at 8) x 3 seeds
+    for algo in experiments.LEARNERS:
+        assert {j.kwargs()["seed"] for j in trains if j.kwargs()["algo"] == algo} == set(size.seeds)
+    for job in evals:
+        assert str(Path(job.kwargs()["policy"]).parent) in folders
+    assert len({j.output for j in trains + evals}) == len(trains) + len(evals)
+
+
+def test_run_all_skips_jobs_already_done(tmp_path):
+    out = tmp_path / "done.csv"
+    out.write_text("x\n1\n")
+    job = experiments.Job("already", "episodes", str(out), (("policy", "missing.pt"),), cost=1)
+    assert experiments.run_all([job], 1, tmp_path / "logs", "test") == []  # would fail if it ran
+    assert not (tmp_path / "logs").exists()
+
+
+# ---------------------------------------------------------------------------- hand-made CSVs
+def hand_made_reports(root: Path):
+    """Raw CSVs of every experiment, small and with known values."""
+    rows = []
+    for robots in (1, 8):
+        for seed, level in enumerate((0.6, 0.8, 1.0)):
+            for episode in (2, 4):
+                for eval_seed in (0, 1):
+                    rows.append({"algo": "ddqn", "train_seed": seed, "robots": robots, "episode": episode,
+                                 "seed": eval_seed, "success_rate": level * episode / 4,
+                                 "collisions": 0, "reward_per_step": 0.5})
+    fig7 = pd.DataFrame(rows)
+    fig8 = pd.concat([fig7[fig7["robots"] == 8], fig7[fig7["robots"] == 8].assign(algo="td3")])
+    for name, frame in (("fig7", fig7), ("fig8", fig8)):
+        (root / name).mkdir(parents=True)
+        frame.to_csv(root / name / "episodes.csv", index=False)
+    (root / "fig9").mkdir()
+    pd.DataFrame([{"algo": a, "train_seed": s, "robots": 8, "episode": e, "reward_per_step": e / 10 + s,
+                   "success_rate": 0.5} for a in ("ddqn", "dqn") for s in range(3) for e in range(1, 21)]
+                 ).to_csv(root / "fig9" / "episodes.csv", index=False)
+    (root / "fig10").mkdir()
+    fit = []
+    for s in range(3):
+        y = np.arange(10.0) + s
+        y_hat = y + (0.5 if s else -0.5)
+        fit.append({"algo": "ddqn", "train_seed": s, "robots": 8, "seed": 0, "points": 10, "sum_y": y.sum(),
+                    "sum_y2": (y ** 2).sum(), "sum_sq_error": ((y - y_hat) ** 2).sum(), "sum_y_hat": y_hat.sum(),
+                    "truncated_robots": 0})
+    pd.DataFrame(fit).to_csv(root / "fig10" / "episodes.csv", index=False)
+    for exp in ("fig11", "fig12"):
+        (root / exp).mkdir()
+        cap = [{"controller": "ddqn", "train_seed": s, "obstacles": "fixed", "seed": k, "robots": n,
+                "success_rate": 0.7 + 0.1 * s, "collisions": 1, "timeouts": 0, "completion_time": 300.0,
+                "fleet_completion_time": np.nan, "accumulated_idle_time": 4.0, "idle_time": 0.5}
+               for s in range(3) for n in (20, 40) for k in range(2)]
+        cap += [{"controller": "tracking", "obstacles": "fixed", "seed": k, "robots": n, "success_rate": 0.9,
+                 "collisions": 0, "timeouts": 0, "completion_time": 320.0, "fleet_completion_time": np.nan,
+                 "accumulated_idle_time": 9.0, "idle_time": 1.0} for n in (20, 40) for k in range(6)]
+        pd.DataFrame(cap).to_csv(root / exp / "episodes.csv", index=False)
+    (root / "table3").mkdir()
+    t3 = [{"controller": c, "train_seed": s, "obstacles": "fixed", "seed": k, "robots": 4, "success_rate": 1.0,
+           "collisions": 0, "timeouts": 0, "completion_time": 200.0, "fleet_completion_time": base + 10 * s,
+           "accumulated_idle_time": 2.0, "idle_time": 0.5}
+          for c, base in (("ddqn", 400.0), ("dqn", 420.0)) for s in range(3) for k in range(2)]
+    t3 += [{"controller": "tracking", "obstacles": "fixed", "seed": k, "robots": 4, "success_rate": 1.0,
+            "collisions": 0, "timeouts": 0, "completion_time": 210.0, "fleet_completion_time": 450.0 + k,
+            "accumulated_idle_time": 6.0, "idle_time": 1.5} for k in range(6)]
+    pd.DataFrame(t3).to_csv(root / "table3" / "episodes.csv", index=False)
+    f = root / "fig13_14"
+    f.mkdir()
+    pd.DataFrame([{"kind": "aisle", "name": "", "x0": 0, "y0": 0, "x1": 28, "y1": 0},
+                  {"kind": "pickup", "name": "K1", "x0": 10, "y0": 0, "x1": 10, "y1": 0},
+                  {"kind": "dropoff", "name": "M1", "x0": 20, "y0": 0, "x1": 20, "y1": 0},
+                  {"kind": "obstacle", "name": "Z1", "x0": 5, "y0": 0, "x1": 5, "y1": 0}]).to_csv(f / "map.csv", index=False)
+    paths = []
+    for c in ("ddqn", "tracking"):
+        for robot in ("A", "D"):
+            paths.append({"controller": c, "robot": robot, "t": 0.0, "x": 0.0, "y": 0.0, "phase": "start"})
+            paths += [{"controller": c, "robot": robot, "t": float(t), "x": 3.0 * t, "y": 4.0 * t,
+                       "phase": "to_pickup" if t < 3 else "to_dropoff"} for t in range(1, 6)]
+    pd.DataFrame(paths).to_csv(f / "paths.csv", index=False)
+    pd.DataFrame([{"controller": c, "robot": r, "outcome": "delivered", "completion_time": 50.0, "idle_time": 1.0}
+                  for c in ("ddqn", "tracking") for r in ("A", "D")]).to_csv(f / "episodes.csv", index=False)
+
+
+def test_report_rebuilds_every_experiment_from_csvs_alone(tmp_path):
+    hand_made_reports(tmp_path)
+    assert report.main(["--reports", str(tmp_path)]) == 0
+    for exp, _ in report.EXPERIMENTS:
+        assert (tmp_path / exp / "aggregated.csv").stat().st_size > 0
+        assert list((tmp_path / exp).glob("*.png")), exp
+    summary = (tmp_path / "summary.md").read_text()
+    assert "Not run yet" not in summary and summary.count("**Paper:**") == len(report.EXPERIMENTS)
+
+    # fig7 at 8 robots, episode 4: per-seed means 0.6, 0.8, 1.0 -> mean 0.8, t interval with 2 dof
+    agg = pd.read_csv(tmp_path / "fig7" / "aggregated.csv")
+    row = agg[(agg["metric"] == "success_rate") & (agg["robots"] == 8) & (agg["episode"] == 4)].iloc[0]
+    half = stats.t.ppf(0.975, 2) * np.std([0.6, 0.8, 1.0], ddof=1) / np.sqrt(3)
+    assert row["mean"] == pytest.approx(0.8) and row["ci_high"] == pytest.approx(0.8 + half)
+    assert row["n"] == 3
+
+    # fig10: R^2 per seed from the sums; y = 0..9 (+s), error 0.5 everywhere: 1 - 2.5 / 82.5
+    fit = pd.read_csv(tmp_path / "fig10" / "aggregated.csv")
+    r2 = fit[fit["metric"] == "r_squared"].iloc[0]
+    assert r2["mean"] == pytest.approx(1 - 2.5 / 82.5)
+    bias = fit[fit["metric"] == "bias"].iloc[0]
+    assert bias["mean"] == pytest.approx((-0.5 + 0.5 + 0.5) / 3)
+
+    # table3: tracking has no training seed, its spread is over its 6 episodes
+    t3 = pd.read_csv(tmp_path / "table3" / "table3.csv")
+    tr = t3[(t3["controller"] == "tracking") & (t3["metric"] == "fleet_completion_time")].iloc[0]
+    assert tr["n"] == 6 and tr["mean"] == pytest.approx(452.5)
+
+    # rebuilding gives the same files
+    before = summary
+    assert report.main(["--reports", str(tmp_path)]) == 0
+    assert (tmp_path / "summary.md").read_text() == before
+
+
+def test_report_on_an_empty_folder_says_what_to_run(tmp_path, capsys):
+    assert report.main(["--reports", str(tmp_path)]) == 2
+    assert "make experiments" in capsys.readouterr().err
+    assert not (tmp_path / "summary.md").exists()
+
+
+def test_committed_summary_is_what_the_committed_csvs_give(tmp_path):
+    """reports/summary.md in the repository is rebuilt, number for number, from its CSVs."""
+    src = REPO / "reports"
+    if not (src / "summary.md").exists():
+        pytest.skip("no committed experiment results")
+    for exp, _ in report.EXPERIMENTS:
+        for name in ("episodes.csv", "map.csv", "paths.csv"):
+            if (src / exp / name).exists():
+                (tmp_path / exp).mkdir(exist_ok=True)
+                shutil.copy(src / exp / name, tmp_path / exp / name)
+    assert report.main(["--reports", str(tmp_path)]) == 0
+    assert (tmp_path / "summary.md").read_text() == (src / "summary.md").read_text()
