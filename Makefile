@@ -13,7 +13,7 @@ EPISODES ?=
 ARGS   ?=
 PRETRAINED_RUN := runs/pretrained-ddqn-paper
 
-.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report
+.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak
 
 setup: $(STAMP)
 
@@ -53,6 +53,10 @@ experiments: $(STAMP)
 report: $(STAMP)
 	$(PY) -m analysis.report --reports reports
 	@if [ -d reports/quick ]; then $(PY) -m analysis.report --reports reports/quick; fi
+
+# Leak check: 300 training episodes in one process (memory after warm-up) and a killed Ray run
+soak: $(STAMP)
+	$(PY) -m agents.soak $(ARGS)
 
 test: $(STAMP)
 	$(PY) -m pytest -n 2 -q

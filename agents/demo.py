@@ -30,8 +30,10 @@ from agents.evaluate import load_policy  # noqa: E402
 from agents.rollout import run_episode  # noqa: E402
 from agents.worker import make_env, stack  # noqa: E402
 from analysis.episodes import summary_table, write_csv_atomic  # noqa: E402
+from networks.cli import ArgumentParser  # noqa: E402
 from networks.layout import LayoutError  # noqa: E402
 from sumo_env import ConfigError as EnvConfigError  # noqa: E402
+from sumo_env import SimulationError  # noqa: E402
 from sumo_env.render import draw_floor, draw_path_lines  # noqa: E402
 
 PRETRAINED = Path(__file__).parent / "pretrained" / "ddqn-paper.pt"
@@ -96,7 +98,7 @@ def draw_side_by_side(runs: list, out_file: Path, title: str):
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m agents.demo", description=__doc__.split("\n")[0],
+    p = ArgumentParser(prog="python -m agents.demo", description=__doc__.split("\n")[0],
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--checkpoint", default=str(PRETRAINED), help="trained policy to show")
     p.add_argument("--layout", default="paper", help="bundled layout name or .yaml file")
@@ -115,7 +117,7 @@ def main(argv=None) -> int:
         results = [run(learned, cfg, args.layout, args.robots, args.seed),
                    run(tracking, cfg, args.layout, args.robots, args.seed, action_type="discrete",
                        occupancy_patch=0)]
-    except (LayoutError, EnvConfigError, ConfigError, checkpoint.CheckpointError) as exc:
+    except (LayoutError, EnvConfigError, ConfigError, SimulationError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     records = pd.concat([r[0] for r in results], ignore_index=True)

@@ -20,17 +20,20 @@ installed); otherwise a local Ray is started and shut down at the end.
 from __future__ import annotations
 
 import os
+import sys
 from collections import deque
 
 import numpy as np
 import ray
+from ray.exceptions import RayActorError
 
 from agents.algorithms import action_spec, make_learner
 from agents.replay import make_replay
-from agents.run import beta, exploration, validation_seeds
+from agents.run import WorkerFailure, beta, exploration, validation_seeds
 from agents.worker import RolloutWorker, greedy_episodes, make_env
 
 PREFETCH = 4  # sample requests in flight
+MAX_RESTARTS = 3  # replacements of one worker in a row (without a finished episode) before giving up
 
 
 @ray.remote(num_cpus=0)
@@ -85,6 +88,9 @@ class RemoteWorker:
         self.shard, self.params = shard, params
         self.sync_every = cfg.sync_every
         self.since_sync = cfg.sync_every  # pull before the first step
+
+    def pid(self) -> int:
+        return os.getpid()
 
     def collect(self, steps: int, explore: float, episodes_started: int | None = None) -> dict:
         if episodes_started is not None:
@@ -147,6 +153,31 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
         workers = [RemoteWorker.remote(cfg, i, shards[i % n_shards], params) for i in range(n_workers)]
         evaluator = Evaluator.remote(cfg, obs_size) if cfg.eval_every > 0 else None
         shard_size = np.zeros(n_shards)
+        restarts_in_a_row = [0] * n_workers
+
+        def replace_worker(i: int, exc: Exception):
+            """A worker process died (killed, out of memory, a crash in SUMO's C++): start
+            a new one with the same index; its unfinished episode is lost, not recorded."""
+            restarts_in_a_row[i] += 1
+            if restarts_in_a_row[i] > MAX_RESTARTS:
+                raise WorkerFailure(f"rollout worker {i} died {MAX_RESTARTS + 1} times in a row "
+                                    f"({type(exc).__name__}); check memory and the Ray logs in /tmp/ray") from None
+            p.worker_restarts += 1
+            print(f"\nrollout worker {i} died ({type(exc).__name__}); starting a replacement "
+                  f"({p.worker_restarts} so far)", file=sys.stderr, flush=True)
+            workers[i] = RemoteWorker.remote(cfg, i, shards[i % n_shards], params)
+            submit(i, first=True)
+
+        def evaluate(weights):
+            nonlocal evaluator
+            for attempt in range(2):
+                try:
+                    return ray.get(evaluator.evaluate.remote(weights, validation_seeds(cfg)))
+                except RayActorError:
+                    if attempt:
+                        raise
+                    print("\nthe evaluator died; starting a new one", file=sys.stderr, flush=True)
+                    evaluator = Evaluator.remote(cfg, obs_size)
 
         def submit(i: int, first: bool = False):
             start = p.episodes_started.get(str(i), 0) if first else None
@@ -164,7 +195,11 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=0 if can_learn else 1.0)
             for ref in ready:
                 i = pending.pop(ref)
-                result = ray.get(ref)
+                try:
+                    result = ray.get(ref)
+                except RayActorError as exc:
+                    replace_worker(i, exc)
+                    continue
                 n = result["transitions"]
                 p.transitions += n
                 p.env_steps += result["steps"]
@@ -178,12 +213,13 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
                     version += 1
                     params.publish.remote(learner.policy_state(), version)
                     published_at = learner.updates
+                if result["episode"] is not None:
+                    restarts_in_a_row[i] = 0
                 if result["episode"] is not None and p.episodes < cfg.episodes:
                     run.episode_finished(result["episode"])
                     bar.update(1)
                     if run.evaluation_due() and evaluator is not None:
-                        records = ray.get(evaluator.evaluate.remote(learner.policy_state(), validation_seeds(cfg)))
-                        run.record_evaluation(records, learner, obs_size)
+                        run.record_evaluation(evaluate(learner.policy_state()), learner, obs_size)
                     if run.checkpoint_due() or p.episodes >= cfg.episodes:
                         run.save(learner, obs_size)
                     bar.set_postfix(run.postfix())

@@ -22,8 +22,10 @@ from agents.controllers import TrackingController
 from agents.rollout import run_episode
 from agents.worker import TEST_SEED_BASE, greedy_episodes, make_env
 from analysis.episodes import write_csv_atomic
+from networks.cli import ArgumentParser
 from networks.layout import LayoutError
 from sumo_env import ConfigError as EnvConfigError
+from sumo_env import SimulationError
 
 
 def load_policy(path, **env_overrides):
@@ -89,7 +91,7 @@ def default_out(checkpoint_path: Path) -> Path:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m agents.evaluate", description=__doc__.split("\n")[0],
+    p = ArgumentParser(prog="python -m agents.evaluate", description=__doc__.split("\n")[0],
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--checkpoint", required=True, help="policy.pt or checkpoint.pt of a run")
     p.add_argument("--episodes", type=int, default=50, help="evaluation episodes")
@@ -114,7 +116,7 @@ def main(argv=None) -> int:
         records = evaluate(learner, cfg, seeds, payload["obs_size"])
         if args.baseline == "tracking":
             records = pd.concat([records, evaluate_tracking(cfg, seeds)], ignore_index=True)
-    except (ConfigError, EnvConfigError, LayoutError, checkpoint.CheckpointError) as exc:
+    except (ConfigError, EnvConfigError, LayoutError, SimulationError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -28,6 +28,7 @@ import argparse
 import contextlib
 import multiprocessing
 import shutil
+import signal
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -37,6 +38,7 @@ from pathlib import Path
 import pandas as pd
 
 from analysis.episodes import per_episode, write_csv_atomic
+from networks.cli import ArgumentParser
 
 RECIPE = Path(__file__).parent / "configs" / "experiments.yaml"
 LEARNERS = ("ddqn", "dqn", "ddpg", "td3")
@@ -244,8 +246,17 @@ def floor_table(floor, obstacles) -> pd.DataFrame:
 BODIES = {"train": train_job, "episodes": episodes_job, "value_fit": value_fit_job, "paths": paths_job}
 
 
+def _end_with_the_runner():
+    """A job process ends when the runner does, even when the runner is killed (Linux's
+    PR_SET_PDEATHSIG): no orphaned training goes on using the cores. What it was writing is
+    atomic, so nothing is half-written, and the next run resumes it."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)
+
+
 def run_job(job: Job, log_dir: str) -> tuple[str, float]:
-    """In a fresh process (one SUMO per process): run `job` with its output going to a log."""
+    """In a pool process (one SUMO at a time): run `job` with its output going to a log."""
     log = Path(log_dir) / (job.name.replace(" ", "_") + ".log")
     log.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
@@ -267,7 +278,9 @@ def run_all(jobs: list[Job], parallel: int, log_dir: Path, label: str) -> list[s
     if not todo:
         return failed
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=parallel, mp_context=ctx, max_tasks_per_child=1) as pool:
+    # processes are reused from job to job (each job closes its simulation), which saves
+    # importing torch and SUMO again for every one of the many short evaluations
+    with ProcessPoolExecutor(max_workers=parallel, mp_context=ctx, initializer=_end_with_the_runner) as pool:
         futures = {pool.submit(run_job, j, str(log_dir)): j for j in todo}
         for k, fut in enumerate(as_completed(futures), 1):
             job = futures[fut]
@@ -331,7 +344,7 @@ def gather(size: Size, root: Path, reports: Path) -> list[str]:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m agents.experiments", description=__doc__.split("\n")[0],
+    p = ArgumentParser(prog="python -m agents.experiments", description=__doc__.split("\n")[0],
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--quick", action="store_true", help="every experiment small (minutes), same code")
     p.add_argument("--jobs", type=int, default=2, help="jobs at a time (each one process, one SUMO)")

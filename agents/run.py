@@ -30,11 +30,15 @@ from analysis.episodes import write_csv_atomic
 
 METRIC_COLUMNS = ["episode", "worker", "seed", "explore", "sim_steps", "robots", "success_rate", "collisions",
                   "timeouts", "completion_time", "fleet_completion_time", "idle_time", "reward_per_step",
-                  "robot_steps", "transitions", "updates", "loss", "q_mean", "wall_time", "transitions_per_s"]
+                  "robot_steps", "transitions", "updates", "loss", "q_mean", "wall_time", "transitions_per_s", "error"]
 EVAL_COLUMNS = ["episode", "transitions", "updates", "wall_time", "eval_episodes", "success_rate", "collisions",
                 "timeouts", "completion_time", "idle_time", "reward_per_step"]
 EVAL_EPISODE_COLUMNS = ["episode", "seed", "robots", "success_rate", "collisions", "timeouts", "completion_time",
                         "fleet_completion_time", "idle_time", "reward_per_step"]
+
+
+class WorkerFailure(RuntimeError):
+    """A rollout worker kept dying; the message says which and what to check."""
 
 
 @dataclass
@@ -49,6 +53,7 @@ class Progress:
     transitions_by_worker: dict = field(default_factory=dict)
     replay_by_worker: dict = field(default_factory=dict)     # Ray: transitions in the shards, per worker
     best_eval: list = field(default_factory=list)           # [success, reward, episode] of best_policy.pt
+    worker_restarts: int = 0                                # Ray rollout workers replaced after dying
 
 
 def exploration(cfg, worker: int, n_workers: int, episodes_done: int) -> float:
@@ -73,7 +78,11 @@ def validation_seeds(cfg) -> list[int]:
 
 
 def _append_row(path: Path, columns: list[str], row: dict):
-    new = not path.exists()
+    """Append one CSV row; a file started by an older version keeps its own columns."""
+    new = not path.exists() or path.stat().st_size == 0
+    if not new:
+        with path.open(newline="") as f:
+            columns = next(csv.reader(f), columns)
     with path.open("a", newline="") as f:
         w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
         if new:
@@ -106,6 +115,8 @@ class Run:
         self.tensorboard = tensorboard
         if progress is not None:
             self._truncate_logs(progress.episodes)
+            for stale in self.folder.glob(".*.tmp"):  # left by a write the last run was killed in
+                stale.unlink(missing_ok=True)
         save_config(cfg, self.folder / "config.yaml")
 
     def _truncate_logs(self, episodes: int):
@@ -193,6 +204,6 @@ class Run:
         """What the progress bar shows: the last 10 episodes."""
         if not self.recent:
             return {}
-        return {"success": f"{np.mean([r['success_rate'] for r in self.recent]):.2f}",
-                "reward": f"{np.mean([r['reward_per_step'] for r in self.recent]):.2f}",
+        return {"success": f"{_finite([r['success_rate'] for r in self.recent]):.2f}",
+                "reward": f"{_finite([r['reward_per_step'] for r in self.recent]):.2f}",
                 "tps": f"{self.recent[-1]['transitions_per_s']:.0f}"}

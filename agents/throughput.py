@@ -15,6 +15,7 @@ from pathlib import Path
 import pandas as pd
 
 from agents import train
+from networks.cli import ArgumentParser
 
 
 def steady_rate(metrics: pd.DataFrame, warmup: int) -> float:
@@ -24,7 +25,7 @@ def steady_rate(metrics: pd.DataFrame, warmup: int) -> float:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m agents.throughput", description=__doc__.split("\n")[0],
+    p = ArgumentParser(prog="python -m agents.throughput", description=__doc__.split("\n")[0],
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--workers", type=int, nargs="+", default=[0, 1, 2], help="worker counts to measure")
     p.add_argument("--episodes", type=int, default=12, help="episodes per measurement")

@@ -7,7 +7,6 @@ written to runs/<name>/ (see agents/run.py); `--resume` continues it from its ch
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -19,8 +18,9 @@ from agents import checkpoint
 from agents.algorithms import action_spec, make_learner
 from agents.config import ALGOS, ConfigError, TrainConfig, make_config, read_config_file
 from agents.replay import make_replay
-from agents.run import Progress, Run, beta, exploration, validation_seeds
+from agents.run import Progress, Run, WorkerFailure, beta, exploration, validation_seeds
 from agents.worker import RolloutWorker
+from networks.cli import ArgumentParser
 from networks.layout import LayoutError
 from sumo_env import ConfigError as EnvConfigError
 
@@ -73,7 +73,7 @@ def default_name(cfg) -> str:
 
 
 def parse_args(argv):
-    p = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n")[0])
+    p = ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n")[0])
     p.add_argument("--algo", choices=ALGOS, help="learner (default ddqn)")
     p.add_argument("--layout", help="bundled layout name or .yaml file (default paper)")
     p.add_argument("--robots", type=int, help="robots per episode (default 8)")
@@ -179,6 +179,10 @@ def _train(cfg, out: Path, progress, learner_state, tensorboard, quiet: bool) ->
         run.save(learner, obs_size)
         print(f"\ninterrupted: saved {run.checkpoint_path}; continue with --resume --out {out}", file=sys.stderr)
         return 130
+    except WorkerFailure as exc:
+        run.save(learner, obs_size)
+        print(f"\nerror: {exc}; saved {run.checkpoint_path}, continue with --resume --out {out}", file=sys.stderr)
+        return 1
     finally:
         bar.close()
         if tensorboard is not None:

@@ -18,6 +18,7 @@ import pandas as pd
 
 import sumo_env
 from agents.algorithms import action_type, make_learner
+from sumo_env import SimulationError
 
 TRAIN_SEED_STRIDE = 1_000_000   # training episode seeds: seed * 10^6 + worker * 10^5 + k
 VALIDATION_SEED_BASE = 1_500_000_000  # greedy evaluations during training
@@ -115,9 +116,23 @@ class RolloutWorker:
     def _start_episode(self):
         self.seed = train_seed(self.cfg.seed, self.index, self.episodes_started)
         self.episodes_started += 1
-        self.observations, _ = self.env.reset(seed=self.seed)
         self.nstep.clear()
         self.reward_sum, self.robot_steps, self.sim_steps = 0.0, 0, 0
+        self.observations, _ = self.env.reset(seed=self.seed)
+
+    def _failed_episode(self, error: Exception, eps: float) -> dict:
+        """SUMO failed mid-episode: record the episode as failed, with the reason, and start
+        a fresh simulation for the next one (the transitions already made are kept; the
+        n-step ones still pending are dropped)."""
+        self.env.close()
+        self.env = make_env(self.cfg)
+        self.observations = None
+        self.nstep.clear()
+        return {"worker": self.index, "seed": self.seed, "explore": eps, "sim_steps": self.sim_steps,
+                "robots": self.cfg.robots, "success_rate": float("nan"), "collisions": 0, "timeouts": 0,
+                "completion_time": float("nan"), "fleet_completion_time": float("nan"), "idle_time": float("nan"),
+                "reward_per_step": self.reward_sum / max(self.robot_steps, 1), "robot_steps": self.robot_steps,
+                "error": " ".join(str(error).split())}
 
     def collect(self, steps: int, explore: float | None = None):
         """Run up to `steps` environment steps, stopping early at the end of an episode.
@@ -126,17 +141,24 @@ class RolloutWorker:
         finished episode or None).
         """
         eps = self.explore if explore is None else explore
-        if self.observations is None:
-            self._start_episode()
         parts = {k: [] for k in FIELDS}
         finished = None
         taken = 0
+        try:
+            if self.observations is None:
+                self._start_episode()
+        except SimulationError as exc:
+            return {k: np.asarray(v) for k, v in parts.items()}, taken, self._failed_episode(exc, eps)
         for _ in range(steps):
             taken += 1
             agents = list(self.observations)
             obs = stack(self.observations, agents, "observation")
             actions = self.policy.act(obs, stack(self.observations, agents, self.mask_key), eps, self.rng)
-            next_obs, rewards, terms, truncs, _ = self.env.step(dict(zip(agents, actions)))
+            try:
+                next_obs, rewards, terms, truncs, _ = self.env.step(dict(zip(agents, actions)))
+            except SimulationError as exc:
+                finished = self._failed_episode(exc, eps)
+                break
             reward = np.array([rewards[a] for a in agents], dtype=np.float32)
             done = np.array([terms[a] for a in agents], dtype=np.float32)
             ended = [terms[a] or truncs[a] for a in agents]

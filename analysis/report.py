@@ -8,7 +8,6 @@ paper's, with a sentence where they differ. Every number comes from the CSVs.
 """
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import sys
@@ -21,6 +20,7 @@ import pandas as pd
 from analysis import figures
 from analysis.episodes import write_csv_atomic
 from analysis.metrics import aggregate, r_squared_from_sums
+from networks.cli import ArgumentParser
 
 PAPER = {
     "fig7": "success rate above 80% overall, for groups of 1, 2, 4 and 8 robots",
@@ -115,10 +115,12 @@ def training_curve(raw: pd.DataFrame, series: str, folder: Path, title: str, exp
         lines.append("All groups end above the paper's 0.8." if not below else
                      f"Below the paper's 0.8 at the end: {', '.join(below)} robots.")
     else:
-        best = table["mean"].idxmax()
-        lines.append(f"Highest at the end: {figures.label(best)}"
-                     + (" as in the paper." if best == "ddqn" else
-                        f"; the paper has the proposed Double-DQN highest, here it ends at "
+        top = table["mean"].round(3)
+        best = list(top[top == top.max()].index)
+        names = " and ".join(figures.label(b) for b in best)
+        lines.append(f"Highest at the end: {names}"
+                     + (" as in the paper." if best == ["ddqn"] else
+                        f"; the paper has the proposed Double-DQN highest alone, here it ends at "
                         f"{_fmt(table.loc['ddqn', 'mean']) if 'ddqn' in table.index else '-'}."))
     return agg, "\n".join(lines)
 
@@ -146,11 +148,11 @@ def fig9(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
     t = pd.DataFrame({"reward per step, last window": [_ci(final.loc[a]) for a in final.index],
                       "episodes to within 10% of it": [conv[a] for a in final.index]},
                      index=[figures.label(a) for a in final.index])
-    fastest = min(conv, key=conv.get)
+    fastest = " and ".join(figures.label(a) for a in sorted(conv) if conv[a] == min(conv.values()))
     text = "\n".join([
         f"Reward per robot step in the last window of training (episodes {total - window + 1}-{total}):", "",
         _markdown(t, "learner"), "",
-        f"Fastest to settle: {figures.label(fastest)}. The paper's 0.6 is on its own reward scale; ours is the "
+        f"Fastest to settle: {fastest}. The paper's 0.6 is on its own reward scale; ours is the "
         "shaped reward (progress in full-speed steps, +10 pick-up, +20 delivery, -20 failure, -0.1 per step), "
         "so only the ordering and the shape compare."])
     return agg, text
@@ -178,7 +180,8 @@ def fig10(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
         "(gamma 0.99) the robot collected until its task ended, Y_hat = the learner's Q(s, a) "
         "(DDPG/TD3: the first critic); robots cut off by the time limit are left out (agents/value_fit.py).",
         "",
-        (f"Double-DQN's R^2 ranges {_fmt(d['mean'].min())} to {_fmt(d['mean'].max())}, "
+        (f"Double-DQN's R^2 is {_fmt(d['mean'].min())}"
+         + (f" to {_fmt(d['mean'].max())}" if d["mean"].nunique() > 1 else "") + ", "
          + ("above the paper's 0.9." if d["mean"].min() > 0.9 else
             "below the paper's 0.9: its Q values explain only part of the variation of the returns "
             "(a collision or a delivery, worth -20 or +20, is decided late and is hard to foresee, "
@@ -336,7 +339,7 @@ def describe(reports: Path) -> str:
     if f11.exists():
         d = pd.read_csv(f11)
         n = d[d["controller"] == "ddqn"].groupby(["train_seed", "robots"])["seed"].nunique().max()
-        parts.append(f"{n} test episodes per seed and fleet size in fig11/fig12")
+        parts.append(f"{n} test episode{'s' if n != 1 else ''} per seed and fleet size in fig11/fig12")
     return "; ".join(parts)
 
 
@@ -379,7 +382,7 @@ def _write_text(path: Path, text: str):
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m analysis.report", description=__doc__.split("\n")[0])
+    p = ArgumentParser(prog="python -m analysis.report", description=__doc__.split("\n")[0])
     p.add_argument("--reports", default="reports", help="folder holding the experiments' CSVs")
     args = p.parse_args(argv)
     reports = Path(args.reports)

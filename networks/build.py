@@ -12,7 +12,6 @@ layout file's hash.
 """
 from __future__ import annotations
 
-import argparse
 import os
 import subprocess
 import sys
@@ -24,6 +23,7 @@ from xml.sax.saxutils import quoteattr
 import sumo
 import sumolib
 
+from networks.cli import ArgumentParser
 from networks.layout import Layout, LayoutError, bundled_layouts, edge_id, load_layout, node_id
 
 BUILT_DIR = Path(__file__).resolve().parent / "built"
@@ -145,6 +145,17 @@ def built_paths(name: str, out_dir: Path = BUILT_DIR) -> tuple[Path, Path, Path,
             out_dir / f"{name}.sumocfg", out_dir / f"{name}.stamp")
 
 
+def read_net(net_file: Path, with_internal: bool = False):
+    """sumolib's reading of a built network; a damaged file (for example a netedit save
+    cut short) is a one-line LayoutError saying how to get a good one back."""
+    try:
+        return sumolib.net.readNet(str(net_file), withInternal=with_internal)
+    except Exception as exc:  # sumolib raises whatever its XML parser or reader hit
+        detail = " ".join(str(exc).split()) or type(exc).__name__
+        raise LayoutError(f"{net_file} is not a readable SUMO network ({type(exc).__name__}: {detail}); "
+                          "delete it to have it rebuilt from its layout, or run make net") from None
+
+
 def build_network(layout: Layout | str | Path, out_dir: Path = BUILT_DIR,
                   force: bool = False) -> BuiltNetwork:
     """Validate and build a layout (cached by its hash); raise LayoutError if it is invalid."""
@@ -195,7 +206,7 @@ def _check_built(layout: Layout, net) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m networks.build", description=__doc__.split("\n")[0])
+    parser = ArgumentParser(prog="python -m networks.build", description=__doc__.split("\n")[0])
     parser.add_argument("layouts", nargs="*", help="layout files (.yaml) or bundled names")
     parser.add_argument("--all", action="store_true", help="build every bundled layout")
     parser.add_argument("--force", action="store_true", help="rebuild even if cached")
@@ -206,10 +217,10 @@ def main(argv: list[str] | None = None) -> int:
     for target in targets:
         try:
             built = build_network(target, force=args.force)
+            net = read_net(built.net_file)
         except LayoutError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
-        net = sumolib.net.readNet(str(built.net_file))
         print(f"built {built.layout.name}: {len(net.getNodes())} junctions, "
               f"{len(net.getEdges())} aisle edges -> {built.net_file}")
     return 0

@@ -1,5 +1,5 @@
 """PettingZoo environment of an AGV fleet on a SUMO factory floor."""
-from sumo_env.env import OBS_FEATURES, OBS_SIZE, AGVFleetEnv, ConfigError
+from sumo_env.env import OBS_FEATURES, OBS_SIZE, AGVFleetEnv, ConfigError, SimulationError
 
 
 def parallel_env(**kwargs) -> AGVFleetEnv:
@@ -7,4 +7,4 @@ def parallel_env(**kwargs) -> AGVFleetEnv:
     return AGVFleetEnv(**kwargs)
 
 
-__all__ = ["parallel_env", "AGVFleetEnv", "ConfigError", "OBS_FEATURES", "OBS_SIZE"]
+__all__ = ["parallel_env", "AGVFleetEnv", "ConfigError", "SimulationError", "OBS_FEATURES", "OBS_SIZE"]

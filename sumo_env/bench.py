@@ -5,11 +5,11 @@
 """
 from __future__ import annotations
 
-import argparse
 import time
 
 import numpy as np
 
+from networks.cli import ArgumentParser
 import sumo_env
 
 
@@ -40,7 +40,7 @@ def time_steps(layout: str, robots: int, steps: int, seed: int, safety: str) -> 
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m sumo_env.bench", description=__doc__.split("\n")[0])
+    p = ArgumentParser(prog="python -m sumo_env.bench", description=__doc__.split("\n")[0])
     p.add_argument("--layout", default="paper")
     p.add_argument("--robots", type=int, nargs="+", default=[4, 20, 160])
     p.add_argument("--steps", type=int, default=200)

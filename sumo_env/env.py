@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from gymnasium import spaces
+from libsumo import FatalTraCIError, TraCIException
 from libsumo import constants as tc
 from pettingzoo import ParallelEnv
 
@@ -56,6 +57,11 @@ _active_env = None  # libsumo runs one simulation per process
 # What every robot reports each step, read in one call through a libsumo subscription
 SUBSCRIBED = [tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION, tc.VAR_LANE_INDEX,
               tc.VAR_ROAD_ID, tc.VAR_LANEPOSITION, tc.VAR_ROUTE_INDEX, tc.VAR_DISTANCE]
+
+
+class SimulationError(RuntimeError):
+    """SUMO itself failed inside an episode (libsumo raised). The simulation is in an unknown
+    state: close the environment and make a new one."""
 
 
 class ConfigError(ValueError):
@@ -219,6 +225,13 @@ class AGVFleetEnv(ParallelEnv):
         _active_env = self
 
     def reset(self, seed=None, options=None):
+        try:
+            return self._reset(seed, options)
+        except (TraCIException, FatalTraCIError) as exc:
+            detail = " ".join(str(exc).split()) or type(exc).__name__
+            raise SimulationError(f"SUMO failed while starting an episode: {detail}") from exc
+
+    def _reset(self, seed, options):
         if seed is not None:
             self._rng = np.random.default_rng(seed)
         rng = self._rng
@@ -344,6 +357,13 @@ class AGVFleetEnv(ParallelEnv):
 
     # ------------------------------------------------------------------ stepping
     def step(self, actions):
+        try:
+            return self._step(actions)
+        except (TraCIException, FatalTraCIError) as exc:
+            detail = " ".join(str(exc).split()) or type(exc).__name__
+            raise SimulationError(f"SUMO failed at t={self.time:.1f} s: {detail}") from exc
+
+    def _step(self, actions):
         sim = self._sumo
         live = np.array([self.agent_index[a] for a in self.agents], dtype=np.int64)
         self._apply_actions(live, actions)

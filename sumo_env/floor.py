@@ -9,11 +9,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import sumolib
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from networks.build import BuiltNetwork, station_span
+from networks.build import BuiltNetwork, read_net, station_span
 from networks.layout import Aisle, edge_id
 
 # Compass directions of the route action: the aisle to take at the coming junction.
@@ -46,7 +45,7 @@ class Floor:
     def __init__(self, built: BuiltNetwork):
         self.built = built
         self.layout = lay = built.layout
-        net = sumolib.net.readNet(str(built.net_file), withInternal=True)
+        net = read_net(built.net_file, with_internal=True)
         edges = [e for e in net.getEdges(withInternal=False)]
         edges.sort(key=lambda e: e.getID())
         self.edge_ids: list[str] = [e.getID() for e in edges]
