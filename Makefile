@@ -67,8 +67,9 @@ net: $(STAMP)
 net-edit: $(STAMP)
 	$(PY) -m networks.edit $(LAYOUT)
 
+# Performance figures into reports/bench/bench.csv (a few minutes; QUICK=1: under a minute)
 bench: $(STAMP)
-	$(PY) -m sumo_env.bench --robots 4 20 160
+	$(PY) -m agents.bench $(if $(QUICK),--quick) $(ARGS)
 
 clean:
 	rm -rf networks/built reports/demo reports/eval reports/quick .pytest_cache

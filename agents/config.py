@@ -77,6 +77,7 @@ class TrainConfig:
     # operations
     eval_every: int = 20              # episodes between greedy evaluations (0: never)
     eval_episodes: int = 5
+    target_success: float = 0.0       # stop once a greedy evaluation reaches this success rate (0: never)
     checkpoint_every: int = 20        # episodes between checkpoints
     tensorboard: bool = False
     torch_threads: int = 1
@@ -101,7 +102,7 @@ BOUNDS = {
     "explore_final": (0.0, 1.0), "explore_episodes": (1, None), "apex_base": (1e-6, 1.0),
     "actor_lr": (1e-8, 1.0), "policy_delay": (1, None), "target_noise": (0.0, 2.0), "noise_clip": (0.0, 2.0),
     "workers": (0, 256), "sync_every": (1, None), "collect_steps": (1, None), "eval_every": (0, None),
-    "eval_episodes": (1, None), "checkpoint_every": (1, None), "torch_threads": (1, 256),
+    "eval_episodes": (1, None), "target_success": (0.0, 1.0), "checkpoint_every": (1, None), "torch_threads": (1, 256),
 }
 FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
 

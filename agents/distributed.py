@@ -190,7 +190,8 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
         in_flight: deque = deque()
         owed = 0.0
         published_at = 0
-        while p.episodes < cfg.episodes:
+        stop = False
+        while p.episodes < cfg.episodes and not stop:
             can_learn = p.transitions >= max(cfg.learning_starts, cfg.batch_size) and owed >= 1
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=0 if can_learn else 1.0)
             for ref in ready:
@@ -215,16 +216,17 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
                     published_at = learner.updates
                 if result["episode"] is not None:
                     restarts_in_a_row[i] = 0
-                if result["episode"] is not None and p.episodes < cfg.episodes:
+                if result["episode"] is not None and p.episodes < cfg.episodes and not stop:
                     run.episode_finished(result["episode"])
                     bar.update(1)
                     if run.evaluation_due() and evaluator is not None:
-                        run.record_evaluation(evaluate(learner.policy_state()), learner, obs_size)
-                    if run.checkpoint_due() or p.episodes >= cfg.episodes:
+                        row = run.record_evaluation(evaluate(learner.policy_state()), learner, obs_size)
+                        stop = run.target_reached(row)
+                    if run.checkpoint_due() or p.episodes >= cfg.episodes or stop:
                         run.save(learner, obs_size)
                     bar.set_postfix(run.postfix())
                 submit(i)
-            if not can_learn:
+            if not can_learn or stop:
                 continue
             # keep PREFETCH sample requests in flight, each to a shard chosen by its size
             while len(in_flight) < PREFETCH:

@@ -72,6 +72,7 @@ class QNetwork(nn.Module):
             self.trunk = nn.Sequential(mlp([self.encoder.size, *hidden]), nn.ReLU())
             self.value = nn.Linear(hidden[-1], 1)
             self.advantages = nn.ModuleList(nn.Linear(hidden[-1], k) for k in branches)
+            self.register_buffer("combine", dueling_matrix(self.branches), persistent=False)
         else:
             self.head = mlp([self.encoder.size, *hidden, n_actions])
 
@@ -79,15 +80,27 @@ class QNetwork(nn.Module):
         x = self.encoder(obs)
         if self.kind != "factored":
             return self.head(x)
-        h = self.trunk(x)
-        ones = [1] * len(self.branches)
-        q = self.value(h).reshape(len(h), *ones)
-        for k, layer in enumerate(self.advantages):
-            a = layer(h)
-            shape = list(ones)
-            shape[k] = self.branches[k]
-            q = q + (a - a.mean(dim=1, keepdim=True)).reshape(len(h), *shape)
-        return q.reshape(len(h), -1)  # index = speed * 12 + lane * 4 + route
+        # V and the centred advantages are linear in the heads' outputs, so the whole head is
+        # one linear layer whose weights are combined from theirs: one matrix product
+        heads = [self.value, *self.advantages]
+        weight = self.combine.T @ torch.cat([m.weight for m in heads])
+        bias = torch.cat([m.bias for m in heads]) @ self.combine
+        return nn.functional.linear(self.trunk(x), weight, bias)  # index = speed * 12 + lane * 4 + route
+
+
+def dueling_matrix(branches: tuple[int, ...]) -> torch.Tensor:
+    """M with [V, A_1, ..., A_k] @ M = the joint Q values V + sum_k (A_k - mean A_k), in the
+    order of the joint index (the first branch varies slowest)."""
+    joint = int(np.prod(branches))
+    m = torch.zeros(1 + sum(branches), joint)
+    m[0] = 1.0
+    parts = np.stack(np.unravel_index(np.arange(joint), branches), axis=1)
+    start = 1
+    for k, size in enumerate(branches):
+        m[start:start + size] -= 1.0 / size
+        m[start + parts[:, k], np.arange(joint)] += 1.0
+        start += size
+    return m
 
 
 class Actor(nn.Module):

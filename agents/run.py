@@ -155,6 +155,11 @@ class Run:
         e = self.cfg.eval_every
         return e > 0 and self.progress.episodes % e == 0
 
+    def target_reached(self, evaluation: dict) -> bool:
+        """Whether an evaluation met `target_success` (the run then stops early)."""
+        t = self.cfg.target_success
+        return t > 0 and evaluation["success_rate"] >= t
+
     def checkpoint_due(self) -> bool:
         return self.progress.episodes % self.cfg.checkpoint_every == 0
 

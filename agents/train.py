@@ -59,11 +59,15 @@ def train_in_process(cfg, run: Run, learner, bar) -> None:
             p.episodes_started["0"] = worker.episodes_started
             run.episode_finished(finished)
             bar.update(1)
+            stop = False
             if run.evaluation_due():
-                run.record_evaluation(worker.evaluate(validation_seeds(cfg)), learner, worker.obs_size)
-            if run.checkpoint_due() or p.episodes >= cfg.episodes:
+                row = run.record_evaluation(worker.evaluate(validation_seeds(cfg)), learner, worker.obs_size)
+                stop = run.target_reached(row)
+            if run.checkpoint_due() or p.episodes >= cfg.episodes or stop:
                 run.save(learner, worker.obs_size)
             bar.set_postfix(run.postfix())
+            if stop:
+                break
     finally:
         worker.close()
 

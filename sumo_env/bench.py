@@ -1,45 +1,85 @@
-"""Wall time of one environment step at several fleet sizes (random valid actions).
+"""Wall time of an environment step against SUMO's own cost, at several fleet sizes.
 
     python -m sumo_env.bench --robots 4 20 160 --steps 200
     python -m sumo_env.bench --layout large --robots 1000 --steps 50
+
+For each fleet size the same episode (same seed, same robots, same start) is run twice:
+  env   `env.step` with every robot driving on its shortest way with random lane changes
+        (observations, rewards, masks and applying the actions included);
+  bare  a plain libsumo loop over the same vehicles: setSpeed for each robot, one
+        simulationStep, one read of the subscribed state. This is the floor: a step
+        cannot cost less than what SUMO itself does with these robots.
+The overhead figure is env / bare.
 """
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
 
-from networks.cli import ArgumentParser
 import sumo_env
+from networks.cli import ArgumentParser
 
 
-def time_steps(layout: str, robots: int, steps: int, seed: int, safety: str) -> dict:
+def _drive_actions(env, obs, rng) -> dict:
+    from agents.controllers import shortest_direction
+    from sumo_env.actions import encode
+    return {a: encode(0, int(rng.integers(0, 3)), shortest_direction(o["observation"], o["action_mask"]))
+            for a, o in obs.items() if a in env.agents}
+
+
+def time_env(env, steps: int, seed: int) -> tuple[float, int]:
+    """Seconds per env.step (actions computed outside the timing) and steps run."""
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    elapsed, done = 0.0, 0
+    for _ in range(steps):
+        if not env.agents:
+            break
+        acts = _drive_actions(env, obs, rng)
+        t = time.perf_counter()
+        obs, *_ = env.step(acts)
+        elapsed += time.perf_counter() - t
+        done += 1
+    return elapsed / max(done, 1), done
+
+
+def time_bare(env, steps: int, seed: int) -> float:
+    """Seconds per step of the bare libsumo loop over the same robots from the same start."""
+    env.reset(seed=seed)
+    sim = env._sumo
+    names = [r.name for r in env.robots]
+    speed = float(env.layout.robot.max_speed)
+    t = time.perf_counter()
+    for _ in range(steps):
+        for name in names:
+            sim.vehicle.setSpeed(name, speed)
+        sim.simulationStep()
+        sim.vehicle.getAllSubscriptionResults()
+    return (time.perf_counter() - t) / steps
+
+
+def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "shield") -> dict:
     env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety)
     try:
         t = time.perf_counter()
-        obs, _ = env.reset(seed=seed)
+        env.reset(seed=seed)
         reset_s = time.perf_counter() - t
-        rng = np.random.default_rng(seed)
-        # drive forward on the shortest way, with random lane changes: a busy floor
-        from agents.controllers import shortest_direction
-        from sumo_env.actions import encode
-        elapsed, done = 0.0, 0
-        for _ in range(steps):
-            if not env.agents:
-                break
-            acts = {a: encode(0, int(rng.integers(0, 3)), shortest_direction(o["observation"], o["action_mask"]))
-                    for a, o in obs.items() if a in env.agents}
-            t = time.perf_counter()
-            obs, *_ = env.step(acts)
-            elapsed += time.perf_counter() - t
-            done += 1
-        return {"layout": layout, "robots": robots, "safety": safety, "steps": done,
-                "reset_s": reset_s, "step_ms": 1000 * elapsed / max(done, 1)}
+        env_s, done = time_env(env, steps, seed)
+        bare_s = time_bare(env, done, seed)
     finally:
         env.close()
+    return {"layout": layout, "robots": robots, "safety": safety, "steps": done, "reset_s": reset_s,
+            "env_step_ms": 1000 * env_s, "bare_step_ms": 1000 * bare_s, "overhead": env_s / bare_s}
 
 
-def main(argv=None):
+def scaling_exponent(robots, step_ms) -> float:
+    """The b of step time ~ robots^b, fitted in log-log."""
+    return float(np.polyfit(np.log(robots), np.log(step_ms), 1)[0])
+
+
+def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m sumo_env.bench", description=__doc__.split("\n")[0])
     p.add_argument("--layout", default="paper")
     p.add_argument("--robots", type=int, nargs="+", default=[4, 20, 160])
@@ -47,11 +87,13 @@ def main(argv=None):
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--safety", default="shield", choices=["none", "shield"])
     args = p.parse_args(argv)
-    print(f"{'layout':>8} {'robots':>7} {'safety':>7} {'steps':>6} {'reset (s)':>10} {'step (ms)':>10}")
+    print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} {'ratio':>6}")
     for n in args.robots:
-        r = time_steps(args.layout, n, args.steps, args.seed, args.safety)
-        print(f"{r['layout']:>8} {r['robots']:>7} {r['safety']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['step_ms']:>10.2f}")
+        r = measure(args.layout, n, args.steps, args.seed, args.safety)
+        print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
+              f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

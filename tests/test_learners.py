@@ -182,3 +182,22 @@ def test_conv_encoder_reads_the_occupancy_grid():
         obs[0, OBS + 40] = 1.0  # a robot in the middle of the grid
         occupied = learner.q(torch.as_tensor(obs))
     assert not torch.allclose(empty, occupied)
+
+
+def test_factored_head_is_value_plus_centred_advantages():
+    """The one-matrix form of the dueling head gives Q = V + sum_k (A_k - mean A_k) with
+    the joint index speed * 12 + lane * 4 + route."""
+    import torch
+
+    from agents.networks import QNetwork
+    torch.manual_seed(0)
+    net = QNetwork(50, 48, [32, 32])
+    x = torch.randn(5, 50)
+    with torch.no_grad():
+        q = net(x).reshape(5, 4, 3, 4)
+        h = net.trunk(x)
+        v = net.value(h)[:, 0]
+        a = [m(h) - m(h).mean(dim=1, keepdim=True) for m in net.advantages]
+    for s, lane, r in [(0, 0, 0), (3, 2, 1), (1, 1, 3), (2, 0, 2)]:
+        expected = v + a[0][:, s] + a[1][:, lane] + a[2][:, r]
+        assert torch.allclose(q[:, s, lane, r], expected, atol=1e-5)
