@@ -45,12 +45,31 @@ def time_env(env, steps: int, seed: int) -> tuple[float, int]:
     return elapsed / max(done, 1), done
 
 
+def _round_trip(env, robot, edge: int, length: float) -> list[str]:
+    """A route from `edge` to the robot's K, on to its M, back to K ..., at least `length`
+    metres long: the bare loop's robots keep driving the floor (without stopping at the
+    stations) instead of leaving SUMO at the end of their route."""
+    routes, fl = env.routes, env.floor
+    targets = [routes.station_index(robot.pickup), routes.station_index(robot.dropoff)]
+    edges, k = [edge], 0
+    while sum(fl.length[e] for e in edges) < length:
+        leg = routes.path(targets[k % 2], edges[-1])
+        edges += leg[1:] if len(leg) > 1 else []
+        k += 1
+        if k > 200:
+            break
+    return [fl.edge_ids[e] for e in edges]
+
+
 def time_bare(env, steps: int, seed: int) -> float:
     """Seconds per step of the bare libsumo loop over the same robots from the same start."""
     env.reset(seed=seed)
     sim = env._sumo
     names = [r.name for r in env.robots]
     speed = float(env.layout.robot.max_speed)
+    distance = speed * env.step_length * steps + 100.0
+    for r, s in zip(env.robots, env.starts):
+        sim.vehicle.setRoute(r.name, _round_trip(env, r, s.edge, distance))
     t = time.perf_counter()
     for _ in range(steps):
         for name in names:

@@ -94,7 +94,6 @@ class Robot:
     route: list = field(default_factory=list)   # edge indices of the SUMO route
     route_offset: int = 0                       # SUMO's route index of route[0]
     docked_for: str = ""                        # station whose stop is set
-    rewards: dict = field(default_factory=dict)
     path: list = field(default_factory=list)
 
 
@@ -262,10 +261,16 @@ class AGVFleetEnv(ParallelEnv):
             free_time = task_distance / vmax + lay.load_time + lay.unload_time
             self.robots.append(Robot(name, i, task.pickup, task.dropoff,
                                      deadline=float(self.deadline_factor * free_time + self.deadline_slack),
-                                     task_distance=float(task_distance), leg_distance=float(d_km),
-                                     rewards={t: 0.0 for t in self._term_names()}))
+                                     task_distance=float(task_distance), leg_distance=float(d_km)))
         self.max_time = (float(self.max_time_option) if self.max_time_option is not None
                          else max(r.deadline for r in self.robots))
+        # each robot's K and M as station indices, and its summed reward terms, as arrays
+        self._stations_of = np.array([[self.routes.station_index(r.pickup), self.routes.station_index(r.dropoff)]
+                                      for r in self.robots], dtype=np.int64).reshape(-1, 2)
+        self._reward_sums = np.zeros((n, len(self._term_names())))
+        self._deadlines = np.array([r.deadline for r in self.robots])
+        self._leg_distances = np.array([r.leg_distance for r in self.robots])
+        self._station_xy = np.array([fl.stations[name].xy for name in fl.station_names], dtype=float)
 
         self._start_sumo(int(rng.integers(0, 2**31 - 1)))
         self._add_vehicles()
@@ -320,7 +325,19 @@ class AGVFleetEnv(ParallelEnv):
         robot.route_offset = self._sumo.vehicle.getRouteIndex(robot.name)
 
     def _target_index(self, robot: Robot) -> int:
-        return self.routes.station_index(robot.pickup if robot.phase in (TO_PICKUP, LOADING) else robot.dropoff)
+        return int(self._stations_of[robot.index, 0 if robot.phase in (TO_PICKUP, LOADING) else 1])
+
+    def _phases(self, idx) -> dict[str, np.ndarray]:
+        """What the per-step computations need to know of robots `idx`, read once: whether
+        each is loaded, dwelling at a station, being docked, done, and its target station."""
+        robots = self.robots
+        phase = [robots[i].phase for i in idx]
+        loaded = np.array([p in (TO_DROPOFF, UNLOADING) for p in phase], dtype=bool)
+        return {"loaded": loaded,
+                "dwelling": np.array([p in (LOADING, UNLOADING) for p in phase], dtype=bool),
+                "docking": np.array([robots[i].docked_for != "" for i in idx], dtype=bool),
+                "done": np.array([p == DONE for p in phase], dtype=bool),
+                "target": self._stations_of[idx, loaded.astype(np.int64)] if len(idx) else np.zeros(0, np.int64)}
 
     # ------------------------------------------------------------------ state from SUMO
     @staticmethod
@@ -331,29 +348,30 @@ class AGVFleetEnv(ParallelEnv):
                 "odometer": z()}
 
     def _read_state(self, idx: np.ndarray):
+        """Copy the subscribed state of robots `idx` into the state arrays, one list
+        comprehension per variable (no per-robot Python loop over the fields)."""
         results = self._sumo.vehicle.getAllSubscriptionResults()
-        st, fl = self._state, self.floor
-        for i in idx:
-            r = self.robots[i]
-            res = results.get(r.name)
-            if res is None:
-                continue
-            st["x"][i], st["y"][i] = res[tc.VAR_POSITION]
-            st["angle"][i] = res[tc.VAR_ANGLE]
-            st["speed"][i] = res[tc.VAR_SPEED]
-            st["accel"][i] = res[tc.VAR_ACCELERATION]
-            st["lane"][i] = res[tc.VAR_LANE_INDEX]
-            st["odometer"][i] = res[tc.VAR_DISTANCE]
-            road = res[tc.VAR_ROAD_ID]
-            k = res[tc.VAR_ROUTE_INDEX]
-            if road.startswith(":"):  # crossing a junction: plan for the aisle ahead
-                st["internal"][i] = True
-                st["edge"][i] = r.route[min(k - r.route_offset + 1, len(r.route) - 1)]
-                st["pos"][i] = 0.0
-            else:
-                st["internal"][i] = False
-                st["edge"][i] = fl.index[road]
-                st["pos"][i] = res[tc.VAR_LANEPOSITION]
+        st, fl, robots = self._state, self.floor, self.robots
+        got = [(i, results[robots[i].name]) for i in idx if robots[i].name in results]
+        if not got:
+            return
+        rows = np.fromiter((i for i, _ in got), dtype=np.int64, count=len(got))
+        res = [r for _, r in got]
+        xy = np.array([r[tc.VAR_POSITION] for r in res], dtype=float)
+        st["x"][rows], st["y"][rows] = xy[:, 0], xy[:, 1]
+        for key, var in (("angle", tc.VAR_ANGLE), ("speed", tc.VAR_SPEED), ("accel", tc.VAR_ACCELERATION),
+                         ("odometer", tc.VAR_DISTANCE), ("pos", tc.VAR_LANEPOSITION)):
+            st[key][rows] = [r[var] for r in res]
+        st["lane"][rows] = [r[tc.VAR_LANE_INDEX] for r in res]
+        roads = [r[tc.VAR_ROAD_ID] for r in res]
+        internal = np.array([road.startswith(":") for road in roads], dtype=bool)
+        st["internal"][rows] = internal
+        index = fl.index
+        st["edge"][rows] = [index.get(road, -1) for road in roads]
+        for k in np.flatnonzero(internal):  # crossing a junction: plan for the aisle ahead
+            i, r = rows[k], robots[rows[k]]
+            st["edge"][i] = r.route[min(res[k][tc.VAR_ROUTE_INDEX] - r.route_offset + 1, len(r.route) - 1)]
+            st["pos"][i] = 0.0
 
     # ------------------------------------------------------------------ stepping
     def step(self, actions):
@@ -459,28 +477,31 @@ class AGVFleetEnv(ParallelEnv):
             v = st["speed"][idx]
             target = v + np.where(frac >= 0, frac * rb.accel, frac * rb.decel) * self.step_length
         target = np.clip(target, 0.0, np.minimum(rb.max_speed, fl.speed[st["edge"][idx]]))
-        docking = np.array([self.robots[i].docked_for != "" for i in idx], dtype=bool)
-        lanes = fl.lanes[st["edge"][idx]]
-        for k, i in enumerate(idx):
-            r = self.robots[i]
-            if r.phase in (LOADING, UNLOADING):
-                continue
-            if not docking[k]:  # a docking robot is driven by SUMO (see _dock)
-                sim.vehicle.setSpeed(r.name, float(target[k]))
-            if st["internal"][i]:
-                continue
-            lane = st["lane"][i]
-            if not docking[k] and lane_cmd[k] == 1 and lane < lanes[k] - 1:
-                sim.vehicle.changeLane(r.name, int(lane + 1), self.step_length)
-            elif not docking[k] and lane_cmd[k] == 2 and lane > 0:
-                sim.vehicle.changeLane(r.name, int(lane - 1), self.step_length)
-            d = int(route_cmd[k])
-            e = int(st["edge"][i])
-            if route_ok[k, d] and len(r.route) > 1 and r.route[0] == e and r.route[1] != fl.out[e, d]:
-                self._set_route(r, self.routes.path(self._target_index(r), e, first_direction=d))
-            elif r.route[0] != e:
-                # the robot has moved on to the next aisle: re-plan from where it is
-                self._set_route(r, self.routes.path(self._target_index(r), e, first_direction=d if route_ok[k, d] else None))
+        robots = self.robots
+        docking = np.array([robots[i].docked_for != "" for i in idx], dtype=bool)
+        acting = np.array([robots[i].phase not in (LOADING, UNLOADING) for i in idx], dtype=bool)
+        # speed: every acting robot but those SUMO is docking (see _docking)
+        set_speed = sim.vehicle.setSpeed
+        for k in np.flatnonzero(acting & ~docking):
+            set_speed(robots[idx[k]].name, float(target[k]))
+        # lanes and routes only on an aisle, not while crossing a junction
+        on_aisle = acting & ~st["internal"][idx]
+        lane, lanes = st["lane"][idx], fl.lanes[st["edge"][idx]]
+        left = on_aisle & ~docking & (lane_cmd == 1) & (lane < lanes - 1)
+        right = on_aisle & ~docking & (lane_cmd == 2) & (lane > 0)
+        for k in np.flatnonzero(left | right):
+            sim.vehicle.changeLane(robots[idx[k]].name, int(lane[k] + (1 if left[k] else -1)), self.step_length)
+        edge = st["edge"][idx]
+        head = np.array([robots[i].route[0] for i in idx], dtype=np.int64)
+        after = np.array([robots[i].route[1] if len(robots[i].route) > 1 else -1 for i in idx], dtype=np.int64)
+        d = route_cmd.astype(np.int64)
+        chosen_ok = route_ok[np.arange(len(idx)), d]
+        turn = on_aisle & chosen_ok & (after >= 0) & (head == edge) & (after != fl.out[edge, d])
+        moved_on = on_aisle & (head != edge)  # the robot is on the next aisle: re-plan from where it is
+        for k in np.flatnonzero(turn | moved_on):
+            r = robots[idx[k]]
+            first = int(d[k]) if (turn[k] or chosen_ok[k]) else None
+            self._set_route(r, self.routes.path(self._target_index(r), int(edge[k]), first_direction=first))
 
     def _docking(self, r: Robot, station: str):
         """Docking is automatic, as on a real AGV: from the moment its stop is set until it
@@ -558,8 +579,9 @@ class AGVFleetEnv(ParallelEnv):
         robot_f = np.stack([norm_d(rd), rbear / np.pi, np.clip(rcl / rb.max_speed, -FAR, FAR), rhd / np.pi], axis=2)
         obst_f = np.stack([norm_d(od), obear / np.pi, np.clip(ocl / rb.max_speed, -FAR, FAR)], axis=2)
 
-        targets = np.array([self._target_index(self.robots[i]) for i in idx])
-        txy = np.array([fl.stations[fl.station_names[s]].xy for s in targets])
+        view = self._phases(idx)
+        targets = view["target"]
+        txy = self._station_xy[targets]
         tx, ty = to_frame(txy - front, head)
         tdist = np.hypot(tx, ty)
         self._last_target_distance = tdist
@@ -576,12 +598,9 @@ class AGVFleetEnv(ParallelEnv):
         # 0 for the best turn(s), 2 for turning back one aisle; FAR if no way through
         with np.errstate(invalid="ignore"):
             detour = np.where(np.isfinite(through), np.clip((through - direct[:, None]) / self.layout.spacing, 0, FAR), FAR)
-        phase = [self.robots[i].phase for i in idx]
-        loaded = np.array([p in (TO_DROPOFF, UNLOADING) for p in phase], dtype=float)
-        dwelling = np.array([p in (LOADING, UNLOADING) for p in phase], dtype=float)
-        docking = np.array([self.robots[i].docked_for != "" for i in idx], dtype=float)
+        loaded, dwelling, docking = (view[k].astype(float) for k in ("loaded", "dwelling", "docking"))
         lanes = fl.lanes[edge]
-        deadline = np.array([self.robots[i].deadline for i in idx])
+        deadline = self._deadlines[idx]
         own = np.stack([
             head[:, 0], head[:, 1], st["speed"][idx] / rb.max_speed,
             np.clip(st["accel"][idx] / rb.accel, -FAR * 2, FAR * 2),
@@ -631,17 +650,16 @@ class AGVFleetEnv(ParallelEnv):
         full speed: the potential of the shaped reward (see rewards.py)."""
         st, routes = self._state, self.routes
         remaining = np.zeros(len(self.robots))
-        phase = np.array([self.robots[i].phase for i in idx])
-        idx = idx[phase != DONE]
+        view = self._phases(idx)
+        keep = ~view["done"]
+        idx, targets, to_load = idx[keep], view["target"][keep], ~view["loaded"][keep]
         if len(idx) == 0:
             return remaining
-        targets = np.array([self._target_index(self.robots[i]) for i in idx])
         for s in np.unique(targets):
             sel = idx[targets == s]
             remaining[sel] = routes.distance(s, st["edge"][sel], st["pos"][sel])
         # robots still to load have the K -> M leg ahead as well
-        to_load = np.array([self.robots[i].phase in (TO_PICKUP, LOADING) for i in idx])
-        remaining[idx[to_load]] += [self.robots[i].leg_distance for i in idx[to_load]]
+        remaining[idx[to_load]] += self._leg_distances[idx[to_load]]
         return np.minimum(remaining, 1e6) / (self.layout.robot.max_speed * self.step_length)
 
     def _rewards(self, idx, ended, events):
@@ -656,15 +674,15 @@ class AGVFleetEnv(ParallelEnv):
             after_idx = np.where(failed, self._remaining[idx], after[idx])
             terms = rw.shaped_terms(self._remaining[idx], after_idx, events[idx], d_robot, d_obst)
             self._remaining[idx] = after_idx
-        total = sum(terms.values())
-        rewards, infos = {}, {}
-        for k, i in enumerate(idx):
-            r = self.robots[i]
-            t = {name: float(v[k]) for name, v in terms.items()}
-            for name, value in t.items():
-                r.rewards[name] += value
-            rewards[r.name] = float(total[k])
-            infos[r.name] = {"reward_terms": t, "phase": r.phase}
+        names = list(terms)
+        matrix = np.stack([np.broadcast_to(np.asarray(terms[t], dtype=float), (len(idx),)) for t in names], axis=1)
+        self._reward_sums[idx] += matrix
+        total = matrix.sum(axis=1).tolist()
+        rows = matrix.tolist()
+        robots = self.robots
+        rewards = {robots[i].name: total[k] for k, i in enumerate(idx)}
+        infos = {robots[i].name: {"reward_terms": dict(zip(names, rows[k])), "phase": robots[i].phase}
+                 for k, i in enumerate(idx)}
         return rewards, infos
 
     # ------------------------------------------------------------------ records
@@ -678,8 +696,9 @@ class AGVFleetEnv(ParallelEnv):
             "completion_time": r.completion_time, "idle_time": r.idle_time, "distance": r.distance,
             "task_distance": r.task_distance, "deadline": r.deadline, "steps": r.steps,
         }
-        rec.update({f"reward_{k}": v for k, v in r.rewards.items()})
-        rec["reward_total"] = sum(r.rewards.values())
+        sums = self._reward_sums[r.index].tolist()
+        rec.update({f"reward_{k}": v for k, v in zip(self._term_names(), sums)})
+        rec["reward_total"] = sum(sums)
         return rec
 
     def episode_records(self) -> list[dict]:
