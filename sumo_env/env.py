@@ -88,9 +88,6 @@ class Robot:
     outcome: str = "running"
     collided_with: str = ""
     completion_time: float = math.nan
-    idle_time: float = 0.0
-    distance: float = 0.0
-    steps: int = 0
     route: list = field(default_factory=list)   # edge indices of the SUMO route
     route_offset: int = 0                       # SUMO's route index of route[0]
     docked_for: str = ""                        # station whose stop is set
@@ -270,6 +267,8 @@ class AGVFleetEnv(ParallelEnv):
         self._reward_sums = np.zeros((n, len(self._term_names())))
         self._deadlines = np.array([r.deadline for r in self.robots])
         self._leg_distances = np.array([r.leg_distance for r in self.robots])
+        self._station_edge = np.array([fl.stations[name].edge for name in fl.station_names], dtype=np.int64)
+        self._steps, self._idle, self._distance = np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros(n)
         self._station_xy = np.array([fl.stations[name].xy for name in fl.station_names], dtype=float)
 
         self._start_sumo(int(rng.integers(0, 2**31 - 1)))
@@ -415,21 +414,21 @@ class AGVFleetEnv(ParallelEnv):
             elif r.phase == UNLOADING:
                 ended[i] = "delivered"
                 events[i] += rw.DELIVERY_BONUS
-        for i in live:
-            if i not in ended and self.time >= self.robots[i].deadline:
+        for i in live[self._deadlines[live] <= self.time]:
+            if i not in ended:
                 ended[i] = "timeout"
 
         # book-keeping for everyone who acted this step
-        dwelling = np.array([self.robots[i].phase in (LOADING, UNLOADING) for i in live])
-        still = (st["speed"][live] < STATIONARY) & ~dwelling
-        for k, i in enumerate(live):
-            r = self.robots[i]
-            r.steps += 1
-            r.idle_time += self.step_length if still[k] else 0.0
-            r.distance = float(st["odometer"][i])
-            if self.record_paths:
+        view = self._phases(live)
+        still = (st["speed"][live] < STATIONARY) & ~view["dwelling"]
+        self._steps[live] += 1
+        self._idle[live] += np.where(still, self.step_length, 0.0)
+        self._distance[live] = st["odometer"][live]
+        if self.record_paths:
+            for i in live:
+                r = self.robots[i]
                 r.path.append((self.time, st["x"][i], st["y"][i], r.phase))
-        self._dock(live)
+        self._dock(live, view)
 
         for i, why in ended.items():
             r = self.robots[i]
@@ -516,11 +515,15 @@ class AGVFleetEnv(ParallelEnv):
         if station:
             self._sumo.vehicle.setSpeed(r.name, -1)  # hand the speed back to SUMO
 
-    def _dock(self, idx: np.ndarray):
+    def _dock(self, idx: np.ndarray, view: dict | None = None):
         """Set the SUMO stop at the station when a robot is on the station's aisle ahead of it
         with room to brake; it then keeps to the station lane (lane actions masked)."""
         st, fl, rb = self._state, self.floor, self.layout.robot
-        for i in idx:
+        view = self._phases(idx) if view is None else view
+        # only robots driving to a station, on an aisle, and on their station's aisle or docked
+        driving = ~view["dwelling"] & ~view["done"] & ~st["internal"][idx]
+        near = (st["edge"][idx] == self._station_edge[view["target"]]) | view["docking"]
+        for i in idx[driving & near]:
             r = self.robots[i]
             if r.phase not in (TO_PICKUP, TO_DROPOFF) or st["internal"][i]:
                 continue
@@ -693,8 +696,9 @@ class AGVFleetEnv(ParallelEnv):
             "outcome": r.outcome, "success": r.outcome == "delivered",
             "collision": r.outcome == "collision", "collided_with": r.collided_with,
             "timed_out": r.outcome == "timeout",
-            "completion_time": r.completion_time, "idle_time": r.idle_time, "distance": r.distance,
-            "task_distance": r.task_distance, "deadline": r.deadline, "steps": r.steps,
+            "completion_time": r.completion_time, "idle_time": float(self._idle[r.index]),
+            "distance": float(self._distance[r.index]),
+            "task_distance": r.task_distance, "deadline": r.deadline, "steps": int(self._steps[r.index]),
         }
         sums = self._reward_sums[r.index].tolist()
         rec.update({f"reward_{k}": v for k, v in zip(self._term_names(), sums)})

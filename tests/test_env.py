@@ -76,7 +76,7 @@ def test_idle_time_counts_time_held_still(make_env):
         env.step({"A": encode(STOP, 0, EAST)})
     for _ in range(3):
         env.step({"A": encode(ACCELERATE, 0, EAST)})
-    assert env.robots[0].idle_time == pytest.approx(7.0)
+    assert env.record(env.robots[0])["idle_time"] == pytest.approx(7.0)
 
 
 def test_tracking_controller_delivers_all_four_on_paper(make_env):
