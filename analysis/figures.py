@@ -31,7 +31,7 @@ def save(fig, path: Path) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
     os.close(fd)
     try:
-        fig.savefig(tmp, dpi=110, metadata={"Software": None})
+        fig.savefig(tmp, dpi=110, bbox_inches="tight", metadata={"Software": None})
         os.replace(tmp, path)
     finally:
         plt.close(fig)
@@ -39,8 +39,9 @@ def save(fig, path: Path) -> None:
 
 
 def lines_with_band(agg: pd.DataFrame, x: str, series: str, title: str, xlabel: str, ylabel: str,
-                    path: Path, floor: float | None = None, floor_label: str = "", colours=None):
-    """One line per value of `series` over `x`, with its confidence band."""
+                    path: Path, floor: float | None = None, floor_label: str = "", colours=None, ylim=None):
+    """One line per value of `series` over `x`, with its confidence band (drawn within
+    `ylim`, e.g. 0..1 for a rate; the CSV keeps the interval as computed)."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for k, (name, g) in enumerate(agg.groupby(series, sort=True)):
         g = g.sort_values(x)
@@ -50,6 +51,8 @@ def lines_with_band(agg: pd.DataFrame, x: str, series: str, title: str, xlabel: 
         ax.fill_between(g[x], g["ci_low"], g["ci_high"], color=c, alpha=0.18, lw=0)
     if floor is not None:
         ax.axhline(floor, color="k", ls=":", lw=1, label=floor_label)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
     ax.set_title(title)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
@@ -60,7 +63,7 @@ def lines_with_band(agg: pd.DataFrame, x: str, series: str, title: str, xlabel: 
 
 
 def grouped_bars(agg: pd.DataFrame, group: str, series: str, title: str, xlabel: str, ylabel: str, path: Path,
-                 reference: dict | None = None, reference_label: str = "paper"):
+                 reference: dict | None = None, reference_label: str = "paper", ylim=None):
     """Bars of `series` side by side within each `group`, with confidence error bars;
     `reference` maps a group (or None for all) to the paper's value."""
     groups = sorted(agg[group].unique(), key=lambda v: (str(type(v)), v))
@@ -79,6 +82,8 @@ def grouped_bars(agg: pd.DataFrame, group: str, series: str, title: str, xlabel:
             if ref is not None:
                 ax.plot([i - 0.42, i + 0.42], [ref, ref], color="k", lw=1.5,
                         label=reference_label if i == 0 else None)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
     ax.set_xticks(xs, [str(g) for g in groups])
     ax.set_title(title)
     ax.set_xlabel(xlabel)

@@ -102,26 +102,36 @@ def training_curve(raw: pd.DataFrame, series: str, folder: Path, title: str, exp
     s = agg[agg["metric"] == "success_rate"]
     figures.lines_with_band(s, "episode", series, title, "training episodes", "success rate (validation, greedy)",
                             folder / f"{exp}.png", floor=0.8, floor_label="paper's floor (0.8)",
-                            colours=figures.COLOURS if series == "algo" else None)
+                            colours=figures.COLOURS if series == "algo" else None, ylim=(-0.05, 1.05))
     last = s[s["episode"] == s.groupby(series)["episode"].transform("max")]
     table = last.set_index(series)[["episode", "n", "mean", "ci_low", "ci_high"]]
-    lines = [f"Validation success at the end of training ({int(last['episode'].max())} episodes; "
-             f"mean [95% CI] over {int(last['n'].max())} training seeds):", "",
-             _markdown(pd.DataFrame({"success rate": [_ci(r) for _, r in table.iterrows()]},
-                                    index=[figures.label(i) if series == "algo" else f"{i} robot{'s' if i != 1 else ''}"
-                                           for i in table.index]), series), ""]
-    below = [str(i) for i, r in table.iterrows() if round(r["mean"], 3) < 0.8]
+    # the level over the last three points, and the best point: training is not monotone
+    points = sorted(per_seed["episode"].unique())[-3:]
+    tail = per_seed[per_seed["episode"].isin(points)].groupby([series, "train_seed"], as_index=False)["success_rate"].mean()
+    tail = aggregate(tail, [series], "success_rate").set_index(series)
+    best = s.loc[s.groupby(series)["mean"].idxmax()].set_index(series)
+    labels = [figures.label(i) if series == "algo" else f"{i} robot{'s' if i != 1 else ''}" for i in table.index]
+    lines = [f"Validation success (mean [95% CI] over {int(last['n'].max())} training seeds): at the end of "
+             f"training ({int(last['episode'].max())} episodes), over the last three evaluations (episodes "
+             f"{', '.join(str(int(p)) for p in points)}), and at the best evaluation:", "",
+             _markdown(pd.DataFrame({"at the end": [_ci(r) for _, r in table.iterrows()],
+                                     "last three": [_ci(tail.loc[i]) for i in table.index],
+                                     "best (episode)": [f"{_fmt(best.loc[i, 'mean'])} ({int(best.loc[i, 'episode'])})"
+                                                        for i in table.index]}, index=labels), series), ""]
+    below = [str(i) for i in table.index if round(tail.loc[i, "mean"], 3) < 0.8]
     if series == "robots":
-        lines.append("All groups end above the paper's 0.8." if not below else
-                     f"Below the paper's 0.8 at the end: {', '.join(below)} robots.")
+        lines.append("Over the last three evaluations all groups are above the paper's 0.8." if not below else
+                     f"Below the paper's 0.8 over the last three evaluations: {', '.join(below)} robots; "
+                     "training is not monotone (see the figure), so the policies evaluated elsewhere are each "
+                     "run's best on the validation seeds.")
     else:
-        top = table["mean"].round(3)
+        top = tail["mean"].reindex(table.index).round(3)
         best = list(top[top == top.max()].index)
         names = " and ".join(figures.label(b) for b in best)
-        lines.append(f"Highest at the end: {names}"
+        lines.append(f"Highest over the last three evaluations: {names}"
                      + (" as in the paper." if best == ["ddqn"] else
                         f"; the paper has the proposed Double-DQN highest alone, here it ends at "
-                        f"{_fmt(table.loc['ddqn', 'mean']) if 'ddqn' in table.index else '-'}."))
+                        f"{_fmt(tail.loc['ddqn', 'mean']) if 'ddqn' in tail.index else '-'}."))
     return agg, "\n".join(lines)
 
 
@@ -183,9 +193,12 @@ def fig10(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
         (f"Double-DQN's R^2 is {_fmt(d['mean'].min())}"
          + (f" to {_fmt(d['mean'].max())}" if d["mean"].nunique() > 1 else "") + ", "
          + ("above the paper's 0.9." if d["mean"].min() > 0.9 else
-            "below the paper's 0.9: its Q values explain only part of the variation of the returns "
-            "(a collision or a delivery, worth -20 or +20, is decided late and is hard to foresee, "
-            "and Q was learned under exploration)."))])
+            "below the paper's 0.9" + (": below 0, its Q values predict the return worse than the mean return "
+                                       "would, " if d["mean"].max() < 0 else "; ")
+            + f"they are off by {_fmt(_value(agg, 'bias', algo='ddqn', robots=int(d['robots'].max())), 1)} on "
+              "average (the bias table). A likely reason: Q is learned from a zero start by bootstrapping through a slowly moving "
+              "target (tau 0.01) over a horizon of about 100 steps, while the returns grow as the policy "
+              "improves; a short training leaves it lagging behind the returns the final greedy policy collects."))])
     return agg, text
 
 
@@ -198,7 +211,8 @@ def capacity(raw: pd.DataFrame, folder: Path, exp: str, title: str) -> tuple[pd.
     agg = _agg(per_unit, ["controller", "robots"], metrics)
     s = agg[agg["metric"] == "success_rate"]
     figures.grouped_bars(s, "robots", "controller", title, "robots", "success rate (test episodes)",
-                         folder / f"{exp}.png", reference=PAPER_CAPACITY, reference_label="paper (proposed)")
+                         folder / f"{exp}.png", reference=PAPER_CAPACITY, reference_label="paper (proposed)",
+                         ylim=(0, 1.05))
     d = s[s["controller"] == "ddqn"].set_index("robots")["mean"]
     gaps = [f"{n}: {_fmt(d.get(n, float('nan')))} vs {PAPER_CAPACITY[n]:.2f}" for n in PAPER_CAPACITY]
     text = "\n".join([
@@ -269,7 +283,7 @@ def fig13_14(folder: Path) -> tuple[pd.DataFrame, str]:
         figures.draw_paths(ax, paths[paths["controller"] == ctrl], ["A", "D"])
         ax.set_title(f"{figures.label(ctrl)}: paths of A and D")
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), fontsize=8, ncol=4)
-    fig.suptitle("Fig. 14: driven paths of robots A and D (same episode, seed 0)")
+    fig.suptitle("Fig. 14: driven paths of robots A and D (same episode, seed 0)", y=1.03)
     fig.tight_layout()
     figures.save(fig, folder / "fig14.png")
     moving = paths[paths["phase"] != "start"].sort_values(["controller", "robot", "t"])

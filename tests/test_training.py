@@ -146,4 +146,7 @@ def test_throughput_command_reports_a_rate(capsys):
                             "--robots", "2"]) == 0
     out = capsys.readouterr().out
     assert "transitions_per_s" in out
-    assert throughput.main(["--episodes", "2", "--warmup", "2"]) == 2
+    with pytest.raises(SystemExit) as exit_:
+        throughput.main(["--episodes", "2", "--warmup", "2"])
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err.startswith("error: --episodes 2 must be at least --warmup + 2")
