@@ -71,17 +71,11 @@ class DQNLearner:
         discount = torch.as_tensor(batch["discount"])
         weight = torch.as_tensor(batch["weight"])
 
-        n = len(obs)
-        if self.double:  # one pass of the online network over s and s' (only s is trained)
-            online = self.q(torch.cat([obs, next_obs]))
-            q_sa = online[:n].gather(1, action[:, None]).squeeze(1)
-            online_next = online[n:].detach()
-        else:
-            q_sa = self.q(obs).gather(1, action[:, None]).squeeze(1)
-        with torch.no_grad():
+        q_sa = self.q(obs).gather(1, action[:, None]).squeeze(1)
+        with torch.no_grad():  # (s' through the online net without autograd: cheaper than one joint pass)
             target_q = self.q_target(next_obs).masked_fill(~next_mask, -torch.inf)
             if self.double:
-                best = online_next.masked_fill(~next_mask, -torch.inf).argmax(dim=1, keepdim=True)
+                best = self.q(next_obs).masked_fill(~next_mask, -torch.inf).argmax(dim=1, keepdim=True)
                 next_v = target_q.gather(1, best).squeeze(1)
             else:
                 next_v = target_q.max(dim=1).values
