@@ -106,6 +106,21 @@ def learner(quick: bool):
         ddqn.update(batch)
     record("learner", "Double-DQN updates per second, batch 120", n / (time.perf_counter() - t), "updates/s",
            ">= 1000", "python -m agents.bench", batch=120, threads=1, hidden=cfg.hidden)
+    # what bounds it: the network's own forward and backward pass, and the optimizer step
+    net, x = ddqn.q, torch.as_tensor(batch["obs"]).repeat(2, 1)
+
+    def forward_backward():
+        net.zero_grad(set_to_none=True)
+        net(x).sum().backward()
+    for label, fn in (("forward+backward of the Q network, 240 rows", forward_backward),
+                      ("optimizer step (RMSprop, centred)", ddqn.optimizer.step)):
+        for _ in range(20):
+            fn()
+        t = time.perf_counter()
+        for _ in range(n):
+            fn()
+        record("learner", label, 1000 * (time.perf_counter() - t) / n, "ms", "", "python -m agents.bench --only learner",
+               hidden=cfg.hidden)
     sizes = [10**5] if quick else [10**5, 10**6]
     for size in sizes:
         replay = make_replay(True, size, OBS_SIZE, spec["mask_size"], spec["action_shape"], spec["action_dtype"],
@@ -200,7 +215,11 @@ def main(argv=None) -> int:
         time_to_learn()
     table = pd.DataFrame(ROWS)
     table.insert(0, "quick", args.quick)
-    write_csv_atomic(table, Path(args.out))
+    out = Path(args.out)
+    if args.only and out.exists():  # rerunning some parts: keep the other parts' rows
+        kept = pd.read_csv(out)
+        table = pd.concat([kept[~kept["section"].isin(set(table["section"]))], table], ignore_index=True)
+    write_csv_atomic(table, out)
     print(f"\n{len(table)} figures in {time.perf_counter() - start:.0f} s; wrote {args.out}")
     return 0
 

@@ -1,6 +1,7 @@
 """`make soak`: a long training watched from outside, for leaks. python -m agents.soak
 
-1. Trains `--episodes` (300) episodes in one process (`--workers 0`) and samples the
+1. Trains `--episodes` (300) episodes (on `tiny`, 2 robots, unless told otherwise) in one
+   process (`--workers 0`) and samples the
    trainer's resident memory (RSS) every half second. The replay is kept small enough to
    fill during the warm-up, so what grows after it is a leak, not the pool filling up.
    Figure: RSS growth from the end of the warm-up to the end of the run (target: 10%).
@@ -45,6 +46,13 @@ def descendants(proc: psutil.Process) -> list[psutil.Process]:
 def still_alive(processes, grace: float = 15.0) -> list[str]:
     _, alive = psutil.wait_procs(processes, timeout=grace)
     return [f"{p.pid} {p.name()}" for p in alive if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+
+
+def seconds_until_gone(processes, limit: float = 180.0) -> float:
+    """How long the processes took to end (limit if some never did)."""
+    start = time.perf_counter()
+    psutil.wait_procs(processes, timeout=limit)
+    return round(time.perf_counter() - start, 1)
 
 
 def soak(folder: Path, layout: str, robots: int, episodes: int, warmup: int, capacity: int) -> dict:
@@ -93,15 +101,20 @@ def crash(folder: Path, layout: str, robots: int) -> dict:
     children.update(descendants(watched))
     proc.send_signal(signal.SIGKILL)
     proc.wait()
+    # Ray's own node processes notice their driver's death on their own time
+    gone_after = seconds_until_gone(list(children))
     return {"check": "Ray training, 2 workers, trainer SIGKILLed", "seconds": round(time.perf_counter() - start, 1),
-            "processes_left": "; ".join(still_alive(list(children), grace=30.0)) or "none",
+            "processes_started": len(children), "all_gone_after_s": gone_after,
+            "processes_left": "; ".join(still_alive(list(children), grace=0.1)) or "none",
             "temp_files_left": "; ".join(str(p) for p in (temp_files() - before)
                                          if not p.name.startswith("ray")) or "none"}
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.soak", description=__doc__.split("\n")[0])
-    p.add_argument("--layout", default="paper")
+    # the small floor makes 300 episodes take minutes: a leak shows per episode (reset, a new
+    # SUMO load, the replay) more than per step
+    p.add_argument("--layout", default="tiny")
     p.add_argument("--robots", type=int, default=2)
     p.add_argument("--episodes", type=int, default=300)
     p.add_argument("--warmup", type=int, default=50, help="episodes before memory is expected to be flat")
@@ -121,6 +134,8 @@ def main(argv=None) -> int:
     print(table.T.to_string(header=False))
     print(f"\nwrote {out / 'soak.csv'}")
     ok = rows[0]["growth_after_warmup_pct"] <= 10 and all(r["processes_left"] == "none" for r in rows)
+    if not ok:
+        print("error: the soak found growing memory or processes left behind (see the table)", file=sys.stderr)
     return 0 if ok else 1
 
 

@@ -105,13 +105,40 @@ def main(argv=None) -> int:
     p.add_argument("--steps", type=int, default=200)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--safety", default="shield", choices=["none", "shield"])
+    p.add_argument("--profile", action="store_true",
+                   help="also print cProfile's hottest functions of env.step at each fleet size")
     args = p.parse_args(argv)
     print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} {'ratio':>6}")
     for n in args.robots:
         r = measure(args.layout, n, args.steps, args.seed, args.safety)
         print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
               f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f}")
+    if args.profile:
+        for n in args.robots:
+            profile(args.layout, n, args.steps, args.seed, args.safety)
     return 0
+
+
+def profile(layout: str, robots: int, steps: int, seed: int, safety: str, top: int = 18):
+    """cProfile of env.step alone (actions are chosen outside it), by cumulative time."""
+    import cProfile
+    import pstats
+    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety)
+    prof = cProfile.Profile()
+    try:
+        obs, _ = env.reset(seed=seed)
+        rng = np.random.default_rng(seed)
+        for _ in range(steps):
+            if not env.agents:
+                break
+            acts = _drive_actions(env, obs, rng)
+            prof.enable()
+            obs, *_ = env.step(acts)
+            prof.disable()
+    finally:
+        env.close()
+    print(f"\nprofile of env.step, {layout}, {robots} robots, {steps} steps (cumulative seconds):")
+    pstats.Stats(prof).sort_stats("cumulative").print_stats(top)
 
 
 if __name__ == "__main__":
