@@ -46,14 +46,25 @@ def in_subprocess(code: str) -> dict:
 
 
 # ---------------------------------------------------------------------------- 1-2 environment
-def environment(quick: bool):
+def measured(layout: str, robots: int, steps: int) -> dict:
+    """sumo_env.bench.measure in a fresh process, with that process's peak RSS."""
+    return in_subprocess(f"import json, resource; from sumo_env.bench import measure; "
+                         f"r = measure({layout!r}, {robots}, {steps}); "
+                         f"r['rss_mib'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024; "
+                         f"print(json.dumps(r))")
+
+
+def environment(quick: bool) -> dict:
+    """Parts 1 and 2; returns the 1000-robot measurement (its memory is reused by --quick)."""
     steps = 40 if quick else 200
     cases = [("paper", 4), ("paper", 20), ("paper", 160), ("large", 1000)]
     print("1. environment overhead: env.step / bare libsumo loop")
+    big = {}
     for layout, robots in cases:
         n = max(10, steps // 4) if robots >= 1000 else steps
-        r = in_subprocess(f"import json; from sumo_env.bench import measure; "
-                          f"print(json.dumps(measure({layout!r}, {robots}, {n})))")
+        r = measured(layout, robots, n)
+        if robots >= 1000:
+            big = r
         cmd = f"python -m sumo_env.bench --layout {layout} --robots {robots} --steps {n}"
         target = {160: "<= 1.5", 1000: "<= 2.0"}.get(robots, "")
         record("overhead", f"{layout} {robots} robots: env step", r["env_step_ms"], "ms", "", cmd,
@@ -67,8 +78,7 @@ def environment(quick: bool):
     times = []
     for robots in counts:
         n = 10 if quick else 40
-        r = in_subprocess(f"import json; from sumo_env.bench import measure; "
-                          f"print(json.dumps(measure('large', {robots}, {n})))")
+        r = big if quick and robots == 1000 else measured("large", robots, n)  # --quick: reuse part 1's
         times.append(r["env_step_ms"])
         record("scaling", f"large {robots} robots: env step", r["env_step_ms"], "ms", "",
                f"python -m sumo_env.bench --layout large --robots {robots} --steps {n}", layout="large",
@@ -76,6 +86,7 @@ def environment(quick: bool):
     from sumo_env.bench import scaling_exponent
     record("scaling", f"exponent b of step ~ robots^b ({counts[0]}-{counts[-1]})", scaling_exponent(counts, times),
            "", "<= 1.1", "python -m agents.bench", robots=counts)
+    return big
 
 
 # ---------------------------------------------------------------------------- 3 learner and replay
@@ -182,9 +193,13 @@ def time_to_learn():
 
 
 # ---------------------------------------------------------------------------- 6 memory
-def memory(quick: bool):
-    steps = 30 if quick else 200
+def memory(quick: bool, big: dict | None = None):
     print("6. memory")
+    if quick and big:  # the 1000-robot process of part 1
+        record("memory", f"peak RSS, 1000 robots on large, {big['steps']} steps", big["rss_mib"], "MiB", "< 2048",
+               "python -m agents.bench --quick", robots=1000, steps=big["steps"])
+        return
+    steps = 200
     r = in_subprocess(
         "import json, resource; import sumo_env; from sumo_env.bench import time_env\n"
         f"env = sumo_env.parallel_env(layout='large', num_robots=1000, seed=0)\n"
@@ -203,12 +218,11 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     parts = args.only or ["environment", "learner", "memory"] + ([] if args.quick else ["collection", "learning"])
     start = time.perf_counter()
-    if "environment" in parts:
-        environment(args.quick)
+    big = environment(args.quick) if "environment" in parts else None
     if "learner" in parts:
         learner(args.quick)
     if "memory" in parts:
-        memory(args.quick)
+        memory(args.quick, big)
     if "collection" in parts:
         collection(args.quick)
     if "learning" in parts:

@@ -177,3 +177,20 @@ def test_committed_summary_is_what_the_committed_csvs_give(tmp_path):
                 shutil.copy(src / exp / name, tmp_path / exp / name)
     assert report.main(["--reports", str(tmp_path)]) == 0
     assert (tmp_path / "summary.md").read_text() == (src / "summary.md").read_text()
+
+
+def test_bench_writes_its_figures_and_rerunning_a_part_keeps_the_others(tmp_path):
+    """`make bench` parts write one row per figure with unit, target and command (no
+    timing is asserted); --only replaces that part's rows and keeps the rest."""
+    from agents import bench
+    out = tmp_path / "bench.csv"
+    pd.DataFrame([{"quick": False, "section": "memory", "figure": "kept", "value": 1.0, "unit": "MiB",
+                   "target": "", "parameters": "{}", "command": "x"}]).to_csv(out, index=False)
+    bench.ROWS.clear()
+    assert bench.main(["--quick", "--only", "learner", "--out", str(out)]) == 0
+    table = pd.read_csv(out)
+    assert set(table["section"]) == {"memory", "learner", "replay"}
+    assert (table["figure"] == "kept").sum() == 1
+    learner = table[table["section"] == "learner"]
+    assert learner["figure"].str.contains("updates per second").any() and (learner["value"] > 0).all()
+    assert table["command"].notna().all()
