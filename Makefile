@@ -13,7 +13,7 @@ EPISODES ?=
 ARGS   ?=
 PRETRAINED_RUN := runs/pretrained-ddqn-paper
 
-.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak
+.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak animate
 
 setup: $(STAMP)
 
@@ -53,6 +53,13 @@ experiments: $(STAMP)
 report: $(STAMP)
 	$(PY) -m analysis.report --reports reports
 	@if [ -d reports/quick ]; then $(PY) -m analysis.report --reports reports/quick; fi
+
+# One episode as a GIF: make animate RUN=runs/<name> | CHECKPOINT=file.pt | CONTROLLER=tracking [ARGS="--robots 20"]
+RUN ?=
+CONTROLLER ?=
+animate: $(STAMP)
+	@test -n "$(RUN)$(CHECKPOINT)$(CONTROLLER)" || { echo "error: say what to animate, e.g. make animate RUN=runs/<name> or CONTROLLER=tracking" >&2; exit 2; }
+	$(PY) -m agents.animate $(if $(RUN),--run $(RUN)) $(if $(CHECKPOINT),--checkpoint $(CHECKPOINT)) $(if $(CONTROLLER),--controller $(CONTROLLER)) $(ARGS)
 
 # Leak check: 300 training episodes in one process (memory after warm-up) and a killed Ray run
 soak: $(STAMP)

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import torch
 
+from analysis.episodes import replace_atomic
+
 FORMAT = 1
 
 
@@ -48,7 +50,7 @@ def save(path, *, cfg: dict, obs_size: int, learner_state: dict, progress: dict,
             f.write(buffer.getvalue())
             f.flush()
             os.fsync(f.fileno())
-        os.replace(tmp, path)
+        replace_atomic(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)

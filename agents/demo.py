@@ -29,7 +29,7 @@ from agents.controllers import TrackingController  # noqa: E402
 from agents.evaluate import load_policy  # noqa: E402
 from agents.rollout import run_episode  # noqa: E402
 from agents.worker import make_env, stack  # noqa: E402
-from analysis.episodes import summary_table, write_csv_atomic  # noqa: E402
+from analysis.episodes import replace_atomic, summary_table, write_csv_atomic  # noqa: E402
 from networks.cli import ArgumentParser  # noqa: E402
 from networks.layout import LayoutError  # noqa: E402
 from sumo_env import ConfigError as EnvConfigError  # noqa: E402
@@ -91,7 +91,7 @@ def draw_side_by_side(runs: list, out_file: Path, title: str):
     os.close(fd)
     try:
         fig.savefig(tmp)
-        os.replace(tmp, out_file)
+        replace_atomic(tmp, out_file)
     finally:
         plt.close(fig)
         Path(tmp).unlink(missing_ok=True)

@@ -10,6 +10,15 @@ import pandas as pd
 SUMMARY_COLUMNS = ["robot", "pickup", "dropoff", "outcome", "completion_time", "idle_time", "distance"]
 
 
+def replace_atomic(tmp, path) -> None:
+    """Move a finished temporary file onto `path` in one step, with the permissions a newly
+    created file would get (mkstemp makes it private, 0600)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    os.replace(tmp, path)
+
+
 def write_csv_atomic(frame: pd.DataFrame, path: Path) -> None:
     """Write to a temporary file beside `path`, then rename: never a half-written CSV."""
     path = Path(path)
@@ -18,7 +27,7 @@ def write_csv_atomic(frame: pd.DataFrame, path: Path) -> None:
     try:
         with os.fdopen(fd, "w") as f:
             frame.to_csv(f, index=False)
-        os.replace(tmp, path)
+        replace_atomic(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -16,6 +16,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from analysis.episodes import replace_atomic  # noqa: E402
+
 NAMES = {"ddqn": "Double-DQN (proposed)", "dqn": "DQN", "ddpg": "DDPG", "td3": "TD3", "tracking": "tracking"}
 COLOURS = {"ddqn": "tab:blue", "dqn": "tab:orange", "ddpg": "tab:green", "td3": "tab:red", "tracking": "0.35"}
 
@@ -32,7 +34,7 @@ def save(fig, path: Path) -> None:
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=110, bbox_inches="tight", metadata={"Software": None})
-        os.replace(tmp, path)
+        replace_atomic(tmp, path)
     finally:
         plt.close(fig)
         Path(tmp).unlink(missing_ok=True)

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from analysis import figures
-from analysis.episodes import write_csv_atomic
+from analysis.episodes import replace_atomic, write_csv_atomic
 from analysis.metrics import aggregate, r_squared_from_sums
 from networks.cli import ArgumentParser
 
@@ -392,7 +392,7 @@ def _write_text(path: Path, text: str):
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     with os.fdopen(fd, "w") as f:
         f.write(text)
-    os.replace(tmp, path)
+    replace_atomic(tmp, path)
 
 
 def main(argv=None) -> int:

@@ -32,3 +32,22 @@ def test_demo_without_a_policy_says_how_to_get_one(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "make pretrained" in err and len(err.splitlines()) == 1
     assert not (tmp_path / "demo").exists()
+
+
+def test_animate_writes_a_gif_of_an_episode(tmp_path):
+    from PIL import Image
+
+    from agents import animate
+    out = tmp_path / "episode.gif"
+    assert animate.main(["--controller", "tracking", "--layout", "tiny", "--robots", "2", "--every", "10",
+                         "--out", str(out)]) == 0
+    gif = Image.open(out)
+    assert gif.n_frames >= 3 and gif.size[0] > 100
+
+
+def test_animate_a_folder_without_a_policy_is_one_line(tmp_path, capsys):
+    from agents import animate
+    assert animate.main(["--run", str(tmp_path), "--out", str(tmp_path / "x.gif")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "best_policy.pt" in err and "\n" not in err
+    assert not (tmp_path / "x.gif").exists()

@@ -1,0 +1,113 @@
+"""`make animate RUN=runs/<name>`: one episode as an animated GIF, for a person who would
+rather watch than read a CSV. python -m agents.animate --checkpoint F | --controller tracking
+
+Robots are drawn on the floor (aisles, K, M, Z) coloured by the state of their task: blue
+driving to the pick-up, cyan loading, orange driving to the drop-off, yellow unloading.
+One frame every `--every` steps; the GIF is written atomically.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import torch
+from PIL import Image
+
+from agents import checkpoint
+from agents.config import ConfigError, make_config
+from agents.controllers import TrackingController
+from agents.demo import PolicyController
+from agents.evaluate import load_policy
+from agents.worker import make_env
+from analysis.episodes import replace_atomic
+from networks.cli import ArgumentParser
+from networks.layout import LayoutError
+from sumo_env import ConfigError as EnvConfigError
+from sumo_env import SimulationError
+
+
+def record_frames(env, controller, seed: int, every: int, max_frames: int) -> list[np.ndarray]:
+    observations, _ = env.reset(seed=seed)
+    frames, step = [env.render()], 0
+    while env.agents:
+        observations, *_ = env.step(controller.act(observations))
+        step += 1
+        if step % every == 0 and len(frames) < max_frames:
+            frames.append(env.render())
+    frames.append(env.render())
+    return frames
+
+
+def write_gif(frames: list[np.ndarray], out: Path, fps: float):
+    """Frames (H, W, 3) uint8 to a looping GIF, via a temporary file and a rename."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    images = [Image.fromarray(f) for f in frames]
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".gif")
+    os.close(fd)
+    try:
+        images[0].save(tmp, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+        replace_atomic(tmp, out)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+
+
+def policy_file(run: Path) -> Path:
+    """A run folder's best validation policy, else its newest one."""
+    for name in ("best_policy.pt", "policy.pt"):
+        if (run / name).is_file():
+            return run / name
+    raise checkpoint.CheckpointError(f"{run} holds no best_policy.pt or policy.pt; give a run folder that "
+                                     "`make train` wrote, or --checkpoint FILE")
+
+
+def main(argv=None) -> int:
+    p = ArgumentParser(prog="python -m agents.animate", description=__doc__.split("\n")[0])
+    who = p.add_mutually_exclusive_group(required=True)
+    who.add_argument("--run", help="a run folder (its best_policy.pt)")
+    who.add_argument("--checkpoint", help="a policy file")
+    who.add_argument("--controller", choices=("tracking",), help="a fixed controller instead of a policy")
+    p.add_argument("--layout", help="layout (default: as trained, or paper)")
+    p.add_argument("--robots", type=int, help="robots (default: as trained, or 8)")
+    p.add_argument("--seed", type=int, default=0, help="episode seed")
+    p.add_argument("--every", type=int, default=4, help="steps between frames")
+    p.add_argument("--fps", type=float, default=10.0, help="frames per second of the GIF")
+    p.add_argument("--max-frames", type=int, default=400, help="stop adding frames after this many")
+    p.add_argument("--out", help="GIF to write (default: episode.gif in the run folder, else reports/animations/)")
+    args = p.parse_args(argv)
+    if args.every < 1 or args.fps <= 0 or args.max_frames < 2:
+        p.error("--every must be at least 1, --fps above 0 and --max-frames at least 2")
+    torch.set_num_threads(1)
+    try:
+        if args.controller:
+            cfg = make_config({}, {k: v for k, v in (("layout", args.layout), ("robots", args.robots)) if v})
+            controller = TrackingController()
+            env = make_env(cfg, safety=controller.safety, action_type="discrete", occupancy_patch=0,
+                           render_mode="rgb_array")
+            default = Path("reports") / "animations" / f"tracking-{cfg.layout}-{cfg.robots}r-s{args.seed}.gif"
+        else:
+            path = policy_file(Path(args.run)) if args.run else Path(args.checkpoint)
+            learner, cfg, _ = load_policy(path, layout=args.layout, robots=args.robots)
+            controller = PolicyController(learner, cfg.algo, cfg.safety)
+            env = make_env(cfg, render_mode="rgb_array")
+            default = (Path(args.run) / "episode.gif" if args.run else
+                       Path("reports") / "animations" / f"{path.stem}-{cfg.layout}-{cfg.robots}r-s{args.seed}.gif")
+        try:
+            frames = record_frames(env, controller, args.seed, args.every, args.max_frames)
+            records = env.episode_records()
+        finally:
+            env.close()
+    except (ConfigError, EnvConfigError, LayoutError, SimulationError, checkpoint.CheckpointError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out) if args.out else default
+    write_gif(frames, out, args.fps)
+    delivered = sum(r["success"] for r in records)
+    print(f"{len(frames)} frames, {delivered} of {len(records)} robots delivered; wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
