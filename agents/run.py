@@ -30,7 +30,7 @@ from analysis.episodes import write_csv_atomic
 
 METRIC_COLUMNS = ["episode", "worker", "seed", "explore", "sim_steps", "robots", "success_rate", "collisions",
                   "timeouts", "completion_time", "fleet_completion_time", "idle_time", "reward_per_step",
-                  "robot_steps", "transitions", "updates", "loss", "q_mean", "wall_time", "transitions_per_s", "error"]
+                  "robot_steps", "transitions", "updates", "loss", "q_mean", "wall_time", "transitions_per_s", "stranded", "error"]
 EVAL_COLUMNS = ["episode", "transitions", "updates", "wall_time", "eval_episodes", "success_rate", "collisions",
                 "timeouts", "completion_time", "idle_time", "reward_per_step"]
 EVAL_EPISODE_COLUMNS = ["episode", "seed", "robots", "success_rate", "collisions", "timeouts", "completion_time",

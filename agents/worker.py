@@ -54,6 +54,7 @@ def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int) 
         "idle_time": float(records["idle_time"].mean()),
         "reward_per_step": reward_sum / max(robot_steps, 1),
         "robot_steps": robot_steps,
+        "stranded": int(records["stranded"].sum()) if "stranded" in records else 0,
     }
 
 

@@ -65,6 +65,8 @@ def per_episode(records: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
                "completion_time": float(delivered["completion_time"].mean()) if len(delivered) else float("nan"),
                "fleet_completion_time": float(r["completion_time"].max()) if len(delivered) == len(r) else float("nan"),
                "accumulated_idle_time": float(r["idle_time"].sum()), "idle_time": float(r["idle_time"].mean())}
+        if "stranded" in r:
+            row["stranded"] = int(r["stranded"].astype(bool).sum())
         if "reward_per_step" in r:
             row["reward_per_step"] = float(r["reward_per_step"].iloc[0])
         rows.append(row)

@@ -101,7 +101,7 @@ class AGVFleetEnv(ParallelEnv):
                  action_type="discrete", allocator="optimal", obstacles="fixed", step_length=1.0,
                  sensor_range=10.0, deadline_factor=2.0, deadline_slack=60.0, max_time=None,
                  record_paths=False, collision_output=None, render_mode=None,
-                 occupancy_patch=0, patch_cell=1.0):
+                 occupancy_patch=0, patch_cell=1.0, stranded_after=60.0):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -113,7 +113,8 @@ class AGVFleetEnv(ParallelEnv):
             raise ConfigError("render_mode='human' opens sumo-gui and needs a display, but DISPLAY "
                               "is not set; use render_mode='rgb_array' or run under a desktop/Xvfb")
         for name, value, low in (("step_length", step_length, 0.05), ("sensor_range", sensor_range, 1.0),
-                                 ("deadline_factor", deadline_factor, 1.0), ("deadline_slack", deadline_slack, 0.0)):
+                                 ("deadline_factor", deadline_factor, 1.0), ("deadline_slack", deadline_slack, 0.0),
+                                 ("stranded_after", stranded_after, 0.0)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or value < low:
                 raise ConfigError(f"{name}={value!r} must be a number of at least {low}")
         if (isinstance(occupancy_patch, bool) or not isinstance(occupancy_patch, (int, np.integer))
@@ -128,6 +129,7 @@ class AGVFleetEnv(ParallelEnv):
         self.sensor_range = float(sensor_range)
         self.deadline_factor, self.deadline_slack = float(deadline_factor), float(deadline_slack)
         self.max_time_option = max_time
+        self.stranded_after = float(stranded_after)  # the watchdog; 0 = off
         self.record_paths = record_paths
         self.collision_output = collision_output
         self.occupancy_patch, self.patch_cell = int(occupancy_patch), float(patch_cell)
@@ -269,6 +271,7 @@ class AGVFleetEnv(ParallelEnv):
         self._leg_distances = np.array([r.leg_distance for r in self.robots])
         self._station_edge = np.array([fl.stations[name].edge for name in fl.station_names], dtype=np.int64)
         self._steps, self._idle, self._distance = np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros(n)
+        self._still_for, self._longest_still = np.zeros(n), np.zeros(n)  # the stranded-robot watchdog
         self._station_xy = np.array([fl.stations[name].xy for name in fl.station_names], dtype=float)
 
         self._start_sumo(int(rng.integers(0, 2**31 - 1)))
@@ -423,6 +426,10 @@ class AGVFleetEnv(ParallelEnv):
         still = (st["speed"][live] < STATIONARY) & ~view["dwelling"]
         self._steps[live] += 1
         self._idle[live] += np.where(still, self.step_length, 0.0)
+        # watchdog: how long each robot has stood still without interruption while holding a
+        # task (not counting its dwell at a station): openTCS's "stranded vehicles"
+        self._still_for[live] = np.where(still, self._still_for[live] + self.step_length, 0.0)
+        self._longest_still[live] = np.maximum(self._longest_still[live], self._still_for[live])
         self._distance[live] = st["odometer"][live]
         if self.record_paths:
             for i in live:
@@ -699,6 +706,8 @@ class AGVFleetEnv(ParallelEnv):
             "completion_time": r.completion_time, "idle_time": float(self._idle[r.index]),
             "distance": float(self._distance[r.index]),
             "task_distance": r.task_distance, "deadline": r.deadline, "steps": int(self._steps[r.index]),
+            "longest_standstill": float(self._longest_still[r.index]),
+            "stranded": bool(self.stranded_after > 0 and self._longest_still[r.index] >= self.stranded_after),
         }
         sums = self._reward_sums[r.index].tolist()
         rec.update({f"reward_{k}": v for k, v in zip(self._term_names(), sums)})

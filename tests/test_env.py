@@ -193,3 +193,23 @@ def test_robot_robot_collisions_end_both_tasks(make_env):
     assert hits, "random driving without the shield should make robots collide"
     for r in hits:
         assert rec[r["collided_with"]]["outcome"] == "collision"
+
+
+def test_watchdog_flags_a_robot_stuck_behind_an_obstacle(make_env):
+    """A constructed blockage: under the shield, robot A keeps asking to drive east into the
+    obstacle's aisle and stands behind Z1 for good. Holding its task without moving for
+    longer than `stranded_after`, it is flagged as stranded (and the time is recorded)."""
+    env = make_env(layout="tiny", num_robots=1, seed=0, safety="shield", stranded_after=30.0)
+    drive_east_into_obstacle(env, steps=120)
+    rec = env.record(env.robots[0])
+    assert rec["outcome"] == "running" and rec["stranded"]
+    assert rec["longest_standstill"] >= 30.0
+
+
+def test_watchdog_leaves_a_delivering_fleet_alone(make_env):
+    """The tracking controller's fleet on paper waits at junctions and dwells at stations,
+    but never for a minute: nobody is flagged."""
+    env = make_env(layout="paper", num_robots=4, seed=0, safety="shield")
+    records = run_episode(env, TrackingController(), seed=0)
+    assert records["success"].all()
+    assert not records["stranded"].any() and (records["longest_standstill"] < 60).all()
