@@ -37,6 +37,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from agents.worker import TEST_SEED_BASE
 from analysis.episodes import per_episode, write_csv_atomic
 from networks.cli import ArgumentParser
 
@@ -44,9 +45,10 @@ RECIPE = Path(__file__).parent / "configs" / "experiments.yaml"
 LEARNERS = ("ddqn", "dqn", "ddpg", "td3")
 FIG7_ROBOTS = (1, 2, 4, 8)
 CAPACITY_ROBOTS = (20, 40, 80, 160)
-FIT_SEED_BASE = 2_000_000_000       # test seeds (agents.worker.TEST_SEED_BASE)
-CAPACITY_SEED_BASE = 2_000_100_000
-TABLE3_SEED_BASE = 2_000_200_000
+# test seeds, never used in training or validation; each experiment its own range
+FIT_SEED_BASE = TEST_SEED_BASE
+CAPACITY_SEED_BASE = TEST_SEED_BASE + 100_000
+TABLE3_SEED_BASE = TEST_SEED_BASE + 200_000
 
 
 @dataclass(frozen=True)

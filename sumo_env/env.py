@@ -64,6 +64,12 @@ class SimulationError(RuntimeError):
     state: close the environment and make a new one."""
 
 
+def _simulation_error(when: str, exc: Exception) -> SimulationError:
+    """libsumo's error as one line saying when it happened."""
+    detail = " ".join(str(exc).split()) or type(exc).__name__
+    return SimulationError(f"SUMO failed {when}: {detail}")
+
+
 class ConfigError(ValueError):
     """A wrong environment option; the message names the option and the fix."""
 
@@ -226,8 +232,7 @@ class AGVFleetEnv(ParallelEnv):
         try:
             return self._reset(seed, options)
         except (TraCIException, FatalTraCIError) as exc:
-            detail = " ".join(str(exc).split()) or type(exc).__name__
-            raise SimulationError(f"SUMO failed while starting an episode: {detail}") from exc
+            raise _simulation_error("while starting an episode", exc) from exc
 
     def _reset(self, seed, options):
         if seed is not None:
@@ -380,8 +385,7 @@ class AGVFleetEnv(ParallelEnv):
         try:
             return self._step(actions)
         except (TraCIException, FatalTraCIError) as exc:
-            detail = " ".join(str(exc).split()) or type(exc).__name__
-            raise SimulationError(f"SUMO failed at t={self.time:.1f} s: {detail}") from exc
+            raise _simulation_error(f"at t={self.time:.1f} s", exc) from exc
 
     def _step(self, actions):
         sim = self._sumo
@@ -484,8 +488,8 @@ class AGVFleetEnv(ParallelEnv):
             target = v + np.where(frac >= 0, frac * rb.accel, frac * rb.decel) * self.step_length
         target = np.clip(target, 0.0, np.minimum(rb.max_speed, fl.speed[st["edge"][idx]]))
         robots = self.robots
-        docking = np.array([robots[i].docked_for != "" for i in idx], dtype=bool)
-        acting = np.array([robots[i].phase not in (LOADING, UNLOADING) for i in idx], dtype=bool)
+        view = self._phases(idx)
+        docking, acting = view["docking"], ~view["dwelling"]
         # speed: every acting robot but those SUMO is docking (see _docking)
         set_speed = sim.vehicle.setSpeed
         for k in np.flatnonzero(acting & ~docking):
@@ -532,8 +536,6 @@ class AGVFleetEnv(ParallelEnv):
         near = (st["edge"][idx] == self._station_edge[view["target"]]) | view["docking"]
         for i in idx[driving & near]:
             r = self.robots[i]
-            if r.phase not in (TO_PICKUP, TO_DROPOFF) or st["internal"][i]:
-                continue
             name = r.pickup if r.phase == TO_PICKUP else r.dropoff
             station = fl.stations[name]
             if r.docked_for == name or st["edge"][i] != station.edge:
