@@ -73,3 +73,29 @@ def r_squared_from_sums(points, sum_y, sum_y2, sum_sq_error) -> float:
     if total <= 1e-12 * max(sy2, 1.0):
         return float("nan")
     return 1.0 - sse / total
+
+
+def lifelong_summary(robots: pd.DataFrame, tasks: pd.DataFrame, duration_s: float) -> dict:
+    """The figures of one lifelong episode (a shift of `duration_s` seconds), from the
+    environment's robot records and task records:
+
+    throughput_per_h: orders delivered per hour; task_time: mean seconds from an order's
+    assignment to its delivery; queue_time: mean seconds an order waited for a robot
+    (orders still waiting at the end count up to the end); idle_time: mean seconds a robot
+    stood still while holding an order; waiting_time: mean seconds a robot had no order;
+    collisions; stranded: robots the watchdog flagged (gridlock or blockage)."""
+    delivered = tasks[tasks["delivered"].notna()]
+    queued_until = tasks["assigned"].fillna(duration_s)
+    return {
+        "robots": len(robots),
+        "orders": len(tasks),
+        "delivered": len(delivered),
+        "throughput_per_h": 3600.0 * len(delivered) / duration_s,
+        "task_time": float((delivered["delivered"] - delivered["assigned"]).mean()) if len(delivered) else float("nan"),
+        "queue_time": float((queued_until - tasks["arrival"]).clip(lower=0).mean()) if len(tasks) else float("nan"),
+        "late": int((delivered["delivered"] > delivered["deadline"]).sum()),
+        "idle_time": float(robots["idle_time"].mean()),
+        "waiting_time": float(robots["waiting_time"].mean()),
+        "collisions": int(robots["collision"].sum()),
+        "stranded": int(robots["stranded"].astype(bool).sum()),
+    }

@@ -10,6 +10,12 @@ the floor) when it is delivered, collides, or misses its deadline:
 
 counted from the episode start. The episode truncates at ``max_time`` (by default the
 latest deadline of the fleet). See README.md for the observation, actions and rewards.
+
+With ``lifelong=True`` the floor runs like a shift instead: orders arrive as a seeded Poisson
+stream (``arrival_rate`` per hour), a robot that delivers takes its next order from the
+allocator at once (or parks beside the aisle until one arrives), and the episode runs for
+``max_time`` (3600 s by default). Deadlines then only mark a task late; ``task_records()``
+lists every order with its arrival, assignment, pick-up and delivery times.
 """
 from __future__ import annotations
 
@@ -29,7 +35,7 @@ from sumo_env import actions as act
 from sumo_env import rewards as rw
 from sumo_env.floor import Floor, Routes
 from sumo_env.observation import headings, junction_foes, nearest_per_quadrant, occupancy_grid, to_frame
-from sumo_env.tasks import ALLOCATORS, allocate, make_tasks
+from sumo_env.tasks import ALLOCATORS, Task, allocate, make_tasks, task_stream
 
 SAFETY = ("none", "shield")
 REWARDS = ("paper", "shaped")
@@ -50,6 +56,9 @@ OBS_SIZE = len(OBS_FEATURES)
 
 # Phases of a robot's task
 TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING, DONE = "to_pickup", "loading", "to_dropoff", "unloading", "done"
+WAITING = "waiting"  # lifelong operation: parked beside the aisle, no order to carry
+LIFELONG_TIME = 3600.0       # s, the default length of a lifelong episode
+LIFELONG_RATE_PER_ROBOT = 6.0  # orders per robot per hour when arrival_rate is not given
 STATIONARY = 0.05   # m/s; slower than this counts as standing still (idle time)
 FAR = 2.0           # normalised value for "nothing there" / "no way through"
 
@@ -98,6 +107,8 @@ class Robot:
     route_offset: int = 0                       # SUMO's route index of route[0]
     docked_for: str = ""                        # station whose stop is set
     path: list = field(default_factory=list)
+    task_id: int = 0                            # lifelong: the order carried (index in task_records)
+    deliveries: int = 0
 
 
 class AGVFleetEnv(ParallelEnv):
@@ -107,7 +118,7 @@ class AGVFleetEnv(ParallelEnv):
                  action_type="discrete", allocator="optimal", obstacles="fixed", step_length=1.0,
                  sensor_range=10.0, deadline_factor=2.0, deadline_slack=60.0, max_time=None,
                  record_paths=False, collision_output=None, render_mode=None,
-                 occupancy_patch=0, patch_cell=1.0, stranded_after=60.0):
+                 occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -130,6 +141,17 @@ class AGVFleetEnv(ParallelEnv):
             raise ConfigError(f"patch_cell={patch_cell!r} must be a positive number of metres")
         if isinstance(num_robots, bool) or not isinstance(num_robots, (int, np.integer)) or num_robots < 1:
             raise ConfigError(f"num_robots={num_robots!r} must be a whole number of at least 1")
+        if not isinstance(lifelong, bool):
+            raise ConfigError(f"lifelong={lifelong!r} must be true or false")
+        if arrival_rate is not None and (isinstance(arrival_rate, bool) or not isinstance(arrival_rate, (int, float))
+                                         or not arrival_rate > 0):
+            raise ConfigError(f"arrival_rate={arrival_rate!r} must be a positive number of orders per hour")
+        if max_time is not None and (isinstance(max_time, bool) or not isinstance(max_time, (int, float))
+                                     or not max_time > 0):
+            raise ConfigError(f"max_time={max_time!r} must be a positive number of seconds")
+        self.lifelong = lifelong
+        self.arrival_rate = float(arrival_rate if arrival_rate is not None
+                                  else LIFELONG_RATE_PER_ROBOT * num_robots)
         self.render_mode = render_mode
         self.step_length = float(step_length)
         self.sensor_range = float(sensor_range)
@@ -267,12 +289,26 @@ class AGVFleetEnv(ParallelEnv):
                                      deadline=float(self.deadline_factor * free_time + self.deadline_slack),
                                      task_distance=float(task_distance), leg_distance=float(d_km)))
         self.max_time = (float(self.max_time_option) if self.max_time_option is not None
-                         else max(r.deadline for r in self.robots))
+                         else LIFELONG_TIME if self.lifelong else max(r.deadline for r in self.robots))
         # each robot's K and M as station indices, and its summed reward terms, as arrays
         self._stations_of = np.array([[self.routes.station_index(r.pickup), self.routes.station_index(r.dropoff)]
                                       for r in self.robots], dtype=np.int64).reshape(-1, 2)
         self._reward_sums = np.zeros((n, len(self._term_names())))
         self._deadlines = np.array([r.deadline for r in self.robots])
+        self._task_start = np.zeros(n)  # when each robot took its task (lifelong: a new one on delivery)
+        self._tasks = [{"task": k, "pickup": r.pickup, "dropoff": r.dropoff, "arrival": 0.0, "assigned": 0.0,
+                        "robot": r.name, "picked_up": math.nan, "delivered": math.nan, "deadline": r.deadline}
+                       for k, r in enumerate(self.robots)]
+        for k, r in enumerate(self.robots):
+            r.task_id = k
+        self._queue: list[int] = []  # lifelong: orders that arrived and wait for a robot
+        self._waiting = np.zeros(n)
+        if self.lifelong:
+            stream_rng = np.random.default_rng(int(rng.integers(0, 2**31 - 1)))
+            self._stream = task_stream(stream_rng, self.arrival_rate, self.max_time, list(lay.pickups), list(lay.dropoffs))
+        else:
+            self._stream = []
+        self._stream_next = 0
         self._leg_distances = np.array([r.leg_distance for r in self.robots])
         self._station_edge = np.array([fl.stations[name].edge for name in fl.station_names], dtype=np.int64)
         self._steps, self._idle, self._distance = np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros(n)
@@ -341,9 +377,9 @@ class AGVFleetEnv(ParallelEnv):
         phase = [robots[i].phase for i in idx]
         loaded = np.array([p in (TO_DROPOFF, UNLOADING) for p in phase], dtype=bool)
         return {"loaded": loaded,
-                "dwelling": np.array([p in (LOADING, UNLOADING) for p in phase], dtype=bool),
+                "dwelling": np.array([p in (LOADING, UNLOADING, WAITING) for p in phase], dtype=bool),
                 "docking": np.array([robots[i].docked_for != "" for i in idx], dtype=bool),
-                "done": np.array([p == DONE for p in phase], dtype=bool),
+                "done": np.array([p in (DONE, WAITING) for p in phase], dtype=bool),
                 "target": self._stations_of[idx, loaded.astype(np.int64)] if len(idx) else np.zeros(0, np.int64)}
 
     # ------------------------------------------------------------------ state from SUMO
@@ -365,12 +401,15 @@ class AGVFleetEnv(ParallelEnv):
         rows = np.fromiter((i for i, _ in got), dtype=np.int64, count=len(got))
         res = [r for _, r in got]
         xy = np.array([r[tc.VAR_POSITION] for r in res], dtype=float)
+        roads = [r[tc.VAR_ROAD_ID] for r in res]
+        if "" in roads:  # parked beside the aisle (lifelong): keep the aisle place it parked at
+            on_road = [k for k, road in enumerate(roads) if road]
+            rows, res, roads, xy = rows[on_road], [res[k] for k in on_road], [roads[k] for k in on_road], xy[on_road]
         st["x"][rows], st["y"][rows] = xy[:, 0], xy[:, 1]
         for key, var in (("angle", tc.VAR_ANGLE), ("speed", tc.VAR_SPEED), ("accel", tc.VAR_ACCELERATION),
                          ("odometer", tc.VAR_DISTANCE), ("pos", tc.VAR_LANEPOSITION)):
             st[key][rows] = [r[var] for r in res]
         st["lane"][rows] = [r[tc.VAR_LANE_INDEX] for r in res]
-        roads = [r[tc.VAR_ROAD_ID] for r in res]
         internal = np.array([road.startswith(":") for road in roads], dtype=bool)
         st["internal"][rows] = internal
         index = fl.index
@@ -397,6 +436,7 @@ class AGVFleetEnv(ParallelEnv):
         st = self._state
 
         ended: dict[int, str] = {}
+        freed: list[int] = []  # lifelong: robots that delivered this step
         events = np.zeros(len(self.robots))
         for c in sim.simulation.getCollisions():
             for me, other in ((c.collider, c.victim), (c.victim, c.collider)):
@@ -417,19 +457,36 @@ class AGVFleetEnv(ParallelEnv):
             if r.phase == LOADING:
                 r.phase = TO_DROPOFF
                 events[i] += rw.PICKUP_BONUS
+                self._tasks[r.task_id]["picked_up"] = self.time
                 self._set_route(r, self.routes.path(self._target_index(r), int(st["edge"][i])))
             elif r.phase == UNLOADING:
-                ended[i] = "delivered"
                 events[i] += rw.DELIVERY_BONUS
-        for i in live[self._deadlines[live] <= self.time]:
-            if i not in ended:
-                ended[i] = "timeout"
+                self._tasks[r.task_id]["delivered"] = self.time
+                if self.lifelong:
+                    r.deliveries += 1
+                    if math.isnan(r.completion_time):
+                        r.completion_time = self.time
+                    freed.append(i)
+                else:
+                    ended[i] = "delivered"
+        if self.lifelong:
+            for i in ended:  # a robot that collided leaves; its order goes back to the queue
+                r = self.robots[i]
+                if r.phase != WAITING and math.isnan(self._tasks[r.task_id]["delivered"]):
+                    self._queue.insert(0, r.task_id)
+            self._dispatch(freed, ended)
+        else:
+            for i in live[self._deadlines[live] <= self.time]:
+                if i not in ended:
+                    ended[i] = "timeout"
 
         # book-keeping for everyone who acted this step
         view = self._phases(live)
         still = (st["speed"][live] < STATIONARY) & ~view["dwelling"]
         self._steps[live] += 1
         self._idle[live] += np.where(still, self.step_length, 0.0)
+        self._waiting[live] += np.where(np.array([self.robots[i].phase == WAITING for i in live], dtype=bool),
+                                        self.step_length, 0.0)
         # watchdog: how long each robot has stood still without interruption while holding a
         # task (not counting its dwell at a station): openTCS's "stranded vehicles"
         self._still_for[live] = np.where(still, self._still_for[live] + self.step_length, 0.0)
@@ -554,6 +611,83 @@ class AGVFleetEnv(ParallelEnv):
                 self._sumo.vehicle.changeLane(r.name, 0, 1e6)
             self._docking(r, name)
 
+    # ------------------------------------------------------------------ lifelong operation
+    def _dispatch(self, freed: list[int], ended: dict):
+        """Queue the orders that have arrived, give them to free robots with the allocator
+        (robots that just delivered, and parked ones), and park the robots left without one."""
+        while self._stream_next < len(self._stream) and self._stream[self._stream_next][0] <= self.time:
+            at, task = self._stream[self._stream_next]
+            self._queue.append(len(self._tasks))
+            self._tasks.append({"task": len(self._tasks), "pickup": task.pickup, "dropoff": task.dropoff,
+                                "arrival": at, "assigned": math.nan, "robot": "", "picked_up": math.nan,
+                                "delivered": math.nan, "deadline": math.nan})
+            self._stream_next += 1
+        free = list(freed) + [i for i, r in enumerate(self.robots) if r.phase == WAITING and i not in ended]
+        if free and self._queue:
+            st = self._state
+            k_index = [self.routes.station_index(self._tasks[t]["pickup"]) for t in self._queue]
+            edges, pos = st["edge"][free], st["pos"][free]
+            cost = np.stack([self.routes.distance(k, edges, pos) for k in k_index], axis=1)
+            cost = np.where(np.isfinite(cost), cost, 1e9)
+            # the older order first among equally near ones
+            cost = cost + 1e-3 * np.arange(len(self._queue))[None, :]
+            if len(free) <= len(self._queue):
+                pick = allocate(cost, self.allocator)
+                pairs = list(zip(free, pick))
+            else:  # more robots than orders: each order to a robot
+                pick = allocate(cost.T, self.allocator)
+                pairs = [(free[p], t) for t, p in enumerate(pick)]
+            taken = {t for _, t in pairs}
+            for i, t in pairs:
+                self._assign(self.robots[i], self._queue[t])
+            self._queue = [q for t, q in enumerate(self._queue) if t not in taken]
+        for i in freed:
+            if self.robots[i].phase == UNLOADING:
+                self._park(self.robots[i])
+
+    def _assign(self, r: Robot, task_id: int):
+        """Robot r takes order `task_id` now: new K and M, deadline and route; off the parking."""
+        task, i, lay, sim = self._tasks[task_id], r.index, self.layout, self._sumo
+        st = self._state
+        r.task_id, r.pickup, r.dropoff, r.phase = task_id, task["pickup"], task["dropoff"], TO_PICKUP
+        task["assigned"], task["robot"] = self.time, r.name
+        k_idx, m_idx = self.routes.station_index(r.pickup), self.routes.station_index(r.dropoff)
+        k = self.floor.stations[r.pickup]
+        edge, pos = np.array([st["edge"][i]]), np.array([st["pos"][i]])
+        d_k = float(self.routes.distance(k_idx, edge, pos)[0])
+        d_km = float(self.routes.distance(m_idx, np.array([k.edge]), np.array([k.end]))[0])
+        free_time = (d_k + d_km) / lay.robot.max_speed + lay.load_time + lay.unload_time
+        r.deadline = task["deadline"] = float(self.time + self.deadline_factor * free_time + self.deadline_slack)
+        r.task_distance, r.leg_distance = d_k + d_km, d_km
+        self._stations_of[i] = [k_idx, m_idx]
+        self._deadlines[i], self._task_start[i], self._leg_distances[i] = r.deadline, self.time, d_km
+        if r.docked_for:
+            self._docking(r, "")
+        if sim.vehicle.isStopped(r.name):
+            sim.vehicle.resume(r.name)
+        elif sim.vehicle.getStops(r.name):
+            sim.vehicle.replaceStop(r.name, 0, "")  # the parking place not reached yet
+        self._set_route(r, self.routes.path(k_idx, int(st["edge"][i])))
+        # the shaped reward's potential starts from the new task (no penalty for taking it)
+        self._remaining[i] = self._remaining_steps(np.array([i]))[i]
+
+    def _park(self, r: Robot):
+        """No order waits: the robot pulls off beside the aisle just past the station it
+        served (a SUMO parking stop leaves the lane free) until the allocator calls it."""
+        st, i = self._state, r.index
+        if r.docked_for:
+            self._docking(r, "")
+        edge = int(st["edge"][i])
+        pos = min(float(st["pos"][i]) + 0.5, float(self.floor.length[edge]) - 0.1)
+        self._sumo.vehicle.setStop(r.name, self.floor.edge_ids[edge], pos=pos, laneIndex=int(st["lane"][i]),
+                                   duration=1e7, flags=tc.STOP_PARKING)
+        r.phase = WAITING
+        self._remaining[i] = 0.0
+
+    def task_records(self) -> list[dict]:
+        """Every order of the episode: arrival, assignment, pick-up and delivery times (s)."""
+        return [dict(t) for t in self._tasks]
+
     # ------------------------------------------------------------------ observations
     def _geometry(self, idx):
         st, rb = self._state, self.layout.robot
@@ -619,7 +753,7 @@ class AGVFleetEnv(ParallelEnv):
             np.where(lanes > 1, st["lane"][idx] / np.maximum(lanes - 1, 1), 0.0),
             loaded, docking, dwelling,
             np.clip((fl.length[edge] - pos) / self.layout.spacing, 0, FAR),
-            np.clip((deadline - self.time) / deadline, -1, 1),
+            np.clip((deadline - self.time) / (deadline - self._task_start[idx]), -1, 1),
         ], axis=1)
         # who else is heading for the junction ahead, from another aisle (or is on it)
         internal = st["internal"][idx]
@@ -711,6 +845,8 @@ class AGVFleetEnv(ParallelEnv):
             "longest_standstill": float(self._longest_still[r.index]),
             "stranded": bool(self.stranded_after > 0 and self._longest_still[r.index] >= self.stranded_after),
         }
+        if self.lifelong:
+            rec.update(deliveries=r.deliveries, waiting_time=float(self._waiting[r.index]))
         sums = self._reward_sums[r.index].tolist()
         rec.update({f"reward_{k}": v for k, v in zip(self._term_names(), sums)})
         rec["reward_total"] = sum(sums)

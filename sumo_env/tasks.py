@@ -43,3 +43,17 @@ def allocate(cost: np.ndarray, method: str) -> np.ndarray:
             out[i], free[j] = j, False
         return out
     raise ValueError(f"allocator {method!r} is unknown; use one of {', '.join(ALLOCATORS)}")
+
+
+def task_stream(rng: np.random.Generator, rate_per_hour: float, until: float,
+                pickups: list[str], dropoffs: list[str]) -> list[tuple[float, Task]]:
+    """Lifelong operation's orders: a Poisson stream of `rate_per_hour` tasks over [0, until) s,
+    each from a uniformly chosen pick-up to a uniformly chosen drop-off, as (arrival, task)."""
+    mean_gap = 3600.0 / rate_per_hour
+    times, t = [], float(rng.exponential(mean_gap))
+    while t < until:
+        times.append(t)
+        t += float(rng.exponential(mean_gap))
+    ks = rng.integers(0, len(pickups), size=len(times))
+    ms = rng.integers(0, len(dropoffs), size=len(times))
+    return [(at, Task(pickups[k], dropoffs[m])) for at, k, m in zip(times, ks, ms)]
