@@ -35,7 +35,7 @@ from sumo_env import actions as act
 from sumo_env import rewards as rw
 from sumo_env.floor import Floor, Routes
 from sumo_env.observation import headings, junction_foes, nearest_per_quadrant, occupancy_grid, to_frame
-from sumo_env.tasks import ALLOCATORS, Task, allocate, make_tasks, task_stream
+from sumo_env.tasks import ALLOCATORS, allocate, make_tasks, task_stream
 
 SAFETY = ("none", "shield")
 REWARDS = ("paper", "shaped")
