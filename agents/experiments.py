@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib
 import multiprocessing
 import shutil
 import signal
@@ -266,7 +267,12 @@ def run_job(job: Job, log_dir: str) -> tuple[str, float]:
         kwargs = job.kwargs()
         if job.kind != "train":
             kwargs["output"] = job.output
-        BODIES[job.kind](**kwargs)
+        if ":" in job.kind:  # "module:function", for the runners of other modules (agents.compare)
+            module, function = job.kind.split(":")
+            body = getattr(importlib.import_module(module), function)
+        else:
+            body = BODIES[job.kind]
+        body(**kwargs)
     return job.name, time.perf_counter() - start
 
 

@@ -684,6 +684,19 @@ class AGVFleetEnv(ParallelEnv):
         r.phase = WAITING
         self._remaining[i] = 0.0
 
+    def fleet_state(self) -> dict:
+        """What a fleet manager knows of every robot (indexed like possible_agents), for
+        centralised controllers such as the reservation planner: where each robot is on the
+        aisle graph (edge, pos, lane, internal: crossing the junction before `edge`), its
+        speed, task phase, stations and order; `parked` is off the lane."""
+        st = self._state
+        return {"time": self.time, "edge": st["edge"].copy(), "pos": st["pos"].copy(), "lane": st["lane"].copy(),
+                "internal": st["internal"].copy(), "speed": st["speed"].copy(),
+                "phase": [r.phase for r in self.robots], "pickup": [r.pickup for r in self.robots],
+                "dropoff": [r.dropoff for r in self.robots], "task": [r.task_id for r in self.robots],
+                "deadline": self._deadlines.copy(), "blocked": frozenset(self.routes.blocked),
+                "parked": [r.phase == WAITING for r in self.robots]}
+
     def task_records(self) -> list[dict]:
         """Every order of the episode: arrival, assignment, pick-up and delivery times (s)."""
         return [dict(t) for t in self._tasks]

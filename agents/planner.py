@@ -1,0 +1,376 @@
+"""The reservation planner: what a factory would run instead of a learned controller.
+
+A central fleet manager plans every robot's route in space and time over the aisle graph
+(prioritized planning: robots one after another, each with a safe-interval A* against the
+reservations of those planned before it; see `agents.reservation`) and then lets each
+robot into a segment only when its turn there has come:
+
+  - the plans fix, for every segment, the order in which robots pass it (by planned time);
+  - a robot may enter a segment only when every robot before it in that order has left it
+    (a station queue: when fewer than its capacity are inside and all before it have
+    entered), and into a junction only when the segment after it is its turn as well;
+  - the robot drives at full speed while it can still stop before the first segment it
+    has no turn on, and brakes otherwise.
+
+Following the order, not the clock, keeps the fleet free of collisions and gridlock when
+robots run late (an action-dependency graph, Hönig et al. 2019). Everyone is replanned
+from where they stand when a robot gets a new order (lifelong operation), when one has
+strayed from its plan, and every `replan_every` seconds while some robot has no plan (it
+then holds its place, reserved, until a plan fits).
+
+The planner acts through the same `act(observations)` as every controller, reading the
+fleet's positions from `env.fleet_state()` as a fleet manager would. Run it with the
+environment's safety="shield", like the tracking controller.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from agents.controllers import ACCELERATE, DECELERATE, HOLD, KEEP, RIGHT, STOP, shortest_direction
+from agents.reservation import CLEAR, HEADWAY, INF, JUNCTION, STATION, Reservations, SegmentGraph, Stay, plan_route
+from sumo_env.actions import encode
+
+TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING = "to_pickup", "loading", "to_dropoff", "unloading"
+STOP_MARGIN = 0.3   # m kept before a segment the robot has no turn on
+
+
+class ReservationPlanner:
+    name = "planner"
+    safety = "shield"
+
+    def __init__(self, env, cell_length: float = 4.0, station_capacity: int = 4, replan_every: float = 10.0):
+        self.env = env
+        self.cell_length, self.station_capacity = cell_length, station_capacity
+        self.replan_every = replan_every
+        self.graph = None
+        self._graph_key = None
+        self._episode = None
+        self.replans = 0
+        self.planning_failures = 0
+        self.dwell_started, self._dwell_phase = {}, {}
+        self.plans, self.sharing = {}, set()
+
+    # ------------------------------------------------------------------ planning
+    def _ensure_graph(self, blocked):
+        if self._graph_key != blocked:
+            self.graph = SegmentGraph(self.env.floor, set(blocked), self.cell_length, self.station_capacity)
+            self._graph_key = blocked
+
+    def _goals(self, phase, pickup, dropoff):
+        """What is left of the robot's task: (station, dwell) to visit in order."""
+        lay = self.env.layout
+        load, unload = math.ceil(lay.load_time), math.ceil(lay.unload_time)
+        if phase == TO_PICKUP:
+            return [(pickup, load), (dropoff, unload)]
+        if phase == LOADING:
+            return [(pickup, 0), (dropoff, unload)]  # its dwell is in its first stay
+        return [(dropoff, unload)]
+
+    def _where(self, i, fs):
+        """The search node robot i's front is in (a junction crossing: the one its plan or
+        its route says), and the node its rear is still in, or -1."""
+        g = self.graph
+        edge, pos = int(fs["edge"][i]), float(fs["pos"][i])
+        if fs["internal"][i]:
+            plan, cur = self.plans.get(i), self.cur.get(i, 0)
+            if plan is not None:
+                for j in (cur, cur + 1):
+                    if j < len(plan) and g.kind[plan[j].node] == JUNCTION:
+                        return plan[j].node, (plan[j - 1].node if j > 0 else -1)
+            fl = self.env.floor
+            into = [e for e in g.edge_nodes if edge in fl.out[e] and fl.to_node[e] == fl.from_node[edge]]
+            return (g.junction_after[into[0]] if into else -1), -1
+        node = g.locate(edge, pos, False)
+        if node < 0:
+            return -1, -1
+        rear = -1
+        if pos - g.start[node] < g.robot_length + STOP_MARGIN:
+            nodes = g.edge_nodes[edge]
+            k = nodes.index(node)
+            if k > 0:
+                rear = nodes[k - 1]
+            else:
+                before = [e for e, j in g.junction_after.items() if edge in self.env.floor.out[e]
+                          and self.env.floor.to_node[e] == self.env.floor.from_node[edge]]
+                rear = g.junction_after[before[0]] if before else -1
+        return node, rear
+
+    def replan(self, fs, live):
+        """Plan every robot on the floor from where it stands, one after another."""
+        self._ensure_graph(fs["blocked"])
+        g, now = self.graph, int(math.floor(fs["time"]))
+        self.res = res = Reservations(g)
+        self.plans, self.cur, self.done_upto = {}, {}, {}
+        self.unplanned = set()
+        starts = {}
+        for i in live:
+            node, rear = self._where(i, fs)
+            if node < 0:
+                continue
+            t_in = now
+            if g.capacity[g.resource[node]] > 1:  # inside a station queue: the front-most came first
+                t_in = now - 1 - 2 * int(fs["pos"][i])
+            starts[i] = (node, rear, t_in)
+        # who shares a start cell with whom (side by side on two lanes, or a robot still in the
+        # same cell as the one ahead of it): they may stay there together
+        by_resource = {}
+        for i, (node, _, _) in starts.items():
+            by_resource.setdefault(g.resource[node], []).append(i)
+        self.sharing = {frozenset(group) for group in by_resource.values() if len(group) > 1}
+        for i, (node, rear, t_in) in starts.items():
+            self._hold_place(i, node, rear, t_in, now)
+        # front-most on its aisle first, robots at stations and in junctions before the rest
+        order = sorted(starts, key=lambda i: (g.kind[starts[i][0]] not in (JUNCTION, STATION),
+                                              -float(fs["pos"][i]), float(fs["deadline"][i])))
+        pending = list(order)
+        # passes: a robot blocked by one not yet planned may fit next time; in the last, who
+        # still has no plan gets the way to the best place to wait (the rest next time)
+        for last in (False, False, True):
+            left = []
+            for i in pending:
+                node, rear, t_in = starts[i]
+                sharing = frozenset(j for j in by_resource[g.resource[node]] if j != i)
+                if not self._plan_one(i, node, rear, t_in, now, fs, sharing, partial=last):
+                    left.append(i)
+            pending = left
+            if not pending:
+                break
+        self.unplanned = {i for i in starts if self.plans[i][-1].t_out >= INF}
+        self.planning_failures += len(self.unplanned)
+        self.last_replan = fs["time"]
+        self.tasks_planned = {i: fs["task"][i] for i in live}
+        self.replans += 1
+        self._build_order()
+
+    def _hold_place(self, i, node, rear, t_in, now):
+        """A robot without a plan keeps its place (and its rear's) reserved, open-ended."""
+        stays = ([Stay(rear, now - 1, now)] if rear >= 0 else []) + [Stay(node, t_in, INF, open=True)]
+        self.res.remove(i)
+        self.res.add(i, stays)
+        self.plans[i] = stays
+        self.cur[i] = len(stays) - 1
+        self.done_upto[i] = 0
+
+    def _plan_one(self, i, node, rear, t_in, now, fs, sharing, partial=False) -> bool:
+        g, lay = self.graph, self.env.layout
+        phase = fs["phase"][i]
+        goals = self._goals(phase, fs["pickup"][i], fs["dropoff"][i])
+        pos = float(fs["pos"][i])
+        remaining = max(0, math.ceil((g.end[node] - pos) / g.vmax)) if g.kind[node] != JUNCTION else g.travel[node]
+        target = fs["pickup"][i] if phase in (TO_PICKUP, LOADING) else fs["dropoff"][i]
+        if phase in (TO_PICKUP, TO_DROPOFF) and node == g.station_node.get(target):
+            remaining += math.ceil(lay.load_time if phase == TO_PICKUP else lay.unload_time)  # docking there
+        if phase in (LOADING, UNLOADING):
+            started = self.dwell_started.get(i, fs["time"])
+            dwell = lay.load_time if phase == LOADING else lay.unload_time
+            remaining = math.ceil(max(0.0, started + dwell - fs["time"])) + (
+                math.ceil((g.end[node] - pos) / g.vmax) if phase == LOADING else 1)
+        first_stay = (now - t_in) + remaining
+        self.res.remove(i)
+        plan = plan_route(self.res, i, node, t_in, first_stay, goals, sharing=sharing, partial=partial)
+        if plan is None:
+            self._hold_place(i, node, rear, t_in, now)
+            return False
+        stays = ([Stay(rear, now - 1, now)] if rear >= 0 else []) + plan
+        self.res.add(i, stays)
+        self.plans[i] = stays
+        self.cur[i] = 1 if rear >= 0 else 0
+        self.done_upto[i] = 0
+        return True
+
+    def _build_order(self):
+        """For every resource, the robots' stays in the order they are planned to come."""
+        g = self.graph
+        self.visits = {}
+        for i, stays in self.plans.items():
+            for j, s in enumerate(stays):
+                self.visits.setdefault(g.resource[s.node], []).append((s.t_in, i, j))
+        for v in self.visits.values():
+            v.sort()
+
+    # ------------------------------------------------------------------ execution
+    def _turn(self, i, j) -> bool:
+        """Whether stay j of robot i may be entered now: everyone before it there has left
+        (a station queue: fewer than its capacity inside, and all before it in)."""
+        g = self.graph
+        r = g.resource[self.plans[i][j].node]
+        inside, waiting = 0, False
+        for _, o, jo in self.visits[r]:
+            if o == i and jo == j:
+                break
+            if jo >= self.done_upto[o]:
+                inside += 1
+                if jo > self.cur[o]:
+                    waiting = True
+        if g.capacity[r] == 1:
+            return inside == 0
+        return inside < g.capacity[r] and not waiting
+
+    def _track(self, i, fs) -> bool:
+        """Move robot i's place in its plan on to where it is; False if it left its plan."""
+        plan, g = self.plans[i], self.graph
+        node, rear = self._where(i, fs)
+        cur = self.cur[i]
+        for j in range(cur, min(cur + 4, len(plan))):
+            if plan[j].node == node:
+                self.cur[i] = j
+                # stays behind the rear are left
+                keep_rear = rear >= 0 and j > 0 and plan[j - 1].node == rear
+                self.done_upto[i] = max(self.done_upto[i], j - 1 if keep_rear else j)
+                return True
+        return False
+
+    def _speed(self, i, fs) -> int:
+        """Full speed while the robot can stop before the first segment it has no turn on."""
+        g, plan, cur = self.graph, self.plans[i], self.cur[i]
+        rb = self.env.layout.robot
+        v, dt = float(fs["speed"][i]), self.env.step_length
+        node = plan[cur].node
+        if fs["internal"][i]:
+            room = 0.5 * (g.end[node] - g.start[node])
+        else:
+            room = g.end[node] - float(fs["pos"][i])
+        if plan[cur].t_out >= INF:
+            room = -1.0  # no plan: hold the place
+        leader = self._queue_leader(i, node, fs, float(fs["pos"][i])) if g.kind[node] == STATION else None
+        if leader is not None:
+            room = min(room, leader)
+        j = cur + 1
+        while room >= 0 and j < len(plan) and room < 12.0 and leader is None:
+            nxt = plan[j].node
+            ok = self._turn(i, j)
+            if ok and g.kind[nxt] == JUNCTION and j + 1 < len(plan):
+                ok = self._turn(i, j + 1)  # never stop inside a junction
+            if not ok:
+                break
+            if g.kind[nxt] == STATION:  # a queue: drive up to the last robot in it
+                leader = self._queue_leader(i, nxt, fs, -1.0)
+                if leader is not None:
+                    room += leader
+                    break
+            room += g.end[nxt] - g.start[nxt]
+            j += 1
+        else:
+            if room >= 0 and j >= len(plan) and leader is None:
+                # on to the station at the plan's end: its stop brakes the robot (a robot that
+                # has loaded there gets its next plan before it acts again)
+                return ACCELERATE
+        free = room - STOP_MARGIN
+        stop_dist = lambda u: u * dt + u * u / (2 * rb.decel)
+        up = min(v + rb.accel * dt, rb.max_speed)
+        if stop_dist(up) <= free:
+            return ACCELERATE
+        if stop_dist(v) <= free:
+            return HOLD
+        if stop_dist(max(v - rb.decel * dt, 0.0)) <= free:
+            return DECELERATE
+        return STOP
+
+    def _queue_leader(self, i, node, fs, pos: float):
+        """Distance from `pos` on a station segment's edge (-1: before it) to the rear of the
+        nearest robot ahead in it, or None: inside a queue robots keep their distance."""
+        g = self.graph
+        edge = g.edge[node]
+        ahead = ((fs["edge"] == edge) & ~fs["internal"] & (fs["pos"] > pos + 1e-6)
+                 & ~np.array(fs["parked"]) & np.array([p != "done" for p in fs["phase"]]))
+        ahead[i] = False
+        if not ahead.any():
+            return None
+        rear = float(fs["pos"][ahead].min()) - g.robot_length
+        return rear - max(pos, 0.0)
+
+    def _lane(self, i, fs, mask) -> int:
+        """Keep to the right-hand lane (the station lane): a robot on another lane moves
+        over once nobody is beside it, so no robot overtakes another inside a queue."""
+        if fs["lane"][i] == 0 or fs["internal"][i] or not mask.reshape(4, 3, 4)[0, RIGHT].any():
+            return KEEP
+        same = (fs["edge"] == fs["edge"][i]) & ~fs["internal"] & (np.abs(fs["pos"] - fs["pos"][i]) < 3.0)
+        same[i] = False
+        same &= np.array([p not in ("done",) for p in fs["phase"]]) & ~np.array(fs["parked"])
+        return KEEP if same.any() else RIGHT
+
+    def _direction(self, i, fs, observation, mask) -> int:
+        """The aisle to take at the coming junction: the next edge of the plan."""
+        g, plan = self.graph, self.plans[i]
+        edge = int(fs["edge"][i])
+        for s in plan[self.cur[i]:]:
+            e = g.edge[s.node]
+            if g.kind[s.node] != JUNCTION and e != edge:
+                return int(self.env.floor.direction[e])
+        return shortest_direction(observation, mask)
+
+    def act(self, observations: dict) -> dict:
+        env = self.env
+        fs = env.fleet_state()
+        index = env.agent_index
+        live = [index[a] for a in observations]
+        episode = id(env.robots)
+        on_floor = [i for i in live if not fs["parked"][i]]
+        for i in live:
+            if fs["phase"][i] in (LOADING, UNLOADING):
+                if self._dwell_phase.get(i) != (fs["phase"][i], fs["task"][i]):
+                    self._dwell_phase[i] = (fs["phase"][i], fs["task"][i])
+                    self.dwell_started[i] = fs["time"]
+        if self._episode != episode:
+            self._episode = episode
+            self.dwell_started, self._dwell_phase = {}, {}
+            self.replan(fs, on_floor)
+        else:
+            gone = set(self.plans) - set(on_floor)
+            for i in gone:  # delivered, collided, timed out or parked: its segments are free
+                self.done_upto[i] = len(self.plans[i])
+                self.cur[i] = len(self.plans[i])
+            strayed = [i for i in on_floor if i not in self.plans or not self._track(i, fs)]
+            new_task = any(self.tasks_planned.get(i) != fs["task"][i] for i in on_floor)
+            retry = self.unplanned and fs["time"] - self.last_replan >= self.replan_every
+            if strayed or new_task or retry:
+                self.replan(fs, on_floor)
+        for i in on_floor:
+            if i in self.plans:
+                self._track(i, fs)
+        actions = {}
+        for agent, o in observations.items():
+            i = index[agent]
+            if i not in self.plans or self.cur[i] >= len(self.plans[i]):
+                actions[agent] = encode(STOP, KEEP, shortest_direction(o["observation"], o["action_mask"]))
+                continue
+            actions[agent] = encode(self._speed(i, fs), self._lane(i, fs, o["action_mask"]),
+                                    self._direction(i, fs, o["observation"], o["action_mask"]))
+        return actions
+
+    def reservation_conflicts(self) -> list[tuple]:
+        """Pairs of robots the current plans put on one segment at once (should be none):
+        checked directly on the stays, for the tests."""
+        return conflicts(self.graph, self.plans, self.sharing, int(math.floor(self.last_replan)))
+
+
+def conflicts(graph: SegmentGraph, plans: dict, sharing=(), since: int = -INF) -> list[tuple]:
+    """(resource, robot a, robot b) for every two stays that overlap where only one robot
+    may be (cells, junctions), and for station queues every moment with more robots than the
+    capacity or a robot leaving before one that came in earlier. Robots in one of the
+    `sharing` groups stood in the same cell when planned at time `since` and may stay
+    there together until they leave."""
+    by_res = {}
+    for robot, stays in plans.items():
+        for s in stays:
+            by_res.setdefault(graph.resource[s.node], []).append((s.t_in, s.t_out, robot, s.open))
+    found = []
+    for r, entries in by_res.items():
+        entries.sort()
+        cap = graph.capacity[r]
+        for k, (a_in, a_out, a, _) in enumerate(entries):
+            for b_in, b_out, b, b_open in entries[k + 1:]:
+                if a == b or (max(a_in, b_in) <= since and any({a, b} <= grp for grp in sharing)):
+                    continue  # both were in this segment, side by side, when they were planned
+                if cap == 1 and b_in <= a_out + CLEAR:
+                    found.append((r, a, b))
+                if cap > 1 and not b_open and b_out < a_out + HEADWAY:
+                    found.append((r, a, b))
+            if cap > 1:
+                inside = sum(1 for b_in, b_out, _, _ in entries if b_in <= a_in <= b_out + CLEAR)
+                if inside > cap:
+                    found.append((r, a, "over capacity"))
+    return found
+

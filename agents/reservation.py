@@ -1,0 +1,282 @@
+"""Space-time reservations on the aisle graph: the data and the search behind the
+reservation planner (`agents.planner`).
+
+The floor is cut into *segments*, the pieces of aisle a robot reserves:
+  - cells: an aisle edge (one direction, all its lanes) cut into pieces of about
+    `cell_length` metres; one robot at a time;
+  - junctions: the crossing at a node, one robot at a time whatever its turn;
+  - stations: the whole edge of a pick-up or drop-off, a first-in first-out queue of up to
+    `capacity` robots (SUMO docks them one behind the other; none can overtake).
+A *plan* is the list of segments a robot enters, each with its entry and exit time (whole
+seconds). The reservation table holds every robot's plan and answers whether a new stay
+[t_in, t_out] fits: a segment is occupied from t_in to t_out + CLEAR (the robot's rear
+still in it), and on a station queue robots must also leave in the order they came.
+
+`plan_route` is a safe-interval A* over (segment, entry time): from each segment it may
+wait before moving on, and it enters the next segment at the earliest time of each window
+in which that fits. The heuristic is the free-floor travel time, so plans are shortest in
+time given the reservations of the robots planned before (prioritized planning).
+"""
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+CELL, JUNCTION, STATION = "cell", "junction", "station"
+CLEAR = 2        # s a segment stays reserved after the front has left it (the rear, from rest)
+HEADWAY = 1      # s between robots entering or leaving a station queue
+INF = 10 ** 9    # an open-ended reservation: a robot without a plan holds its place
+
+
+@dataclass(frozen=True)
+class Stay:
+    """One segment of a plan: entered at t_in, left (front into the next) at t_out. An
+    `open` stay ends its plan: the robot is there at least until t_out, and when it leaves
+    (or is removed) is for its next plan to say, so no departure order is promised for it."""
+    node: int
+    t_in: int
+    t_out: int
+    open: bool = False
+
+
+class SegmentGraph:
+    """The search graph. A search node is a cell or station segment of an edge, or the
+    crossing of a junction *coming from* a given edge (the turns allowed depend on it);
+    `resource[node]` is what is reserved: the segment, or the junction itself."""
+
+    def __init__(self, floor, blocked_edges: set[int], cell_length: float = 4.0, station_capacity: int = 4):
+        self.floor = floor
+        rb = floor.layout.robot
+        self.vmax, self.robot_length = rb.max_speed, rb.length
+        station_of_edge = {s.edge: s for s in floor.stations.values()}
+        self.kind, self.edge, self.start, self.end, self.travel, self.resource = [], [], [], [], [], []
+        self.capacity: list[int] = []     # per resource
+        self.resource_kind: list[str] = []
+        self.edge_nodes: dict[int, list[int]] = {}   # edge -> its segment nodes, in order
+        self.junction_after: dict[int, int] = {}     # edge -> node crossing its end junction
+        junction_resource: dict[int, int] = {}
+        self.station_node: dict[str, int] = {}
+        for e in range(len(floor.edge_ids)):
+            if e in blocked_edges:
+                continue
+            length = float(floor.length[e])
+            if e in station_of_edge:
+                bounds = [(0.0, length)]
+            else:
+                n = max(1, int(length // cell_length))
+                bounds = [(length * k / n, length * (k + 1) / n) for k in range(n)]
+            nodes = []
+            for a, b in bounds:
+                kind = STATION if e in station_of_edge else CELL
+                nodes.append(self._add(kind, e, a, b, math.ceil((b - a) / self.vmax - 1e-9),
+                                       self._new_resource(kind, station_capacity if kind == STATION else 1)))
+            self.edge_nodes[e] = nodes
+            if e in station_of_edge:
+                self.station_node[station_of_edge[e].name] = nodes[0]
+            node = int(floor.to_node[e])
+            if node not in junction_resource:
+                junction_resource[node] = self._new_resource(JUNCTION, 1)
+            crossing = float(max(floor.via[e][floor.out[e] >= 0], default=1.0))
+            self.junction_after[e] = self._add(JUNCTION, e, length, length + crossing,
+                                               max(1, math.ceil(crossing / self.vmax - 1e-9)), junction_resource[node])
+        self.succ: list[list[int]] = [[] for _ in self.kind]
+        for e, nodes in self.edge_nodes.items():
+            for a, b in zip(nodes, nodes[1:]):
+                self.succ[a].append(b)
+            self.succ[nodes[-1]].append(self.junction_after[e])
+            for f in floor.out[e]:
+                if f >= 0 and int(f) in self.edge_nodes:
+                    self.succ[self.junction_after[e]].append(self.edge_nodes[int(f)][0])
+        self.travel_arr = np.array(self.travel, dtype=np.int64)
+        # free-floor time from entering a node to entering each station's segment
+        n = len(self.kind)
+        rows = [a for a in range(n) for _ in self.succ[a]]
+        cols = [b for a in range(n) for b in self.succ[a]]
+        graph = csr_matrix((self.travel_arr[rows].astype(float), (rows, cols)), shape=(n, n))
+        targets = list(self.station_node)
+        to = dijkstra(graph.T.tocsr(), directed=True, indices=[self.station_node[s] for s in targets])
+        self.time_to = {s: to[k] for k, s in enumerate(targets)}
+
+    def _new_resource(self, kind: str, capacity: int) -> int:
+        self.capacity.append(capacity)
+        self.resource_kind.append(kind)
+        return len(self.capacity) - 1
+
+    def _add(self, kind, edge, start, end, travel, resource) -> int:
+        self.kind.append(kind)
+        self.edge.append(edge)
+        self.start.append(start)
+        self.end.append(end)
+        self.travel.append(travel)
+        self.resource.append(resource)
+        return len(self.kind) - 1
+
+    def locate(self, edge: int, pos: float, internal: bool) -> int:
+        """The node a robot's front is in: on an aisle at `pos`, or (internal) crossing the
+        junction before `edge`, the aisle it is driving onto."""
+        if internal:
+            return -1
+        nodes = self.edge_nodes.get(edge)
+        if nodes is None:
+            return -1
+        for nd in nodes:
+            if pos < self.end[nd]:
+                return nd
+        return nodes[-1]
+
+
+class Reservations:
+    """Every robot's stays, per resource: resource -> list of (t_in, t_out, robot)."""
+
+    def __init__(self, graph: SegmentGraph):
+        self.graph = graph
+        self.table: dict[int, list] = {}
+        self.latest: dict[int, int] = {}   # resource -> a time after which nothing is reserved
+        self.held: dict = {}               # robot -> resources it has entries on
+
+    def add(self, robot, stays: list[Stay]):
+        for s in stays:
+            r = self.graph.resource[s.node]
+            self.table.setdefault(r, []).append((s.t_in, s.t_out, robot, s.open))
+            self.latest[r] = max(self.latest.get(r, -INF), s.t_in, s.t_out) + CLEAR + HEADWAY
+            self.held.setdefault(robot, set()).add(r)
+
+    def remove(self, robot):
+        for r in self.held.pop(robot, ()):
+            self.table[r] = [x for x in self.table[r] if x[2] != robot]
+            self.latest[r] = max((max(x[0], x[1]) + CLEAR + HEADWAY for x in self.table[r]), default=-INF)
+
+    def stays_of(self, robot) -> list[tuple[int, int, int]]:
+        """(resource, t_in, t_out) of every entry of `robot`."""
+        return [(r, x[0], x[1]) for r in self.held.get(robot, ()) for x in self.table[r] if x[2] == robot]
+
+    def free_after(self, node: int) -> int:
+        return self.latest.get(self.graph.resource[node], -INF)
+
+    def fits(self, node: int, t_in: int, t_out: int, robot, sharing=(), open_: bool = False) -> bool:
+        """Whether `robot` may occupy node's resource from t_in to t_out (+ CLEAR), beside
+        the robots in `sharing` (robots that start in the same cell, side by side); `open_`
+        for the stay that ends a plan."""
+        res = self.graph.resource[node]
+        others = [x for x in self.table.get(res, ()) if x[2] != robot and x[2] not in sharing]
+        if not others:
+            return True
+        end = t_out + CLEAR
+        cap = self.graph.capacity[res]
+        if cap == 1:
+            return all(t_in > x[1] + CLEAR or x[0] > end for x in others)
+        # a station queue: first in, first out (none leaves before one that came in earlier),
+        # at most `cap` inside at once
+        for o_in, o_out, _, o_open in others:
+            if o_in <= t_in:
+                if t_in < o_in + HEADWAY or (not open_ and t_out < o_out + HEADWAY):
+                    return False
+            elif o_in < t_in + HEADWAY or (not o_open and o_out < t_out + HEADWAY):
+                return False
+        overlapping = [(x[0], x[1] + CLEAR) for x in others if x[0] <= end and x[1] + CLEAR >= t_in]
+        if len(overlapping) < cap:
+            return True
+        points = sorted({max(t_in, a) for a, _ in overlapping} | {t_in})
+        return all(sum(a <= p <= b for a, b in overlapping) < cap for p in points)
+
+
+def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: int, goals: list[tuple[str, int]],
+               sharing=(), horizon: int = 2400, max_expansions: int = 4000, max_wait: int = 120,
+               partial: bool = False) -> list[Stay] | None:
+    """Earliest-arrival plan for `robot` entering node `start` at `t_start` and staying
+    there at least `first_stay` s, then visiting `goals` in order: (station, dwell s)
+    pairs; its stay in each goal's station segment includes the dwell. After the last
+    goal the robot leaves the floor (delivered and removed, or parked). None if no plan
+    fits the reservations within `horizon` s or `max_expansions` search steps; with
+    `partial`, the way to the place nearest the goal where the robot can then wait for as
+    long as it takes (a cell nobody else has reserved from then on) instead, if any."""
+    g = res.graph
+    time_to = [g.time_to[s] for s, _ in goals]
+    dwell = [d for _, d in goals]
+    goal_node = [g.station_node[s] for s, _ in goals]
+
+    def h(node, leg):  # free-floor time still needed, from entering `node` with `leg` goals reached
+        if leg == len(goals):
+            return 0
+        rest = time_to[leg][node]
+        for k in range(leg + 1, len(goals)):
+            rest += dwell[k - 1] + time_to[k][goal_node[k - 1]]
+        return rest + dwell[-1] if np.isfinite(rest) else math.inf
+
+    leg0 = 0
+    stay0 = first_stay
+    while leg0 < len(goals) and start == goal_node[leg0]:   # starting in (or at) a goal
+        leg0 += 1
+    if leg0 == len(goals):  # already at the last goal: stay until done
+        stay = Stay(start, t_start, t_start + stay0, open=True)
+        return [stay] if res.fits(start, stay.t_in, stay.t_out, robot, sharing, open_=True) else None
+    h0 = h(start, leg0)
+    if not math.isfinite(h0):
+        return None
+    counter = 0
+    # state: (f, tie, t_in, node, leg, min_stay, parent index); parents kept in a list
+    frontier = [(t_start + h0, 0, t_start, start, leg0, stay0, -1)]
+    parents: list[tuple] = []
+    seen = set()
+    best_rest = None  # partial plans: (time still to go, index in parents) of the best place to wait
+    limit = t_start + horizon
+    while frontier and counter < max_expansions:
+        f, _, t_in, node, leg, min_stay, parent = heapq.heappop(frontier)
+        key = (node, t_in, leg)
+        if key in seen:
+            continue
+        seen.add(key)
+        parents.append((node, t_in, parent))
+        me = len(parents) - 1
+        counter += 1
+        if partial and me > 0 and g.capacity[g.resource[node]] == 1 and res.fits(node, t_in, INF, robot):
+            rest = f - t_in
+            if best_rest is None or rest < best_rest[0]:
+                best_rest = (rest, me)
+        for nxt in g.succ[node]:
+            nleg = leg + 1 if nxt == goal_node[leg] else leg
+            if nleg == len(goals):
+                nstay = g.travel[nxt] + dwell[-1]
+            else:
+                nstay = g.travel[nxt] + (dwell[leg] if nleg > leg else 0)
+            hn = h(nxt, nleg)
+            if not math.isfinite(hn):
+                continue
+            was_free = False
+            # past these times nothing else is reserved (holding a station queue longer can
+            # still break the order of robots that came in after, so it is always checked)
+            here_free_after = (res.free_after(node) if g.capacity[g.resource[node]] == 1 and node != start
+                               else INF)
+            next_free_after = res.free_after(nxt)
+            for t_out in range(t_in + min_stay, min(t_in + min_stay + max_wait, limit) + 1):
+                if t_out <= here_free_after and not res.fits(node, t_in, t_out, robot,
+                                                             sharing if node == start and t_in == t_start else ()):
+                    break  # cannot hold this segment any longer
+                free = t_out > next_free_after or res.fits(nxt, t_out, t_out + nstay, robot,
+                                                           open_=nleg == len(goals))
+                if free and not was_free and (nxt, t_out, nleg) not in seen:
+                    if nleg == len(goals):  # arrived: the plan ends with the last dwell
+                        stays = [Stay(nxt, t_out, t_out + nstay, open=True)]
+                        t_next, k = t_out, me
+                        while k >= 0:
+                            nd, ti, k = parents[k]
+                            stays.append(Stay(nd, ti, t_next))
+                            t_next = ti
+                        return stays[::-1]
+                    heapq.heappush(frontier, (t_out + hn, counter * 1000 + len(frontier), t_out, nxt, nleg, nstay, me))
+                was_free = free
+                if free and t_out > next_free_after and t_out > here_free_after:
+                    break  # free from here on: no later window to try
+    if best_rest is None:
+        return None
+    stays, t_next, k = [], INF, best_rest[1]
+    while k >= 0:
+        nd, ti, k = parents[k]
+        stays.append(Stay(nd, ti, t_next, open=t_next == INF))
+        t_next = ti
+    return stays[::-1]
