@@ -13,7 +13,7 @@ EPISODES ?=
 ARGS   ?=
 PRETRAINED_RUN := runs/pretrained-ddqn-paper
 
-.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak animate
+.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak animate compare
 
 setup: $(STAMP)
 
@@ -48,6 +48,12 @@ QUICK ?=
 JOBS  ?= 2
 experiments: $(STAMP)
 	$(PY) -m agents.experiments $(if $(QUICK),--quick) --jobs $(JOBS) $(ARGS)
+
+# Tracking vs reservation planner vs Double-DQN on paper, 4-40 robots, one task each and a
+# lifelong shift: make compare [QUICK=1] [CHECKPOINT=runs/<name>/best_policy.pt] [JOBS=2]
+compare: $(STAMP)
+	$(PY) -m agents.compare $(if $(QUICK),--quick) --jobs $(JOBS) $(if $(CHECKPOINT),--checkpoint $(CHECKPOINT)) $(ARGS)
+	$(PY) -m analysis.report --reports $(if $(QUICK),reports/quick,reports)
 
 # Rebuild figures, aggregated CSVs and summary.md from the CSVs on disk, without training
 report: $(STAMP)

@@ -1,5 +1,5 @@
 """`make animate RUN=runs/<name>`: one episode as an animated GIF, for a person who would
-rather watch than read a CSV. python -m agents.animate --checkpoint F | --controller tracking
+rather watch than read a CSV. python -m agents.animate --checkpoint F | --controller tracking|planner
 
 Robots are drawn on the floor (aisles, K, M, Z) coloured by the state of their task: blue
 driving to the pick-up, cyan loading, orange driving to the drop-off, yellow unloading.
@@ -19,6 +19,7 @@ from PIL import Image
 from agents import checkpoint
 from agents.config import ConfigError, make_config
 from agents.controllers import TrackingController
+from agents.planner import ReservationPlanner
 from agents.demo import PolicyController
 from agents.evaluate import load_policy
 from agents.worker import make_env
@@ -68,7 +69,7 @@ def main(argv=None) -> int:
     who = p.add_mutually_exclusive_group(required=True)
     who.add_argument("--run", help="a run folder (its best_policy.pt)")
     who.add_argument("--checkpoint", help="a policy file")
-    who.add_argument("--controller", choices=("tracking",), help="a fixed controller instead of a policy")
+    who.add_argument("--controller", choices=("tracking", "planner"), help="a fixed controller instead of a policy")
     p.add_argument("--layout", help="layout (default: as trained, or paper)")
     p.add_argument("--robots", type=int, help="robots (default: as trained, or 8)")
     p.add_argument("--seed", type=int, default=0, help="episode seed")
@@ -83,10 +84,11 @@ def main(argv=None) -> int:
     try:
         if args.controller:
             cfg = make_config({}, {k: v for k, v in (("layout", args.layout), ("robots", args.robots)) if v})
-            controller = TrackingController()
-            env = make_env(cfg, safety=controller.safety, action_type="discrete", occupancy_patch=0,
-                           render_mode="rgb_array")
-            default = Path("reports") / "animations" / f"tracking-{cfg.layout}-{cfg.robots}r-s{args.seed}.gif"
+            safety = "shield" if args.controller == "tracking" else "none"  # as agents.compare runs them
+            env = make_env(cfg, safety=safety, action_type="discrete", occupancy_patch=0, render_mode="rgb_array")
+            controller = TrackingController() if args.controller == "tracking" else ReservationPlanner(env)
+            default = (Path("reports") / "animations" /
+                       f"{args.controller}-{cfg.layout}-{cfg.robots}r-s{args.seed}.gif")
         else:
             path = policy_file(Path(args.run)) if args.run else Path(args.checkpoint)
             learner, cfg, _ = load_policy(path, layout=args.layout, robots=args.robots)

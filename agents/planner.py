@@ -19,8 +19,8 @@ strayed from its plan, and every `replan_every` seconds while some robot has no 
 then holds its place, reserved, until a plan fits).
 
 The planner acts through the same `act(observations)` as every controller, reading the
-fleet's positions from `env.fleet_state()` as a fleet manager would. Run it with the
-environment's safety="shield", like the tracking controller.
+fleet's positions from `env.fleet_state()` as a fleet manager would. It needs none of
+SUMO's safety: it runs with safety="none", its reservations alone keeping robots apart.
 """
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ STOP_MARGIN = 0.3   # m kept before a segment the robot has no turn on
 
 class ReservationPlanner:
     name = "planner"
-    safety = "shield"
+    safety = "none"
 
     def __init__(self, env, cell_length: float = 4.0, station_capacity: int = 4, replan_every: float = 10.0):
         self.env = env
@@ -101,7 +101,7 @@ class ReservationPlanner:
         """Plan every robot on the floor from where it stands, one after another."""
         self._ensure_graph(fs["blocked"])
         g, now = self.graph, int(math.floor(fs["time"]))
-        self.res = res = Reservations(g)
+        self.res = Reservations(g)
         self.plans, self.cur, self.done_upto = {}, {}, {}
         self.unplanned = set()
         starts = {}
@@ -210,7 +210,7 @@ class ReservationPlanner:
 
     def _track(self, i, fs) -> bool:
         """Move robot i's place in its plan on to where it is; False if it left its plan."""
-        plan, g = self.plans[i], self.graph
+        plan = self.plans[i]
         node, rear = self._where(i, fs)
         cur = self.cur[i]
         for j in range(cur, min(cur + 4, len(plan))):

@@ -151,10 +151,6 @@ class Reservations:
             self.table[r] = [x for x in self.table[r] if x[2] != robot]
             self.latest[r] = max((max(x[0], x[1]) + CLEAR + HEADWAY for x in self.table[r]), default=-INF)
 
-    def stays_of(self, robot) -> list[tuple[int, int, int]]:
-        """(resource, t_in, t_out) of every entry of `robot`."""
-        return [(r, x[0], x[1]) for r in self.held.get(robot, ()) for x in self.table[r] if x[2] == robot]
-
     def free_after(self, node: int) -> int:
         return self.latest.get(self.graph.resource[node], -INF)
 

@@ -18,8 +18,10 @@ import pandas as pd  # noqa: E402
 
 from analysis.episodes import replace_atomic  # noqa: E402
 
-NAMES = {"ddqn": "Double-DQN (proposed)", "dqn": "DQN", "ddpg": "DDPG", "td3": "TD3", "tracking": "tracking"}
-COLOURS = {"ddqn": "tab:blue", "dqn": "tab:orange", "ddpg": "tab:green", "td3": "tab:red", "tracking": "0.35"}
+NAMES = {"ddqn": "Double-DQN (proposed)", "dqn": "DQN", "ddpg": "DDPG", "td3": "TD3", "tracking": "tracking",
+         "planner": "reservation planner"}
+COLOURS = {"ddqn": "tab:blue", "dqn": "tab:orange", "ddpg": "tab:green", "td3": "tab:red", "tracking": "0.35",
+           "planner": "tab:purple"}
 
 
 def label(name) -> str:
@@ -92,6 +94,31 @@ def grouped_bars(agg: pd.DataFrame, group: str, series: str, title: str, xlabel:
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, path)
+
+
+def panels(aggs: list[tuple[pd.DataFrame, str, str]], x: str, series: str, title: str, path: Path):
+    """Side-by-side bar panels, one per (aggregated table, panel title, y label), each
+    with `series` bars per value of `x` and confidence error bars."""
+    fig, axes = plt.subplots(1, len(aggs), figsize=(5.2 * len(aggs), 4.2))
+    for ax, (agg, panel, ylabel) in zip(np.atleast_1d(axes), aggs):
+        groups = sorted(agg[x].unique())
+        names = list(dict.fromkeys(agg[series]))
+        width = 0.8 / max(len(names), 1)
+        xs = np.arange(len(groups))
+        for k, name in enumerate(names):
+            g = agg[agg[series] == name].set_index(x).reindex(groups)
+            err = np.vstack([g["mean"] - g["ci_low"], g["ci_high"] - g["mean"]])
+            ax.bar(xs + (k - (len(names) - 1) / 2) * width, g["mean"], width, yerr=np.nan_to_num(err),
+                   capsize=3, color=COLOURS.get(str(name)), label=label(name))
+        ax.set_xticks(xs, [str(v) for v in groups])
+        ax.set_title(panel, fontsize=10)
+        ax.set_xlabel(x)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3, axis="y")
+    np.atleast_1d(axes)[0].legend(fontsize=8)
+    fig.suptitle(title)
     fig.tight_layout()
     save(fig, path)
 

@@ -31,6 +31,8 @@ PAPER = {
     "fig12": "success rate 0.80 at 20 robots and 0.78 at 40-160 with obstacles placed at random",
     "fig13_14": "the optimal paths of robots A and D drawn on the map",
     "table3": "tracking model 178 s completion / 98 s idle; proposed 56 s / 12 s",
+    "compare": "not in the paper, which compares only with a tracking model; this compares with what a "
+               "factory would deploy instead, a reservation-based fleet planner",
 }
 PAPER_CAPACITY = {20: 0.80, 40: 0.78, 80: 0.78, 160: 0.78}
 
@@ -304,6 +306,73 @@ def fig13_14(folder: Path) -> tuple[pd.DataFrame, str]:
     return agg, text
 
 
+ONE_TASK = ["success_rate", "collisions", "stranded", "idle_time", "fleet_completion_time"]
+LIFELONG = ["throughput_per_h", "task_time", "queue_time", "idle_time", "collisions", "stranded"]
+
+
+def compare(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
+    """Issue 7: tracking, the reservation planner and Double-DQN by fleet size, one task
+    per robot and a lifelong shift; spread over episodes (none of them is retrained here)."""
+    one = raw[raw["mode"] == "one-task"]
+    life = raw[raw["mode"] == "lifelong"]
+    aggs = []
+    if len(one):
+        a = _agg(one, ["controller", "robots"], ONE_TASK)
+        a.insert(0, "mode", "one-task")
+        aggs.append(a)
+    if len(life):
+        a = _agg(life, ["controller", "robots"], LIFELONG)
+        a.insert(0, "mode", "lifelong")
+        aggs.append(a)
+    agg = _long(aggs)
+    pick = lambda mode, metric: agg[(agg["mode"] == mode) & (agg["metric"] == metric)]
+    shown = [(pick("one-task", "success_rate"), "one task per robot: success rate", "success rate"),
+             (pick("lifelong", "throughput_per_h"), "lifelong: deliveries per hour", "throughput (1/h)"),
+             (pick("one-task", "idle_time"), "one task per robot: idle time", "idle time per robot (s)")]
+    figures.panels([p for p in shown if len(p[0])], "robots", "controller",
+                   "Tracking, reservation planner and Double-DQN on paper", folder / "compare.png")
+    lines = [f"Each cell is the mean [95% interval] over the episodes of a setting ({_counts(one, 'one-task')}; "
+             f"{_counts(life, 'lifelong')}).", ""]
+    for title, mode, metric, digits in (
+            ("One task per robot: success rate", "one-task", "success_rate", 2),
+            ("One task per robot: collisions per episode", "one-task", "collisions", 1),
+            ("One task per robot: robots the watchdog flagged (standing 60 s or more)", "one-task", "stranded", 1),
+            ("One task per robot: idle time per robot (s)", "one-task", "idle_time", 1),
+            ("One task per robot: fleet completion time (s, episodes where all delivered)", "one-task",
+             "fleet_completion_time", 0),
+            ("Lifelong: throughput (deliveries per hour)", "lifelong", "throughput_per_h", 1),
+            ("Lifelong: task time (s, assignment to delivery)", "lifelong", "task_time", 0),
+            ("Lifelong: collisions per shift", "lifelong", "collisions", 1),
+            ("Lifelong: stranded robots per shift", "lifelong", "stranded", 1),
+            ("Lifelong: idle time per robot (s)", "lifelong", "idle_time", 1)):
+        part = agg[(agg["mode"] == mode)]
+        if len(part[part["metric"] == metric]):
+            lines += [f"{title}:", "", _pivot(part, metric, "controller", "robots", digits), ""]
+    lines.append(_compare_sentence(agg))
+    return agg, "\n".join(lines)
+
+
+def _counts(part: pd.DataFrame, mode: str) -> str:
+    if not len(part):
+        return f"{mode}: not run"
+    n = part.groupby(["controller", "robots"])["seed"].nunique().min()
+    shift = f" of {part['shift_s'].iloc[0]:.0f} s" if "shift_s" in part and part["shift_s"].notna().any() else ""
+    return f"{mode}: {n} episode{'s' if n != 1 else ''}{shift} per setting"
+
+
+def _compare_sentence(agg: pd.DataFrame) -> str:
+    """Which controller came out ahead, where, read off the table."""
+    out = []
+    for mode, metric, what in (("one-task", "success_rate", "success rate"),
+                               ("lifelong", "throughput_per_h", "throughput")):
+        part = agg[(agg["mode"] == mode) & (agg["metric"] == metric)]
+        for robots, g in part.groupby("robots"):
+            best = g.loc[g["mean"].idxmax()]
+            out.append(f"{robots} robots {mode}: highest {what} {figures.label(best['controller'])} "
+                       f"({_fmt(best['mean'])})")
+    return ("Highest mean by setting: " + "; ".join(out) + ".") if out else ""
+
+
 EXPERIMENTS = [
     ("fig7", "Fig. 7: success rate against training, 1-8 robots"),
     ("fig8", "Fig. 8: success rate at 8 robots, four learners"),
@@ -313,6 +382,7 @@ EXPERIMENTS = [
     ("fig12", "Fig. 12: generalisation, obstacles placed at random"),
     ("fig13_14", "Fig. 13-14: the map and the paths of A and D"),
     ("table3", "Table 3: completion and idle time, 4 robots"),
+    ("compare", "Comparison: tracking, reservation planner and Double-DQN, one-task and lifelong"),
 ]
 
 
@@ -334,6 +404,8 @@ def build_one(exp: str, folder: Path) -> str:
         elif exp in ("fig11", "fig12"):
             agg, text = capacity(raw, folder, exp, "Fig. 11: success rate by fleet size, fixed obstacles"
                                  if exp == "fig11" else "Fig. 12: success rate by fleet size, obstacles at random")
+        elif exp == "compare":
+            agg, text = compare(raw, folder)
         else:
             agg, text = table3(raw, folder)
     write_csv_atomic(agg, folder / "aggregated.csv")
@@ -365,7 +437,8 @@ def build(reports) -> list[str]:
         folder = reports / exp
         needed = folder / ("paths.csv" if exp == "fig13_14" else "episodes.csv")
         if not needed.exists():
-            sections.append(f"## {title}\n\nNot run yet: `make experiments` writes {needed}.\n")
+            maker = "make compare" if exp == "compare" else "make experiments"
+            sections.append(f"## {title}\n\nNot run yet: `{maker}` writes {needed}.\n")
             continue
         text = build_one(exp, folder)
         pngs = sorted(p.name for p in folder.glob("*.png"))

@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 PHASE_COLOURS = {"to_pickup": "tab:blue", "loading": "tab:cyan", "to_dropoff": "tab:orange",
-                 "unloading": "gold", "done": "grey"}
+                 "unloading": "gold", "done": "grey", "waiting": "tab:pink"}
 
 
 def draw_floor(ax, floor, obstacles):

@@ -115,6 +115,10 @@ CASES = [
      "truncated or corrupt", "{out}"),
     # experiments and reports
     ("experiments-zero-jobs", ["agents.experiments", "--jobs", "0", "--runs", "{out}"], "--jobs 0", "{out}"),
+    ("compare-zero-jobs", ["agents.compare", "--jobs", "0", "--runs", "{out}", "--reports", "{out}"], "--jobs 0",
+     "{out}"),
+    ("compare-truncated-checkpoint", ["agents.compare", "--quick", "--checkpoint", "{tmp}/truncated.pt", "--runs",
+                                      "{out}", "--reports", "{out}"], "truncated or corrupt", "{out}"),
     ("report-missing-folder", ["analysis.report", "--reports", "{tmp}/none"], "does not exist", "{tmp}/none"),
     ("report-corrupt-csv", ["analysis.report", "--reports", "{tmp}/corrupt"], "not what agents.experiments writes",
      "{tmp}/corrupt/summary.md"),

@@ -213,3 +213,32 @@ def test_watchdog_leaves_a_delivering_fleet_alone(make_env):
     records = run_episode(env, TrackingController(), seed=0)
     assert records["success"].all()
     assert not records["stranded"].any() and (records["longest_standstill"] < 60).all()
+
+
+class WaitForTheNext:
+    """A constructed gridlock: robot k drives only once robot k+1 (in a cycle) has moved,
+    the wait-for cycle a fleet falls into when each robot waits for space another holds.
+    A robot outside the cycle drives as the tracking controller does."""
+
+    name = "wait_for_the_next"
+
+    def __init__(self, env, cycle):
+        self.env, self.cycle, self.tracking = env, cycle, TrackingController()
+
+    def act(self, observations):
+        actions = self.tracking.act(observations)
+        speed = self.env.fleet_state()["speed"]
+        for k, agent in enumerate(self.cycle):
+            nxt = self.env.agent_index[self.cycle[(k + 1) % len(self.cycle)]]
+            if agent in actions and speed[nxt] < 0.05:
+                actions[agent] = encode(STOP, 0, actions[agent] % 4)
+        return actions
+
+
+def test_watchdog_flags_a_constructed_gridlock(make_env):
+    env = make_env(layout="paper", num_robots=4, seed=0, safety="shield", stranded_after=60.0, max_time=150)
+    records = run_episode(env, WaitForTheNext(env, ["A", "B", "C"]), seed=0).set_index("robot")
+    # A, B and C wait on each other for the whole episode, D drives on
+    assert records.loc[["A", "B", "C"], "stranded"].all()
+    assert (records.loc[["A", "B", "C"], "longest_standstill"] >= 140).all()
+    assert not records.loc["D", "stranded"]

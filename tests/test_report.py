@@ -123,6 +123,16 @@ def hand_made_reports(root: Path):
     pd.DataFrame(paths).to_csv(f / "paths.csv", index=False)
     pd.DataFrame([{"controller": c, "robot": r, "outcome": "delivered", "completion_time": 50.0, "idle_time": 1.0}
                   for c in ("ddqn", "tracking") for r in ("A", "D")]).to_csv(f / "episodes.csv", index=False)
+    (root / "compare").mkdir()
+    rows = [{"controller": c, "mode": "one-task", "robots": n, "seed": k, "success_rate": level - 0.1 * k,
+             "collisions": k, "timeouts": 0, "stranded": 0, "idle_time": 2.0, "completion_time": 300.0,
+             "fleet_completion_time": 500.0, "wall_s": 1.0}
+            for c, level in (("tracking", 0.9), ("planner", 1.0), ("ddqn", 0.8)) for n in (4, 8) for k in range(2)]
+    rows += [{"controller": c, "mode": "lifelong", "robots": n, "seed": k, "orders": 10, "delivered": d,
+              "throughput_per_h": 2.0 * d + k, "task_time": 400.0, "queue_time": 10.0, "late": 0, "idle_time": 3.0,
+              "waiting_time": 1.0, "collisions": 0, "stranded": 0, "shift_s": 1800.0, "wall_s": 2.0}
+             for c, d in (("tracking", 8), ("planner", 9), ("ddqn", 7)) for n in (4, 8) for k in range(2)]
+    pd.DataFrame(rows).to_csv(root / "compare" / "episodes.csv", index=False)
 
 
 def test_report_rebuilds_every_experiment_from_csvs_alone(tmp_path):
@@ -152,6 +162,13 @@ def test_report_rebuilds_every_experiment_from_csvs_alone(tmp_path):
     t3 = pd.read_csv(tmp_path / "table3" / "table3.csv")
     tr = t3[(t3["controller"] == "tracking") & (t3["metric"] == "fleet_completion_time")].iloc[0]
     assert tr["n"] == 6 and tr["mean"] == pytest.approx(452.5)
+
+    # compare: spread over episodes; the planner's lifelong throughput 18 and 19 -> 18.5
+    cmp = pd.read_csv(tmp_path / "compare" / "aggregated.csv")
+    thr = cmp[(cmp["metric"] == "throughput_per_h") & (cmp["controller"] == "planner") & (cmp["robots"] == 8)].iloc[0]
+    assert thr["mode"] == "lifelong" and thr["n"] == 2 and thr["mean"] == pytest.approx(18.5)
+    assert "8 robots lifelong: highest throughput reservation planner (18.50)" in summary
+    assert "4 robots one-task: highest success rate reservation planner (0.95)" in summary
 
     # rebuilding gives the same files
     before = summary

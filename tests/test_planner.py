@@ -1,0 +1,129 @@
+"""The reservation planner: plans never put two robots on one segment at once, on random
+task sets; following them, a fleet delivers without collisions even with SUMO's own
+safety off; and the reservation table's rules checked by hand."""
+import pandas as pd
+import pytest
+
+from agents.planner import ReservationPlanner
+from agents.reservation import CLEAR, HEADWAY, INF, Reservations, SegmentGraph, Stay
+
+
+def overlapping_pairs(graph, plans, sharing, since):
+    """Independent of the planner's own check: every two stays on a one-robot segment whose
+    occupied times [t_in, t_out + CLEAR] meet, except robots that stood side by side in
+    their start cell; and more robots than a station's capacity at one moment."""
+    bad = []
+    by_resource = {}
+    for robot, stays in plans.items():
+        for s in stays:
+            by_resource.setdefault(graph.resource[s.node], []).append((s.t_in, s.t_out + CLEAR, robot))
+    for r, entries in by_resource.items():
+        cap = graph.capacity[r]
+        for a_in, a_end, a in entries:
+            together = [b for b_in, b_end, b in entries
+                        if b != a and b_in <= a_in <= b_end
+                        and not (max(a_in, b_in) <= since and any({a, b} <= g for g in sharing))]
+            if len(together) + 1 > cap:
+                bad.append((r, a, together))
+    return bad
+
+
+@pytest.mark.parametrize("robots, seed", [(6, 1), (15, 2), (30, 3), (40, 4)])
+def test_plans_never_share_a_segment_on_random_task_sets(make_env, robots, seed):
+    env = make_env(layout="paper", num_robots=robots, safety="none", seed=seed)
+    planner = ReservationPlanner(env)
+    obs, _ = env.reset(seed=seed)        # random start places and task set
+    checked = 0
+    for step in range(400):
+        if step % 100 == 0:              # plan again from wherever the fleet is now
+            planner._episode = None
+        actions = planner.act(obs)
+        if step % 100 == 0:
+            g = planner.graph
+            assert overlapping_pairs(g, planner.plans, planner.sharing, int(planner.last_replan)) == []
+            assert planner.reservation_conflicts() == []
+            planned = [i for i in planner.plans if planner.plans[i][-1].t_out < INF]
+            assert len(planned) >= 0.8 * len(planner.plans)
+            checked += 1
+        obs, *_ = env.step(actions)
+        if not env.agents:
+            break
+    assert checked >= 2
+
+
+def test_fleet_following_its_plans_never_collides_without_sumo_safety(make_env):
+    env = make_env(layout="paper", num_robots=30, safety="none", seed=5)
+    planner = ReservationPlanner(env)
+    obs, _ = env.reset(seed=5)
+    shared_cells = 0
+    while env.agents:
+        obs, *_ = env.step(planner.act(obs))
+        # no two fronts in one cell or junction, but for robots still side by side where they started
+        fs = env.fleet_state()
+        g = planner.graph
+        seen = {}
+        for agent in env.agents:
+            i = env.agent_index[agent]
+            node = planner._where(i, fs)[0]
+            if node >= 0 and g.capacity[g.resource[node]] == 1:
+                other = seen.setdefault(g.resource[node], i)
+                if other != i and not any({i, other} <= grp for grp in planner.sharing):
+                    shared_cells += 1
+    records = pd.DataFrame(env.episode_records())
+    assert records["collision"].sum() == 0
+    assert records["success"].all()
+    assert shared_cells == 0
+
+
+def test_planner_runs_a_lifelong_shift(make_env):
+    env = make_env(layout="paper", num_robots=8, safety="none", lifelong=True, arrival_rate=80.0, max_time=700)
+    planner = ReservationPlanner(env)
+    obs, _ = env.reset(seed=3)
+    while env.agents:
+        obs, *_ = env.step(planner.act(obs))
+    robots = pd.DataFrame(env.episode_records())
+    tasks = pd.DataFrame(env.task_records())
+    assert robots["collision"].sum() == 0
+    assert tasks["delivered"].notna().sum() >= 8
+    assert (robots["deliveries"] >= 1).all()
+    assert planner.replans > 1                     # replanned when new orders were handed out
+
+
+@pytest.fixture(scope="module")
+def tiny_graph():
+    import sumo_env
+    env = sumo_env.parallel_env(layout="tiny", num_robots=1)
+    graph = SegmentGraph(env.floor, set(), cell_length=4.0, station_capacity=2)
+    env.close()
+    return graph
+
+
+def test_one_robot_cells_keep_their_clearance(tiny_graph):
+    g = tiny_graph
+    cell = next(n for n, k in enumerate(g.kind) if k == "cell")
+    res = Reservations(g)
+    res.add("a", [Stay(cell, 10, 20)])
+    assert not res.fits(cell, 15, 18, "b")                 # inside a's stay
+    assert not res.fits(cell, 20 + CLEAR, 30, "b")         # a's rear is still there
+    assert res.fits(cell, 21 + CLEAR, 30, "b")
+    assert not res.fits(cell, 0, 10, "b") and res.fits(cell, 0, 10 - CLEAR - 1, "b")
+    assert res.fits(cell, 15, 18, "a")                     # its own stay is no obstacle
+    assert res.fits(cell, 15, 18, "b", sharing={"a"})      # side by side at the start
+
+
+def test_station_queues_are_first_in_first_out_and_bounded(tiny_graph):
+    g = tiny_graph
+    station = g.station_node["K1"]
+    res = Reservations(g)
+    res.add("a", [Stay(station, 10, 40)])
+    assert res.fits(station, 12, 45, "b")                  # behind a, out after a
+    assert not res.fits(station, 12, 35, "b")              # would leave before a
+    assert not res.fits(station, 10, 45, "b")              # both in at once: no headway
+    assert res.fits(station, 12, 35, "b", open_=True)      # b ends its plan there: no exit promised
+    res.add("b", [Stay(station, 12, 45)])
+    assert not res.fits(station, 14, 50, "c")              # capacity 2: a and b are inside
+    assert res.fits(station, 40 + CLEAR + HEADWAY, 50, "c")
+    assert not res.fits(station, 5, 38, "c")               # a third robot inside at 12
+    res.add("x", [Stay(station, 60, INF, open=True)])      # a robot holding its place, with no plan
+    assert not res.fits(station, 62, 70, "c")              # nobody behind it gets out
+    assert res.fits(station, 62, 70, "c", open_=True)      # but one may queue behind it to dock
