@@ -367,9 +367,9 @@ def _compare_sentence(agg: pd.DataFrame) -> str:
                                ("lifelong", "throughput_per_h", "throughput")):
         part = agg[(agg["mode"] == mode) & (agg["metric"] == metric)]
         for robots, g in part.groupby("robots"):
-            best = g.loc[g["mean"].idxmax()]
-            out.append(f"{robots} robots {mode}: highest {what} {figures.label(best['controller'])} "
-                       f"({_fmt(best['mean'])})")
+            top = g["mean"].max()
+            best = " and ".join(figures.label(c) for c in g.loc[(g["mean"] - top).abs() < 1e-9, "controller"])
+            out.append(f"{robots} robots {mode}: highest {what} {best} ({_fmt(top)})")
     return ("Highest mean by setting: " + "; ".join(out) + ".") if out else ""
 
 
