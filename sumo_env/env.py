@@ -485,8 +485,9 @@ class AGVFleetEnv(ParallelEnv):
         still = (st["speed"][live] < STATIONARY) & ~view["dwelling"]
         self._steps[live] += 1
         self._idle[live] += np.where(still, self.step_length, 0.0)
-        self._waiting[live] += np.where(np.array([self.robots[i].phase == WAITING for i in live], dtype=bool),
-                                        self.step_length, 0.0)
+        if self.lifelong:
+            self._waiting[live] += np.where(np.array([self.robots[i].phase == WAITING for i in live], dtype=bool),
+                                            self.step_length, 0.0)
         # watchdog: how long each robot has stood still without interruption while holding a
         # task (not counting its dwell at a station): openTCS's "stranded vehicles"
         self._still_for[live] = np.where(still, self._still_for[live] + self.step_length, 0.0)
