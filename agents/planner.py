@@ -48,7 +48,6 @@ class ReservationPlanner:
         self._graph_key = None
         self._episode = None
         self.replans = 0
-        self.planning_failures = 0
         self.dwell_started, self._dwell_phase = {}, {}
         self.plans, self.sharing = {}, set()
 
@@ -79,22 +78,15 @@ class ReservationPlanner:
                 for j in (cur, cur + 1):
                     if j < len(plan) and g.kind[plan[j].node] == JUNCTION:
                         return plan[j].node, (plan[j - 1].node if j > 0 else -1)
-            fl = self.env.floor
-            into = [e for e in g.edge_nodes if edge in fl.out[e] and fl.to_node[e] == fl.from_node[edge]]
-            return (g.junction_after[into[0]] if into else -1), -1
-        node = g.locate(edge, pos, False)
+            return g.junction_into.get(edge, -1), -1
+        node = g.locate(edge, pos)
         if node < 0:
             return -1, -1
         rear = -1
         if pos - g.start[node] < g.robot_length + STOP_MARGIN:
             nodes = g.edge_nodes[edge]
             k = nodes.index(node)
-            if k > 0:
-                rear = nodes[k - 1]
-            else:
-                before = [e for e, j in g.junction_after.items() if edge in self.env.floor.out[e]
-                          and self.env.floor.to_node[e] == self.env.floor.from_node[edge]]
-                rear = g.junction_after[before[0]] if before else -1
+            rear = nodes[k - 1] if k > 0 else g.junction_into.get(edge, -1)
         return node, rear
 
     def replan(self, fs, live):
@@ -138,7 +130,6 @@ class ReservationPlanner:
             if not pending:
                 break
         self.unplanned = {i for i in starts if self.plans[i][-1].t_out >= INF}
-        self.planning_failures += len(self.unplanned)
         self.last_replan = fs["time"]
         self.tasks_planned = {i: fs["task"][i] for i in live}
         self.replans += 1
@@ -317,6 +308,8 @@ class ReservationPlanner:
             self._episode = episode
             self.dwell_started, self._dwell_phase = {}, {}
             self.replan(fs, on_floor)
+            for i in on_floor:
+                self._track(i, fs)
         else:
             gone = set(self.plans) - set(on_floor)
             for i in gone:  # delivered, collided, timed out or parked: its segments are free
@@ -327,9 +320,8 @@ class ReservationPlanner:
             retry = self.unplanned and fs["time"] - self.last_replan >= self.replan_every
             if strayed or new_task or retry:
                 self.replan(fs, on_floor)
-        for i in on_floor:
-            if i in self.plans:
-                self._track(i, fs)
+                for i in on_floor:  # where everyone stands in the new plans
+                    self._track(i, fs)
         actions = {}
         for agent, o in observations.items():
             i = index[agent]

@@ -56,7 +56,6 @@ class SegmentGraph:
         station_of_edge = {s.edge: s for s in floor.stations.values()}
         self.kind, self.edge, self.start, self.end, self.travel, self.resource = [], [], [], [], [], []
         self.capacity: list[int] = []     # per resource
-        self.resource_kind: list[str] = []
         self.edge_nodes: dict[int, list[int]] = {}   # edge -> its segment nodes, in order
         self.junction_after: dict[int, int] = {}     # edge -> node crossing its end junction
         junction_resource: dict[int, int] = {}
@@ -89,22 +88,25 @@ class SegmentGraph:
             for a, b in zip(nodes, nodes[1:]):
                 self.succ[a].append(b)
             self.succ[nodes[-1]].append(self.junction_after[e])
+        # a crossing of the junction at each edge's start (any edge leading in: one resource)
+        self.junction_into: dict[int, int] = {}
+        for e in self.edge_nodes:
             for f in floor.out[e]:
                 if f >= 0 and int(f) in self.edge_nodes:
                     self.succ[self.junction_after[e]].append(self.edge_nodes[int(f)][0])
-        self.travel_arr = np.array(self.travel, dtype=np.int64)
+                    self.junction_into.setdefault(int(f), self.junction_after[e])
+        travel = np.array(self.travel, dtype=np.int64)
         # free-floor time from entering a node to entering each station's segment
         n = len(self.kind)
         rows = [a for a in range(n) for _ in self.succ[a]]
         cols = [b for a in range(n) for b in self.succ[a]]
-        graph = csr_matrix((self.travel_arr[rows].astype(float), (rows, cols)), shape=(n, n))
+        graph = csr_matrix((travel[rows].astype(float), (rows, cols)), shape=(n, n))
         targets = list(self.station_node)
         to = dijkstra(graph.T.tocsr(), directed=True, indices=[self.station_node[s] for s in targets])
         self.time_to = {s: to[k] for k, s in enumerate(targets)}
 
     def _new_resource(self, kind: str, capacity: int) -> int:
         self.capacity.append(capacity)
-        self.resource_kind.append(kind)
         return len(self.capacity) - 1
 
     def _add(self, kind, edge, start, end, travel, resource) -> int:
@@ -116,11 +118,8 @@ class SegmentGraph:
         self.resource.append(resource)
         return len(self.kind) - 1
 
-    def locate(self, edge: int, pos: float, internal: bool) -> int:
-        """The node a robot's front is in: on an aisle at `pos`, or (internal) crossing the
-        junction before `edge`, the aisle it is driving onto."""
-        if internal:
-            return -1
+    def locate(self, edge: int, pos: float) -> int:
+        """The node a robot's front is in on an aisle at `pos`, or -1 (a blocked aisle)."""
         nodes = self.edge_nodes.get(edge)
         if nodes is None:
             return -1
