@@ -1,0 +1,87 @@
+"""Behaviour that a refactor must not change: the same seeds give byte-identical episodes.
+
+tests/golden/ holds episodes recorded at commit 08443e2 (before the restructure of issue
+13): tracking under the shield, the reservation planner and the bundled Double-DQN policy,
+8 and 20 robots on `paper`, one task each and a 300-s lifelong shift. For each, the robot
+records and the task records as CSV, and a digest of every observation, mask, reward,
+termination and truncation on the way. A change that is meant to change behaviour
+rewrites them, on purpose and in its own commit:
+
+    .venv/bin/python tests/test_golden.py tests/golden
+"""
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+GOLDEN = Path(__file__).parent / "golden"
+BUNDLED = Path(__file__).parent.parent / "agents" / "pretrained" / "ddqn-paper.pt"
+CASES = [(c, m, r) for m in ("one-task", "lifelong") for c in ("tracking", "planner", "ddqn") for r in (8, 20)]
+SEED = 2_000_900_000  # a test seed of its own
+SHIFT = 300.0
+
+
+def episode(controller: str, mode: str, robots: int):
+    """(robot records, task records, digest of the step stream) of one golden episode."""
+    import torch
+
+    from agents.controllers import TrackingController
+    from agents.demo import PolicyController
+    from agents.evaluate import load_policy
+    from agents.planner import ReservationPlanner
+    from agents.worker import make_env
+    torch.set_num_threads(1)
+    learner, cfg, _ = load_policy(str(BUNDLED), robots=robots, layout="paper", obstacles="fixed")
+    options = dict(lifelong=True, max_time=SHIFT) if mode == "lifelong" else {}
+    if controller == "ddqn":
+        env = make_env(cfg, **options)
+        ctl = PolicyController(learner, "ddqn", cfg.safety)
+    else:
+        env = make_env(cfg, safety="shield" if controller == "tracking" else "none", action_type="discrete",
+                       occupancy_patch=0, **options)
+        ctl = TrackingController() if controller == "tracking" else ReservationPlanner(env)
+    digest = hashlib.sha256()
+    try:
+        obs, _ = env.reset(seed=SEED)
+        while env.agents:
+            for a in sorted(obs):
+                digest.update(a.encode())
+                digest.update(obs[a]["observation"].tobytes())
+                digest.update(obs[a]["action_mask"].tobytes())
+            obs, rew, term, trunc, _ = env.step(ctl.act(obs))
+            digest.update(json.dumps([sorted(rew.items()), sorted(term.items()), sorted(trunc.items())]).encode())
+            obs = {a: obs[a] for a in env.agents}
+        robots_df = pd.DataFrame(env.episode_records())
+        tasks = pd.DataFrame(env.task_records())
+    finally:
+        env.close()
+    return robots_df, tasks, digest.hexdigest()
+
+
+def name(controller, mode, robots) -> str:
+    return f"{controller}-{mode}-{robots}r"
+
+
+@pytest.mark.parametrize("controller,mode,robots", CASES, ids=[name(*c) for c in CASES])
+def test_episode_is_byte_identical_to_the_golden_one(controller, mode, robots, tmp_path):
+    robots_df, tasks, digest = episode(controller, mode, robots)
+    key = name(controller, mode, robots)
+    robots_df.to_csv(tmp_path / "robots.csv", index=False)
+    tasks.to_csv(tmp_path / "tasks.csv", index=False)
+    assert (tmp_path / "robots.csv").read_bytes() == (GOLDEN / f"{key}-robots.csv").read_bytes()
+    assert (tmp_path / "tasks.csv").read_bytes() == (GOLDEN / f"{key}-tasks.csv").read_bytes()
+    assert digest == json.loads((GOLDEN / "digests.json").read_text())[key]
+
+
+if __name__ == "__main__":
+    out = Path(sys.argv[1])
+    out.mkdir(parents=True, exist_ok=True)
+    digests = {}
+    for case in CASES:
+        rec, tasks, digests[name(*case)] = episode(*case)
+        rec.to_csv(out / f"{name(*case)}-robots.csv", index=False)
+        tasks.to_csv(out / f"{name(*case)}-tasks.csv", index=False)
+    (out / "digests.json").write_text(json.dumps(digests, indent=1, sort_keys=True) + "\n")
