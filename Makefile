@@ -80,7 +80,8 @@ net: $(STAMP)
 net-edit: $(STAMP)
 	$(PY) -m networks.edit $(LAYOUT)
 
-# Performance figures into reports/bench/bench.csv (a few minutes; QUICK=1: under a minute)
+# Performance figures into reports/bench/bench.csv (a few minutes; QUICK=1: under a minute,
+# into reports/quick/bench/bench.csv so the committed full results stay as they are)
 bench: $(STAMP)
 	$(PY) -m agents.bench $(if $(QUICK),--quick) $(ARGS)
 

@@ -16,13 +16,13 @@ import numpy as np
 import torch
 from PIL import Image
 
-from agents import checkpoint
-from agents.config import ConfigError, make_config
-from agents.controllers import TrackingController
-from agents.planner import ReservationPlanner
-from agents.demo import PolicyController
-from agents.evaluate import load_policy
-from agents.worker import make_env
+from agents.controllers.episode import run_episode
+from agents.controllers.planner import ReservationPlanner
+from agents.controllers.policy import PolicyController
+from agents.controllers.rules import TrackingController
+from agents.training import checkpoint
+from agents.training.config import ConfigError, make_config, make_env
+from agents.training.evaluation import load_policy, rule_env
 from analysis.episodes import replace_atomic
 from networks.cli import ArgumentParser
 from networks.layout import LayoutError
@@ -30,16 +30,28 @@ from sumo_env import ConfigError as EnvConfigError
 from sumo_env import SimulationError
 
 
-def record_frames(env, controller, seed: int, every: int, max_frames: int) -> list[np.ndarray]:
-    observations, _ = env.reset(seed=seed)
-    frames, step = [env.render()], 0
-    while env.agents:
-        observations, *_ = env.step(controller.act(observations))
-        step += 1
-        if step % every == 0 and len(frames) < max_frames:
-            frames.append(env.render())
-    frames.append(env.render())
-    return frames
+class Filmed:
+    """A controller that also films: before it acts it renders the floor every `every`
+    steps (the first frame is the floor after reset), up to `max_frames` frames."""
+
+    def __init__(self, controller, env, every: int, max_frames: int):
+        self.controller, self.env, self.every, self.max_frames = controller, env, every, max_frames
+        self.name, self.safety = controller.name, controller.safety
+        self.frames: list[np.ndarray] = []
+        self.steps = 0
+
+    def act(self, observations: dict) -> dict:
+        if self.steps % self.every == 0 and len(self.frames) < self.max_frames:
+            self.frames.append(self.env.render())
+        self.steps += 1
+        return self.controller.act(observations)
+
+
+def record_frames(env, controller, seed: int, every: int, max_frames: int) -> tuple[list[np.ndarray], list]:
+    """The frames of one episode, the last one at its end, and its robot records."""
+    filmed = Filmed(controller, env, every, max_frames)
+    records = run_episode(env, filmed, seed)
+    return filmed.frames + [env.render()], records.to_dict("records")
 
 
 def write_gif(frames: list[np.ndarray], out: Path, fps: float):
@@ -85,7 +97,7 @@ def main(argv=None) -> int:
         if args.controller:
             cfg = make_config({}, {k: v for k, v in (("layout", args.layout), ("robots", args.robots)) if v})
             safety = "shield" if args.controller == "tracking" else "none"  # as agents.compare runs them
-            env = make_env(cfg, safety=safety, action_type="discrete", occupancy_patch=0, render_mode="rgb_array")
+            env = rule_env(cfg, safety, render_mode="rgb_array")
             controller = TrackingController() if args.controller == "tracking" else ReservationPlanner(env)
             default = (Path("reports") / "animations" /
                        f"{args.controller}-{cfg.layout}-{cfg.robots}r-s{args.seed}.gif")
@@ -97,8 +109,7 @@ def main(argv=None) -> int:
             default = (Path(args.run) / "episode.gif" if args.run else
                        Path("reports") / "animations" / f"{path.stem}-{cfg.layout}-{cfg.robots}r-s{args.seed}.gif")
         try:
-            frames = record_frames(env, controller, args.seed, args.every, args.max_frames)
-            records = env.episode_records()
+            frames, records = record_frames(env, controller, args.seed, args.every, args.max_frames)
         finally:
             env.close()
     except (ConfigError, EnvConfigError, LayoutError, SimulationError, checkpoint.CheckpointError) as exc:

@@ -1,240 +1,63 @@
-"""`make bench [QUICK=1]`: the performance figures, in one run so their ratios hold on a
-noisy machine. python -m agents.bench [--quick]
+"""Performance figures: python -m agents.bench [--quick] [--only PART ...]
 
-1. environment overhead: env.step against a bare libsumo loop over the same robots
-   (sumo_env.bench), at 4, 20, 160 robots on `paper` and 1000 on `large`;
-2. scaling: env step time from 20 to 1000 robots on `large`, with the fitted exponent;
-3. learner: Double-DQN updates per second at batch 120; prioritized replay add and sample
-   rates with 10^5 and 10^6 transitions stored;
-4. collection: transitions per second with --workers 0, 1 and 2, collecting only
-   (updates_per_step 0) and training as usual;
-5. time to learn: wall time until the 8-robot `paper` policy first reaches greedy success
-   0.8 on the validation seeds (skipped with --quick);
-6. memory: peak resident memory of a 1000-robot episode on `large`.
-Prints a table and writes reports/bench/bench.csv: one row per figure, with its unit, the
-target, and the command that reproduces it.
+The whole suite (agents/studies/bench.py lists its parts) writes one row per figure, with
+its unit, target and the command that reproduces it, to reports/bench/bench.csv, or with
+--quick to reports/quick/bench/bench.csv, leaving the committed full results alone.
+
+With --robots, only the step benchmark: env.step against the bare libsumo loop at each
+fleet size, printed as a table (--profile adds cProfile's hottest functions):
+    python -m agents.bench --robots 4 20 160 --steps 200
 """
 from __future__ import annotations
 
-import json
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
+from agents.studies import bench, env_bench
 from analysis.episodes import write_csv_atomic
 from networks.cli import ArgumentParser
 
-ROWS: list[dict] = []
 
-
-def record(section: str, figure: str, value: float, unit: str, target: str = "", command: str = "", **params):
-    ROWS.append({"section": section, "figure": figure, "value": round(float(value), 4), "unit": unit,
-                 "target": target, "parameters": json.dumps(params, sort_keys=True), "command": command})
-    print(f"  {figure:<48} {value:>12.3f} {unit:<14} {target}", flush=True)
-
-
-def in_subprocess(code: str) -> dict:
-    """Run `code` in a fresh interpreter (one SUMO per process; a clean peak RSS) and
-    return the JSON it prints last."""
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
-
-
-# ---------------------------------------------------------------------------- 1-2 environment
-def measured(layout: str, robots: int, steps: int) -> dict:
-    """sumo_env.bench.measure in a fresh process, with that process's peak RSS."""
-    return in_subprocess(f"import json, resource; from sumo_env.bench import measure; "
-                         f"r = measure({layout!r}, {robots}, {steps}); "
-                         f"r['rss_mib'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024; "
-                         f"print(json.dumps(r))")
-
-
-def environment(quick: bool) -> dict:
-    """Parts 1 and 2; returns the 1000-robot measurement (its memory is reused by --quick)."""
-    steps = 40 if quick else 200
-    cases = [("paper", 4), ("paper", 20), ("paper", 160), ("large", 1000)]
-    print("1. environment overhead: env.step / bare libsumo loop")
-    big = {}
-    for layout, robots in cases:
-        n = max(10, steps // 4) if robots >= 1000 else steps
-        r = measured(layout, robots, n)
-        if robots >= 1000:
-            big = r
-        cmd = f"python -m sumo_env.bench --layout {layout} --robots {robots} --steps {n}"
-        target = {160: "<= 1.5", 1000: "<= 2.0"}.get(robots, "")
-        record("overhead", f"{layout} {robots} robots: env step", r["env_step_ms"], "ms", "", cmd,
-               layout=layout, robots=robots, steps=r["steps"])
-        record("overhead", f"{layout} {robots} robots: bare libsumo step", r["bare_step_ms"], "ms", "", cmd,
-               layout=layout, robots=robots, steps=r["steps"])
-        record("overhead", f"{layout} {robots} robots: ratio", r["overhead"], "x", target, cmd,
-               layout=layout, robots=robots, steps=r["steps"])
-    print("2. scaling on large")
-    counts = [20, 80, 320, 1000] if quick else [20, 40, 80, 160, 320, 640, 1000]
-    times = []
-    for robots in counts:
-        n = 10 if quick else 40
-        r = big if quick and robots == 1000 else measured("large", robots, n)  # --quick: reuse part 1's
-        times.append(r["env_step_ms"])
-        record("scaling", f"large {robots} robots: env step", r["env_step_ms"], "ms", "",
-               f"python -m sumo_env.bench --layout large --robots {robots} --steps {n}", layout="large",
-               robots=robots, steps=r["steps"])
-    from sumo_env.bench import scaling_exponent
-    record("scaling", f"exponent b of step ~ robots^b ({counts[0]}-{counts[-1]})", scaling_exponent(counts, times),
-           "", "<= 1.1", "python -m agents.bench", robots=counts)
-    return big
-
-
-# ---------------------------------------------------------------------------- 3 learner and replay
-def learner(quick: bool):
-    import torch
-
-    from agents.algorithms import action_spec, make_learner
-    from agents.config import make_config
-    from agents.replay import make_replay
-    from sumo_env import OBS_SIZE
-    torch.set_num_threads(1)
-    print("3. learner and replay")
-    cfg = make_config({"algo": "ddqn"})
-    spec = action_spec("ddqn")
-    rng = np.random.default_rng(0)
-    batch = {"obs": rng.normal(size=(120, OBS_SIZE)).astype(np.float32),
-             "action": rng.integers(0, spec["mask_size"], 120),
-             "reward": rng.normal(size=120).astype(np.float32),
-             "next_obs": rng.normal(size=(120, OBS_SIZE)).astype(np.float32),
-             "next_mask": rng.random((120, spec["mask_size"])) < 0.7, "done": np.zeros(120, np.float32),
-             "discount": np.full(120, 0.99 ** 3, np.float32), "weight": np.ones(120, np.float32)}
-    ddqn = make_learner(cfg, OBS_SIZE)
-    for _ in range(50):
-        ddqn.update(batch)
-    n = 300 if quick else 2000
-    t = time.perf_counter()
-    for _ in range(n):
-        ddqn.update(batch)
-    record("learner", "Double-DQN updates per second, batch 120", n / (time.perf_counter() - t), "updates/s",
-           ">= 1000", "python -m agents.bench", batch=120, threads=1, hidden=cfg.hidden)
-    # what bounds it: the network's own forward and backward pass, and the optimizer step
-    net, x = ddqn.q, torch.as_tensor(batch["obs"]).repeat(2, 1)
-
-    def forward_backward():
-        net.zero_grad(set_to_none=True)
-        net(x).sum().backward()
-    for label, fn in (("forward+backward of the Q network, 240 rows", forward_backward),
-                      ("optimizer step (RMSprop, centred)", ddqn.optimizer.step)):
-        for _ in range(20):
-            fn()
-        t = time.perf_counter()
-        for _ in range(n):
-            fn()
-        record("learner", label, 1000 * (time.perf_counter() - t) / n, "ms", "", "python -m agents.bench --only learner",
-               hidden=cfg.hidden)
-    sizes = [10**5] if quick else [10**5, 10**6]
-    for size in sizes:
-        replay = make_replay(True, size, OBS_SIZE, spec["mask_size"], spec["action_shape"], spec["action_dtype"],
-                             seed=0)
-        chunk = {k: np.repeat(v[:100], 10, axis=0) if k != "weight" else v for k, v in batch.items()}
-        chunk = {k: v for k, v in chunk.items() if k != "weight"}
-        t = time.perf_counter()
-        while len(replay) < size:
-            replay.add(chunk)
-        add_rate = size / (time.perf_counter() - t)
-        record("replay", f"prioritized add, filling to {size:.0e}", add_rate, "transitions/s", "",
-               "python -m agents.bench", capacity=size, chunk=1000)
-        n = 200 if quick else 1000
-        t = time.perf_counter()
-        for _ in range(n):
-            s = replay.sample(120, 0.4)
-            replay.update_priorities(s["index"], rng.random(120))
-        rate = n / (time.perf_counter() - t)
-        record("replay", f"prioritized sample+update at {size:.0e}", rate, "batches/s",
-               "not the bottleneck (> updates/s)", "python -m agents.bench", capacity=size, batch=120)
-
-
-# ---------------------------------------------------------------------------- 4 collection
-def collection(quick: bool):
-    from agents.throughput import measure as throughput
-    print("4. collection (paper, 8 robots)")
-    episodes = 4 if quick else 8
-    for learning, ups in (("collect only", 0.0), ("training", None)):
-        extra = [] if ups is None else ["--set", f"updates_per_step={ups}"]
-        table = throughput([0, 1, 2], episodes, 1, 8, "paper", "ddqn", extra)
-        for row in table.itertuples():
-            record("collection", f"{learning}, workers {row.workers}", row.transitions_per_s, "transitions/s", "",
-                   f"python -m agents.throughput --workers 0 1 2 --episodes {episodes} --warmup 1 "
-                   + " ".join(extra), workers=row.workers, episodes=episodes, updates_per_step=ups)
-        one = table.set_index("workers")["transitions_per_s"]
-        record("collection", f"{learning}: 2 workers / 1 worker", one[2] / one[1], "x",
-               ">= 1.6" if ups == 0.0 else "", "python -m agents.throughput --workers 1 2")
-
-
-# ---------------------------------------------------------------------------- 5 time to learn
-def time_to_learn():
-    from agents import train
-    print("5. time to learn (paper, 8 robots, greedy validation success 0.8)")
-    with tempfile.TemporaryDirectory(prefix="bench-learn-") as tmp:
-        out = Path(tmp) / "run"
-        args = ["--config", "agents/configs/experiments.yaml", "--robots", "8", "--episodes", "80", "--out",
-                str(out), "--quiet", "--set", "eval_every=4", "--set", "eval_episodes=5",
-                "--set", "target_success=0.8"]
-        train.main(args)
-        evals = pd.read_csv(out / "eval.csv")
-    hit = evals[evals["success_rate"] >= 0.8]
-    cmd = "python -m agents.train " + " ".join(a for a in args if not a.startswith(tmp))
-    if len(hit):
-        record("learning", "wall time to greedy success 0.8", hit["wall_time"].iloc[0], "s", "",
-               cmd, episode=int(hit["episode"].iloc[0]))
-    else:
-        record("learning", "wall time to greedy success 0.8 (not reached in 80 episodes)", float("nan"), "s",
-               "", cmd)
-
-
-# ---------------------------------------------------------------------------- 6 memory
-def memory(quick: bool, big: dict | None = None):
-    print("6. memory")
-    if quick and big:  # the 1000-robot process of part 1
-        record("memory", f"peak RSS, 1000 robots on large, {big['steps']} steps", big["rss_mib"], "MiB", "< 2048",
-               "python -m agents.bench --quick", robots=1000, steps=big["steps"])
-        return
-    steps = 200
-    r = in_subprocess(
-        "import json, resource; import sumo_env; from sumo_env.bench import time_env\n"
-        f"env = sumo_env.parallel_env(layout='large', num_robots=1000, seed=0)\n"
-        f"time_env(env, {steps}, 0); env.close()\n"
-        "print(json.dumps({'rss': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))")
-    record("memory", f"peak RSS, 1000 robots on large, {steps} steps", r["rss"] / 1024, "MiB", "< 2048",
-           "python -m agents.bench", robots=1000, steps=steps)
+def step_table(args) -> int:
+    print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} {'ratio':>6}")
+    for n in args.robots:
+        r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety)
+        print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
+              f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f}")
+    if args.profile:
+        for n in args.robots:
+            env_bench.profile(args.layout, n, args.steps, args.seed, args.safety)
+    return 0
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.bench", description=__doc__.split("\n")[0])
-    p.add_argument("--quick", action="store_true", help="fewer steps, no time-to-learn (under a minute)")
-    p.add_argument("--out", default="reports/bench/bench.csv")
-    p.add_argument("--only", nargs="+", choices=["environment", "learner", "collection", "learning", "memory"],
-                   help="run only these parts")
+    p.add_argument("--quick", action="store_true", help="fewer steps, no collection or time-to-learn")
+    p.add_argument("--out", help="CSV to write (default reports/bench/bench.csv, "
+                                 "with --quick reports/quick/bench/bench.csv)")
+    p.add_argument("--only", nargs="+", choices=bench.PARTS, help="run only these parts")
+    step = p.add_argument_group("the step benchmark alone")
+    step.add_argument("--robots", type=int, nargs="+", help="fleet sizes; runs only the step benchmark")
+    step.add_argument("--layout", default="paper")
+    step.add_argument("--steps", type=int, default=200)
+    step.add_argument("--seed", type=int, default=0)
+    step.add_argument("--safety", default="shield", choices=["none", "shield"])
+    step.add_argument("--profile", action="store_true", help="also print cProfile's hottest functions of env.step")
     args = p.parse_args(argv)
+    if args.robots:
+        return step_table(args)
     parts = args.only or ["environment", "learner", "memory"] + ([] if args.quick else ["collection", "learning"])
+    out = Path(args.out or ("reports/quick/bench/bench.csv" if args.quick else "reports/bench/bench.csv"))
     start = time.perf_counter()
-    big = environment(args.quick) if "environment" in parts else None
-    if "learner" in parts:
-        learner(args.quick)
-    if "memory" in parts:
-        memory(args.quick, big)
-    if "collection" in parts:
-        collection(args.quick)
-    if "learning" in parts:
-        time_to_learn()
-    table = pd.DataFrame(ROWS)
-    table.insert(0, "quick", args.quick)
-    out = Path(args.out)
+    table = bench.run(parts, args.quick)
     if args.only and out.exists():  # rerunning some parts: keep the other parts' rows
         kept = pd.read_csv(out)
         table = pd.concat([kept[~kept["section"].isin(set(table["section"]))], table], ignore_index=True)
     write_csv_atomic(table, out)
-    print(f"\n{len(table)} figures in {time.perf_counter() - start:.0f} s; wrote {args.out}")
+    print(f"\n{len(table)} figures in {time.perf_counter() - start:.0f} s; wrote {out}")
     return 0
 
 

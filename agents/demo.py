@@ -23,12 +23,11 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import torch  # noqa: E402
 
-from agents import checkpoint  # noqa: E402
-from agents.config import ConfigError  # noqa: E402
-from agents.controllers import TrackingController  # noqa: E402
-from agents.evaluate import load_policy  # noqa: E402
-from agents.rollout import run_episode  # noqa: E402
-from agents.worker import make_env, stack  # noqa: E402
+from agents.controllers.policy import PolicyController  # noqa: E402
+from agents.controllers.rules import TrackingController  # noqa: E402
+from agents.training import checkpoint  # noqa: E402
+from agents.training.config import ConfigError  # noqa: E402
+from agents.training.evaluation import episode_with_paths, load_policy  # noqa: E402
 from analysis.episodes import replace_atomic, summary_table, write_csv_atomic  # noqa: E402
 from networks.cli import ArgumentParser  # noqa: E402
 from networks.layout import LayoutError  # noqa: E402
@@ -37,32 +36,6 @@ from sumo_env import SimulationError  # noqa: E402
 from sumo_env.render import draw_floor, draw_path_lines  # noqa: E402
 
 PRETRAINED = Path(__file__).parent / "pretrained" / "ddqn-paper.pt"
-
-
-class PolicyController:
-    """A trained learner acting greedily through the same `act(obs)` as the controllers."""
-
-    def __init__(self, learner, name: str, safety: str):
-        self.learner, self.name, self.safety = learner, name, safety
-        self.mask_key = "action_mask" if learner.discrete else "route_mask"
-        self.rng = np.random.default_rng(0)
-
-    def act(self, observations: dict) -> dict:
-        agents = list(observations)
-        actions = self.learner.act(stack(observations, agents, "observation"),
-                                   stack(observations, agents, self.mask_key), 0.0, self.rng)
-        return dict(zip(agents, actions))
-
-
-def run(controller, cfg, layout: str, robots: int, seed: int, **env_options):
-    env = make_env(cfg, layout=layout, num_robots=robots, safety=controller.safety, record_paths=True,
-                   **env_options)
-    try:
-        records = run_episode(env, controller, seed=seed)
-        starts = {r.name: tuple(env.floor.lane_point(s.edge, s.lane, s.pos)) for r, s in zip(env.robots, env.starts)}
-        return records, env.paths(), starts, env.floor, env.obstacles
-    finally:
-        env.close()
 
 
 def table3(records: pd.DataFrame) -> pd.DataFrame:
@@ -114,9 +87,9 @@ def main(argv=None) -> int:
         learner, cfg, _ = load_policy(args.checkpoint)
         learned = PolicyController(learner, f"{cfg.algo} (trained)", safety=cfg.safety)
         tracking = TrackingController()
-        results = [run(learned, cfg, args.layout, args.robots, args.seed),
-                   run(tracking, cfg, args.layout, args.robots, args.seed, action_type="discrete",
-                       occupancy_patch=0)]
+        results = [episode_with_paths(learned, cfg, args.layout, args.robots, args.seed),
+                   episode_with_paths(tracking, cfg, args.layout, args.robots, args.seed, action_type="discrete",
+                                      occupancy_patch=0)]
     except (LayoutError, EnvConfigError, ConfigError, SimulationError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

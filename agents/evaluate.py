@@ -15,71 +15,16 @@ from pathlib import Path
 import pandas as pd
 import torch
 
-from agents import checkpoint
-from agents.algorithms import make_learner
-from agents.config import ConfigError, make_config
-from agents.controllers import TrackingController
-from agents.rollout import run_episode
-from agents.worker import TEST_SEED_BASE, greedy_episodes, make_env
+from agents.controllers.rules import TrackingController
+from agents.training import checkpoint
+from agents.training.config import ConfigError
+from agents.training.evaluation import comparison, evaluate, evaluate_controller, load_policy
+from agents.training.seeds import TEST_SEED_BASE
 from analysis.episodes import write_csv_atomic
 from networks.cli import ArgumentParser
 from networks.layout import LayoutError
 from sumo_env import ConfigError as EnvConfigError
 from sumo_env import SimulationError
-
-
-def load_policy(path, **env_overrides):
-    """The learner of a checkpoint, ready to act, and the config it was trained with
-    (with `env_overrides` such as layout or robots applied)."""
-    payload = checkpoint.load(path)
-    overrides = {k: v for k, v in env_overrides.items() if v is not None}
-    cfg = make_config(payload["config"], overrides)
-    learner = make_learner(cfg, payload["obs_size"])
-    state = payload["learner"]
-    if payload.get("policy_only"):
-        learner.load_policy_state(state)
-    else:
-        learner.load_state_dict(state)
-    return learner, cfg, payload
-
-
-def evaluate(learner, cfg, seeds, obs_size: int) -> pd.DataFrame:
-    env = make_env(cfg)
-    try:
-        got = env.observation_space(env.possible_agents[0])["observation"].shape[0]
-        if got != obs_size:
-            raise checkpoint.CheckpointError(f"the checkpoint expects {obs_size} observation values but this "
-                                             f"environment gives {got}; evaluate with its own occupancy_patch")
-        mask_key = "action_mask" if learner.discrete else "route_mask"
-        records = greedy_episodes(env, learner, mask_key, seeds)
-    finally:
-        env.close()
-    records.insert(0, "controller", cfg.algo)
-    return records
-
-
-def evaluate_tracking(cfg, seeds) -> pd.DataFrame:
-    controller = TrackingController()
-    env = make_env(cfg, safety=controller.safety, action_type="discrete", occupancy_patch=0, reward=cfg.reward)
-    try:
-        return pd.concat([run_episode(env, controller, seed=int(s)) for s in seeds], ignore_index=True)
-    finally:
-        env.close()
-
-
-def comparison(records: pd.DataFrame) -> pd.DataFrame:
-    """Success rate, collisions, mean completion and idle time per controller."""
-    g = records.groupby("controller", sort=False)
-    out = pd.DataFrame({
-        "episodes": g["seed"].nunique(),
-        "robots": g.size(),
-        "success_rate": g["success"].mean(),
-        "collisions": g["collision"].sum(),
-        "timeouts": g["timed_out"].sum(),
-        "completion_time_s": records[records["success"]].groupby("controller", sort=False)["completion_time"].mean(),
-        "idle_time_s": g["idle_time"].mean(),
-    })
-    return out
 
 
 def default_out(checkpoint_path: Path) -> Path:
@@ -115,7 +60,7 @@ def main(argv=None) -> int:
         out = Path(args.out) if args.out else default_out(Path(args.checkpoint))
         records = evaluate(learner, cfg, seeds, payload["obs_size"])
         if args.baseline == "tracking":
-            records = pd.concat([records, evaluate_tracking(cfg, seeds)], ignore_index=True)
+            records = pd.concat([records, evaluate_controller(TrackingController(), cfg, seeds)], ignore_index=True)
     except (ConfigError, EnvConfigError, LayoutError, SimulationError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

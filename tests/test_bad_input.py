@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from agents import checkpoint
-from agents.algorithms import make_learner
-from agents.config import make_config
+from agents.training import checkpoint
+from agents.learners import make_learner
+from agents.training.config import make_config
 from networks.layout import LAYOUT_DIR
 
 REPO = Path(__file__).resolve().parents[1]

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 from pettingzoo.test import parallel_api_test
 
-from agents.controllers import TrackingController
-from agents.rollout import run_episode
+from agents.controllers.rules import TrackingController
+from agents.controllers.episode import run_episode
 from sumo_env import OBS_SIZE, ConfigError
 from sumo_env.actions import encode
 
@@ -121,7 +121,7 @@ def test_reward_terms_in_infos_sum_to_reward(make_env):
 
 
 def test_shaped_progress_rewards_driving_towards_the_target(make_env):
-    from agents.controllers import shortest_direction
+    from agents.controllers.rules import shortest_direction
     env = make_env(layout="tiny", num_robots=1, seed=0, reward="shaped")
     obs, _ = env.reset(seed=0)
     gained = []

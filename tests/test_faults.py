@@ -13,10 +13,11 @@ import numpy as np
 import pandas as pd
 import psutil
 
-from agents import checkpoint, train
-from agents.config import make_config
-from agents.run import METRIC_COLUMNS
-from agents.worker import RolloutWorker
+from agents import train
+from agents.training import checkpoint
+from agents.training.config import make_config
+from agents.training.run import METRIC_COLUMNS
+from agents.training.worker import RolloutWorker
 
 REPO = Path(__file__).resolve().parents[1]
 TINY = ["--layout", "tiny", "--robots", "1", "--quiet"]

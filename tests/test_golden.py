@@ -28,11 +28,11 @@ def episode(controller: str, mode: str, robots: int):
     """(robot records, task records, digest of the step stream) of one golden episode."""
     import torch
 
-    from agents.controllers import TrackingController
-    from agents.demo import PolicyController
-    from agents.evaluate import load_policy
-    from agents.planner import ReservationPlanner
-    from agents.worker import make_env
+    from agents.controllers.planner import ReservationPlanner
+    from agents.controllers.policy import PolicyController
+    from agents.controllers.rules import TrackingController
+    from agents.training.config import make_env
+    from agents.training.evaluation import load_policy
     torch.set_num_threads(1)
     learner, cfg, _ = load_policy(str(BUNDLED), robots=robots, layout="paper", obstacles="fixed")
     options = dict(lifelong=True, max_time=SHIFT) if mode == "lifelong" else {}

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import torch
 
-from agents import checkpoint
-from agents.algorithms import make_learner
-from agents.config import make_config
+from agents.training import checkpoint
+from agents.learners import make_learner
+from agents.training.config import make_config
 from sumo_env.actions import CONTINUOUS_SIZE, N_ACTIONS
 
 from sumo_env import OBS_SIZE as OBS  # noqa: E402
@@ -189,7 +189,7 @@ def test_factored_head_is_value_plus_centred_advantages():
     the joint index speed * 12 + lane * 4 + route."""
     import torch
 
-    from agents.networks import QNetwork
+    from agents.learners.networks import QNetwork
     torch.manual_seed(0)
     net = QNetwork(50, 48, [32, 32])
     x = torch.randn(5, 50)

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from agents.controllers import TrackingController
+from agents.controllers.rules import TrackingController
 from analysis.metrics import lifelong_summary
 from sumo_env.tasks import task_stream
 

@@ -4,8 +4,8 @@ safety off; and the reservation table's rules checked by hand."""
 import pandas as pd
 import pytest
 
-from agents.planner import ReservationPlanner
-from agents.reservation import CLEAR, HEADWAY, INF, Reservations, SegmentGraph, Stay
+from agents.controllers.planner import ReservationPlanner
+from agents.controllers.reservation import CLEAR, HEADWAY, INF, Reservations, SegmentGraph, Stay
 
 
 def overlapping_pairs(graph, plans, sharing, since):

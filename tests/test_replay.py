@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from agents.replay import PrioritizedReplay, SumTree, UniformReplay
+from agents.learners.replay import PrioritizedReplay, SumTree, UniformReplay
 
 
 def transitions(n, obs_size=5, mask_size=48, start=0):

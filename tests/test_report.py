@@ -8,7 +8,8 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from agents import experiments
+from agents.studies import experiments
+from agents.studies.jobs import Job, run_all
 from analysis import report
 from analysis.episodes import per_episode
 from analysis.metrics import r_squared, r_squared_from_sums
@@ -55,8 +56,8 @@ def test_plan_trains_three_seeds_of_everything_and_evaluates_only_trained_polici
 def test_run_all_skips_jobs_already_done(tmp_path):
     out = tmp_path / "done.csv"
     out.write_text("x\n1\n")
-    job = experiments.Job("already", "episodes", str(out), (("policy", "missing.pt"),), cost=1)
-    assert experiments.run_all([job], 1, tmp_path / "logs", "test") == []  # would fail if it ran
+    job = Job("already", "agents.studies.experiments:episodes_job", str(out), (("policy", "missing.pt"),), cost=1)
+    assert run_all([job], 1, tmp_path / "logs", "test") == []  # would fail if it ran
     assert not (tmp_path / "logs").exists()
 
 
@@ -203,7 +204,6 @@ def test_bench_writes_its_figures_and_rerunning_a_part_keeps_the_others(tmp_path
     out = tmp_path / "bench.csv"
     pd.DataFrame([{"quick": False, "section": "memory", "figure": "kept", "value": 1.0, "unit": "MiB",
                    "target": "", "parameters": "{}", "command": "x"}]).to_csv(out, index=False)
-    bench.ROWS.clear()
     assert bench.main(["--quick", "--only", "learner", "--out", str(out)]) == 0
     table = pd.read_csv(out)
     assert set(table["section"]) == {"memory", "learner", "replay"}

@@ -7,10 +7,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from agents import checkpoint, evaluate, train
-from agents.config import ConfigError, make_config, read_config_file
-from agents.run import exploration
-from agents.worker import TEST_SEED_BASE, NStepAccumulator
+from agents import train
+from agents.training import checkpoint, evaluation
+from agents.training.config import ConfigError, make_config, read_config_file
+from agents.training.run import exploration
+from agents.training.seeds import TEST_SEED_BASE
+from agents.training.worker import NStepAccumulator
 
 TINY = ["--layout", "tiny", "--robots", "1", "--quiet"]
 
@@ -35,8 +37,8 @@ def test_double_dqn_learns_the_tiny_floor(tmp_path):
     evals = pd.read_csv(out / "eval.csv")
     best = checkpoint.load(out / "best_policy.pt")
     assert best["progress"]["best_eval"][0] == evals["success_rate"].max()
-    learner, cfg, payload = evaluate.load_policy(out / "best_policy.pt")
-    test = evaluate.evaluate(learner, cfg, range(TEST_SEED_BASE, TEST_SEED_BASE + 10), payload["obs_size"])
+    learner, cfg, payload = evaluation.load_policy(out / "best_policy.pt")
+    test = evaluation.evaluate(learner, cfg, range(TEST_SEED_BASE, TEST_SEED_BASE + 10), payload["obs_size"])
     assert test["success"].mean() >= 0.6, evals.to_string()
 
 

@@ -1,6 +1,6 @@
 """A rollout worker: one environment (one SUMO process), a copy of the policy, and its own
 exploration level. The same class runs in the trainer's process (`--workers 0`) and inside
-a Ray actor (`agents.distributed`).
+a Ray actor (`agents.training.distributed`).
 
 Every robot's step is one transition (s, a, r, s', mask(s'), done) in the shared pool:
 centralised training on everyone's experience, decentralised execution on each robot's own
@@ -16,30 +16,12 @@ from collections import deque
 import numpy as np
 import pandas as pd
 
-import sumo_env
-from agents.algorithms import action_type, make_learner
+from agents.controllers.policy import stack
+from agents.learners import action_type, make_learner
+from agents.training.config import make_env
+from agents.training.evaluation import greedy_episodes
+from agents.training.seeds import train_seed
 from sumo_env import SimulationError
-
-TRAIN_SEED_STRIDE = 1_000_000   # training episode seeds: seed * 10^6 + worker * 10^5 + k
-VALIDATION_SEED_BASE = 1_500_000_000  # greedy evaluations during training
-TEST_SEED_BASE = 2_000_000_000        # `agents.evaluate`: never seen in training
-
-
-def train_seed(cfg_seed: int, worker: int, k: int) -> int:
-    return cfg_seed * TRAIN_SEED_STRIDE + worker * 100_000 + k
-
-
-def make_env(cfg, **overrides):
-    options = dict(layout=cfg.layout, num_robots=cfg.robots, safety=cfg.safety, reward=cfg.reward,
-                   obstacles=cfg.obstacles, allocator=cfg.allocator,
-                   action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch)
-    options.update(overrides)
-    return sumo_env.parallel_env(**options)
-
-
-def stack(observations: dict, agents: list, key: str):
-    return np.stack([observations[a][key] for a in agents])
-
 
 def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int) -> dict:
     """One row of the metrics CSV from the environment's per-robot episode records."""
@@ -184,28 +166,7 @@ class RolloutWorker:
         Abandons any episode in progress (call it between episodes)."""
         self.observations = None
         self.nstep.clear()
-        return greedy_episodes(self.env, self.policy, self.mask_key, seeds)
+        return greedy_episodes(self.env, self.policy, seeds)
 
     def close(self):
         self.env.close()
-
-
-def greedy_episodes(env, policy, mask_key: str, seeds) -> pd.DataFrame:
-    rows = []
-    rng = np.random.default_rng(0)
-    for seed in seeds:
-        observations, _ = env.reset(seed=int(seed))
-        reward_sum, robot_steps = 0.0, 0
-        while env.agents:
-            agents = list(observations)
-            actions = policy.act(stack(observations, agents, "observation"), stack(observations, agents, mask_key),
-                                 0.0, rng)
-            observations, rewards, *_ = env.step(dict(zip(agents, actions)))
-            reward_sum += sum(rewards.values())
-            robot_steps += len(agents)
-            observations = {a: observations[a] for a in env.agents}
-        records = pd.DataFrame(env.episode_records())
-        records.insert(0, "seed", int(seed))
-        records["reward_per_step"] = reward_sum / max(robot_steps, 1)
-        rows.append(records)
-    return pd.concat(rows, ignore_index=True)

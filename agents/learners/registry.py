@@ -19,7 +19,7 @@ def action_spec(algo: str) -> dict:
 
 def make_learner(cfg, obs_size: int):
     if cfg.algo in ("ddqn", "dqn"):
-        from agents.dqn import DQNLearner
+        from agents.learners.dqn import DQNLearner
         return DQNLearner(cfg, obs_size, N_ACTIONS, double=cfg.algo == "ddqn")
-    from agents.actor_critic import ActorCriticLearner
+    from agents.learners.actor_critic import ActorCriticLearner
     return ActorCriticLearner(cfg, obs_size, CONTINUOUS_SIZE, twin=cfg.algo == "td3")

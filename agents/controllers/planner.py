@@ -28,8 +28,8 @@ import math
 
 import numpy as np
 
-from agents.controllers import ACCELERATE, DECELERATE, HOLD, KEEP, RIGHT, STOP, shortest_direction
-from agents.reservation import CLEAR, HEADWAY, INF, JUNCTION, STATION, Reservations, SegmentGraph, Stay, plan_route
+from agents.controllers.rules import ACCELERATE, DECELERATE, HOLD, KEEP, RIGHT, STOP, shortest_direction
+from agents.controllers.reservation import CLEAR, HEADWAY, INF, JUNCTION, STATION, Reservations, SegmentGraph, Stay, plan_route
 from sumo_env.actions import encode
 
 TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING = "to_pickup", "loading", "to_dropoff", "unloading"

@@ -10,8 +10,8 @@
    masks); the learner keeps several sample requests in flight to the shards (prefetch),
    so the next batches travel while it trains on the current one, and sends the new
    priorities back without waiting;
-3. stability: prioritized replay in every shard and soft target updates (agents/dqn.py);
-4. model capacity: the networks of agents/networks.py.
+3. stability: prioritized replay in every shard and soft target updates (agents/learners/dqn.py);
+4. model capacity: the networks of agents/learners/networks.py.
 
 The algorithm is the same object as in the one-process runner: only where its inputs come
 from changes. `--ray-address` joins an existing cluster (every node needs this package
@@ -27,10 +27,12 @@ import numpy as np
 import ray
 from ray.exceptions import RayActorError
 
-from agents.algorithms import action_spec, make_learner
-from agents.replay import make_replay
-from agents.run import WorkerFailure, beta, exploration, validation_seeds
-from agents.worker import RolloutWorker, greedy_episodes, make_env
+from agents.learners import action_spec, make_learner
+from agents.learners.replay import make_replay
+from agents.training.run import WorkerFailure, beta, exploration, validation_seeds
+from agents.training.config import make_env
+from agents.training.evaluation import greedy_episodes
+from agents.training.worker import RolloutWorker
 
 PREFETCH = 4  # sample requests in flight
 MAX_RESTARTS = 3  # replacements of one worker in a row (without a finished episode) before giving up
@@ -118,11 +120,10 @@ class Evaluator:
         torch.set_num_threads(1)
         self.env = make_env(cfg)
         self.policy = make_learner(cfg, obs_size)
-        self.mask_key = "action_mask" if self.policy.discrete else "route_mask"
 
     def evaluate(self, weights: dict, seeds: list[int]):
         self.policy.load_policy_state(weights)
-        return greedy_episodes(self.env, self.policy, self.mask_key, seeds)
+        return greedy_episodes(self.env, self.policy, seeds)
 
 
 def _start_ray(cfg):

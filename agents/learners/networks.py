@@ -125,3 +125,16 @@ class Critic(nn.Module):
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         return self.head(torch.cat([self.encoder(obs), action], dim=1)).squeeze(1)
+
+
+class SharedPolicy:
+    """What every learner has in common: all robots act with one network, `self.acting`
+    (the Q network, or DDPG/TD3's actor); its weights are all a rollout worker needs."""
+
+    acting: nn.Module
+
+    def policy_state(self) -> dict:
+        return {k: v.detach().clone() for k, v in self.acting.state_dict().items()}
+
+    def load_policy_state(self, state: dict):
+        self.acting.load_state_dict(state)

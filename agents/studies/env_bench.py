@@ -1,7 +1,7 @@
 """Wall time of an environment step against SUMO's own cost, at several fleet sizes.
 
-    python -m sumo_env.bench --robots 4 20 160 --steps 200
-    python -m sumo_env.bench --layout large --robots 1000 --steps 50
+    python -m agents.bench --robots 4 20 160 --steps 200
+    python -m agents.bench --layout large --robots 1000 --steps 50
 
 For each fleet size the same episode (same seed, same robots, same start) is run twice:
   env   `env.step` with every robot driving on its shortest way with random lane changes
@@ -13,18 +13,16 @@ The overhead figure is env / bare.
 """
 from __future__ import annotations
 
-import sys
 import time
 
 import numpy as np
 
 import sumo_env
-from networks.cli import ArgumentParser
+from agents.controllers.rules import shortest_direction
+from sumo_env.actions import encode
 
 
 def _drive_actions(env, obs, rng) -> dict:
-    from agents.controllers import shortest_direction
-    from sumo_env.actions import encode
     return {a: encode(0, int(rng.integers(0, 3)), shortest_direction(o["observation"], o["action_mask"]))
             for a, o in obs.items() if a in env.agents}
 
@@ -98,27 +96,6 @@ def scaling_exponent(robots, step_ms) -> float:
     return float(np.polyfit(np.log(robots), np.log(step_ms), 1)[0])
 
 
-def main(argv=None) -> int:
-    p = ArgumentParser(prog="python -m sumo_env.bench", description=__doc__.split("\n")[0])
-    p.add_argument("--layout", default="paper")
-    p.add_argument("--robots", type=int, nargs="+", default=[4, 20, 160])
-    p.add_argument("--steps", type=int, default=200)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--safety", default="shield", choices=["none", "shield"])
-    p.add_argument("--profile", action="store_true",
-                   help="also print cProfile's hottest functions of env.step at each fleet size")
-    args = p.parse_args(argv)
-    print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} {'ratio':>6}")
-    for n in args.robots:
-        r = measure(args.layout, n, args.steps, args.seed, args.safety)
-        print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
-              f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f}")
-    if args.profile:
-        for n in args.robots:
-            profile(args.layout, n, args.steps, args.seed, args.safety)
-    return 0
-
-
 def profile(layout: str, robots: int, steps: int, seed: int, safety: str, top: int = 18):
     """cProfile of env.step alone (actions are chosen outside it), by cumulative time."""
     import cProfile
@@ -139,7 +116,3 @@ def profile(layout: str, robots: int, steps: int, seed: int, safety: str, top: i
         env.close()
     print(f"\nprofile of env.step, {layout}, {robots} robots, {steps} steps (cumulative seconds):")
     pstats.Stats(prof).sort_stats("cumulative").print_stats(top)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

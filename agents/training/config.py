@@ -13,6 +13,9 @@ from pathlib import Path
 
 import yaml
 
+import sumo_env
+from agents.learners import action_type
+
 ALGOS = ("ddqn", "dqn", "ddpg", "td3")
 DISCRETE_ALGOS = ("ddqn", "dqn")
 
@@ -189,7 +192,7 @@ def make_config(file_values: dict | None = None, overrides: dict | None = None) 
         for key, value in source.items():
             if key not in FIELDS:
                 close = [k for k in FIELDS if k.startswith(str(key)[:3])]
-                hint = f"; did you mean {close[0]}?" if close else "; see agents/config.py for the keys"
+                hint = f"; did you mean {close[0]}?" if close else "; see agents/training/config.py for the keys"
                 raise ConfigError(f"unknown config key {key!r}{hint}")
             merged[key] = value
     algo = merged.get("algo", TrainConfig.algo)
@@ -203,5 +206,25 @@ def make_config(file_values: dict | None = None, overrides: dict | None = None) 
     return _check(cfg)
 
 
+def parse_sets(items) -> dict:
+    """`--set KEY=VALUE` flags as a dict of overrides (values still strings, parsed later)."""
+    overrides = {}
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r} needs the form KEY=VALUE, e.g. --set lr=0.0005")
+        key, value = item.split("=", 1)
+        overrides[key.strip()] = value
+    return overrides
+
+
 def save_config(cfg: TrainConfig, path):
     Path(path).write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False), encoding="utf-8")
+
+
+def make_env(cfg, **overrides):
+    """The environment a config trains in; `overrides` are environment options on top."""
+    options = dict(layout=cfg.layout, num_robots=cfg.robots, safety=cfg.safety, reward=cfg.reward,
+                   obstacles=cfg.obstacles, allocator=cfg.allocator,
+                   action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch)
+    options.update(overrides)
+    return sumo_env.parallel_env(**options)

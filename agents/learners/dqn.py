@@ -14,7 +14,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from agents.networks import QNetwork
+from agents.learners.networks import QNetwork, SharedPolicy
 
 
 def make_optimizer(name: str, params, lr: float, eps: float = 1e-5) -> torch.optim.Optimizer:
@@ -28,7 +28,7 @@ def soft_update(target: torch.nn.Module, source: torch.nn.Module, tau: float):
         torch._foreach_lerp_(list(target.parameters()), list(source.parameters()), tau)
 
 
-class DQNLearner:
+class DQNLearner(SharedPolicy):
     """Online and target Q networks, the update rule and the epsilon-greedy policy."""
 
     discrete = True
@@ -37,6 +37,7 @@ class DQNLearner:
         self.cfg, self.double = cfg, double
         self.obs_size, self.n_actions = obs_size, n_actions
         self.q = QNetwork(obs_size, n_actions, cfg.hidden, cfg.encoder, cfg.occupancy_patch, head=cfg.q_head)
+        self.acting = self.q
         self.q_target = copy.deepcopy(self.q).requires_grad_(False)
         self.optimizer = make_optimizer(cfg.optimizer, self.q.parameters(), cfg.lr, cfg.optimizer_eps)
         self.updates = 0
@@ -96,13 +97,6 @@ class DQNLearner:
         return {"loss": float(loss.detach()), "q": float(q_sa.detach().mean()), "td_error": td.detach().abs().numpy()}
 
     # ------------------------------------------------------------------ parameters
-    def policy_state(self) -> dict:
-        """What a rollout worker needs to act: the online network's weights."""
-        return {k: v.detach().clone() for k, v in self.q.state_dict().items()}
-
-    def load_policy_state(self, state: dict):
-        self.q.load_state_dict(state)
-
     def state_dict(self) -> dict:
         return {"q": self.q.state_dict(), "q_target": self.q_target.state_dict(),
                 "optimizer": self.optimizer.state_dict(), "updates": self.updates}

@@ -13,31 +13,28 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.worker import stack
+from agents.controllers.episode import run_episode
+from agents.controllers.policy import PolicyController, stack
 from analysis.metrics import discounted_returns
 
 
 def fit_statistics(env, learner, seed: int, gamma: float) -> dict:
     """Run one greedy episode; return the sums R^2 is pooled from: n, sum Y, sum Y^2,
     sum (Y - Y_hat)^2, sum Y_hat, and how many robots were left out (truncated)."""
-    mask_key = "action_mask" if learner.discrete else "route_mask"
-    rng = np.random.default_rng(0)
-    observations, _ = env.reset(seed=int(seed))
     values: dict[str, list] = {}
     rewards: dict[str, list] = {}
     cut: set = set()
-    while env.agents:
+
+    def observe(observations, actions, reward, terminations, truncations):
         agents = list(observations)
-        obs = stack(observations, agents, "observation")
-        actions = learner.act(obs, stack(observations, agents, mask_key), 0.0, rng)
-        q = learner.q_values(obs, actions)
-        observations, reward, _, truncations, _ = env.step(dict(zip(agents, actions)))
+        q = learner.q_values(stack(observations, agents, "observation"), np.stack([actions[a] for a in agents]))
         for k, a in enumerate(agents):
             values.setdefault(a, []).append(float(q[k]))
             rewards.setdefault(a, []).append(float(reward[a]))
             if truncations[a]:
                 cut.add(a)
-        observations = {a: observations[a] for a in env.agents}
+
+    run_episode(env, PolicyController(learner, "policy", env.safety), seed, on_step=observe)
     y, y_hat = [], []
     for a in values:
         if a in cut:

@@ -18,11 +18,11 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from agents.dqn import make_optimizer, soft_update
-from agents.networks import Actor, Critic
+from agents.learners.dqn import make_optimizer, soft_update
+from agents.learners.networks import Actor, Critic, SharedPolicy
 
 
-class ActorCriticLearner:
+class ActorCriticLearner(SharedPolicy):
     discrete = False
 
     def __init__(self, cfg, obs_size: int, action_size: int, twin: bool = False):
@@ -30,6 +30,7 @@ class ActorCriticLearner:
         self.obs_size, self.action_size = obs_size, action_size
         net = dict(hidden=cfg.hidden, encoder=cfg.encoder, patch=cfg.occupancy_patch)
         self.actor = Actor(obs_size, action_size, **net)
+        self.acting = self.actor
         self.critics = torch.nn.ModuleList([Critic(obs_size, action_size, **net) for _ in range(2 if twin else 1)])
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critics_target = copy.deepcopy(self.critics).requires_grad_(False)
@@ -94,12 +95,6 @@ class ActorCriticLearner:
                 "actor_loss": self.last_actor_loss}
 
     # ------------------------------------------------------------------ parameters
-    def policy_state(self) -> dict:
-        return {k: v.detach().clone() for k, v in self.actor.state_dict().items()}
-
-    def load_policy_state(self, state: dict):
-        self.actor.load_state_dict(state)
-
     def state_dict(self) -> dict:
         return {"actor": self.actor.state_dict(), "critics": self.critics.state_dict(),
                 "actor_target": self.actor_target.state_dict(), "critics_target": self.critics_target.state_dict(),

@@ -23,9 +23,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from agents import checkpoint
-from agents.config import save_config
-from agents.worker import VALIDATION_SEED_BASE
+from agents.training import checkpoint
+from agents.training.config import save_config
+from agents.training.seeds import VALIDATION_SEED_BASE
 from analysis.episodes import write_csv_atomic
 
 METRIC_COLUMNS = ["episode", "worker", "seed", "explore", "sim_steps", "robots", "success_rate", "collisions",

@@ -1,0 +1,11 @@
+"""Studies: what the project measures, each run by a command of the same name.
+
+  jobs.py         resumable jobs in a pool of processes (one simulation each)
+  experiments.py  the paper's figures 7-14 and Table 3: what is trained and evaluated
+  compare.py      tracking, the reservation planner and Double-DQN, one task and lifelong
+  value_fit.py    fig. 10: R^2 of a learner's Q against the returns it then collects
+  bench.py        the performance suite (step, learner, replay, collection, memory)
+  env_bench.py    env.step against a bare libsumo loop over the same robots
+  throughput.py   transitions a second of the training runners per worker count
+  soak.py         a long training watched from outside for leaks and leftover processes
+"""

@@ -1,0 +1,145 @@
+"""Tracking, the reservation planner and the trained Double-DQN on one floor
+(`python -m agents.compare [--quick] [--jobs 2] [--checkpoint F]`).
+
+Runs the three controllers on `paper` with 4, 8, 20 and 40 robots, on the same seeds:
+  one-task   every robot carries one order (the paper's setting): success rate,
+             collisions, fleet completion and idle time;
+  lifelong   a shift of `shift` seconds with orders arriving at 6 per robot per hour
+             (a seeded Poisson stream) and the next order handed out on delivery:
+             throughput per hour, task time, idle time, collisions, stranded robots.
+Each controller runs as it is meant to: tracking under SUMO's shield, the planner and
+Double-DQN on their own (safety "none"; the planner keeps robots apart by its
+reservations, the learner by what it learned). Double-DQN is the bundled policy
+(agents/pretrained/ddqn-paper.pt, trained with 8 robots) unless --checkpoint names another.
+
+One row per episode goes to reports/compare/episodes.csv (reports/quick/compare/ with
+--quick); `analysis.report` draws the figure and writes the table in reports/summary.md.
+Every episode is a job of its own, written atomically and skipped when done, so a stopped
+run continues where it was.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from agents.controllers.episode import run_episode
+from agents.studies.jobs import Job, run_all
+from agents.training.seeds import TEST_SEED_BASE
+from analysis.episodes import write_csv_atomic
+from analysis.metrics import lifelong_summary
+
+CONTROLLERS = ("tracking", "planner", "ddqn")
+ROBOTS = (4, 8, 20, 40)
+MODES = ("one-task", "lifelong")
+SEED_BASE = TEST_SEED_BASE + 300_000   # test seeds of their own
+BUNDLED = Path(__file__).parent.parent / "pretrained" / "ddqn-paper.pt"
+
+
+@dataclass(frozen=True)
+class Size:
+    one_task_episodes: int
+    lifelong_episodes: int
+    shift: float  # s, the length of a lifelong episode
+
+
+SIZES = {"full": Size(one_task_episodes=5, lifelong_episodes=2, shift=1800.0),
+         "quick": Size(one_task_episodes=1, lifelong_episodes=1, shift=900.0)}
+
+
+def plan(size: Size, root: Path, checkpoint: str) -> list[Job]:
+    jobs = []
+    for mode in MODES:
+        episodes = size.one_task_episodes if mode == "one-task" else size.lifelong_episodes
+        for robots in ROBOTS:
+            for k in range(episodes):
+                seed = SEED_BASE + k
+                for controller in CONTROLLERS:
+                    name = f"compare {controller} {mode} {robots}r {seed}"
+                    out = root / "episodes" / f"{controller}-{mode}-{robots}r-{seed}.csv"
+                    cost = robots * (size.shift / 600 if mode == "lifelong" else 1) * (4 if controller == "planner" else 1)
+                    jobs.append(Job(name, "agents.studies.compare:episode_job", str(out),
+                                    (("controller", controller), ("mode", mode), ("robots", robots), ("seed", seed),
+                                     ("shift", size.shift), ("checkpoint", checkpoint)), cost=cost))
+    return jobs
+
+
+def _controller_and_env(controller: str, mode: str, robots: int, shift: float, checkpoint: str):
+    """The controller and the environment it runs in (the policy's floor and robots for all
+    three; each controller with the safety it is meant for)."""
+    import torch
+
+    from agents.controllers.planner import ReservationPlanner
+    from agents.controllers.policy import PolicyController
+    from agents.controllers.rules import TrackingController
+    from agents.training.config import make_env
+    from agents.training.evaluation import load_policy, rule_env
+    torch.set_num_threads(1)
+    learner, cfg, _ = load_policy(checkpoint, robots=robots, layout="paper", obstacles="fixed")
+    options = dict(lifelong=True, max_time=shift) if mode == "lifelong" else {}
+    if controller == "ddqn":
+        return PolicyController(learner, controller, cfg.safety), make_env(cfg, **options)
+    if controller == "tracking":
+        return TrackingController(), rule_env(cfg, TrackingController.safety, **options)
+    env = rule_env(cfg, ReservationPlanner.safety, **options)
+    return ReservationPlanner(env), env
+
+
+def episode_row(controller: str, mode: str, robots: int, seed: int, shift: float, checkpoint: str) -> dict:
+    """One episode of one controller; its row of figures."""
+    ctl, env = _controller_and_env(controller, mode, robots, shift, checkpoint)
+    try:
+        start = time.perf_counter()
+        robots_df = run_episode(env, ctl, seed)
+        wall = time.perf_counter() - start
+        tasks = pd.DataFrame(env.task_records())
+    finally:
+        env.close()
+    row = {"controller": controller, "mode": mode, "robots": robots, "seed": seed}
+    if mode == "lifelong":
+        row.update(lifelong_summary(robots_df, tasks, shift))
+        row["shift_s"] = shift
+    else:
+        delivered = robots_df[robots_df["success"]]
+        row.update({
+            "success_rate": float(robots_df["success"].mean()),
+            "collisions": int(robots_df["collision"].sum()),
+            "timeouts": int(robots_df["timed_out"].sum()),
+            "stranded": int(robots_df["stranded"].sum()),
+            "idle_time": float(robots_df["idle_time"].mean()),
+            "completion_time": float(delivered["completion_time"].mean()) if len(delivered) else float("nan"),
+            "fleet_completion_time": (float(robots_df["completion_time"].max())
+                                      if len(delivered) == len(robots_df) else float("nan")),
+        })
+    row["wall_s"] = round(wall, 2)
+    return row
+
+
+def episode_job(controller, mode, robots, seed, shift, checkpoint, output) -> None:
+    row = episode_row(controller, mode, robots, seed, shift, checkpoint)
+    write_csv_atomic(pd.DataFrame([row]), Path(output))
+
+
+def gather(jobs: list[Job], reports: Path) -> Path | None:
+    files = [Path(j.output) for j in jobs if Path(j.output).exists()]
+    if not files:
+        return None
+    table = pd.concat([pd.read_csv(f) for f in sorted(files)], ignore_index=True)
+    table = table.sort_values(["mode", "robots", "controller", "seed"], kind="stable").reset_index(drop=True)
+    out = reports / "compare" / "episodes.csv"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_csv_atomic(table, out)
+    return out
+
+
+def run(size: Size, root: Path, reports: Path, checkpoint: str, parallel: int) -> list[str]:
+    """Every episode of the comparison (the ones not done yet), then the gathered table;
+    the names of the episodes that failed."""
+    jobs = plan(size, root, checkpoint)
+    start = time.perf_counter()
+    failed = run_all(jobs, parallel, root / "logs", "compare")
+    out = gather(jobs, reports)
+    print(f"gathered {out} in {time.perf_counter() - start:.0f} s")
+    return failed

@@ -1,0 +1,87 @@
+"""Greedy evaluation of a trained policy (and of the rules beside it) on fixed seeds, and
+loading a policy from its checkpoint: what validation during training, `agents.evaluate`,
+the demo and every study share."""
+from __future__ import annotations
+
+import pandas as pd
+
+from agents.controllers.episode import run_episode, run_episodes
+from agents.controllers.policy import PolicyController
+from agents.learners import make_learner
+from agents.training import checkpoint
+from agents.training.config import make_config, make_env
+
+
+def load_policy(path, **env_overrides):
+    """The learner of a checkpoint, ready to act, the config it was trained with (with
+    `env_overrides` such as layout or robots applied), and the checkpoint's payload."""
+    payload = checkpoint.load(path)
+    overrides = {k: v for k, v in env_overrides.items() if v is not None}
+    cfg = make_config(payload["config"], overrides)
+    learner = make_learner(cfg, payload["obs_size"])
+    state = payload["learner"]
+    if payload.get("policy_only"):
+        learner.load_policy_state(state)
+    else:
+        learner.load_state_dict(state)
+    return learner, cfg, payload
+
+
+def greedy_episodes(env, learner, seeds, name: str = "policy") -> pd.DataFrame:
+    """Greedy episodes of `learner` on `seeds` in `env`: one row per robot and episode."""
+    return run_episodes(env, PolicyController(learner, name, safety=env.safety), seeds)
+
+
+def evaluate(learner, cfg, seeds, obs_size: int) -> pd.DataFrame:
+    """Greedy episodes of a policy in the environment its config describes."""
+    env = make_env(cfg)
+    try:
+        got = env.observation_space(env.possible_agents[0])["observation"].shape[0]
+        if got != obs_size:
+            raise checkpoint.CheckpointError(f"the checkpoint expects {obs_size} observation values but this "
+                                             f"environment gives {got}; evaluate with its own occupancy_patch")
+        return greedy_episodes(env, learner, seeds, name=cfg.algo)
+    finally:
+        env.close()
+
+
+def rule_env(cfg, controller_safety: str, **options):
+    """The environment a non-learning controller runs in beside a policy: the policy's
+    floor and robots, the controller's own safety, discrete actions, no occupancy grid."""
+    return make_env(cfg, safety=controller_safety, action_type="discrete", occupancy_patch=0, **options)
+
+
+def evaluate_controller(controller, cfg, seeds) -> pd.DataFrame:
+    """A non-learning controller on the same seeds and floor as a policy."""
+    env = rule_env(cfg, controller.safety)
+    try:
+        return run_episodes(env, controller, seeds)
+    finally:
+        env.close()
+
+
+def episode_with_paths(controller, cfg, layout: str, robots: int, seed: int, **env_options):
+    """One episode with every robot's driven path: (records, paths, start points, floor,
+    obstacles), for the demo's and fig. 13-14's drawings."""
+    env = make_env(cfg, layout=layout, num_robots=robots, safety=controller.safety, record_paths=True,
+                   **env_options)
+    try:
+        records = run_episode(env, controller, seed=seed)
+        starts = {r.name: tuple(env.floor.lane_point(s.edge, s.lane, s.pos)) for r, s in zip(env.robots, env.starts)}
+        return records, env.paths(), starts, env.floor, env.obstacles
+    finally:
+        env.close()
+
+
+def comparison(records: pd.DataFrame) -> pd.DataFrame:
+    """Success rate, collisions, mean completion and idle time per controller."""
+    g = records.groupby("controller", sort=False)
+    return pd.DataFrame({
+        "episodes": g["seed"].nunique(),
+        "robots": g.size(),
+        "success_rate": g["success"].mean(),
+        "collisions": g["collision"].sum(),
+        "timeouts": g["timed_out"].sum(),
+        "completion_time_s": records[records["success"]].groupby("controller", sort=False)["completion_time"].mean(),
+        "idle_time_s": g["idle_time"].mean(),
+    })

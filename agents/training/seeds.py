@@ -1,0 +1,10 @@
+"""Which seeds are for what. Training, validation and test episodes never share a seed, so
+a figure measured on test seeds says how a policy does on episodes it never saw."""
+
+TRAIN_SEED_STRIDE = 1_000_000         # training episode seeds: seed * 10^6 + worker * 10^5 + k
+VALIDATION_SEED_BASE = 1_500_000_000  # greedy evaluations during training (model selection)
+TEST_SEED_BASE = 2_000_000_000        # `agents.evaluate` and every study: never seen in training
+
+
+def train_seed(cfg_seed: int, worker: int, k: int) -> int:
+    return cfg_seed * TRAIN_SEED_STRIDE + worker * 100_000 + k
