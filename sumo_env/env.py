@@ -29,13 +29,16 @@ from libsumo import FatalTraCIError, TraCIException
 from libsumo import constants as tc
 from pettingzoo import ParallelEnv
 
-from networks.build import build_network, sumo_binary
+from networks.build import build_network
 from networks.layout import LayoutError, load_layout
 from sumo_env import actions as act
 from sumo_env import rewards as rw
 from sumo_env.floor import Floor, Routes
 from sumo_env.observation import headings, junction_foes, nearest_per_quadrant, occupancy_grid, to_frame
+from sumo_env.simulation import Simulation, SimulationError, empty_state, simulation_error
 from sumo_env.tasks import ALLOCATORS, allocate, make_tasks, task_stream
+
+__all__ = ["AGVFleetEnv", "ConfigError", "SimulationError", "OBS_FEATURES", "OBS_SIZE"]
 
 SAFETY = ("none", "shield")
 REWARDS = ("paper", "shaped")
@@ -61,23 +64,6 @@ LIFELONG_TIME = 3600.0       # s, the default length of a lifelong episode
 LIFELONG_RATE_PER_ROBOT = 6.0  # orders per robot per hour when arrival_rate is not given
 STATIONARY = 0.05   # m/s; slower than this counts as standing still (idle time)
 FAR = 2.0           # normalised value for "nothing there" / "no way through"
-
-_active_env = None  # libsumo runs one simulation per process
-# What every robot reports each step, read in one call through a libsumo subscription
-SUBSCRIBED = [tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION, tc.VAR_LANE_INDEX,
-              tc.VAR_ROAD_ID, tc.VAR_LANEPOSITION, tc.VAR_ROUTE_INDEX, tc.VAR_DISTANCE]
-
-
-class SimulationError(RuntimeError):
-    """SUMO itself failed inside an episode (libsumo raised). The simulation is in an unknown
-    state: close the environment and make a new one."""
-
-
-def _simulation_error(when: str, exc: Exception) -> SimulationError:
-    """libsumo's error as one line saying when it happened."""
-    detail = " ".join(str(exc).split()) or type(exc).__name__
-    return SimulationError(f"SUMO failed {when}: {detail}")
-
 
 class ConfigError(ValueError):
     """A wrong environment option; the message names the option and the fix."""
@@ -188,8 +174,13 @@ class AGVFleetEnv(ParallelEnv):
             mask_key: spaces.Box(0, 1, shape=(mask_size,), dtype=np.int8),
         })
         self._act_space = act.discrete_space() if action_type == "discrete" else act.continuous_space()
-        self._sumo = None
+        self._simulation = Simulation(self.floor, self.step_length, self.safety, render_mode, collision_output)
         self._renderer = None
+
+    @property
+    def _sumo(self):
+        """The libsumo (or traci) module of the running simulation, None before reset."""
+        return self._simulation.sumo
 
     # ------------------------------------------------------------------ spaces
     def observation_space(self, agent):
@@ -218,43 +209,11 @@ class AGVFleetEnv(ParallelEnv):
         raise LayoutError(f"{lay.source}: could not place {len(lay.obstacles)} random obstacles "
                           "without cutting a station off; use fewer obstacles")
 
-    def _sumo_args(self, seed: int) -> list[str]:
-        b = self.floor.built
-        args = ["-n", str(b.net_file), "-a", str(b.additional_file),
-                "--step-length", str(self.step_length), "--seed", str(seed),
-                "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
-                "--collision.action", "warn", "--collision.check-junctions", "true",
-                "--collision.mingap-factor", "0", "--time-to-teleport", "-1",
-                "--default.carfollowmodel", "Krauss"]
-        if self.collision_output:
-            args += ["--collision-output", str(self.collision_output)]
-        return args
-
-    def _start_sumo(self, seed: int):
-        global _active_env
-        if _active_env is not None and _active_env is not self and _active_env._sumo is not None:
-            raise RuntimeError("libsumo runs one simulation per process: close the other "
-                               "environment first, or run each environment in its own process")
-        if self.render_mode == "human":
-            import traci as sim
-            if self._sumo is not None:
-                sim.load(self._sumo_args(seed) + ["--start", "--quit-on-end"])
-            else:
-                sim.start([sumo_binary("sumo-gui")] + self._sumo_args(seed) + ["--start", "--quit-on-end"])
-        else:
-            import libsumo as sim
-            if self._sumo is not None:
-                sim.load(self._sumo_args(seed))
-            else:
-                sim.start([sumo_binary("sumo")] + self._sumo_args(seed))
-        self._sumo = sim
-        _active_env = self
-
     def reset(self, seed=None, options=None):
         try:
             return self._reset(seed, options)
         except (TraCIException, FatalTraCIError) as exc:
-            raise _simulation_error("while starting an episode", exc) from exc
+            raise simulation_error("while starting an episode", exc) from exc
 
     def _reset(self, seed, options):
         if seed is not None:
@@ -315,8 +274,9 @@ class AGVFleetEnv(ParallelEnv):
         self._still_for, self._longest_still = np.zeros(n), np.zeros(n)  # the stranded-robot watchdog
         self._station_xy = np.array([fl.stations[name].xy for name in fl.station_names], dtype=float)
 
-        self._start_sumo(int(rng.integers(0, 2**31 - 1)))
-        self._add_vehicles()
+        self._simulation.start(int(rng.integers(0, 2**31 - 1)))
+        self._simulation.add_vehicles(self.robots, self.starts, self.obstacles,
+                                      lambda r, edge: self.routes.path(self._target_index(r), edge))
         self._sumo.simulationStep()
         sim = self._sumo
         expected = n + len(fl.obstacle_places(self.obstacles))
@@ -326,8 +286,8 @@ class AGVFleetEnv(ParallelEnv):
         self.t0 = sim.simulation.getTime()
         self.time = 0.0
         self.agents = list(self.possible_agents)
-        self._state = self._empty_state(n)
-        self._read_state(np.arange(n))
+        self._state = empty_state(n)
+        self._simulation.read_state(self._state, self.robots, np.arange(n))
         self._dock(np.arange(n))
         obs = self._observations(np.arange(n))
         self._remaining = self._remaining_steps(np.arange(n))
@@ -339,33 +299,8 @@ class AGVFleetEnv(ParallelEnv):
     def _term_names(self):
         return list(rw.TERMS if self.reward_mode == "paper" else rw.SHAPED_TERMS)
 
-    def _add_vehicles(self):
-        sim, fl = self._sumo, self.floor
-        for vid, e, lane, pos in fl.obstacle_places(self.obstacles):
-            rid = self._route_id(e)
-            sim.vehicle.add(vid, rid, typeID="obstacle", departLane=str(lane), departPos=f"{pos:.2f}", departSpeed="0")
-            sim.vehicle.setStop(vid, fl.edge_ids[e], pos=pos, laneIndex=lane, duration=1e7)
-        speed_mode = self._speed_mode = 0 if self.safety == "none" else 31
-        lane_mode = 0 if self.safety == "none" else 2 << 8
-        for r, s in zip(self.robots, self.starts):
-            sim.vehicle.add(r.name, self._route_id(s.edge), typeID="agv", departLane=str(s.lane),
-                            departPos=f"{s.pos:.2f}", departSpeed="0")
-            sim.vehicle.setSpeedMode(r.name, speed_mode)
-            sim.vehicle.setLaneChangeMode(r.name, lane_mode)
-            self._set_route(r, self.routes.path(self._target_index(r), s.edge))
-            sim.vehicle.subscribe(r.name, SUBSCRIBED)
-
-    def _route_id(self, edge: int) -> str:
-        rid = f"route:{self.floor.edge_ids[edge]}"
-        if rid not in self._sumo.route.getIDList():
-            self._sumo.route.add(rid, [self.floor.edge_ids[edge]])
-        return rid
-
     def _set_route(self, robot: Robot, edges: list[int]):
-        self._sumo.vehicle.setRoute(robot.name, [self.floor.edge_ids[e] for e in edges])
-        robot.route = edges
-        # SUMO keeps the edges already driven at the head of its route: remember where ours starts
-        robot.route_offset = self._sumo.vehicle.getRouteIndex(robot.name)
+        self._simulation.set_route(robot, edges)
 
     def _target_index(self, robot: Robot) -> int:
         return int(self._stations_of[robot.index, 0 if robot.phase in (TO_PICKUP, LOADING) else 1])
@@ -382,49 +317,12 @@ class AGVFleetEnv(ParallelEnv):
                 "done": np.array([p in (DONE, WAITING) for p in phase], dtype=bool),
                 "target": self._stations_of[idx, loaded.astype(np.int64)] if len(idx) else np.zeros(0, np.int64)}
 
-    # ------------------------------------------------------------------ state from SUMO
-    @staticmethod
-    def _empty_state(n):
-        z = lambda: np.zeros(n)
-        return {"x": z(), "y": z(), "angle": z(), "speed": z(), "accel": z(), "lane": np.zeros(n, dtype=np.int64),
-                "edge": np.zeros(n, dtype=np.int64), "pos": z(), "internal": np.zeros(n, dtype=bool),
-                "odometer": z()}
-
-    def _read_state(self, idx: np.ndarray):
-        """Copy the subscribed state of robots `idx` into the state arrays, one list
-        comprehension per variable (no per-robot Python loop over the fields)."""
-        results = self._sumo.vehicle.getAllSubscriptionResults()
-        st, fl, robots = self._state, self.floor, self.robots
-        got = [(i, results[robots[i].name]) for i in idx if robots[i].name in results]
-        if not got:
-            return
-        rows = np.fromiter((i for i, _ in got), dtype=np.int64, count=len(got))
-        res = [r for _, r in got]
-        xy = np.array([r[tc.VAR_POSITION] for r in res], dtype=float)
-        roads = [r[tc.VAR_ROAD_ID] for r in res]
-        if "" in roads:  # parked beside the aisle (lifelong): keep the aisle place it parked at
-            on_road = [k for k, road in enumerate(roads) if road]
-            rows, res, roads, xy = rows[on_road], [res[k] for k in on_road], [roads[k] for k in on_road], xy[on_road]
-        st["x"][rows], st["y"][rows] = xy[:, 0], xy[:, 1]
-        for key, var in (("angle", tc.VAR_ANGLE), ("speed", tc.VAR_SPEED), ("accel", tc.VAR_ACCELERATION),
-                         ("odometer", tc.VAR_DISTANCE), ("pos", tc.VAR_LANEPOSITION)):
-            st[key][rows] = [r[var] for r in res]
-        st["lane"][rows] = [r[tc.VAR_LANE_INDEX] for r in res]
-        internal = np.array([road.startswith(":") for road in roads], dtype=bool)
-        st["internal"][rows] = internal
-        index = fl.index
-        st["edge"][rows] = [index.get(road, -1) for road in roads]
-        for k in np.flatnonzero(internal):  # crossing a junction: plan for the aisle ahead
-            i, r = rows[k], robots[rows[k]]
-            st["edge"][i] = r.route[min(res[k][tc.VAR_ROUTE_INDEX] - r.route_offset + 1, len(r.route) - 1)]
-            st["pos"][i] = 0.0
-
     # ------------------------------------------------------------------ stepping
     def step(self, actions):
         try:
             return self._step(actions)
         except (TraCIException, FatalTraCIError) as exc:
-            raise _simulation_error(f"at t={self.time:.1f} s", exc) from exc
+            raise simulation_error(f"at t={self.time:.1f} s", exc) from exc
 
     def _step(self, actions):
         sim = self._sumo
@@ -432,7 +330,7 @@ class AGVFleetEnv(ParallelEnv):
         self._apply_actions(live, actions)
         sim.simulationStep()
         self.time = sim.simulation.getTime() - self.t0
-        self._read_state(live)
+        self._simulation.read_state(self._state, self.robots, live)
         st = self._state
 
         ended: dict[int, str] = {}
@@ -578,7 +476,7 @@ class AGVFleetEnv(ParallelEnv):
         (Under speedMode 0 a commanded speed overrides the stop, so a learner would have to
         hit the stop position to the decimetre.)"""
         r.docked_for = station
-        mode = 31 if station else self._speed_mode
+        mode = 31 if station else self._simulation.speed_mode
         if self.safety == "none":
             self._sumo.vehicle.setSpeedMode(r.name, mode)
         if station:
@@ -885,12 +783,4 @@ class AGVFleetEnv(ParallelEnv):
                           [self.robots[i].phase for i in live], title=f"t = {self.time:.0f} s")
 
     def close(self):
-        global _active_env
-        if self._sumo is not None:
-            try:
-                self._sumo.close()
-            except Exception:
-                pass
-            self._sumo = None
-        if _active_env is self:
-            _active_env = None
+        self._simulation.close()

@@ -1,0 +1,157 @@
+"""The SUMO process and the vehicles in it: starting and reloading libsumo (or sumo-gui
+through traci), adding the robots and the parked obstacles, setting routes, and reading the
+robots' subscribed state into arrays once a step.
+
+libsumo runs one simulation per process, so at most one `Simulation` may be live at a time.
+"""
+from __future__ import annotations
+
+import numpy as np
+from libsumo import constants as tc
+
+from networks.build import sumo_binary
+
+# What every robot reports each step, read in one call through a libsumo subscription
+SUBSCRIBED = [tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION, tc.VAR_LANE_INDEX,
+              tc.VAR_ROAD_ID, tc.VAR_LANEPOSITION, tc.VAR_ROUTE_INDEX, tc.VAR_DISTANCE]
+
+_active = None  # the Simulation that holds this process's libsumo
+
+
+class SimulationError(RuntimeError):
+    """SUMO itself failed inside an episode (libsumo raised). The simulation is in an unknown
+    state: close the environment and make a new one."""
+
+
+def simulation_error(when: str, exc: Exception) -> SimulationError:
+    """libsumo's error as one line saying when it happened."""
+    detail = " ".join(str(exc).split()) or type(exc).__name__
+    return SimulationError(f"SUMO failed {when}: {detail}")
+
+
+def empty_state(n: int) -> dict[str, np.ndarray]:
+    """The per-step state of n robots as arrays, the one thing every layer reads:
+    front position x, y (m), angle (deg), speed, accel, lane, edge and pos on it, whether
+    crossing a junction (`internal`), and the odometer."""
+    z = lambda: np.zeros(n)
+    return {"x": z(), "y": z(), "angle": z(), "speed": z(), "accel": z(), "lane": np.zeros(n, dtype=np.int64),
+            "edge": np.zeros(n, dtype=np.int64), "pos": z(), "internal": np.zeros(n, dtype=bool),
+            "odometer": z()}
+
+
+class Simulation:
+    """One environment's SUMO: `sumo` is the libsumo (or traci) module once started.
+
+    Under safety "none" the robots drive with SUMO's checks off (speed mode 0, lane-change
+    mode 0): the learner's commands are applied as given."""
+
+    def __init__(self, floor, step_length: float, safety: str, render_mode=None, collision_output=None):
+        self.floor, self.step_length = floor, step_length
+        self.render_mode, self.collision_output = render_mode, collision_output
+        self.safety = safety
+        self.speed_mode = 0 if safety == "none" else 31
+        self.lane_mode = 0 if safety == "none" else 2 << 8
+        self.sumo = None
+
+    def args(self, seed: int) -> list[str]:
+        b = self.floor.built
+        args = ["-n", str(b.net_file), "-a", str(b.additional_file),
+                "--step-length", str(self.step_length), "--seed", str(seed),
+                "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
+                "--collision.action", "warn", "--collision.check-junctions", "true",
+                "--collision.mingap-factor", "0", "--time-to-teleport", "-1",
+                "--default.carfollowmodel", "Krauss"]
+        if self.collision_output:
+            args += ["--collision-output", str(self.collision_output)]
+        return args
+
+    def start(self, seed: int):
+        """Start SUMO, or reload it with a new seed if this simulation already runs."""
+        global _active
+        if _active is not None and _active is not self and _active.sumo is not None:
+            raise RuntimeError("libsumo runs one simulation per process: close the other "
+                               "environment first, or run each environment in its own process")
+        if self.render_mode == "human":
+            import traci as sim
+            if self.sumo is not None:
+                sim.load(self.args(seed) + ["--start", "--quit-on-end"])
+            else:
+                sim.start([sumo_binary("sumo-gui")] + self.args(seed) + ["--start", "--quit-on-end"])
+        else:
+            import libsumo as sim
+            if self.sumo is not None:
+                sim.load(self.args(seed))
+            else:
+                sim.start([sumo_binary("sumo")] + self.args(seed))
+        self.sumo = sim
+        _active = self
+
+    def close(self):
+        global _active
+        if self.sumo is not None:
+            try:
+                self.sumo.close()
+            except Exception:
+                pass
+            self.sumo = None
+        if _active is self:
+            _active = None
+
+    # ------------------------------------------------------------------ vehicles and routes
+    def add_vehicles(self, robots, starts, obstacles, first_path):
+        """The parked obstacles, then each robot at its start on `first_path(robot, edge)`,
+        subscribed to SUBSCRIBED."""
+        sim, fl = self.sumo, self.floor
+        for vid, e, lane, pos in fl.obstacle_places(obstacles):
+            rid = self.route_id(e)
+            sim.vehicle.add(vid, rid, typeID="obstacle", departLane=str(lane), departPos=f"{pos:.2f}", departSpeed="0")
+            sim.vehicle.setStop(vid, fl.edge_ids[e], pos=pos, laneIndex=lane, duration=1e7)
+        for r, s in zip(robots, starts):
+            sim.vehicle.add(r.name, self.route_id(s.edge), typeID="agv", departLane=str(s.lane),
+                            departPos=f"{s.pos:.2f}", departSpeed="0")
+            sim.vehicle.setSpeedMode(r.name, self.speed_mode)
+            sim.vehicle.setLaneChangeMode(r.name, self.lane_mode)
+            self.set_route(r, first_path(r, s.edge))
+            sim.vehicle.subscribe(r.name, SUBSCRIBED)
+
+    def route_id(self, edge: int) -> str:
+        rid = f"route:{self.floor.edge_ids[edge]}"
+        if rid not in self.sumo.route.getIDList():
+            self.sumo.route.add(rid, [self.floor.edge_ids[edge]])
+        return rid
+
+    def set_route(self, robot, edges: list[int]):
+        self.sumo.vehicle.setRoute(robot.name, [self.floor.edge_ids[e] for e in edges])
+        robot.route = edges
+        # SUMO keeps the edges already driven at the head of its route: remember where ours starts
+        robot.route_offset = self.sumo.vehicle.getRouteIndex(robot.name)
+
+    # ------------------------------------------------------------------ state from SUMO
+    def read_state(self, st: dict, robots, idx: np.ndarray):
+        """Copy the subscribed state of robots `idx` into the state arrays `st`, one list
+        comprehension per variable (no per-robot Python loop over the fields)."""
+        results = self.sumo.vehicle.getAllSubscriptionResults()
+        fl = self.floor
+        got = [(i, results[robots[i].name]) for i in idx if robots[i].name in results]
+        if not got:
+            return
+        rows = np.fromiter((i for i, _ in got), dtype=np.int64, count=len(got))
+        res = [r for _, r in got]
+        xy = np.array([r[tc.VAR_POSITION] for r in res], dtype=float)
+        roads = [r[tc.VAR_ROAD_ID] for r in res]
+        if "" in roads:  # parked beside the aisle (lifelong): keep the aisle place it parked at
+            on_road = [k for k, road in enumerate(roads) if road]
+            rows, res, roads, xy = rows[on_road], [res[k] for k in on_road], [roads[k] for k in on_road], xy[on_road]
+        st["x"][rows], st["y"][rows] = xy[:, 0], xy[:, 1]
+        for key, var in (("angle", tc.VAR_ANGLE), ("speed", tc.VAR_SPEED), ("accel", tc.VAR_ACCELERATION),
+                         ("odometer", tc.VAR_DISTANCE), ("pos", tc.VAR_LANEPOSITION)):
+            st[key][rows] = [r[var] for r in res]
+        st["lane"][rows] = [r[tc.VAR_LANE_INDEX] for r in res]
+        internal = np.array([road.startswith(":") for road in roads], dtype=bool)
+        st["internal"][rows] = internal
+        index = fl.index
+        st["edge"][rows] = [index.get(road, -1) for road in roads]
+        for k in np.flatnonzero(internal):  # crossing a junction: plan for the aisle ahead
+            i, r = rows[k], robots[rows[k]]
+            st["edge"][i] = r.route[min(res[k][tc.VAR_ROUTE_INDEX] - r.route_offset + 1, len(r.route) - 1)]
+            st["pos"][i] = 0.0
