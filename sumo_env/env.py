@@ -19,24 +19,22 @@ lists every order with its arrival, assignment, pick-up and delivery times.
 """
 from __future__ import annotations
 
-import math
 import os
-from dataclasses import dataclass, field
 
 import numpy as np
 from gymnasium import spaces
 from libsumo import FatalTraCIError, TraCIException
-from libsumo import constants as tc
 from pettingzoo import ParallelEnv
 
 from networks.build import build_network
 from networks.layout import LayoutError, load_layout
 from sumo_env import actions as act
 from sumo_env import rewards as rw
+from sumo_env.fleet import DONE, WAITING, Fleet, Robot
 from sumo_env.floor import Floor, Routes
 from sumo_env.observation import headings, junction_foes, nearest_per_quadrant, occupancy_grid, to_frame
 from sumo_env.simulation import Simulation, SimulationError, empty_state, simulation_error
-from sumo_env.tasks import ALLOCATORS, allocate, make_tasks, task_stream
+from sumo_env.tasks import ALLOCATORS
 
 __all__ = ["AGVFleetEnv", "ConfigError", "SimulationError", "OBS_FEATURES", "OBS_SIZE"]
 
@@ -57,9 +55,6 @@ OBS_FEATURES = (
 )
 OBS_SIZE = len(OBS_FEATURES)
 
-# Phases of a robot's task
-TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING, DONE = "to_pickup", "loading", "to_dropoff", "unloading", "done"
-WAITING = "waiting"  # lifelong operation: parked beside the aisle, no order to carry
 LIFELONG_TIME = 3600.0       # s, the default length of a lifelong episode
 LIFELONG_RATE_PER_ROBOT = 6.0  # orders per robot per hour when arrival_rate is not given
 STATIONARY = 0.05   # m/s; slower than this counts as standing still (idle time)
@@ -73,28 +68,6 @@ def _choice(name, value, allowed):
     if value not in allowed:
         raise ConfigError(f"{name}={value!r} is unknown; use one of {', '.join(map(repr, allowed))}")
     return value
-
-
-@dataclass
-class Robot:
-    """Book-keeping for one robot's task during an episode."""
-    name: str
-    index: int
-    pickup: str
-    dropoff: str
-    deadline: float
-    task_distance: float
-    leg_distance: float                         # network distance K -> M
-    phase: str = TO_PICKUP
-    outcome: str = "running"
-    collided_with: str = ""
-    completion_time: float = math.nan
-    route: list = field(default_factory=list)   # edge indices of the SUMO route
-    route_offset: int = 0                       # SUMO's route index of route[0]
-    docked_for: str = ""                        # station whose stop is set
-    path: list = field(default_factory=list)
-    task_id: int = 0                            # lifelong: the order carried (index in task_records)
-    deliveries: int = 0
 
 
 class AGVFleetEnv(ParallelEnv):
@@ -176,6 +149,11 @@ class AGVFleetEnv(ParallelEnv):
         self._act_space = act.discrete_space() if action_type == "discrete" else act.continuous_space()
         self._simulation = Simulation(self.floor, self.step_length, self.safety, render_mode, collision_output)
         self._renderer = None
+        self.fleet = None
+
+    @property
+    def robots(self) -> list[Robot]:
+        return self.fleet.robots
 
     @property
     def _sumo(self):
@@ -229,54 +207,20 @@ class AGVFleetEnv(ParallelEnv):
         extra = fl.extra_starts(blocked)
         picks = rng.choice(len(extra), size=n - len(named), replace=False) if n > len(named) else []
         self.starts = named + [extra[k] for k in sorted(picks)]
-        tasks = make_tasks(rng, n, list(lay.pickups), list(lay.dropoffs))
-        start_edge = np.array([s.edge for s in self.starts])
-        start_pos = np.array([s.pos for s in self.starts])
-        k_index = {k: self.routes.station_index(k) for k in lay.pickups}
-        cost = np.stack([self.routes.distance(k_index[t.pickup], start_edge, start_pos) for t in tasks], axis=1)
-        assignment = allocate(np.where(np.isfinite(cost), cost, 1e9), self.allocator)
-
-        self.robots: list[Robot] = []
-        vmax = lay.robot.max_speed
-        for i, name in enumerate(self.possible_agents):
-            task = tasks[assignment[i]]
-            k = fl.stations[task.pickup]
-            d_km = self.routes.distance(self.routes.station_index(task.dropoff), np.array([k.edge]), np.array([k.end]))[0]
-            task_distance = cost[i, assignment[i]] + d_km
-            free_time = task_distance / vmax + lay.load_time + lay.unload_time
-            self.robots.append(Robot(name, i, task.pickup, task.dropoff,
-                                     deadline=float(self.deadline_factor * free_time + self.deadline_slack),
-                                     task_distance=float(task_distance), leg_distance=float(d_km)))
+        fleet = self.fleet = Fleet(rng, fl, lay, self.routes, self._simulation, self.possible_agents, self.starts,
+                                   self.allocator, self.deadline_factor, self.deadline_slack, self.lifelong)
         self.max_time = (float(self.max_time_option) if self.max_time_option is not None
-                         else LIFELONG_TIME if self.lifelong else max(r.deadline for r in self.robots))
-        # each robot's K and M as station indices, and its summed reward terms, as arrays
-        self._stations_of = np.array([[self.routes.station_index(r.pickup), self.routes.station_index(r.dropoff)]
-                                      for r in self.robots], dtype=np.int64).reshape(-1, 2)
-        self._reward_sums = np.zeros((n, len(self._term_names())))
-        self._deadlines = np.array([r.deadline for r in self.robots])
-        self._task_start = np.zeros(n)  # when each robot took its task (lifelong: a new one on delivery)
-        self._tasks = [{"task": k, "pickup": r.pickup, "dropoff": r.dropoff, "arrival": 0.0, "assigned": 0.0,
-                        "robot": r.name, "picked_up": math.nan, "delivered": math.nan, "deadline": r.deadline}
-                       for k, r in enumerate(self.robots)]
-        for k, r in enumerate(self.robots):
-            r.task_id = k
-        self._queue: list[int] = []  # lifelong: orders that arrived and wait for a robot
-        self._waiting = np.zeros(n)
+                         else LIFELONG_TIME if self.lifelong else max(r.deadline for r in fleet.robots))
         if self.lifelong:
-            stream_rng = np.random.default_rng(int(rng.integers(0, 2**31 - 1)))
-            self._stream = task_stream(stream_rng, self.arrival_rate, self.max_time, list(lay.pickups), list(lay.dropoffs))
-        else:
-            self._stream = []
-        self._stream_next = 0
-        self._leg_distances = np.array([r.leg_distance for r in self.robots])
-        self._station_edge = np.array([fl.stations[name].edge for name in fl.station_names], dtype=np.int64)
+            fleet.open_stream(rng, self.arrival_rate, self.max_time)
+        self._reward_sums = np.zeros((n, len(self._term_names())))
+        self._waiting = np.zeros(n)
         self._steps, self._idle, self._distance = np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros(n)
         self._still_for, self._longest_still = np.zeros(n), np.zeros(n)  # the stranded-robot watchdog
         self._station_xy = np.array([fl.stations[name].xy for name in fl.station_names], dtype=float)
 
         self._simulation.start(int(rng.integers(0, 2**31 - 1)))
-        self._simulation.add_vehicles(self.robots, self.starts, self.obstacles,
-                                      lambda r, edge: self.routes.path(self._target_index(r), edge))
+        self._simulation.add_vehicles(fleet.robots, self.starts, self.obstacles, fleet.first_path)
         self._sumo.simulationStep()
         sim = self._sumo
         expected = n + len(fl.obstacle_places(self.obstacles))
@@ -288,7 +232,7 @@ class AGVFleetEnv(ParallelEnv):
         self.agents = list(self.possible_agents)
         self._state = empty_state(n)
         self._simulation.read_state(self._state, self.robots, np.arange(n))
-        self._dock(np.arange(n))
+        fleet.dock(self._state, np.arange(n))
         obs = self._observations(np.arange(n))
         self._remaining = self._remaining_steps(np.arange(n))
         infos = {a: {"phase": self.robots[i].phase, "pickup": self.robots[i].pickup,
@@ -298,24 +242,6 @@ class AGVFleetEnv(ParallelEnv):
 
     def _term_names(self):
         return list(rw.TERMS if self.reward_mode == "paper" else rw.SHAPED_TERMS)
-
-    def _set_route(self, robot: Robot, edges: list[int]):
-        self._simulation.set_route(robot, edges)
-
-    def _target_index(self, robot: Robot) -> int:
-        return int(self._stations_of[robot.index, 0 if robot.phase in (TO_PICKUP, LOADING) else 1])
-
-    def _phases(self, idx) -> dict[str, np.ndarray]:
-        """What the per-step computations need to know of robots `idx`, read once: whether
-        each is loaded, dwelling at a station, being docked, done, and its target station."""
-        robots = self.robots
-        phase = [robots[i].phase for i in idx]
-        loaded = np.array([p in (TO_DROPOFF, UNLOADING) for p in phase], dtype=bool)
-        return {"loaded": loaded,
-                "dwelling": np.array([p in (LOADING, UNLOADING, WAITING) for p in phase], dtype=bool),
-                "docking": np.array([robots[i].docked_for != "" for i in idx], dtype=bool),
-                "done": np.array([p in (DONE, WAITING) for p in phase], dtype=bool),
-                "target": self._stations_of[idx, loaded.astype(np.int64)] if len(idx) else np.zeros(0, np.int64)}
 
     # ------------------------------------------------------------------ stepping
     def step(self, actions):
@@ -333,53 +259,21 @@ class AGVFleetEnv(ParallelEnv):
         self._simulation.read_state(self._state, self.robots, live)
         st = self._state
 
-        ended: dict[int, str] = {}
-        freed: list[int] = []  # lifelong: robots that delivered this step
+        fleet = self.fleet
+        ev = fleet.advance(sim, st, self.time, live, self.agent_index)
+        ended = ev.ended
+        for i in ev.assigned:  # the shaped reward's potential starts from the new task
+            self._remaining[i] = self._remaining_steps(np.array([i]))[i]
+        for i in ev.parked:
+            self._remaining[i] = 0.0
         events = np.zeros(len(self.robots))
-        for c in sim.simulation.getCollisions():
-            for me, other in ((c.collider, c.victim), (c.victim, c.collider)):
-                i = self.agent_index.get(me)
-                if i is not None and self.robots[i].phase != DONE and i not in ended:
-                    ended[i] = "collision"
-                    self.robots[i].collided_with = other.split("/")[0]
-        for vid in sim.simulation.getStopStartingVehiclesIDList():
-            i = self.agent_index.get(vid)
-            if i is not None and i not in ended:
-                r = self.robots[i]
-                r.phase = LOADING if r.phase == TO_PICKUP else UNLOADING if r.phase == TO_DROPOFF else r.phase
-        for vid in sim.simulation.getStopEndingVehiclesIDList():
-            i = self.agent_index.get(vid)
-            if i is None or i in ended:
-                continue
-            r = self.robots[i]
-            if r.phase == LOADING:
-                r.phase = TO_DROPOFF
-                events[i] += rw.PICKUP_BONUS
-                self._tasks[r.task_id]["picked_up"] = self.time
-                self._set_route(r, self.routes.path(self._target_index(r), int(st["edge"][i])))
-            elif r.phase == UNLOADING:
-                events[i] += rw.DELIVERY_BONUS
-                self._tasks[r.task_id]["delivered"] = self.time
-                if self.lifelong:
-                    r.deliveries += 1
-                    if math.isnan(r.completion_time):
-                        r.completion_time = self.time
-                    freed.append(i)
-                else:
-                    ended[i] = "delivered"
-        if self.lifelong:
-            for i in ended:  # a robot that collided leaves; its order goes back to the queue
-                r = self.robots[i]
-                if r.phase != WAITING and math.isnan(self._tasks[r.task_id]["delivered"]):
-                    self._queue.insert(0, r.task_id)
-            self._dispatch(freed, ended)
-        else:
-            for i in live[self._deadlines[live] <= self.time]:
-                if i not in ended:
-                    ended[i] = "timeout"
+        for i in ev.picked_up:
+            events[i] += rw.PICKUP_BONUS
+        for i in ev.delivered:
+            events[i] += rw.DELIVERY_BONUS
 
         # book-keeping for everyone who acted this step
-        view = self._phases(live)
+        view = fleet.phases(live)
         still = (st["speed"][live] < STATIONARY) & ~view["dwelling"]
         self._steps[live] += 1
         self._idle[live] += np.where(still, self.step_length, 0.0)
@@ -395,14 +289,10 @@ class AGVFleetEnv(ParallelEnv):
             for i in live:
                 r = self.robots[i]
                 r.path.append((self.time, st["x"][i], st["y"][i], r.phase))
-        self._dock(live, view)
+        fleet.dock(st, live, view)
 
         for i, why in ended.items():
-            r = self.robots[i]
-            r.outcome = why
-            if why == "delivered":
-                r.completion_time = self.time
-            else:
+            if why != "delivered":
                 events[i] += rw.FAILURE_PENALTY
         truncate = self.time >= self.max_time - 1e-9
 
@@ -444,9 +334,9 @@ class AGVFleetEnv(ParallelEnv):
             target = v + np.where(frac >= 0, frac * rb.accel, frac * rb.decel) * self.step_length
         target = np.clip(target, 0.0, np.minimum(rb.max_speed, fl.speed[st["edge"][idx]]))
         robots = self.robots
-        view = self._phases(idx)
+        view = self.fleet.phases(idx)
         docking, acting = view["docking"], ~view["dwelling"]
-        # speed: every acting robot but those SUMO is docking (see _docking)
+        # speed: every acting robot but those SUMO is docking (see Fleet.docking)
         set_speed = sim.vehicle.setSpeed
         for k in np.flatnonzero(acting & ~docking):
             set_speed(robots[idx[k]].name, float(target[k]))
@@ -467,138 +357,15 @@ class AGVFleetEnv(ParallelEnv):
         for k in np.flatnonzero(turn | moved_on):
             r = robots[idx[k]]
             first = int(d[k]) if (turn[k] or chosen_ok[k]) else None
-            self._set_route(r, self.routes.path(self._target_index(r), int(edge[k]), first_direction=first))
-
-    def _docking(self, r: Robot, station: str):
-        """Docking is automatic, as on a real AGV: from the moment its stop is set until it
-        leaves the station, SUMO's own safe driving takes the robot into the station and
-        queues it behind others there; its speed and lane actions are masked meanwhile.
-        (Under speedMode 0 a commanded speed overrides the stop, so a learner would have to
-        hit the stop position to the decimetre.)"""
-        r.docked_for = station
-        mode = 31 if station else self._simulation.speed_mode
-        if self.safety == "none":
-            self._sumo.vehicle.setSpeedMode(r.name, mode)
-        if station:
-            self._sumo.vehicle.setSpeed(r.name, -1)  # hand the speed back to SUMO
-
-    def _dock(self, idx: np.ndarray, view: dict | None = None):
-        """Set the SUMO stop at the station when a robot is on the station's aisle ahead of it
-        with room to brake; it then keeps to the station lane (lane actions masked)."""
-        st, fl, rb = self._state, self.floor, self.layout.robot
-        view = self._phases(idx) if view is None else view
-        # only robots driving to a station, on an aisle, and on their station's aisle or docked
-        driving = ~view["dwelling"] & ~view["done"] & ~st["internal"][idx]
-        near = (st["edge"][idx] == self._station_edge[view["target"]]) | view["docking"]
-        for i in idx[driving & near]:
-            r = self.robots[i]
-            name = r.pickup if r.phase == TO_PICKUP else r.dropoff
-            station = fl.stations[name]
-            if r.docked_for == name or st["edge"][i] != station.edge:
-                if r.docked_for and st["edge"][i] != station.edge:
-                    self._docking(r, "")  # left the station's aisle (done, or overshot: try again)
-                continue
-            braking = st["speed"][i] ** 2 / (2 * rb.decel) + 0.5
-            if st["pos"][i] + braking > station.end:
-                continue
-            dwell = self.layout.load_time if r.phase == TO_PICKUP else self.layout.unload_time
-            if r.route[0] != station.edge or len(r.route) < 2:
-                self._set_route(r, self.routes.path(self._target_index(r), station.edge))
-            self._sumo.vehicle.setStop(r.name, name, duration=max(dwell, self.step_length * 0.5),
-                                       flags=tc.STOP_CONTAINER_STOP)
-            if st["lane"][i] != 0:
-                self._sumo.vehicle.changeLane(r.name, 0, 1e6)
-            self._docking(r, name)
-
-    # ------------------------------------------------------------------ lifelong operation
-    def _dispatch(self, freed: list[int], ended: dict):
-        """Queue the orders that have arrived, give them to free robots with the allocator
-        (robots that just delivered, and parked ones), and park the robots left without one."""
-        while self._stream_next < len(self._stream) and self._stream[self._stream_next][0] <= self.time:
-            at, task = self._stream[self._stream_next]
-            self._queue.append(len(self._tasks))
-            self._tasks.append({"task": len(self._tasks), "pickup": task.pickup, "dropoff": task.dropoff,
-                                "arrival": at, "assigned": math.nan, "robot": "", "picked_up": math.nan,
-                                "delivered": math.nan, "deadline": math.nan})
-            self._stream_next += 1
-        free = list(freed) + [i for i, r in enumerate(self.robots) if r.phase == WAITING and i not in ended]
-        if free and self._queue:
-            st = self._state
-            k_index = [self.routes.station_index(self._tasks[t]["pickup"]) for t in self._queue]
-            edges, pos = st["edge"][free], st["pos"][free]
-            cost = np.stack([self.routes.distance(k, edges, pos) for k in k_index], axis=1)
-            cost = np.where(np.isfinite(cost), cost, 1e9)
-            # the older order first among equally near ones
-            cost = cost + 1e-3 * np.arange(len(self._queue))[None, :]
-            if len(free) <= len(self._queue):
-                pick = allocate(cost, self.allocator)
-                pairs = list(zip(free, pick))
-            else:  # more robots than orders: each order to a robot
-                pick = allocate(cost.T, self.allocator)
-                pairs = [(free[p], t) for t, p in enumerate(pick)]
-            taken = {t for _, t in pairs}
-            for i, t in pairs:
-                self._assign(self.robots[i], self._queue[t])
-            self._queue = [q for t, q in enumerate(self._queue) if t not in taken]
-        for i in freed:
-            if self.robots[i].phase == UNLOADING:
-                self._park(self.robots[i])
-
-    def _assign(self, r: Robot, task_id: int):
-        """Robot r takes order `task_id` now: new K and M, deadline and route; off the parking."""
-        task, i, lay, sim = self._tasks[task_id], r.index, self.layout, self._sumo
-        st = self._state
-        r.task_id, r.pickup, r.dropoff, r.phase = task_id, task["pickup"], task["dropoff"], TO_PICKUP
-        task["assigned"], task["robot"] = self.time, r.name
-        k_idx, m_idx = self.routes.station_index(r.pickup), self.routes.station_index(r.dropoff)
-        k = self.floor.stations[r.pickup]
-        edge, pos = np.array([st["edge"][i]]), np.array([st["pos"][i]])
-        d_k = float(self.routes.distance(k_idx, edge, pos)[0])
-        d_km = float(self.routes.distance(m_idx, np.array([k.edge]), np.array([k.end]))[0])
-        free_time = (d_k + d_km) / lay.robot.max_speed + lay.load_time + lay.unload_time
-        r.deadline = task["deadline"] = float(self.time + self.deadline_factor * free_time + self.deadline_slack)
-        r.task_distance, r.leg_distance = d_k + d_km, d_km
-        self._stations_of[i] = [k_idx, m_idx]
-        self._deadlines[i], self._task_start[i], self._leg_distances[i] = r.deadline, self.time, d_km
-        if r.docked_for:
-            self._docking(r, "")
-        if sim.vehicle.isStopped(r.name):
-            sim.vehicle.resume(r.name)
-        elif sim.vehicle.getStops(r.name):
-            sim.vehicle.replaceStop(r.name, 0, "")  # the parking place not reached yet
-        self._set_route(r, self.routes.path(k_idx, int(st["edge"][i])))
-        # the shaped reward's potential starts from the new task (no penalty for taking it)
-        self._remaining[i] = self._remaining_steps(np.array([i]))[i]
-
-    def _park(self, r: Robot):
-        """No order waits: the robot pulls off beside the aisle just past the station it
-        served (a SUMO parking stop leaves the lane free) until the allocator calls it."""
-        st, i = self._state, r.index
-        if r.docked_for:
-            self._docking(r, "")
-        edge = int(st["edge"][i])
-        pos = min(float(st["pos"][i]) + 0.5, float(self.floor.length[edge]) - 0.1)
-        self._sumo.vehicle.setStop(r.name, self.floor.edge_ids[edge], pos=pos, laneIndex=int(st["lane"][i]),
-                                   duration=1e7, flags=tc.STOP_PARKING)
-        r.phase = WAITING
-        self._remaining[i] = 0.0
+            self._simulation.set_route(r, self.routes.path(self.fleet.target_index(r), int(edge[k]), first_direction=first))
 
     def fleet_state(self) -> dict:
-        """What a fleet manager knows of every robot (indexed like possible_agents), for
-        centralised controllers such as the reservation planner: where each robot is on the
-        aisle graph (edge, pos, lane, internal: crossing the junction before `edge`), its
-        speed, task phase, stations and order; `parked` is off the lane."""
-        st = self._state
-        return {"time": self.time, "edge": st["edge"].copy(), "pos": st["pos"].copy(), "lane": st["lane"].copy(),
-                "internal": st["internal"].copy(), "speed": st["speed"].copy(),
-                "phase": [r.phase for r in self.robots], "pickup": [r.pickup for r in self.robots],
-                "dropoff": [r.dropoff for r in self.robots], "task": [r.task_id for r in self.robots],
-                "deadline": self._deadlines.copy(), "blocked": frozenset(self.routes.blocked),
-                "parked": [r.phase == WAITING for r in self.robots]}
+        """What a fleet manager knows of every robot; see Fleet.fleet_state."""
+        return self.fleet.fleet_state(self._state, self.time)
 
     def task_records(self) -> list[dict]:
         """Every order of the episode: arrival, assignment, pick-up and delivery times (s)."""
-        return [dict(t) for t in self._tasks]
+        return self.fleet.task_records()
 
     # ------------------------------------------------------------------ observations
     def _geometry(self, idx):
@@ -637,7 +404,7 @@ class AGVFleetEnv(ParallelEnv):
         robot_f = np.stack([norm_d(rd), rbear / np.pi, np.clip(rcl / rb.max_speed, -FAR, FAR), rhd / np.pi], axis=2)
         obst_f = np.stack([norm_d(od), obear / np.pi, np.clip(ocl / rb.max_speed, -FAR, FAR)], axis=2)
 
-        view = self._phases(idx)
+        view = self.fleet.phases(idx)
         targets = view["target"]
         txy = self._station_xy[targets]
         tx, ty = to_frame(txy - front, head)
@@ -658,14 +425,14 @@ class AGVFleetEnv(ParallelEnv):
             detour = np.where(np.isfinite(through), np.clip((through - direct[:, None]) / self.layout.spacing, 0, FAR), FAR)
         loaded, dwelling, docking = (view[k].astype(float) for k in ("loaded", "dwelling", "docking"))
         lanes = fl.lanes[edge]
-        deadline = self._deadlines[idx]
+        deadline = self.fleet.deadlines[idx]
         own = np.stack([
             head[:, 0], head[:, 1], st["speed"][idx] / rb.max_speed,
             np.clip(st["accel"][idx] / rb.accel, -FAR * 2, FAR * 2),
             np.where(lanes > 1, st["lane"][idx] / np.maximum(lanes - 1, 1), 0.0),
             loaded, docking, dwelling,
             np.clip((fl.length[edge] - pos) / self.layout.spacing, 0, FAR),
-            np.clip((deadline - self.time) / (deadline - self._task_start[idx]), -1, 1),
+            np.clip((deadline - self.time) / (deadline - self.fleet.task_start[idx]), -1, 1),
         ], axis=1)
         # who else is heading for the junction ahead, from another aisle (or is on it)
         internal = st["internal"][idx]
@@ -708,7 +475,7 @@ class AGVFleetEnv(ParallelEnv):
         full speed: the potential of the shaped reward (see rewards.py)."""
         st, routes = self._state, self.routes
         remaining = np.zeros(len(self.robots))
-        view = self._phases(idx)
+        view = self.fleet.phases(idx)
         keep = ~view["done"]
         idx, targets, to_load = idx[keep], view["target"][keep], ~view["loaded"][keep]
         if len(idx) == 0:
@@ -717,7 +484,7 @@ class AGVFleetEnv(ParallelEnv):
             sel = idx[targets == s]
             remaining[sel] = routes.distance(s, st["edge"][sel], st["pos"][sel])
         # robots still to load have the K -> M leg ahead as well
-        remaining[idx[to_load]] += self._leg_distances[idx[to_load]]
+        remaining[idx[to_load]] += self.fleet.leg_distances[idx[to_load]]
         return np.minimum(remaining, 1e6) / (self.layout.robot.max_speed * self.step_length)
 
     def _rewards(self, idx, ended, events):
