@@ -30,6 +30,7 @@ from networks.build import build_network
 from networks.layout import LayoutError, load_layout
 from sumo_env import actions as act
 from sumo_env import rewards as rw
+from sumo_env.control import apply_actions
 from sumo_env.fleet import DONE, WAITING, Fleet, Robot
 from sumo_env.floor import Floor, Routes
 from sumo_env.observation import headings, junction_foes, nearest_per_quadrant, occupancy_grid, to_frame
@@ -253,7 +254,7 @@ class AGVFleetEnv(ParallelEnv):
     def _step(self, actions):
         sim = self._sumo
         live = np.array([self.agent_index[a] for a in self.agents], dtype=np.int64)
-        self._apply_actions(live, actions)
+        apply_actions(self._simulation, self.fleet, self._state, live, actions, self.action_type)
         sim.simulationStep()
         self.time = sim.simulation.getTime() - self.t0
         self._simulation.read_state(self._state, self.robots, live)
@@ -313,51 +314,6 @@ class AGVFleetEnv(ParallelEnv):
                 sim.vehicle.remove(r.name)
         self.agents = [a for a in self.agents if not (terminations[a] or truncations[a])]
         return obs, rewards, terminations, truncations, infos
-
-    def _apply_actions(self, live: np.ndarray, actions: dict):
-        sim, fl, st = self._sumo, self.floor, self._state
-        rb = self.layout.robot
-        idx = np.array([i for i in live if self.robots[i].name in actions], dtype=np.int64)
-        if len(idx) == 0:
-            return
-        raw = [actions[self.robots[i].name] for i in idx]
-        route_ok = fl.out[st["edge"][idx]] >= 0
-        if self.action_type == "discrete":
-            speed_cmd, lane_cmd, route_cmd = act.decode(np.array(raw))
-            v = st["speed"][idx]
-            target = np.select([speed_cmd == 0, speed_cmd == 1, speed_cmd == 2],
-                               [v + rb.accel * self.step_length, v, v - rb.decel * self.step_length],
-                               v - 2 * rb.decel * self.step_length)
-        else:
-            frac, lane_cmd, route_cmd = act.decode_continuous(np.stack(raw), route_ok)
-            v = st["speed"][idx]
-            target = v + np.where(frac >= 0, frac * rb.accel, frac * rb.decel) * self.step_length
-        target = np.clip(target, 0.0, np.minimum(rb.max_speed, fl.speed[st["edge"][idx]]))
-        robots = self.robots
-        view = self.fleet.phases(idx)
-        docking, acting = view["docking"], ~view["dwelling"]
-        # speed: every acting robot but those SUMO is docking (see Fleet.docking)
-        set_speed = sim.vehicle.setSpeed
-        for k in np.flatnonzero(acting & ~docking):
-            set_speed(robots[idx[k]].name, float(target[k]))
-        # lanes and routes only on an aisle, not while crossing a junction
-        on_aisle = acting & ~st["internal"][idx]
-        lane, lanes = st["lane"][idx], fl.lanes[st["edge"][idx]]
-        left = on_aisle & ~docking & (lane_cmd == 1) & (lane < lanes - 1)
-        right = on_aisle & ~docking & (lane_cmd == 2) & (lane > 0)
-        for k in np.flatnonzero(left | right):
-            sim.vehicle.changeLane(robots[idx[k]].name, int(lane[k] + (1 if left[k] else -1)), self.step_length)
-        edge = st["edge"][idx]
-        head = np.array([robots[i].route[0] for i in idx], dtype=np.int64)
-        after = np.array([robots[i].route[1] if len(robots[i].route) > 1 else -1 for i in idx], dtype=np.int64)
-        d = route_cmd.astype(np.int64)
-        chosen_ok = route_ok[np.arange(len(idx)), d]
-        turn = on_aisle & chosen_ok & (after >= 0) & (head == edge) & (after != fl.out[edge, d])
-        moved_on = on_aisle & (head != edge)  # the robot is on the next aisle: re-plan from where it is
-        for k in np.flatnonzero(turn | moved_on):
-            r = robots[idx[k]]
-            first = int(d[k]) if (turn[k] or chosen_ok[k]) else None
-            self._simulation.set_route(r, self.routes.path(self.fleet.target_index(r), int(edge[k]), first_direction=first))
 
     def fleet_state(self) -> dict:
         """What a fleet manager knows of every robot; see Fleet.fleet_state."""

@@ -1,0 +1,58 @@
+"""Applying the robots' actions in SUMO: the commanded speed, lane change and turn at the
+coming junction (see actions.py for how an action encodes them).
+
+Vectorised over the robots that act; SUMO is called only for the robots whose command
+changes something (a lane change, a new route), plus one setSpeed per driving robot.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from sumo_env import actions as act
+
+
+def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, action_type: str):
+    """Send `actions` (agent name -> action) of the live robots to SUMO, before the step.
+    Robots dwelling at a station do nothing; those being docked keep SUMO's speed."""
+    sim, fl, robots = simulation.sumo, simulation.floor, fleet.robots
+    rb, step_length = fleet.layout.robot, simulation.step_length
+    idx = np.array([i for i in live if robots[i].name in actions], dtype=np.int64)
+    if len(idx) == 0:
+        return
+    raw = [actions[robots[i].name] for i in idx]
+    route_ok = fl.out[st["edge"][idx]] >= 0
+    if action_type == "discrete":
+        speed_cmd, lane_cmd, route_cmd = act.decode(np.array(raw))
+        v = st["speed"][idx]
+        target = np.select([speed_cmd == 0, speed_cmd == 1, speed_cmd == 2],
+                           [v + rb.accel * step_length, v, v - rb.decel * step_length],
+                           v - 2 * rb.decel * step_length)
+    else:
+        frac, lane_cmd, route_cmd = act.decode_continuous(np.stack(raw), route_ok)
+        v = st["speed"][idx]
+        target = v + np.where(frac >= 0, frac * rb.accel, frac * rb.decel) * step_length
+    target = np.clip(target, 0.0, np.minimum(rb.max_speed, fl.speed[st["edge"][idx]]))
+    view = fleet.phases(idx)
+    docking, acting = view["docking"], ~view["dwelling"]
+    # speed: every acting robot but those SUMO is docking (see Fleet.docking)
+    set_speed = sim.vehicle.setSpeed
+    for k in np.flatnonzero(acting & ~docking):
+        set_speed(robots[idx[k]].name, float(target[k]))
+    # lanes and routes only on an aisle, not while crossing a junction
+    on_aisle = acting & ~st["internal"][idx]
+    lane, lanes = st["lane"][idx], fl.lanes[st["edge"][idx]]
+    left = on_aisle & ~docking & (lane_cmd == 1) & (lane < lanes - 1)
+    right = on_aisle & ~docking & (lane_cmd == 2) & (lane > 0)
+    for k in np.flatnonzero(left | right):
+        sim.vehicle.changeLane(robots[idx[k]].name, int(lane[k] + (1 if left[k] else -1)), step_length)
+    edge = st["edge"][idx]
+    head = np.array([robots[i].route[0] for i in idx], dtype=np.int64)
+    after = np.array([robots[i].route[1] if len(robots[i].route) > 1 else -1 for i in idx], dtype=np.int64)
+    d = route_cmd.astype(np.int64)
+    chosen_ok = route_ok[np.arange(len(idx)), d]
+    turn = on_aisle & chosen_ok & (after >= 0) & (head == edge) & (after != fl.out[edge, d])
+    moved_on = on_aisle & (head != edge)  # the robot is on the next aisle: re-plan from where it is
+    for k in np.flatnonzero(turn | moved_on):
+        r = robots[idx[k]]
+        first = int(d[k]) if (turn[k] or chosen_ok[k]) else None
+        simulation.set_route(r, fleet.routes.path(fleet.target_index(r), int(edge[k]), first_direction=first))
