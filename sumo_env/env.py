@@ -33,7 +33,7 @@ from sumo_env import rewards as rw
 from sumo_env.control import apply_actions
 from sumo_env.fleet import DONE, WAITING, Fleet, Robot
 from sumo_env.floor import Floor, Routes
-from sumo_env.observation import headings, junction_foes, nearest_per_quadrant, occupancy_grid, to_frame
+from sumo_env.observation import OBS_FEATURES, OBS_SIZE, Observer
 from sumo_env.simulation import Simulation, SimulationError, empty_state, simulation_error
 from sumo_env.tasks import ALLOCATORS
 
@@ -45,21 +45,9 @@ ACTION_TYPES = ("discrete", "continuous")
 OBSTACLE_MODES = ("fixed", "random")
 RENDER_MODES = ("rgb_array", "human")
 
-OBS_FEATURES = (
-    [f"robot_{q}_{f}" for q in ("q1", "q2", "q3", "q4") for f in ("distance", "bearing", "closing_speed", "heading")]
-    + [f"obstacle_{q}_{f}" for q in ("q1", "q2", "q3", "q4") for f in ("distance", "bearing", "closing_speed")]
-    + ["target_cos", "target_sin", "target_distance"]
-    + [f"route_detour_{d}" for d in ("north", "east", "south", "west")] + ["route_distance"]
-    + ["heading_east", "heading_north", "speed", "acceleration", "lane", "loaded", "docking",
-       "dwelling", "edge_remaining", "time_left"]
-    + ["junction_distance", "junction_foe_eta_gap", "junction_foe_distance", "junction_foe_side"]
-)
-OBS_SIZE = len(OBS_FEATURES)
-
 LIFELONG_TIME = 3600.0       # s, the default length of a lifelong episode
 LIFELONG_RATE_PER_ROBOT = 6.0  # orders per robot per hour when arrival_rate is not given
 STATIONARY = 0.05   # m/s; slower than this counts as standing still (idle time)
-FAR = 2.0           # normalised value for "nothing there" / "no way through"
 
 class ConfigError(ValueError):
     """A wrong environment option; the message names the option and the fix."""
@@ -142,6 +130,8 @@ class AGVFleetEnv(ParallelEnv):
         mask_key, mask_size = (("action_mask", act.N_ACTIONS) if action_type == "discrete"
                                else ("route_mask", len(act.ROUTES)))
         self._mask_key = mask_key
+        self._observer = Observer(self.floor, self.layout, self.sensor_range, self.occupancy_patch,
+                                  self.patch_cell, action_type, mask_key)
         self._obs_space = spaces.Dict({
             "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE + 2 * self.occupancy_patch ** 2,),
                                       dtype=np.float32),
@@ -218,7 +208,6 @@ class AGVFleetEnv(ParallelEnv):
         self._waiting = np.zeros(n)
         self._steps, self._idle, self._distance = np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros(n)
         self._still_for, self._longest_still = np.zeros(n), np.zeros(n)  # the stranded-robot watchdog
-        self._station_xy = np.array([fl.stations[name].xy for name in fl.station_names], dtype=float)
 
         self._simulation.start(int(rng.integers(0, 2**31 - 1)))
         self._simulation.add_vehicles(fleet.robots, self.starts, self.obstacles, fleet.first_path)
@@ -234,7 +223,7 @@ class AGVFleetEnv(ParallelEnv):
         self._state = empty_state(n)
         self._simulation.read_state(self._state, self.robots, np.arange(n))
         fleet.dock(self._state, np.arange(n))
-        obs = self._observations(np.arange(n))
+        obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, np.arange(n))
         self._remaining = self._remaining_steps(np.arange(n))
         infos = {a: {"phase": self.robots[i].phase, "pickup": self.robots[i].pickup,
                      "dropoff": self.robots[i].dropoff, "deadline": self.robots[i].deadline}
@@ -297,7 +286,7 @@ class AGVFleetEnv(ParallelEnv):
                 events[i] += rw.FAILURE_PENALTY
         truncate = self.time >= self.max_time - 1e-9
 
-        obs = self._observations(live)
+        obs = self._observer.observe(st, fleet, self.obstacles, self.time, live)
         rewards, infos = self._rewards(live, ended, events)
         terminations = {self.robots[i].name: i in ended for i in live}
         truncations = {self.robots[i].name: bool(truncate and i not in ended) for i in live}
@@ -323,108 +312,6 @@ class AGVFleetEnv(ParallelEnv):
         """Every order of the episode: arrival, assignment, pick-up and delivery times (s)."""
         return self.fleet.task_records()
 
-    # ------------------------------------------------------------------ observations
-    def _geometry(self, idx):
-        st, rb = self._state, self.layout.robot
-        head = headings(st["angle"][idx])
-        front = np.stack([st["x"][idx], st["y"][idx]], axis=1)
-        centre = front - head * rb.length / 2
-        vel = head * st["speed"][idx][:, None]
-        return head, front, centre, vel
-
-    def _neighbours(self, idx):
-        """Quadrant features of robots `idx` (every robot still on the floor) against each
-        other and against the obstacles."""
-        head, front, centre, vel = self._geometry(idx)
-        rob = nearest_per_quadrant(centre, head, vel, centre, vel, head, self.sensor_range, same_set=True)
-        obs_xy = self._obstacle_xy()
-        obs = nearest_per_quadrant(centre, head, vel, obs_xy, np.zeros_like(obs_xy), None,
-                                   self.sensor_range, same_set=False)
-        return head, front, centre, vel, rob, obs
-
-    def _obstacle_xy(self):
-        if getattr(self, "_obstacle_cache", None) is None or self._obstacle_cache[0] is not self.obstacles:
-            fl = self.floor
-            pts = [fl.lane_point(e, lane, pos - 0.5) for _, e, lane, pos in fl.obstacle_places(self.obstacles)]
-            self._obstacle_cache = (self.obstacles, np.array(pts).reshape(-1, 2))
-        return self._obstacle_cache[1]
-
-    def _observations(self, idx):
-        fl, st, rb = self.floor, self._state, self.layout.robot
-        if len(idx) == 0:
-            return {}
-        head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(idx)
-        self._last_nearest = (rd.min(axis=1), od.min(axis=1))
-        rng_ = self.sensor_range
-        norm_d = lambda d: np.where(np.isfinite(d), d / rng_, FAR)
-        robot_f = np.stack([norm_d(rd), rbear / np.pi, np.clip(rcl / rb.max_speed, -FAR, FAR), rhd / np.pi], axis=2)
-        obst_f = np.stack([norm_d(od), obear / np.pi, np.clip(ocl / rb.max_speed, -FAR, FAR)], axis=2)
-
-        view = self.fleet.phases(idx)
-        targets = view["target"]
-        txy = self._station_xy[targets]
-        tx, ty = to_frame(txy - front, head)
-        tdist = np.hypot(tx, ty)
-        self._last_target_distance = tdist
-        edge, pos = st["edge"][idx], st["pos"][idx]
-        through = np.empty((len(idx), 4))
-        direct = np.empty(len(idx))
-        for s in np.unique(targets):
-            sel = targets == s
-            through[sel] = self.routes.via_directions(s, edge[sel], pos[sel])
-            direct[sel] = self.routes.distance(s, edge[sel], pos[sel])
-        scale = fl.scale
-        norm_route = lambda d: np.where(np.isfinite(d), np.clip(d / scale, 0, FAR), FAR)
-        # how much longer the way through each aisle is than the shortest, in aisle lengths:
-        # 0 for the best turn(s), 2 for turning back one aisle; FAR if no way through
-        with np.errstate(invalid="ignore"):
-            detour = np.where(np.isfinite(through), np.clip((through - direct[:, None]) / self.layout.spacing, 0, FAR), FAR)
-        loaded, dwelling, docking = (view[k].astype(float) for k in ("loaded", "dwelling", "docking"))
-        lanes = fl.lanes[edge]
-        deadline = self.fleet.deadlines[idx]
-        own = np.stack([
-            head[:, 0], head[:, 1], st["speed"][idx] / rb.max_speed,
-            np.clip(st["accel"][idx] / rb.accel, -FAR * 2, FAR * 2),
-            np.where(lanes > 1, st["lane"][idx] / np.maximum(lanes - 1, 1), 0.0),
-            loaded, docking, dwelling,
-            np.clip((fl.length[edge] - pos) / self.layout.spacing, 0, FAR),
-            np.clip((deadline - self.time) / (deadline - self.fleet.task_start[idx]), -1, 1),
-        ], axis=1)
-        # who else is heading for the junction ahead, from another aisle (or is on it)
-        internal = st["internal"][idx]
-        j_dist = np.where(internal, 0.0, fl.length[edge] - pos)
-        approach = np.where(internal, -1 - idx, edge)
-        eta = np.minimum(j_dist / np.maximum(st["speed"][idx], 0.1), 600.0)
-        gap, foe_d, side = junction_foes(np.where(internal, fl.from_node[edge], fl.to_node[edge]), approach,
-                                         fl.direction[edge], eta, j_dist)
-        sp = self.layout.spacing
-        junction = np.stack([np.clip(j_dist / sp, 0, FAR),
-                             np.where(np.isfinite(gap), np.clip(gap / 10.0, -FAR, FAR), FAR),
-                             np.where(np.isfinite(foe_d), np.clip(foe_d / sp, 0, FAR), FAR), side], axis=1)
-        vec = np.concatenate([
-            robot_f.reshape(len(idx), -1), obst_f.reshape(len(idx), -1),
-            np.stack([np.where(tdist > 0, tx / np.maximum(tdist, 1e-9), 1.0),
-                      np.where(tdist > 0, ty / np.maximum(tdist, 1e-9), 0.0),
-                      np.clip(tdist / scale, 0, FAR)], axis=1),
-            detour, norm_route(direct)[:, None], own, junction,
-        ], axis=1).astype(np.float32)
-        if self.occupancy_patch:
-            # the local occupancy grid (robots, obstacles), flattened after the features
-            p, c = self.occupancy_patch, self.patch_cell
-            grids = [occupancy_grid(centre, head, centre, p, c, same_set=True),
-                     occupancy_grid(centre, head, self._obstacle_xy(), p, c, same_set=False)]
-            vec = np.concatenate([vec, np.stack(grids, axis=1).reshape(len(idx), -1)], axis=1)
-
-        lane = st["lane"][idx]
-        changeable = (~st["internal"][idx]) & (docking == 0) & (dwelling == 0)
-        route_ok = fl.out[edge] >= 0
-        if self.action_type == "discrete":
-            mask = act.masks(changeable & (lane < lanes - 1), changeable & (lane > 0), route_ok,
-                             speed_free=(docking == 0) & (dwelling == 0))
-        else:
-            mask = route_ok.astype(np.int8)
-        return {self.robots[i].name: {"observation": vec[k], self._mask_key: mask[k]} for k, i in enumerate(idx)}
-
     # ------------------------------------------------------------------ rewards
     def _remaining_steps(self, idx):
         """Network distance each robot still has to drive (to K, then K -> M), in steps at
@@ -445,9 +332,9 @@ class AGVFleetEnv(ParallelEnv):
 
     def _rewards(self, idx, ended, events):
         st = self._state
-        d_robot, d_obst = self._last_nearest
+        d_robot, d_obst = self._observer.last_nearest
         if self.reward_mode == "paper":
-            terms = rw.paper_terms(d_robot, self._last_target_distance, d_obst, st["speed"][idx], st["accel"][idx])
+            terms = rw.paper_terms(d_robot, self._observer.last_target_distance, d_obst, st["speed"][idx], st["accel"][idx])
         else:
             after = self._remaining_steps(idx)
             # a failed task keeps the distance it had (no progress is paid for ending it)

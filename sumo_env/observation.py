@@ -1,4 +1,6 @@
-"""The robot-centric four-quadrant features of the SPEC (paper 3.1, Figure 2), vectorised.
+"""Observations: the robot-centric four-quadrant features of the SPEC (paper 3.1, Figure 2),
+vectorised, and `Observer`, which assembles each step's observation vector (OBS_FEATURES)
+and action mask from the state arrays.
 
 Each robot's frame has its origin at the robot and its x axis along its heading, y to its
 left. Quadrant q1 is front-left (x >= 0, y >= 0), q2 rear-left, q3 rear-right, q4
@@ -10,6 +12,20 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.spatial import cKDTree
+
+from sumo_env import actions as act
+
+OBS_FEATURES = (
+    [f"robot_{q}_{f}" for q in ("q1", "q2", "q3", "q4") for f in ("distance", "bearing", "closing_speed", "heading")]
+    + [f"obstacle_{q}_{f}" for q in ("q1", "q2", "q3", "q4") for f in ("distance", "bearing", "closing_speed")]
+    + ["target_cos", "target_sin", "target_distance"]
+    + [f"route_detour_{d}" for d in ("north", "east", "south", "west")] + ["route_distance"]
+    + ["heading_east", "heading_north", "speed", "acceleration", "lane", "loaded", "docking",
+       "dwelling", "edge_remaining", "time_left"]
+    + ["junction_distance", "junction_foe_eta_gap", "junction_foe_distance", "junction_foe_side"]
+)
+OBS_SIZE = len(OBS_FEATURES)
+FAR = 2.0           # normalised value for "nothing there" / "no way through"
 
 QUADRANTS = ("q1_front_left", "q2_rear_left", "q3_rear_right", "q4_front_right")
 
@@ -141,3 +157,124 @@ def junction_foes(junction, approach, direction, eta, distance):
     rel = (direction[j[first]] - direction[ri]) % 4
     side[ri] = np.where(rel == 3, 1.0, np.where(rel == 1, -1.0, 0.0))
     return gap, foe_d, side
+
+
+class Observer:
+    """Each step's observations of the robots still on the floor: the OBS_FEATURES vector
+    (plus the occupancy patch, if asked for) and the action mask, from the state arrays.
+    Keeps what the paper reward reads from it: the nearest robot and obstacle distances
+    and the distance to the target, of the robots last observed."""
+
+    def __init__(self, floor, layout, sensor_range: float, occupancy_patch: int, patch_cell: float,
+                 action_type: str, mask_key: str):
+        self.floor, self.layout, self.sensor_range = floor, layout, sensor_range
+        self.occupancy_patch, self.patch_cell = occupancy_patch, patch_cell
+        self.action_type, self.mask_key = action_type, mask_key
+        self.station_xy = np.array([floor.stations[name].xy for name in floor.station_names], dtype=float)
+        self._obstacle_cache = None
+        self.last_nearest = self.last_target_distance = None
+
+    def _geometry(self, st, idx):
+        rb = self.layout.robot
+        head = headings(st["angle"][idx])
+        front = np.stack([st["x"][idx], st["y"][idx]], axis=1)
+        centre = front - head * rb.length / 2
+        vel = head * st["speed"][idx][:, None]
+        return head, front, centre, vel
+
+    def _neighbours(self, st, obstacles, idx):
+        """Quadrant features of robots `idx` (every robot still on the floor) against each
+        other and against the obstacles."""
+        head, front, centre, vel = self._geometry(st, idx)
+        rob = nearest_per_quadrant(centre, head, vel, centre, vel, head, self.sensor_range, same_set=True)
+        obs_xy = self.obstacle_xy(obstacles)
+        obs = nearest_per_quadrant(centre, head, vel, obs_xy, np.zeros_like(obs_xy), None,
+                                   self.sensor_range, same_set=False)
+        return head, front, centre, vel, rob, obs
+
+    def obstacle_xy(self, obstacles):
+        """Centres of the parked obstacles, computed once per obstacle placement."""
+        if self._obstacle_cache is None or self._obstacle_cache[0] is not obstacles:
+            fl = self.floor
+            pts = [fl.lane_point(e, lane, pos - 0.5) for _, e, lane, pos in fl.obstacle_places(obstacles)]
+            self._obstacle_cache = (obstacles, np.array(pts).reshape(-1, 2))
+        return self._obstacle_cache[1]
+
+    def observe(self, st: dict, fleet, obstacles, time: float, idx) -> dict:
+        """{agent: {"observation": vector, mask key: mask}} for robots `idx`."""
+        fl, rb = self.floor, self.layout.robot
+        if len(idx) == 0:
+            return {}
+        head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(st, obstacles, idx)
+        self.last_nearest = (rd.min(axis=1), od.min(axis=1))
+        rng_ = self.sensor_range
+        norm_d = lambda d: np.where(np.isfinite(d), d / rng_, FAR)
+        robot_f = np.stack([norm_d(rd), rbear / np.pi, np.clip(rcl / rb.max_speed, -FAR, FAR), rhd / np.pi], axis=2)
+        obst_f = np.stack([norm_d(od), obear / np.pi, np.clip(ocl / rb.max_speed, -FAR, FAR)], axis=2)
+
+        view = fleet.phases(idx)
+        targets = view["target"]
+        txy = self.station_xy[targets]
+        tx, ty = to_frame(txy - front, head)
+        tdist = np.hypot(tx, ty)
+        self.last_target_distance = tdist
+        edge, pos = st["edge"][idx], st["pos"][idx]
+        through = np.empty((len(idx), 4))
+        direct = np.empty(len(idx))
+        routes = fleet.routes
+        for s in np.unique(targets):
+            sel = targets == s
+            through[sel] = routes.via_directions(s, edge[sel], pos[sel])
+            direct[sel] = routes.distance(s, edge[sel], pos[sel])
+        scale = fl.scale
+        norm_route = lambda d: np.where(np.isfinite(d), np.clip(d / scale, 0, FAR), FAR)
+        # how much longer the way through each aisle is than the shortest, in aisle lengths:
+        # 0 for the best turn(s), 2 for turning back one aisle; FAR if no way through
+        with np.errstate(invalid="ignore"):
+            detour = np.where(np.isfinite(through), np.clip((through - direct[:, None]) / self.layout.spacing, 0, FAR), FAR)
+        loaded, dwelling, docking = (view[k].astype(float) for k in ("loaded", "dwelling", "docking"))
+        lanes = fl.lanes[edge]
+        deadline = fleet.deadlines[idx]
+        own = np.stack([
+            head[:, 0], head[:, 1], st["speed"][idx] / rb.max_speed,
+            np.clip(st["accel"][idx] / rb.accel, -FAR * 2, FAR * 2),
+            np.where(lanes > 1, st["lane"][idx] / np.maximum(lanes - 1, 1), 0.0),
+            loaded, docking, dwelling,
+            np.clip((fl.length[edge] - pos) / self.layout.spacing, 0, FAR),
+            np.clip((deadline - time) / (deadline - fleet.task_start[idx]), -1, 1),
+        ], axis=1)
+        # who else is heading for the junction ahead, from another aisle (or is on it)
+        internal = st["internal"][idx]
+        j_dist = np.where(internal, 0.0, fl.length[edge] - pos)
+        approach = np.where(internal, -1 - idx, edge)
+        eta = np.minimum(j_dist / np.maximum(st["speed"][idx], 0.1), 600.0)
+        gap, foe_d, side = junction_foes(np.where(internal, fl.from_node[edge], fl.to_node[edge]), approach,
+                                         fl.direction[edge], eta, j_dist)
+        sp = self.layout.spacing
+        junction = np.stack([np.clip(j_dist / sp, 0, FAR),
+                             np.where(np.isfinite(gap), np.clip(gap / 10.0, -FAR, FAR), FAR),
+                             np.where(np.isfinite(foe_d), np.clip(foe_d / sp, 0, FAR), FAR), side], axis=1)
+        vec = np.concatenate([
+            robot_f.reshape(len(idx), -1), obst_f.reshape(len(idx), -1),
+            np.stack([np.where(tdist > 0, tx / np.maximum(tdist, 1e-9), 1.0),
+                      np.where(tdist > 0, ty / np.maximum(tdist, 1e-9), 0.0),
+                      np.clip(tdist / scale, 0, FAR)], axis=1),
+            detour, norm_route(direct)[:, None], own, junction,
+        ], axis=1).astype(np.float32)
+        if self.occupancy_patch:
+            # the local occupancy grid (robots, obstacles), flattened after the features
+            p, c = self.occupancy_patch, self.patch_cell
+            grids = [occupancy_grid(centre, head, centre, p, c, same_set=True),
+                     occupancy_grid(centre, head, self.obstacle_xy(obstacles), p, c, same_set=False)]
+            vec = np.concatenate([vec, np.stack(grids, axis=1).reshape(len(idx), -1)], axis=1)
+
+        lane = st["lane"][idx]
+        changeable = (~st["internal"][idx]) & (docking == 0) & (dwelling == 0)
+        route_ok = fl.out[edge] >= 0
+        if self.action_type == "discrete":
+            mask = act.masks(changeable & (lane < lanes - 1), changeable & (lane > 0), route_ok,
+                             speed_free=(docking == 0) & (dwelling == 0))
+        else:
+            mask = route_ok.astype(np.int8)
+        robots, key = fleet.robots, self.mask_key
+        return {robots[i].name: {"observation": vec[k], key: mask[k]} for k, i in enumerate(idx)}
