@@ -1,4 +1,19 @@
-"""PettingZoo environment of an AGV fleet on a SUMO factory floor."""
+"""PettingZoo environment of an AGV fleet on a SUMO factory floor.
+
+    env.py          the PettingZoo face: options, spaces, reset, step, render, close
+    simulation.py   the SUMO process (libsumo start/reload, one per process), vehicles,
+                    routes, and reading the robots' subscribed state into arrays
+    control.py      applying the robots' speed, lane and route actions in SUMO
+    actions.py      how an action encodes those commands; action spaces and masks
+    fleet.py        the robots' tasks: allocation, phases, docking, lifelong dispatch, parking
+    tasks.py        making, allocating and streaming handling tasks (pure functions)
+    observation.py  the four-quadrant feature math and the per-step observation assembly
+    rewards.py      the paper's and the shaped reward terms and their per-step assembly
+    records.py      per-robot metrics and episode records (idle time, watchdog, paths)
+    floor.py        the static floor (aisles, stations, start places) and its routing tables
+    render.py       matplotlib drawings of the floor, the robots and their paths
+    bench.py        the step-time benchmark against bare libsumo
+"""
 from sumo_env.env import OBS_FEATURES, OBS_SIZE, AGVFleetEnv, ConfigError, SimulationError
 
 

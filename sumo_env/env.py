@@ -29,11 +29,12 @@ from pettingzoo import ParallelEnv
 from networks.build import build_network
 from networks.layout import LayoutError, load_layout
 from sumo_env import actions as act
-from sumo_env import rewards as rw
 from sumo_env.control import apply_actions
-from sumo_env.fleet import DONE, WAITING, Fleet, Robot
+from sumo_env.fleet import DONE, Fleet, Robot
 from sumo_env.floor import Floor, Routes
 from sumo_env.observation import OBS_FEATURES, OBS_SIZE, Observer
+from sumo_env.records import Records
+from sumo_env.rewards import RewardLedger
 from sumo_env.simulation import Simulation, SimulationError, empty_state, simulation_error
 from sumo_env.tasks import ALLOCATORS
 
@@ -44,10 +45,9 @@ REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")
 OBSTACLE_MODES = ("fixed", "random")
 RENDER_MODES = ("rgb_array", "human")
-
 LIFELONG_TIME = 3600.0       # s, the default length of a lifelong episode
 LIFELONG_RATE_PER_ROBOT = 6.0  # orders per robot per hour when arrival_rate is not given
-STATIONARY = 0.05   # m/s; slower than this counts as standing still (idle time)
+
 
 class ConfigError(ValueError):
     """A wrong environment option; the message names the option and the fix."""
@@ -60,6 +60,9 @@ def _choice(name, value, allowed):
 
 
 class AGVFleetEnv(ParallelEnv):
+    """The PettingZoo face of the fleet. Each episode composes one Simulation (SUMO), one
+    Fleet (tasks, docking, dispatch), the Observer, a RewardLedger and Records; the shared
+    per-step state is the dict of arrays `_state` that Simulation.read_state fills."""
     metadata = {"name": "agv_fleet_v0", "render_modes": list(RENDER_MODES), "is_parallelizable": True}
 
     def __init__(self, layout="paper", num_robots=4, seed=None, safety="none", reward="paper",
@@ -129,7 +132,6 @@ class AGVFleetEnv(ParallelEnv):
         # gets "route_mask" (which of north, east, south, west has an aisle) instead.
         mask_key, mask_size = (("action_mask", act.N_ACTIONS) if action_type == "discrete"
                                else ("route_mask", len(act.ROUTES)))
-        self._mask_key = mask_key
         self._observer = Observer(self.floor, self.layout, self.sensor_range, self.occupancy_patch,
                                   self.patch_cell, action_type, mask_key)
         self._obs_space = spaces.Dict({
@@ -142,6 +144,14 @@ class AGVFleetEnv(ParallelEnv):
         self._renderer = None
         self.fleet = None
 
+    # ------------------------------------------------------------------ spaces
+    def observation_space(self, agent):
+        return self._obs_space
+
+    def action_space(self, agent):
+        return self._act_space
+
+    # ------------------------------------------------------------------ what other code reads
     @property
     def robots(self) -> list[Robot]:
         return self.fleet.robots
@@ -151,12 +161,23 @@ class AGVFleetEnv(ParallelEnv):
         """The libsumo (or traci) module of the running simulation, None before reset."""
         return self._simulation.sumo
 
-    # ------------------------------------------------------------------ spaces
-    def observation_space(self, agent):
-        return self._obs_space
+    def fleet_state(self) -> dict:
+        """What a fleet manager knows of every robot; see Fleet.fleet_state."""
+        return self.fleet.fleet_state(self._state, self.time)
 
-    def action_space(self, agent):
-        return self._act_space
+    def task_records(self) -> list[dict]:
+        """Every order of the episode: arrival, assignment, pick-up and delivery times (s)."""
+        return self.fleet.task_records()
+
+    def record(self, r: Robot) -> dict:
+        """The episode record of one robot: its task, outcome and summed reward terms."""
+        return self._records.record(r, self._ledger)
+
+    def episode_records(self) -> list[dict]:
+        return [self.record(r) for r in self.robots]
+
+    def paths(self) -> dict[str, list]:
+        return {r.name: r.path for r in self.robots}
 
     # ------------------------------------------------------------------ episode set-up
     def _blocked_edges(self, obstacles) -> set[int]:
@@ -177,6 +198,7 @@ class AGVFleetEnv(ParallelEnv):
                 return obstacles
         raise LayoutError(f"{lay.source}: could not place {len(lay.obstacles)} random obstacles "
                           "without cutting a station off; use fewer obstacles")
+
 
     def reset(self, seed=None, options=None):
         try:
@@ -204,15 +226,14 @@ class AGVFleetEnv(ParallelEnv):
                          else LIFELONG_TIME if self.lifelong else max(r.deadline for r in fleet.robots))
         if self.lifelong:
             fleet.open_stream(rng, self.arrival_rate, self.max_time)
-        self._reward_sums = np.zeros((n, len(self._term_names())))
-        self._waiting = np.zeros(n)
-        self._steps, self._idle, self._distance = np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros(n)
-        self._still_for, self._longest_still = np.zeros(n), np.zeros(n)  # the stranded-robot watchdog
+        self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed)
+        self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
 
-        self._simulation.start(int(rng.integers(0, 2**31 - 1)))
-        self._simulation.add_vehicles(fleet.robots, self.starts, self.obstacles, fleet.first_path)
-        self._sumo.simulationStep()
-        sim = self._sumo
+        simulation = self._simulation
+        simulation.start(int(rng.integers(0, 2**31 - 1)))
+        simulation.add_vehicles(fleet.robots, self.starts, self.obstacles, fleet.first_path)
+        sim = simulation.sumo
+        sim.simulationStep()
         expected = n + len(fl.obstacle_places(self.obstacles))
         if sim.vehicle.getIDCount() != expected:
             raise RuntimeError(f"SUMO inserted {sim.vehicle.getIDCount()} of {expected} vehicles; "
@@ -220,18 +241,15 @@ class AGVFleetEnv(ParallelEnv):
         self.t0 = sim.simulation.getTime()
         self.time = 0.0
         self.agents = list(self.possible_agents)
+        everyone = np.arange(n)
         self._state = empty_state(n)
-        self._simulation.read_state(self._state, self.robots, np.arange(n))
-        fleet.dock(self._state, np.arange(n))
-        obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, np.arange(n))
-        self._remaining = self._remaining_steps(np.arange(n))
-        infos = {a: {"phase": self.robots[i].phase, "pickup": self.robots[i].pickup,
-                     "dropoff": self.robots[i].dropoff, "deadline": self.robots[i].deadline}
-                 for i, a in enumerate(self.agents)}
+        simulation.read_state(self._state, fleet.robots, everyone)
+        fleet.dock(self._state, everyone)
+        obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, everyone)
+        self._ledger.remaining = self._ledger.remaining_steps(fleet, self._state, everyone)
+        infos = {a: {"phase": r.phase, "pickup": r.pickup, "dropoff": r.dropoff, "deadline": r.deadline}
+                 for a, r in zip(self.agents, fleet.robots)}
         return obs, infos
-
-    def _term_names(self):
-        return list(rw.TERMS if self.reward_mode == "paper" else rw.SHAPED_TERMS)
 
     # ------------------------------------------------------------------ stepping
     def step(self, actions):
@@ -241,57 +259,30 @@ class AGVFleetEnv(ParallelEnv):
             raise simulation_error(f"at t={self.time:.1f} s", exc) from exc
 
     def _step(self, actions):
-        sim = self._sumo
+        simulation, fleet, st = self._simulation, self.fleet, self._state
+        sim, robots = simulation.sumo, fleet.robots
         live = np.array([self.agent_index[a] for a in self.agents], dtype=np.int64)
-        apply_actions(self._simulation, self.fleet, self._state, live, actions, self.action_type)
+        apply_actions(simulation, fleet, st, live, actions, self.action_type)
         sim.simulationStep()
         self.time = sim.simulation.getTime() - self.t0
-        self._simulation.read_state(self._state, self.robots, live)
-        st = self._state
+        simulation.read_state(st, robots, live)
 
-        fleet = self.fleet
         ev = fleet.advance(sim, st, self.time, live, self.agent_index)
         ended = ev.ended
-        for i in ev.assigned:  # the shaped reward's potential starts from the new task
-            self._remaining[i] = self._remaining_steps(np.array([i]))[i]
-        for i in ev.parked:
-            self._remaining[i] = 0.0
-        events = np.zeros(len(self.robots))
-        for i in ev.picked_up:
-            events[i] += rw.PICKUP_BONUS
-        for i in ev.delivered:
-            events[i] += rw.DELIVERY_BONUS
-
-        # book-keeping for everyone who acted this step
+        if ev.assigned or ev.parked:
+            self._ledger.new_tasks(fleet, st, ev.assigned, ev.parked)
         view = fleet.phases(live)
-        still = (st["speed"][live] < STATIONARY) & ~view["dwelling"]
-        self._steps[live] += 1
-        self._idle[live] += np.where(still, self.step_length, 0.0)
-        if self.lifelong:
-            self._waiting[live] += np.where(np.array([self.robots[i].phase == WAITING for i in live], dtype=bool),
-                                            self.step_length, 0.0)
-        # watchdog: how long each robot has stood still without interruption while holding a
-        # task (not counting its dwell at a station): openTCS's "stranded vehicles"
-        self._still_for[live] = np.where(still, self._still_for[live] + self.step_length, 0.0)
-        self._longest_still[live] = np.maximum(self._longest_still[live], self._still_for[live])
-        self._distance[live] = st["odometer"][live]
-        if self.record_paths:
-            for i in live:
-                r = self.robots[i]
-                r.path.append((self.time, st["x"][i], st["y"][i], r.phase))
+        self._records.update(st, robots, live, view, self.time)
         fleet.dock(st, live, view)
-
-        for i, why in ended.items():
-            if why != "delivered":
-                events[i] += rw.FAILURE_PENALTY
         truncate = self.time >= self.max_time - 1e-9
 
-        obs = self._observer.observe(st, fleet, self.obstacles, self.time, live)
-        rewards, infos = self._rewards(live, ended, events)
-        terminations = {self.robots[i].name: i in ended for i in live}
-        truncations = {self.robots[i].name: bool(truncate and i not in ended) for i in live}
+        observer = self._observer
+        obs = observer.observe(st, fleet, self.obstacles, self.time, live)
+        rewards, infos = self._ledger.step(fleet, st, live, ev, observer.last_nearest, observer.last_target_distance)
+        terminations = {robots[i].name: i in ended for i in live}
+        truncations = {robots[i].name: bool(truncate and i not in ended) for i in live}
         for i in live:
-            r = self.robots[i]
+            r = robots[i]
             if i in ended or truncate:
                 if i not in ended:
                     r.outcome = "truncated"
@@ -304,82 +295,6 @@ class AGVFleetEnv(ParallelEnv):
         self.agents = [a for a in self.agents if not (terminations[a] or truncations[a])]
         return obs, rewards, terminations, truncations, infos
 
-    def fleet_state(self) -> dict:
-        """What a fleet manager knows of every robot; see Fleet.fleet_state."""
-        return self.fleet.fleet_state(self._state, self.time)
-
-    def task_records(self) -> list[dict]:
-        """Every order of the episode: arrival, assignment, pick-up and delivery times (s)."""
-        return self.fleet.task_records()
-
-    # ------------------------------------------------------------------ rewards
-    def _remaining_steps(self, idx):
-        """Network distance each robot still has to drive (to K, then K -> M), in steps at
-        full speed: the potential of the shaped reward (see rewards.py)."""
-        st, routes = self._state, self.routes
-        remaining = np.zeros(len(self.robots))
-        view = self.fleet.phases(idx)
-        keep = ~view["done"]
-        idx, targets, to_load = idx[keep], view["target"][keep], ~view["loaded"][keep]
-        if len(idx) == 0:
-            return remaining
-        for s in np.unique(targets):
-            sel = idx[targets == s]
-            remaining[sel] = routes.distance(s, st["edge"][sel], st["pos"][sel])
-        # robots still to load have the K -> M leg ahead as well
-        remaining[idx[to_load]] += self.fleet.leg_distances[idx[to_load]]
-        return np.minimum(remaining, 1e6) / (self.layout.robot.max_speed * self.step_length)
-
-    def _rewards(self, idx, ended, events):
-        st = self._state
-        d_robot, d_obst = self._observer.last_nearest
-        if self.reward_mode == "paper":
-            terms = rw.paper_terms(d_robot, self._observer.last_target_distance, d_obst, st["speed"][idx], st["accel"][idx])
-        else:
-            after = self._remaining_steps(idx)
-            # a failed task keeps the distance it had (no progress is paid for ending it)
-            failed = np.array([ended.get(i) in ("collision", "timeout") for i in idx], dtype=bool)
-            after_idx = np.where(failed, self._remaining[idx], after[idx])
-            terms = rw.shaped_terms(self._remaining[idx], after_idx, events[idx], d_robot, d_obst)
-            self._remaining[idx] = after_idx
-        names = list(terms)
-        matrix = np.stack([np.broadcast_to(np.asarray(terms[t], dtype=float), (len(idx),)) for t in names], axis=1)
-        self._reward_sums[idx] += matrix
-        total = matrix.sum(axis=1).tolist()
-        rows = matrix.tolist()
-        robots = self.robots
-        rewards = {robots[i].name: total[k] for k, i in enumerate(idx)}
-        infos = {robots[i].name: {"reward_terms": dict(zip(names, rows[k])), "phase": robots[i].phase}
-                 for k, i in enumerate(idx)}
-        return rewards, infos
-
-    # ------------------------------------------------------------------ records
-    def record(self, r: Robot) -> dict:
-        """The episode record of one robot: its task, outcome and summed reward terms."""
-        rec = {
-            "robot": r.name, "pickup": r.pickup, "dropoff": r.dropoff,
-            "outcome": r.outcome, "success": r.outcome == "delivered",
-            "collision": r.outcome == "collision", "collided_with": r.collided_with,
-            "timed_out": r.outcome == "timeout",
-            "completion_time": r.completion_time, "idle_time": float(self._idle[r.index]),
-            "distance": float(self._distance[r.index]),
-            "task_distance": r.task_distance, "deadline": r.deadline, "steps": int(self._steps[r.index]),
-            "longest_standstill": float(self._longest_still[r.index]),
-            "stranded": bool(self.stranded_after > 0 and self._longest_still[r.index] >= self.stranded_after),
-        }
-        if self.lifelong:
-            rec.update(deliveries=r.deliveries, waiting_time=float(self._waiting[r.index]))
-        sums = self._reward_sums[r.index].tolist()
-        rec.update({f"reward_{k}": v for k, v in zip(self._term_names(), sums)})
-        rec["reward_total"] = sum(sums)
-        return rec
-
-    def episode_records(self) -> list[dict]:
-        return [self.record(r) for r in self.robots]
-
-    def paths(self) -> dict[str, list]:
-        return {r.name: r.path for r in self.robots}
-
     # ------------------------------------------------------------------ rendering and closing
     def render(self):
         if self.render_mode is None:
@@ -387,10 +302,11 @@ class AGVFleetEnv(ParallelEnv):
         if self.render_mode == "human":
             return None  # sumo-gui draws itself
         from sumo_env.render import draw_frame
-        live = np.array([i for i, r in enumerate(self.robots) if r.phase != DONE], dtype=np.int64)
+        robots = self.robots
+        live = np.array([i for i, r in enumerate(robots) if r.phase != DONE], dtype=np.int64)
         st = self._state
         return draw_frame(self.floor, self.obstacles, st["x"][live], st["y"][live],
-                          [self.robots[i].phase for i in live], title=f"t = {self.time:.0f} s")
+                          [robots[i].phase for i in live], title=f"t = {self.time:.0f} s")
 
     def close(self):
         self._simulation.close()

@@ -1,5 +1,6 @@
 """Reward terms of the paper, eq. (3)-(8), exactly as the SPEC transcribes them, and the
 documented shaping of the "shaped" option. Vectorised: every function takes arrays.
+`RewardLedger` assembles them each step and sums each robot's terms over the episode.
 
 Distances are in metres, speeds in m/s, accelerations in m/s^2. A distance of +inf means
 "nothing within sensor range".
@@ -89,3 +90,73 @@ def shaped_terms(remaining_before, remaining_after, events, d_robot, d_obstacle)
         "near_obstacle": np.minimum(0.0, robot_obstacle(d_obstacle)),
         "time": np.full(np.shape(events), -TIME_COST),
     }
+
+
+# ------------------------------------------------------------------ per-step assembly
+class RewardLedger:
+    """Each step's rewards and reward terms of the robots that acted, their sums over the
+    episode (`sums`, one column per term of `names`), and the shaped reward's potential
+    (`remaining`, in steps at full speed) that the progress term differences."""
+
+    def __init__(self, mode: str, num_robots: int, step_length: float, max_speed: float):
+        self.mode, self.step_length, self.max_speed = mode, step_length, max_speed
+        self.names = list(TERMS if mode == "paper" else SHAPED_TERMS)
+        self.sums = np.zeros((num_robots, len(self.names)))
+        self.remaining = np.zeros(num_robots)
+
+    def remaining_steps(self, fleet, st: dict, idx) -> np.ndarray:
+        """Network distance each robot still has to drive (to K, then K -> M), in steps at
+        full speed: the potential of the shaped reward."""
+        routes = fleet.routes
+        remaining = np.zeros(len(fleet.robots))
+        view = fleet.phases(idx)
+        keep = ~view["done"]
+        idx, targets, to_load = idx[keep], view["target"][keep], ~view["loaded"][keep]
+        if len(idx) == 0:
+            return remaining
+        for s in np.unique(targets):
+            sel = idx[targets == s]
+            remaining[sel] = routes.distance(s, st["edge"][sel], st["pos"][sel])
+        # robots still to load have the K -> M leg ahead as well
+        remaining[idx[to_load]] += fleet.leg_distances[idx[to_load]]
+        return np.minimum(remaining, 1e6) / (self.max_speed * self.step_length)
+
+    def new_tasks(self, fleet, st: dict, assigned, parked):
+        """Lifelong operation: the potential starts from a robot's new task (no penalty for
+        taking it) and is 0 while it is parked."""
+        for i in assigned:
+            self.remaining[i] = self.remaining_steps(fleet, st, np.array([i]))[i]
+        for i in parked:
+            self.remaining[i] = 0.0
+
+    def step(self, fleet, st: dict, idx, ev, nearest, target_distance):
+        """(rewards, infos) of robots `idx` for the step whose task events are `ev`;
+        `nearest` and `target_distance` are what the observer measured after it."""
+        robots = fleet.robots
+        events = np.zeros(len(robots))
+        for i in ev.picked_up:
+            events[i] += PICKUP_BONUS
+        for i in ev.delivered:
+            events[i] += DELIVERY_BONUS
+        for i, why in ev.ended.items():
+            if why != "delivered":
+                events[i] += FAILURE_PENALTY
+        d_robot, d_obst = nearest
+        if self.mode == "paper":
+            terms = paper_terms(d_robot, target_distance, d_obst, st["speed"][idx], st["accel"][idx])
+        else:
+            after = self.remaining_steps(fleet, st, idx)
+            # a failed task keeps the distance it had (no progress is paid for ending it)
+            failed = np.array([ev.ended.get(i) in ("collision", "timeout") for i in idx], dtype=bool)
+            after_idx = np.where(failed, self.remaining[idx], after[idx])
+            terms = shaped_terms(self.remaining[idx], after_idx, events[idx], d_robot, d_obst)
+            self.remaining[idx] = after_idx
+        names = list(terms)
+        matrix = np.stack([np.broadcast_to(np.asarray(terms[t], dtype=float), (len(idx),)) for t in names], axis=1)
+        self.sums[idx] += matrix
+        total = matrix.sum(axis=1).tolist()
+        rows = matrix.tolist()
+        rewards = {robots[i].name: total[k] for k, i in enumerate(idx)}
+        infos = {robots[i].name: {"reward_terms": dict(zip(names, rows[k])), "phase": robots[i].phase}
+                 for k, i in enumerate(idx)}
+        return rewards, infos
