@@ -12,7 +12,6 @@
     records.py      per-robot metrics and episode records (idle time, watchdog, paths)
     floor.py        the static floor (aisles, stations, start places) and its routing tables
     render.py       matplotlib drawings of the floor, the robots and their paths
-    bench.py        the step-time benchmark against bare libsumo
 """
 from sumo_env.env import OBS_FEATURES, OBS_SIZE, AGVFleetEnv, ConfigError, SimulationError
 
