@@ -123,8 +123,9 @@ class Simulation:
     def set_route(self, robot, edges: list[int]):
         self.sumo.vehicle.setRoute(robot.name, [self.floor.edge_ids[e] for e in edges])
         robot.route = edges
-        # SUMO keeps the edges already driven at the head of its route: remember where ours starts
-        robot.route_offset = self.sumo.vehicle.getRouteIndex(robot.name)
+        # SUMO keeps the edges already driven at the head of its route: remember where ours
+        # starts (before the robot is inserted SUMO answers an invalid index: it starts at 0)
+        robot.route_offset = max(self.sumo.vehicle.getRouteIndex(robot.name), 0)
 
     # ------------------------------------------------------------------ state from SUMO
     def read_state(self, st: dict, robots, idx: np.ndarray):

@@ -5,7 +5,8 @@ tests/golden/ holds episodes recorded at commit 08443e2 (before the restructure 
 8 and 20 robots on `paper`, one task each and a 300-s lifelong shift. For each, the robot
 records and the task records as CSV, and a digest of every observation, mask, reward,
 termination and truncation on the way. A change that is meant to change behaviour
-rewrites them, on purpose and in its own commit:
+rewrites them, on purpose and in its own commit (so far: the route-offset fix changed the
+observation of robots crossing a junction, and with it every digest, but no record):
 
     .venv/bin/python tests/test_golden.py tests/golden
 """
