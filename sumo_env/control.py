@@ -11,9 +11,11 @@ import numpy as np
 from sumo_env import actions as act
 
 
-def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, action_type: str):
+def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, action_type: str, zones=None):
     """Send `actions` (agent name -> action) of the live robots to SUMO, before the step.
-    Robots dwelling at a station do nothing; those being docked keep SUMO's speed."""
+    Robots dwelling at a station do nothing; those being docked keep SUMO's speed. Under
+    the shield's `zones`, a speed is never above the robot's zone cap, and a robot whose
+    turn is locked (it holds the junction ahead) keeps its route."""
     sim, fl, robots = simulation.sumo, simulation.floor, fleet.robots
     rb, step_length = fleet.layout.robot, simulation.step_length
     idx = np.array([i for i in live if robots[i].name in actions], dtype=np.int64)
@@ -34,8 +36,12 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
     target = np.clip(target, 0.0, np.minimum(rb.max_speed, fl.speed[st["edge"][idx]]))
     view = fleet.phases(idx)
     docking, acting = view["docking"], ~view["dwelling"]
-    # speed: every acting robot but those SUMO is docking (see Fleet.docking)
     set_speed = sim.vehicle.setSpeed
+    if zones is not None:
+        cap = zones.cap[idx]
+        target = np.minimum(target, cap)
+        zones.cap_docking(set_speed, [robots[i].name for i in idx], idx, docking & acting, cap)
+    # speed: every acting robot but those SUMO is docking (see Fleet.docking)
     for k in np.flatnonzero(acting & ~docking):
         set_speed(robots[idx[k]].name, float(target[k]))
     # lanes and routes only on an aisle, not while crossing a junction
@@ -43,6 +49,9 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
     lane, lanes = st["lane"][idx], fl.lanes[st["edge"][idx]]
     left = on_aisle & ~docking & (lane_cmd == 1) & (lane < lanes - 1)
     right = on_aisle & ~docking & (lane_cmd == 2) & (lane > 0)
+    if zones is not None:  # a robot holding the junction ahead keeps its lane, too
+        keep = zones.locked(idx, st["edge"][idx])
+        left, right = left & ~keep, right & ~keep
     for k in np.flatnonzero(left | right):
         sim.vehicle.changeLane(robots[idx[k]].name, int(lane[k] + (1 if left[k] else -1)), step_length)
     edge = st["edge"][idx]
@@ -51,6 +60,8 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
     d = route_cmd.astype(np.int64)
     chosen_ok = route_ok[np.arange(len(idx)), d]
     turn = on_aisle & chosen_ok & (after >= 0) & (head == edge) & (after != fl.out[edge, d])
+    if zones is not None:
+        turn &= ~zones.locked(idx, edge)
     moved_on = on_aisle & (head != edge)  # the robot is on the next aisle: re-plan from where it is
     for k in np.flatnonzero(turn | moved_on):
         r = robots[idx[k]]

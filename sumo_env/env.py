@@ -37,6 +37,7 @@ from sumo_env.records import Records
 from sumo_env.rewards import RewardLedger
 from sumo_env.simulation import Simulation, SimulationError, empty_state, simulation_error
 from sumo_env.tasks import ALLOCATORS
+from sumo_env.zones import ZONE_FEATURES, Zones
 
 __all__ = ["AGVFleetEnv", "ConfigError", "SimulationError", "OBS_FEATURES", "OBS_SIZE"]
 
@@ -132,17 +133,20 @@ class AGVFleetEnv(ParallelEnv):
         # gets "route_mask" (which of north, east, south, west has an aisle) instead.
         mask_key, mask_size = (("action_mask", act.N_ACTIONS) if action_type == "discrete"
                                else ("route_mask", len(act.ROUTES)))
+        # under the shield a robot also sees its claim on the junction ahead (zones.py)
+        self.zone_features = ZONE_FEATURES if self.safety == "shield" else ()
         self._observer = Observer(self.floor, self.layout, self.sensor_range, self.occupancy_patch,
                                   self.patch_cell, action_type, mask_key)
         self._obs_space = spaces.Dict({
-            "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE + 2 * self.occupancy_patch ** 2,),
-                                      dtype=np.float32),
+            "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE + len(self.zone_features)
+                                                              + 2 * self.occupancy_patch ** 2,), dtype=np.float32),
             mask_key: spaces.Box(0, 1, shape=(mask_size,), dtype=np.int8),
         })
         self._act_space = act.discrete_space() if action_type == "discrete" else act.continuous_space()
         self._simulation = Simulation(self.floor, self.step_length, self.safety, render_mode, collision_output)
         self._renderer = None
         self.fleet = None
+        self._zones = None
 
     # ------------------------------------------------------------------ spaces
     def observation_space(self, agent):
@@ -170,8 +174,12 @@ class AGVFleetEnv(ParallelEnv):
         return self.fleet.task_records()
 
     def record(self, r: Robot) -> dict:
-        """The episode record of one robot: its task, outcome and summed reward terms."""
-        return self._records.record(r, self._ledger)
+        """The episode record of one robot: its task, outcome and summed reward terms (and
+        under the shield its waits for junctions and the grants it had)."""
+        rec = self._records.record(r, self._ledger)
+        if self._zones is not None:
+            rec.update(self._zones.record(r.index))
+        return rec
 
     def episode_records(self) -> list[dict]:
         return [self.record(r) for r in self.robots]
@@ -228,6 +236,7 @@ class AGVFleetEnv(ParallelEnv):
             fleet.open_stream(rng, self.arrival_rate, self.max_time)
         self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed)
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
+        self._zones = Zones(fl, lay.robot, self.step_length, n) if self.safety == "shield" else None
 
         simulation = self._simulation
         simulation.start(int(rng.integers(0, 2**31 - 1)))
@@ -245,7 +254,7 @@ class AGVFleetEnv(ParallelEnv):
         self._state = empty_state(n)
         simulation.read_state(self._state, fleet.robots, everyone)
         fleet.dock(self._state, everyone)
-        obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, everyone)
+        obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, everyone, self._zones)
         self._ledger.remaining = self._ledger.remaining_steps(fleet, self._state, everyone)
         infos = {a: {"phase": r.phase, "pickup": r.pickup, "dropoff": r.dropoff, "deadline": r.deadline}
                  for a, r in zip(self.agents, fleet.robots)}
@@ -262,7 +271,10 @@ class AGVFleetEnv(ParallelEnv):
         simulation, fleet, st = self._simulation, self.fleet, self._state
         sim, robots = simulation.sumo, fleet.robots
         live = np.array([self.agent_index[a] for a in self.agents], dtype=np.int64)
-        apply_actions(simulation, fleet, st, live, actions, self.action_type)
+        zones = self._zones
+        if zones is not None:
+            zones.update(st, robots, live, fleet.phases(live), self.time, self._detour)
+        apply_actions(simulation, fleet, st, live, actions, self.action_type, zones)
         sim.simulationStep()
         self.time = sim.simulation.getTime() - self.t0
         simulation.read_state(st, robots, live)
@@ -277,7 +289,7 @@ class AGVFleetEnv(ParallelEnv):
         truncate = self.time >= self.max_time - 1e-9
 
         observer = self._observer
-        obs = observer.observe(st, fleet, self.obstacles, self.time, live)
+        obs = observer.observe(st, fleet, self.obstacles, self.time, live, zones)
         rewards, infos = self._ledger.step(fleet, st, live, ev, observer.last_nearest, observer.last_target_distance)
         terminations = {robots[i].name: i in ended for i in live}
         truncations = {robots[i].name: bool(truncate and i not in ended) for i in live}
@@ -294,6 +306,16 @@ class AGVFleetEnv(ParallelEnv):
                 sim.vehicle.remove(r.name)
         self.agents = [a for a in self.agents if not (terminations[a] or truncations[a])]
         return obs, rewards, terminations, truncations, infos
+
+    def _detour(self, i: int, direction: int) -> bool:
+        """Send robot i through `direction` at the junction ahead and on to its target from
+        there (the zones' way out of a gridlock); False if there is no aisle that way."""
+        fl, r, edge = self.floor, self.robots[i], int(self._state["edge"][i])
+        path = self.routes.path(self.fleet.target_index(r), edge, first_direction=direction)
+        if len(path) < 2 or path[1] != fl.out[edge, direction]:
+            return False
+        self._simulation.set_route(r, path)
+        return True
 
     # ------------------------------------------------------------------ rendering and closing
     def render(self):

@@ -200,8 +200,9 @@ class Observer:
             self._obstacle_cache = (obstacles, np.array(pts).reshape(-1, 2))
         return self._obstacle_cache[1]
 
-    def observe(self, st: dict, fleet, obstacles, time: float, idx) -> dict:
-        """{agent: {"observation": vector, mask key: mask}} for robots `idx`."""
+    def observe(self, st: dict, fleet, obstacles, time: float, idx, zones=None) -> dict:
+        """{agent: {"observation": vector, mask key: mask}} for robots `idx`; with the
+        shield's `zones`, their ZONE_FEATURES follow OBS_FEATURES."""
         fl, rb = self.floor, self.layout.robot
         if len(idx) == 0:
             return {}
@@ -260,7 +261,7 @@ class Observer:
                       np.where(tdist > 0, ty / np.maximum(tdist, 1e-9), 0.0),
                       np.clip(tdist / scale, 0, FAR)], axis=1),
             detour, norm_route(direct)[:, None], own, junction,
-        ], axis=1).astype(np.float32)
+        ] + ([zones.features(idx, time)] if zones is not None else []), axis=1).astype(np.float32)
         if self.occupancy_patch:
             # the local occupancy grid (robots, obstacles), flattened after the features
             p, c = self.occupancy_patch, self.patch_cell

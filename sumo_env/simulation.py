@@ -10,6 +10,7 @@ import numpy as np
 from libsumo import constants as tc
 
 from networks.build import sumo_binary
+from sumo_env.zones import SPEED_MODE as ZONE_SPEED_MODE
 
 # What every robot reports each step, read in one call through a libsumo subscription
 SUBSCRIBED = [tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION, tc.VAR_LANE_INDEX,
@@ -43,13 +44,17 @@ class Simulation:
     """One environment's SUMO: `sumo` is the libsumo (or traci) module once started.
 
     Under safety "none" the robots drive with SUMO's checks off (speed mode 0, lane-change
-    mode 0): the learner's commands are applied as given."""
+    mode 0): the learner's commands are applied as given. Under "shield" SUMO keeps the
+    distance on aisles and makes lane changes only where they are safe (lane-change mode
+    512), and the zones decide who enters a junction."""
 
     def __init__(self, floor, step_length: float, safety: str, render_mode=None, collision_output=None):
         self.floor, self.step_length = floor, step_length
         self.render_mode, self.collision_output = render_mode, collision_output
         self.safety = safety
-        self.speed_mode = 0 if safety == "none" else 31
+        # shield: SUMO's safe speed and its accel/decel limits; the right of way at junctions
+        # is the zones' (sumo_env/zones.py), which let one robot at a time into a junction
+        self.speed_mode = 0 if safety == "none" else ZONE_SPEED_MODE
         self.lane_mode = 0 if safety == "none" else 2 << 8
         self.sumo = None
 

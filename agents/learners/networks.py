@@ -1,8 +1,9 @@
 """The neural networks: a Q network (MLP, or a convolutional encoder over the local
 occupancy grid beside the MLP), and the actor and critic of DDPG and TD3.
 
-Observations arrive flat: the 46 features, followed (when the environment's
-`occupancy_patch` is on) by the occupancy grid of 2 channels x P x P cells.
+Observations arrive flat: the 46 features (48 under the shield, with its zone features),
+followed (when the environment's `occupancy_patch` is on) by the occupancy grid of
+2 channels x P x P cells.
 """
 from __future__ import annotations
 
@@ -32,22 +33,23 @@ class Encoder(nn.Module):
         super().__init__()
         self.kind, self.patch = kind, patch
         if kind == "conv":
-            if obs_size != OBS_SIZE + 2 * patch * patch:
+            self.features = obs_size - 2 * patch * patch   # the feature vector (zone features included)
+            if self.features < OBS_SIZE:
                 raise ValueError(f"observation of {obs_size} values does not hold a {patch}x{patch} grid")
             self.conv = nn.Sequential(
                 nn.Conv2d(2, 16, 3, padding=1), nn.ReLU(),
                 nn.Conv2d(16, 16, 3, stride=2, padding=1), nn.ReLU(), nn.Flatten())
             with torch.no_grad():
                 conv_out = self.conv(torch.zeros(1, 2, patch, patch)).shape[1]
-            self.size = OBS_SIZE + conv_out
+            self.size = self.features + conv_out
         else:
             self.size = obs_size
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         if self.kind != "conv":
             return obs
-        grid = obs[:, OBS_SIZE:].reshape(-1, 2, self.patch, self.patch)
-        return torch.cat([obs[:, :OBS_SIZE], self.conv(grid)], dim=1)
+        grid = obs[:, self.features:].reshape(-1, 2, self.patch, self.patch)
+        return torch.cat([obs[:, :self.features], self.conv(grid)], dim=1)
 
 
 class QNetwork(nn.Module):

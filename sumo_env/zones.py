@@ -1,0 +1,247 @@
+"""Zone control, the shield's rule at junctions: one robot in a junction at a time.
+
+Industrial fleet managers grant a junction (a "block" in openTCS, a traffic-control zone
+in AGV traffic managers) to one vehicle at a time, and a vehicle enters only when it can
+also leave. Under safety="shield" every junction is such a zone:
+
+  - a robot asks for the junction ahead when it is one step short of the point where it
+    would have to start braking for it (so a grant costs a moving robot no speed, and the
+    junction is held no longer than the robot needs to cross it); the time it first asked
+    is its place in the junction's queue (ties: the lower robot index first);
+  - a free junction goes to the first robot in its queue that is the front robot of its
+    lane (one behind it could not enter anyway) and whose exit aisle has room for it
+    to clear the junction: nobody's body within robot length + min gap of the exit's
+    start, unless that robot drives on with free aisle ahead and so makes the room while
+    the new one crosses. A robot whose exit is full lets the next one in the queue go, so
+    nobody waits for an aisle that someone else could use;
+  - a robot without the grant has its speed capped so that it stops before the junction
+    (the largest speed from which, in SUMO's 1 s steps at the robot's deceleration, it can
+    still stop short of the stop line), whatever its controller asks;
+  - the holder keeps its turn and its lane (its controller cannot change either),
+    and releases the junction once its rear has left it.
+
+Why no cycle of waits can form at a junction: a robot inside a junction never waits, since
+it entered only with room on its exit and only it is there; so every wait is a robot on an
+aisle waiting either for the junction's holder, who is crossing and will leave, or for room
+on its exit aisle. Waits for room can close a cycle only when a ring of aisles is full
+bumper to bumper, each front robot waiting for the next aisle. That cycle is detected
+(following each full aisle's front robot to the aisle it waits for) and, after
+BREAK_AFTER seconds, broken: the front robot that has waited longest (ties: the lower
+index) is sent through another exit of its junction that has room, and re-routed from there.
+
+SUMO's own right of way is left to the zones (speed mode 23 instead of 31); its safe
+car-following still keeps the distance on aisles, and lane changes stay SUMO's safe ones.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+STOP_MARGIN = 0.2    # m short of the stop line where a robot without the grant stops
+CLEAR = 0.2          # m the holder's rear must be past the junction to release it
+BREAK_AFTER = 10.0   # s a cycle of full aisles stands before it is broken
+LANES = 16           # lanes an aisle may have at most (to index robots by aisle and lane)
+MOVING = 0.5         # m/s; a robot this fast with free aisle ahead makes room as the next one crosses
+SPEED_MODE = 23      # SUMO speed mode under the zones: safe speed, accel and decel limits, no right of way
+ZONE_FEATURES = ("junction_claim", "junction_wait")  # appended to the observation under the shield
+
+
+def stopping_speed(gap: np.ndarray, decel: float, dt: float) -> np.ndarray:
+    """The largest speed v for the next step after which a robot can still stop within
+    `gap` metres: v * dt + v^2 / (2 decel) <= gap (SUMO moves v * dt in the step, then
+    brakes at `decel`)."""
+    gap = np.maximum(gap, 0.0)
+    return decel * (np.sqrt(dt * dt + 2.0 * gap / decel) - dt)
+
+
+class Zones:
+    """Grants, waits and speed caps of the junction zones for one episode.
+
+    Per robot (indexed like the fleet): `held` the junction it holds (-1 none), `asked`
+    the junction it waits for (-1 none) and since when; per junction `holder`. Records:
+    time spent waiting, longest single wait and number of grants per robot."""
+
+    def __init__(self, floor, robot_spec, step_length: float, n: int):
+        self.floor, self.dt = floor, step_length
+        self.length, self.gap, self.decel = robot_spec.length, robot_spec.min_gap, robot_spec.decel
+        self.accel, self.max_speed = robot_spec.accel, robot_spec.max_speed
+        # the longest a robot needs from the stop line until its rear has left a junction
+        self.crossing_time = (float(floor.via.max()) + self.length + CLEAR) / robot_spec.max_speed
+        self.holder = -np.ones(int(floor.to_node.max()) + 1, dtype=np.int64)
+        self.held = -np.ones(n, dtype=np.int64)
+        self.approach = -np.ones(n, dtype=np.int64)   # the aisle a holder came from
+        self.exit = -np.ones(n, dtype=np.int64)       # the aisle a holder turns into
+        self.asked = -np.ones(n, dtype=np.int64)
+        self.asked_at = np.zeros(n)
+        self.wait_time = np.zeros(n)                  # s waited for junctions, in all
+        self.longest_wait = np.zeros(n)
+        self.grants = np.zeros(n, dtype=np.int64)
+        self.cap = np.full(n, np.inf)                 # this step's speed cap per robot
+        self.capped_docking = np.zeros(n, dtype=bool)  # SUMO drives them; capped by setSpeed
+        self.detour_edge = -np.ones(n, dtype=np.int64)  # sent through another exit from this aisle
+        self.cycle_since = np.inf                     # when the current cycle of full aisles formed
+        self.detours = 0
+
+    # ------------------------------------------------------------------ one step
+    def update(self, st: dict, robots, live: np.ndarray, view: dict, time: float, set_route):
+        """Release, ask, grant and cap for the robots `live`, before their actions are
+        applied (`view`: their phases, as Fleet.phases gives them). `set_route(i, d)`
+        re-routes robot i through direction d at the junction ahead; True if it could."""
+        fl, n_len = self.floor, self.length
+        self.cap[:] = np.inf
+        edge, pos, internal = st["edge"], st["pos"], st["internal"]
+        present, moving = ~view["done"], ~view["dwelling"]   # done: parked (lifelong)
+        on_floor = np.zeros(len(self.held), dtype=bool)
+        on_floor[live[present]] = True
+
+        # release: the holder's rear has left the junction, or the holder left the floor
+        for i in np.flatnonzero(self.held >= 0):
+            if not on_floor[i] or (not internal[i] and edge[i] != self.approach[i] and pos[i] - n_len >= CLEAR):
+                self.holder[self.held[i]] = -1
+                self.held[i] = self.approach[i] = self.exit[i] = -1
+
+        # who is near the junction ahead of it, on an aisle
+        idx = live[moving & ~internal[live]]
+        dist = fl.length[edge[idx]] - pos[idx]
+        # the fastest it may drive next step, and one step of look-ahead beyond its braking
+        # distance from there; a robot that asked keeps its claim until it has crossed
+        v = np.minimum(st["speed"][idx] + self.accel * self.dt, self.max_speed)
+        near = ((dist <= 2 * v * self.dt + v * v / (2 * self.decel) + STOP_MARGIN + 0.05)
+                | (self.asked[idx] == fl.to_node[edge[idx]]))
+        idx, dist = idx[near], dist[near]
+        node = fl.to_node[edge[idx]]
+        asking = self.held[idx] != node
+        # a robot that is no longer near what it asked for has moved on (or turned back)
+        stale = (self.asked >= 0) & ~np.isin(np.arange(len(self.asked)), idx[asking])
+        self.asked[stale] = -1
+        new = idx[asking][self.asked[idx[asking]] != node[asking]]
+        self.asked[new] = fl.to_node[edge[new]]
+        self.asked_at[new] = time
+
+        waiting = idx[asking]
+        # only the front robot of each lane can enter: one behind it waits for it anyway
+        key = edge[idx] * LANES + st["lane"][idx]
+        order = np.lexsort((-pos[idx], key))
+        first = np.zeros(len(idx), dtype=bool)
+        if len(idx):
+            first[order[np.r_[True, key[order][1:] != key[order][:-1]]]] = True
+        front = np.zeros(len(self.held), dtype=bool)
+        front[idx[first]] = True
+        if len(waiting):
+            room = self._room(st, live, present, view["docking"])
+            exits = np.array([self._exit_of(robots[i], edge[i]) for i in waiting], dtype=np.int64)
+            order = np.lexsort((waiting, self.asked_at[waiting]))
+            for k in order:
+                i, j, f = waiting[k], self.asked[waiting[k]], exits[k]
+                if self.holder[j] >= 0 or not front[i] or (f >= 0 and not room[f]):
+                    continue
+                self.holder[j], self.held[i], self.asked[i] = i, j, -1
+                self.approach[i], self.exit[i] = edge[i], f
+                self.grants[i] += 1
+                if f >= 0:
+                    room[f] = False
+            still = waiting[self.asked[waiting] >= 0]
+            gap = fl.length[edge[still]] - pos[still] - STOP_MARGIN
+            self.cap[still] = stopping_speed(gap, self.decel, self.dt)
+            self.wait_time[still] += self.dt
+            self.longest_wait[still] = np.maximum(self.longest_wait[still], time - self.asked_at[still] + self.dt)
+            self._break_cycles(st, robots, live, present, view["docking"], still, time, set_route)
+
+    def _exit_of(self, robot, edge: int) -> int:
+        """The aisle a robot on `edge` turns into at the junction ahead (-1: none planned)."""
+        route = robot.route
+        return int(route[1]) if len(route) > 1 and route[0] == edge else -1
+
+    def _room(self, st: dict, live: np.ndarray, present: np.ndarray, docking: np.ndarray) -> np.ndarray:
+        """Per aisle: whether a robot granted now can clear the junction into it. Nobody may
+        be granted into it already, and its rearmost robot (on any lane: robots change
+        lanes, docking ones into the station's) must leave room for one more (rear beyond
+        robot length + min gap), now or by the time the new one is across: when it drives
+        at least MOVING m/s, is not about to stop at a station, and has free aisle ahead."""
+        room = np.ones(len(self.floor.length), dtype=bool)
+        keep = present & ~st["internal"][live]
+        there, docking = live[keep], docking[keep]
+        edge, pos, speed = st["edge"][there], st["pos"][there], st["speed"][there]
+        order = np.lexsort((pos, edge))
+        edge, pos, speed, docking = edge[order], pos[order], speed[order], docking[order]
+        rear = np.r_[True, edge[1:] != edge[:-1]]                 # the rearmost robot of each aisle
+        nxt = np.r_[edge[1:] == edge[:-1], False]                 # it has another robot ahead on the aisle
+        ahead = np.where(nxt, np.r_[pos[1:], 0.0] - self.length - pos, np.inf)
+        advance = speed * self.crossing_time
+        needed = self.length + self.gap + CLEAR
+        free_now = pos - self.length >= needed
+        free_soon = ((speed >= MOVING) & ~docking & (ahead >= advance + self.gap)
+                     & (pos - self.length + advance >= needed))
+        room[edge[rear & ~(free_now | free_soon)]] = False
+        room[self.exit[self.exit >= 0]] = False
+        return room
+
+    # ------------------------------------------------------------------ gridlock
+    def _break_cycles(self, st, robots, live, present, docking, waiting, time, set_route):
+        """Find a ring of full aisles whose front robots each wait for room on the next one;
+        after BREAK_AFTER s, send the longest waiter of the ring through another exit."""
+        edge = st["edge"]
+        front_of = {}   # aisle -> the waiting robot at its front, and the aisle it waits for
+        for i in waiting:
+            f = self._exit_of(robots[i], edge[i])
+            if f >= 0 and self.holder[self.asked[i]] < 0:
+                front_of[int(edge[i])] = (int(i), f)
+        ring = _cycle(front_of)
+        if not ring:
+            self.cycle_since = np.inf
+            return
+        self.cycle_since = min(self.cycle_since, time)
+        if time - self.cycle_since < BREAK_AFTER:
+            return
+        room = self._room(st, live, present, docking)
+        fl = self.floor
+        for i in sorted((front_of[e][0] for e in ring), key=lambda i: (self.asked_at[i], i)):
+            e = int(edge[i])
+            for d in range(4):
+                f = fl.out[e, d]
+                if f >= 0 and f != front_of[e][1] and room[f] and set_route(i, d):
+                    self.detours += 1
+                    self.detour_edge[i] = e
+                    self.cycle_since = np.inf
+                    return
+
+    # ------------------------------------------------------------------ what others read
+    def locked(self, idx: np.ndarray, edge: np.ndarray) -> np.ndarray:
+        """Which of robots `idx` (on aisles `edge`) keep their turn: they hold the junction
+        ahead, or were sent through another exit to break a gridlock."""
+        return (self.held[idx] >= 0) | (self.detour_edge[idx] == edge)
+
+    def cap_docking(self, set_speed, names, idx, docking, cap):
+        """Robots SUMO drives while it docks them get the zone cap through setSpeed, and
+        SUMO's speed back (-1) when the cap lifts."""
+        for k in np.flatnonzero(docking & (np.isfinite(cap) | self.capped_docking[idx])):
+            capped = bool(np.isfinite(cap[k]))
+            set_speed(names[k], float(cap[k]) if capped else -1.0)
+            self.capped_docking[idx[k]] = capped
+
+    def features(self, idx: np.ndarray, time: float) -> np.ndarray:
+        """ZONE_FEATURES of robots `idx`: +1 holds its next junction, -1 waits for it, 0 no
+        claim; and how long it has waited, in minutes (clipped at 2)."""
+        claim = np.where(self.held[idx] >= 0, 1.0, np.where(self.asked[idx] >= 0, -1.0, 0.0))
+        waited = np.where(self.asked[idx] >= 0, np.minimum((time - self.asked_at[idx]) / 60.0, 2.0), 0.0)
+        return np.stack([claim, waited], axis=1)
+
+    def record(self, i: int) -> dict:
+        return {"zone_wait_time": float(self.wait_time[i]), "longest_zone_wait": float(self.longest_wait[i]),
+                "zone_grants": int(self.grants[i])}
+
+
+def _cycle(waits_for: dict) -> list:
+    """A cycle in the graph aisle -> aisle it waits for (each aisle waits for at most one),
+    as the list of its aisles; [] if there is none."""
+    done = set()
+    for start in waits_for:
+        path, seen = [], {}
+        e = start
+        while e in waits_for and e not in done and e not in seen:
+            seen[e] = len(path)
+            path.append(e)
+            e = waits_for[e][1]
+        if e in seen:
+            return path[seen[e]:]
+        done.update(path)
+    return []

@@ -1,0 +1,221 @@
+"""Zone control under the shield (sumo_env/zones.py): one robot in a junction at a time,
+granted first come first served, only with room to leave, and no gridlock, on constructed
+cases and on floors generated at random."""
+import numpy as np
+import pytest
+import yaml
+
+import sumo_env
+from agents.controllers.episode import run_episode
+from agents.controllers.rules import TrackingController
+from sumo_env.actions import encode
+from sumo_env.zones import _cycle, stopping_speed
+
+
+def write_layout(tmp_path, name, **fields):
+    base = {"name": name, "description": f"test floor {name}", "aisles": {"lanes": 1, "lane_width": 1.0, "speed": 1.0},
+            "stations": {"length": 4.0, "load_time": 2.0, "unload_time": 2.0}}
+    base.update(fields)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(base, sort_keys=False))
+    return str(path)
+
+
+class Watch:
+    """Checks at every step, from the environment's own state: at most one robot inside a
+    junction, every robot inside a junction holds it, and the order of the grants."""
+
+    def __init__(self, env):
+        self.env, self.grants, self.max_inside = env, [], 0
+
+    def __call__(self, *_):
+        env = self.env
+        z, st, fl = env._zones, env._state, env.floor
+        live = np.array([env.agent_index[a] for a in env.agents], dtype=np.int64)
+        inside = live[st["internal"][live]]
+        nodes = fl.from_node[st["edge"][inside]]  # inside a junction, `edge` is the aisle ahead
+        if len(nodes):
+            self.max_inside = max(self.max_inside, int(np.bincount(nodes).max()))
+        for i in inside:
+            assert z.held[i] == fl.from_node[st["edge"][i]], f"{env.robots[i].name} is in a junction it does not hold"
+        for i in np.flatnonzero(z.held >= 0):
+            if not self.grants or (i, z.held[i]) not in [(g[0], g[1]) for g in self.grants[-50:]]:
+                self.grants.append((int(i), int(z.held[i]), float(env.time)))
+
+
+def run_watched(env, controller, seed):
+    watch = Watch(env)
+    records = run_episode(env, controller, seed, on_step=watch)
+    return records, watch
+
+
+def test_stopping_speed_stops_short_of_the_line():
+    """From the capped speed, braking at decel in 1 s steps ends within the gap."""
+    for gap in (0.0, 0.3, 1.0, 2.5, 7.0):
+        v = float(stopping_speed(np.array([gap]), 1.0, 1.0)[0])
+        travelled, speed = v, v
+        while speed > 0:
+            speed = max(0.0, speed - 1.0)
+            travelled += speed
+        assert travelled <= gap + 1e-9
+
+
+def test_cycle_finds_a_ring_of_waits_and_nothing_else():
+    assert sorted(_cycle({1: (0, 2), 2: (0, 3), 3: (0, 1), 4: (0, 1)})) == [1, 2, 3]
+    assert _cycle({1: (0, 2), 2: (0, 3), 4: (0, 1)}) == []
+
+
+def test_four_robots_entering_one_junction_at_once(tmp_path):
+    """A, B, C and D start at the same distance from the centre of a 3 x 3 floor, heading
+    for it from its four sides: they cross it one at a time, in the order they asked."""
+    layout = write_layout(tmp_path, "cross", grid={"columns": 3, "rows": 3, "spacing": 16.0},
+                          pickups={"K1": [[2, 2], [2, 1]]}, dropoffs={"M1": [[0, 0], [0, 1]]},
+                          robots={"A": [[0, 1], [1, 1]], "B": [[2, 1], [1, 1]], "C": [[1, 0], [1, 1]],
+                                  "D": [[1, 2], [1, 1]]})
+    env = sumo_env.parallel_env(layout=layout, num_robots=4, seed=0, safety="shield")
+    try:
+        records, watch = run_watched(env, TrackingController(), 2_000_000_000)
+        centre = int(env.floor.to_node[env.floor.index["x0y1-x1y1"]])
+        z = env._zones
+        firsts = [g for g in watch.grants if g[1] == centre][:4]
+    finally:
+        env.close()
+    assert records["success"].all() and not records["collision"].any()
+    assert watch.max_inside == 1
+    assert len({g[0] for g in firsts}) == 4          # each of the four crossed the centre
+    times = [g[2] for g in firsts]
+    assert times == sorted(times) and len(set(times)) == 4   # one after another
+    assert (records["zone_grants"] >= 1).all() and records["zone_wait_time"].sum() > 0
+    assert z.grants.sum() == records["zone_grants"].sum()
+
+
+class Circling:
+    """Every robot turns left whenever it can (else straight, else right, else round):
+    on a 2 x 2 floor the fleet drives round and round the block and jams it."""
+
+    name, safety = "circling", "shield"
+
+    def __init__(self, env):
+        self.env = env
+
+    def act(self, observations):
+        env, out = self.env, {}
+        for agent, o in observations.items():
+            i = env.agent_index[agent]
+            heading = int(env.floor.direction[env._state["edge"][i]])
+            ok = o["action_mask"].reshape(4, 3, 4)[0, 0].astype(bool)
+            turn = next(d for d in ((heading - 1) % 4, heading, (heading + 1) % 4, (heading + 2) % 4) if ok[d])
+            out[agent] = encode(0, 0, turn)
+        return out
+
+
+RING = ["x0y0-x1y0", "x1y0-x1y1", "x1y1-x0y1", "x0y1-x0y0"]   # counter-clockwise round the block
+
+
+class PackedRing(Circling):
+    """Circling, after its first step has packed every robot onto the ring round the
+    block, in lane 0, bumper to bumper: each aisle of the ring is full and its front robot
+    waits for room on the next one, a cycle no grant can undo."""
+
+    def act(self, observations):
+        env = self.env
+        if not getattr(self, "packed", False):
+            self.packed = True
+            fl, sim = env.floor, env._sumo
+            places = [(e, p) for e in RING for p in np.arange(1.6, fl.length[fl.index[e]] - 0.3, 2.0)]
+            assert len(places) == len(env.robots)
+            for r, (e, p) in zip(env.robots, places):
+                x, y = fl.lane_point(fl.index[e], 0, float(p))
+                sim.vehicle.moveToXY(r.name, e, 0, float(x), float(y), keepRoute=0)
+            sim.simulationStep()
+            for r, (e, _) in zip(env.robots, places):
+                k = RING.index(e)
+                env._simulation.set_route(r, [fl.index[x] for x in (RING[k:] + RING[:k]) * 2][:6])
+            env._simulation.read_state(env._state, env.robots, np.arange(len(env.robots)))
+        return super().act(observations)
+
+
+def ring_episode(tmp_path, monkeypatch, break_after):
+    import sumo_env.zones as zones
+    monkeypatch.setattr(zones, "BREAK_AFTER", break_after)
+    layout = write_layout(tmp_path, "ring", grid={"columns": 2, "rows": 2, "spacing": 12.0},
+                          aisles={"lanes": 2, "lane_width": 1.0, "speed": 1.0},
+                          pickups={"K1": [[0, 0], [0, 1]]}, dropoffs={"M1": [[1, 1], [1, 0]]},
+                          robots={"A": [[1, 0], [0, 0]]}, extra_starts={"spacing": 2.0})
+    env = sumo_env.parallel_env(layout=layout, num_robots=16, seed=0, safety="shield", max_time=300,
+                                stranded_after=60.0)
+    try:
+        records, watch = run_watched(env, PackedRing(env), 2_000_000_000)
+        return records, watch, env._zones.detours
+    finally:
+        env.close()
+
+
+def test_a_ring_of_robots_around_a_block_is_found_and_broken(tmp_path, monkeypatch):
+    """Sixteen robots fill the ring round a block and each wants the next aisle. With the
+    gridlock breaker off they stand for good (the watchdog flags them all); with it, one
+    robot is sent another way and the ring moves again."""
+    records, _, detours = ring_episode(tmp_path, monkeypatch, break_after=1e9)
+    assert detours == 0 and records["stranded"].all()
+    records, watch, detours = ring_episode(tmp_path, monkeypatch, break_after=10.0)
+    assert detours >= 1
+    assert not records["stranded"].any(), records[["robot", "longest_standstill"]].to_string()
+    assert not records["collision"].any() and watch.max_inside == 1
+
+
+def test_a_full_station_queue_keeps_junctions_clear(tmp_path):
+    """Twelve robots for one pick-up station: the queue backs up along its aisle, never into
+    the junction before it, and every robot is served."""
+    env = sumo_env.parallel_env(layout="tiny", num_robots=12, seed=0, safety="shield")
+    try:
+        records, watch = run_watched(env, TrackingController(), 2_000_000_001)
+    finally:
+        env.close()
+    assert records["success"].all() and not records["collision"].any()
+    assert watch.max_inside == 1
+    assert records["longest_zone_wait"].max() > 0
+
+
+def random_layout(tmp_path, rng, k):
+    """A grid floor with 1 to 3 lanes, some aisles removed, 1-2 pick-ups and drop-offs."""
+    cols, rows = int(rng.integers(3, 6)), int(rng.integers(3, 6))
+    aisles = [((c, r), (c + 1, r)) for c in range(cols - 1) for r in range(rows)]
+    aisles += [((c, r), (c, r + 1)) for c in range(cols) for r in range(rows - 1)]
+    picks = rng.permutation(len(aisles))
+    stations = [aisles[p] for p in picks[:4]]
+    # removing an aisle must keep the floor in one piece: try, and let the layout say no
+    removed = [aisles[p] for p in picks[5:5 + int(rng.integers(0, 3))]]
+    fields = dict(grid={"columns": cols, "rows": rows, "spacing": float(rng.choice([14.0, 20.0]))},
+                  aisles={"lanes": int(rng.integers(1, 4)), "lane_width": 1.0, "speed": 1.0,
+                          "removed": [list(map(list, a)) for a in removed]},
+                  pickups={f"K{j + 1}": list(map(list, stations[j])) for j in range(int(rng.integers(1, 3)))},
+                  dropoffs={f"M{j + 1}": list(map(list, stations[2 + j])) for j in range(int(rng.integers(1, 3)))},
+                  robots={"A": list(map(list, aisles[picks[4]]))}, extra_starts={"spacing": 3.0})
+    return write_layout(tmp_path, f"random{k}", **fields)
+
+
+@pytest.mark.parametrize("k", range(20))
+def test_tracking_under_the_shield_never_collides_on_random_floors(tmp_path, k):
+    """20 floors drawn at random, 1-3 lanes, aisles removed, 1-2 pick-ups and drop-offs,
+    10-60 robots: no collision, never two robots in a junction, nobody in a junction it
+    does not hold (Watch checks the last two at every step)."""
+    from networks.layout import LayoutError
+    rng = np.random.default_rng(1000 + k)
+    for _ in range(20):
+        try:
+            layout = random_layout(tmp_path, rng, k)
+            robots = int(rng.integers(10, 61))
+            env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=0, safety="shield")
+            break
+        except (LayoutError, sumo_env.ConfigError):
+            continue  # cut in pieces, or too small for the fleet: draw another
+    else:
+        pytest.fail("no valid random floor in 20 draws")
+    try:
+        records, watch = run_watched(env, TrackingController(), 2_000_000_000 + k)
+    finally:
+        env.close()
+    assert not records["collision"].any(), records[records["collision"]].to_string()
+    assert watch.max_inside <= 1
+    # (how many are delivered, and gridlocks on crowded small floors, are figures of
+    # `python -m agents.shield`, not a promise this test makes)
