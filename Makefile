@@ -13,7 +13,7 @@ EPISODES ?=
 ARGS   ?=
 PRETRAINED_RUN := runs/pretrained-ddqn-paper
 
-.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak animate compare
+.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak animate compare shield
 
 setup: $(STAMP)
 
@@ -54,6 +54,11 @@ experiments: $(STAMP)
 compare: $(STAMP)
 	$(PY) -m agents.compare $(if $(QUICK),--quick) --jobs $(JOBS) $(if $(CHECKPOINT),--checkpoint $(CHECKPOINT)) $(ARGS)
 	$(PY) -m analysis.report --reports $(if $(QUICK),reports/quick,reports)
+
+# Tracking under the shield's zone control at scale (paper 20-160, large 1000, random floors,
+# lifelong): make shield [QUICK=1] [JOBS=2]; writes reports/shield/ (reports/quick/shield/)
+shield: $(STAMP)
+	$(PY) -m agents.shield $(if $(QUICK),--quick) --jobs $(JOBS) $(ARGS)
 
 # Rebuild figures, aggregated CSVs and summary.md from the CSVs on disk, without training
 report: $(STAMP)

@@ -176,41 +176,13 @@ def test_a_full_station_queue_keeps_junctions_clear(tmp_path):
     assert records["longest_zone_wait"].max() > 0
 
 
-def random_layout(tmp_path, rng, k):
-    """A grid floor with 1 to 3 lanes, some aisles removed, 1-2 pick-ups and drop-offs."""
-    cols, rows = int(rng.integers(3, 6)), int(rng.integers(3, 6))
-    aisles = [((c, r), (c + 1, r)) for c in range(cols - 1) for r in range(rows)]
-    aisles += [((c, r), (c, r + 1)) for c in range(cols) for r in range(rows - 1)]
-    picks = rng.permutation(len(aisles))
-    stations = [aisles[p] for p in picks[:4]]
-    # removing an aisle must keep the floor in one piece: try, and let the layout say no
-    removed = [aisles[p] for p in picks[5:5 + int(rng.integers(0, 3))]]
-    fields = dict(grid={"columns": cols, "rows": rows, "spacing": float(rng.choice([14.0, 20.0]))},
-                  aisles={"lanes": int(rng.integers(1, 4)), "lane_width": 1.0, "speed": 1.0,
-                          "removed": [list(map(list, a)) for a in removed]},
-                  pickups={f"K{j + 1}": list(map(list, stations[j])) for j in range(int(rng.integers(1, 3)))},
-                  dropoffs={f"M{j + 1}": list(map(list, stations[2 + j])) for j in range(int(rng.integers(1, 3)))},
-                  robots={"A": list(map(list, aisles[picks[4]]))}, extra_starts={"spacing": 3.0})
-    return write_layout(tmp_path, f"random{k}", **fields)
-
-
 @pytest.mark.parametrize("k", range(20))
 def test_tracking_under_the_shield_never_collides_on_random_floors(tmp_path, k):
     """20 floors drawn at random, 1-3 lanes, aisles removed, 1-2 pick-ups and drop-offs,
     10-60 robots: no collision, never two robots in a junction, nobody in a junction it
     does not hold (Watch checks the last two at every step)."""
-    from networks.layout import LayoutError
-    rng = np.random.default_rng(1000 + k)
-    for _ in range(20):
-        try:
-            layout = random_layout(tmp_path, rng, k)
-            robots = int(rng.integers(10, 61))
-            env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=0, safety="shield")
-            break
-        except (LayoutError, sumo_env.ConfigError):
-            continue  # cut in pieces, or too small for the fleet: draw another
-    else:
-        pytest.fail("no valid random floor in 20 draws")
+    from agents.studies.shield import random_env
+    env = random_env(1000 + k, tmp_path, safety="shield")
     try:
         records, watch = run_watched(env, TrackingController(), 2_000_000_000 + k)
     finally:

@@ -1,7 +1,7 @@
 """The neural networks: a Q network (MLP, or a convolutional encoder over the local
 occupancy grid beside the MLP), and the actor and critic of DDPG and TD3.
 
-Observations arrive flat: the 46 features (48 under the shield, with its zone features),
+Observations arrive flat: the 50 features (52 under the shield, with its zone features),
 followed (when the environment's `occupancy_patch` is on) by the occupancy grid of
 2 channels x P x P cells.
 """

@@ -42,10 +42,10 @@ def in_subprocess(code: str) -> dict:
 
 
 # ---------------------------------------------------------------------------- 1-2 environment
-def measured(layout: str, robots: int, steps: int) -> dict:
+def measured(layout: str, robots: int, steps: int, safety: str = "shield") -> dict:
     """env_bench.measure in a fresh process, with that process's peak RSS."""
     return in_subprocess(f"import json, resource; from agents.studies.env_bench import measure; "
-                         f"r = measure({layout!r}, {robots}, {steps}); "
+                         f"r = measure({layout!r}, {robots}, {steps}, safety={safety!r}); "
                          f"r['rss_mib'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024; "
                          f"print(json.dumps(r))")
 
@@ -69,6 +69,14 @@ def environment(quick: bool) -> dict:
                layout=layout, robots=robots, steps=r["steps"])
         record("overhead", f"{layout} {robots} robots: ratio", r["overhead"], "x", target, cmd,
                layout=layout, robots=robots, steps=r["steps"])
+    # what the shield's zone control costs: the same 160-robot episode under "none"
+    none = measured("paper", 160, steps, safety="none")
+    shield = next(r for r in ROWS if r["figure"] == "paper 160 robots: env step")["value"]
+    cmd = f"python -m agents.bench --robots 160 --steps {steps} --safety none"
+    record("overhead", "paper 160 robots: env step, safety none", none["env_step_ms"], "ms", "", cmd,
+           layout="paper", robots=160, steps=none["steps"], safety="none")
+    record("overhead", "paper 160 robots: shield step / none step", shield / none["env_step_ms"], "x", "<= 1.15",
+           cmd, layout="paper", robots=160, steps=none["steps"])
     print("2. scaling on large")
     counts = [20, 80, 320, 1000] if quick else [20, 40, 80, 160, 320, 640, 1000]
     times = []

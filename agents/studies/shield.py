@@ -1,0 +1,182 @@
+"""The shield at scale (`python -m agents.shield [--quick]`): the tracking controller under
+zone control on every floor issue 14 names, one row per episode.
+
+  paper     20, 40, 80 and 160 robots, fixed and random obstacles, 5 test seeds each;
+  large     1000 robots, 2 episodes;
+  random    20 floors drawn at random (1-3 lanes, aisles removed, 1-2 pick-ups and
+            drop-offs, 10-60 robots), one episode each;
+  lifelong  40 robots on paper, 2 shifts of 1800 s.
+Collisions are counted twice: by the environment and from SUMO's own --collision-output
+file, which must agree. A robot is "stranded" when it stood still a minute or more while
+holding a task (the watchdog). Every episode is a job of its own (agents.studies.jobs),
+written atomically and skipped when done.
+"""
+from __future__ import annotations
+
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from agents.studies.jobs import Job, run_all
+from agents.training.seeds import TEST_SEED_BASE
+from analysis.episodes import write_csv_atomic
+from analysis.metrics import lifelong_summary
+
+SEED_BASE = TEST_SEED_BASE + 400_000   # test seeds of their own
+
+
+@dataclass(frozen=True)
+class Size:
+    paper_robots: tuple
+    paper_seeds: int
+    large_episodes: int
+    random_floors: int
+    shifts: int
+    shift: float
+
+
+SIZES = {"full": Size((20, 40, 80, 160), 5, 2, 20, 2, 1800.0),
+         "quick": Size((20, 160), 1, 0, 4, 1, 900.0)}
+
+
+def random_floor(rng: np.random.Generator, name: str, folder: Path) -> str:
+    """A grid floor drawn from `rng`: 3-5 x 3-5 junctions, 1 to 3 lanes, up to two aisles
+    removed, one or two pick-ups and drop-offs, one named start, extra starts every 3 m.
+    Written to folder/<name>.yaml; the layout check may still refuse it (cut in pieces)."""
+    cols, rows = int(rng.integers(3, 6)), int(rng.integers(3, 6))
+    aisles = [((c, r), (c + 1, r)) for c in range(cols - 1) for r in range(rows)]
+    aisles += [((c, r), (c, r + 1)) for c in range(cols) for r in range(rows - 1)]
+    picks = rng.permutation(len(aisles))
+    as_list = lambda a: [list(a[0]), list(a[1])]
+    fields = {
+        "name": name, "description": f"random test floor {name}",
+        "grid": {"columns": cols, "rows": rows, "spacing": float(rng.choice([14.0, 20.0]))},
+        "aisles": {"lanes": int(rng.integers(1, 4)), "lane_width": 1.0, "speed": 1.0,
+                   "removed": [as_list(aisles[p]) for p in picks[5:5 + int(rng.integers(0, 3))]]},
+        "pickups": {f"K{j + 1}": as_list(aisles[picks[j]]) for j in range(int(rng.integers(1, 3)))},
+        "dropoffs": {f"M{j + 1}": as_list(aisles[picks[2 + j]]) for j in range(int(rng.integers(1, 3)))},
+        "robots": {"A": as_list(aisles[picks[4]])},
+        "extra_starts": {"spacing": 3.0},
+        "stations": {"length": 4.0, "load_time": 2.0, "unload_time": 2.0},
+    }
+    path = Path(folder) / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(fields, sort_keys=False))
+    return str(path)
+
+
+def random_env(seed: int, folder: Path, **options):
+    """The environment of random floor `seed`: floors are drawn until one builds and holds
+    its fleet (10 to 60 robots), as the test does."""
+    import sumo_env
+    from networks.layout import LayoutError
+    rng = np.random.default_rng(seed)
+    for _ in range(20):
+        try:
+            layout = random_floor(rng, f"random{seed}", folder)
+            return sumo_env.parallel_env(layout=layout, num_robots=int(rng.integers(10, 61)), seed=0, **options)
+        except (LayoutError, sumo_env.ConfigError):
+            continue
+    raise RuntimeError(f"no random floor could be built from seed {seed}")
+
+
+def plan(size: Size, root: Path) -> list[Job]:
+    jobs = []
+
+    def add(setting, layout, obstacles, robots, seed, mode="one-task", cost=1.0):
+        out = root / "episodes" / f"{setting}-{layout}-{obstacles}-{robots}r-{seed}.csv"
+        jobs.append(Job(f"shield {setting} {layout} {obstacles} {robots}r {seed}", "agents.studies.shield:episode_job",
+                        str(out), (("setting", setting), ("layout", layout), ("obstacles", obstacles),
+                                   ("robots", robots), ("seed", seed), ("mode", mode), ("shift", size.shift)),
+                        cost=cost))
+    for obstacles in ("fixed", "random"):
+        for robots in size.paper_robots:
+            for k in range(size.paper_seeds):
+                add("paper", "paper", obstacles, robots, SEED_BASE + k, cost=robots / 40)
+    for k in range(size.large_episodes):
+        add("large", "large", "fixed", 1000, SEED_BASE + k, cost=40)
+    for k in range(size.random_floors):
+        add("random", "random", "fixed", 0, SEED_BASE + 1000 + k, cost=0.5)
+    for k in range(size.shifts):
+        add("lifelong", "paper", "fixed", 40, SEED_BASE + 2000 + k, mode="lifelong", cost=size.shift / 300)
+    return jobs
+
+
+def sumo_collisions(path: Path) -> int:
+    """Collisions in SUMO's --collision-output file that involve a robot (not two obstacles)."""
+    if not path.exists() or path.stat().st_size == 0:
+        return 0
+    return sum(1 for c in ET.parse(path).getroot().iter("collision"))
+
+
+def episode_row(setting, layout, obstacles, robots, seed, mode, shift) -> dict:
+    import sumo_env
+    from agents.controllers.episode import run_episode
+    from agents.controllers.rules import TrackingController
+    with tempfile.TemporaryDirectory(prefix="shield-") as tmp:
+        collisions_file = Path(tmp) / "collisions.xml"
+        options = dict(safety="shield", collision_output=str(collisions_file))
+        if mode == "lifelong":
+            options.update(lifelong=True, max_time=shift)
+        if setting == "random":
+            env = random_env(seed, Path(tmp), **options)
+        else:
+            env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=0, obstacles=obstacles, **options)
+        try:
+            start = time.perf_counter()
+            records = run_episode(env, TrackingController(), seed)
+            wall = time.perf_counter() - start
+            tasks = pd.DataFrame(env.task_records())
+            zones, robots = env._zones, env.num_robots
+        finally:
+            env.close()
+        sumo_count = sumo_collisions(collisions_file)
+    row = {"setting": setting, "layout": layout, "obstacles": obstacles, "mode": mode, "robots": robots,
+           "seed": seed, "collisions": int(records["collision"].sum()), "sumo_collisions": sumo_count,
+           "stranded": int(records["stranded"].sum()), "zone_wait_time": float(records["zone_wait_time"].mean()),
+           "longest_zone_wait": float(records["longest_zone_wait"].max()),
+           "zone_grants": int(records["zone_grants"].sum()), "detours": int(zones.detours),
+           "idle_time": float(records["idle_time"].mean())}
+    if mode == "lifelong":
+        summary = lifelong_summary(records, tasks, shift)
+        row.update(deliveries_per_hour=summary["throughput_per_h"], success_rate=float("nan"))
+    else:
+        row.update(success_rate=float(records["success"].mean()), timeouts=int(records["timed_out"].sum()))
+    row["wall_s"] = round(wall, 2)
+    return row
+
+
+def episode_job(setting, layout, obstacles, robots, seed, mode, shift, output) -> None:
+    write_csv_atomic(pd.DataFrame([episode_row(setting, layout, obstacles, robots, seed, mode, shift)]), Path(output))
+
+
+def summary(table: pd.DataFrame) -> pd.DataFrame:
+    """Per setting: episodes, collisions (environment and SUMO), the worst episode's
+    success, the mean success, stranded robots, the longest zone wait."""
+    keys = ["setting", "mode", "obstacles", "robots"]
+    g = table.groupby(keys, sort=False)
+    out = g.agg(episodes=("seed", "size"), collisions=("collisions", "sum"), sumo_collisions=("sumo_collisions", "sum"),
+                success_mean=("success_rate", "mean"), success_min=("success_rate", "min"),
+                stranded=("stranded", "sum"), longest_zone_wait=("longest_zone_wait", "max"),
+                detours=("detours", "sum"), idle_time=("idle_time", "mean"))
+    if "deliveries_per_hour" in table:
+        out["deliveries_per_hour"] = g["deliveries_per_hour"].mean()
+    return out.reset_index()
+
+
+def run(size: Size, root: Path, reports: Path, parallel: int) -> tuple[list[str], pd.DataFrame | None]:
+    jobs = plan(size, root)
+    failed = run_all(jobs, parallel, root / "logs", "shield")
+    files = [Path(j.output) for j in jobs if Path(j.output).exists()]
+    if not files:
+        return failed, None
+    table = pd.concat([pd.read_csv(f) for f in sorted(files)], ignore_index=True)
+    write_csv_atomic(table, reports / "shield" / "episodes.csv")
+    table = summary(table)
+    write_csv_atomic(table, reports / "shield" / "summary.csv")
+    return failed, table
