@@ -56,7 +56,7 @@ def _tensorboard(cfg, out: Path):
         from torch.utils.tensorboard import SummaryWriter
     except ImportError:
         raise ConfigError("tensorboard=true needs the tensorboard package; run "
-                          ".venv/bin/pip install tensorboard, or drop the option") from None
+                          ".venv/bin/pip install -e '.[tensorboard]', or drop the option") from None
     return SummaryWriter(str(out / "tensorboard"))
 
 
