@@ -3,6 +3,9 @@ run skips when it is started again: the runner of the experiments and the compar
 
 A job is done when its output file exists; every job body writes that file atomically,
 so a killed run leaves nothing half-written and continues where it stopped.
+
+`Bar` is the progress bar of the long studies (experiments, compare, bench, soak): done,
+total and time left on stderr, redrawn in place on a terminal and one line per step in a log.
 """
 from __future__ import annotations
 
@@ -12,10 +15,13 @@ import importlib
 import multiprocessing
 import signal
 import sys
+import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
+
+from tqdm import tqdm
 
 
 @dataclass(frozen=True)
@@ -52,28 +58,134 @@ def run_job(job: Job, log_dir: str) -> tuple[str, float]:
 
 def run_all(jobs: list[Job], parallel: int, log_dir: Path, label: str) -> list[str]:
     """Run the jobs whose output is missing, longest first, `parallel` at a time; return
-    the names of those that failed (the others still run)."""
+    the names of those that failed (the others still run).
+
+    One line per finished job goes to stdout; a bar on stderr shows the jobs done, the share
+    of the work done (weighted by the jobs' costs) and the time left at the pace so far."""
     todo = sorted((j for j in jobs if not Path(j.output).exists()), key=lambda j: -j.cost)
     if len(todo) < len(jobs):
-        print(f"{label}: {len(jobs) - len(todo)} of {len(jobs)} already done")
+        print(f"{label}: {len(jobs) - len(todo)} of {len(jobs)} already done", flush=True)
     failed = []
     if not todo:
         return failed
     ctx = multiprocessing.get_context("spawn")
+    weight = {j.name: max(float(j.cost), 1e-6) for j in todo}
+    # the average pace (smoothing 0): the longest jobs run first, so the last few to end say
+    # little about the ones still to come
+    bar = Bar(total=sum(weight.values()), desc=f"{label} 0/{len(todo)}", smoothing=0,
+              bar_format="{desc} done |{bar}| {percentage:3.0f}% of the work, {elapsed} elapsed, {remaining} left")
     # processes are reused from job to job (each job closes its simulation), which saves
     # importing torch and SUMO again for every one of the many short evaluations
-    with ProcessPoolExecutor(max_workers=parallel, mp_context=ctx, initializer=_end_with_the_runner) as pool:
+    with bar, ProcessPoolExecutor(max_workers=parallel, mp_context=ctx, initializer=_end_with_the_runner) as pool:
         futures = {pool.submit(run_job, j, str(log_dir)): j for j in todo}
         for k, fut in enumerate(as_completed(futures), 1):
             job = futures[fut]
             try:
                 _, seconds = fut.result()
-                print(f"{label} [{k}/{len(todo)}] {job.name}: {seconds:.0f} s", flush=True)
+                bar.say(f"{label} [{k}/{len(todo)}] {job.name}: {seconds:.0f} s")
             except Exception as exc:  # one failed job must not stop the others
                 failed.append(job.name)
                 first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-                print(f"{label} [{k}/{len(todo)}] {job.name}: FAILED ({first}); see {log_dir}", flush=True)
+                bar.say(f"{label} [{k}/{len(todo)}] {job.name}: FAILED ({first}); see {log_dir}")
+            bar.set_description_str(f"{label} {k}/{len(todo)}", refresh=False)
+            bar.update(weight[job.name])
+            bar.refresh()
     return failed
+
+
+class _Nowhere:
+    def write(self, text: str) -> int:
+        return len(text)
+
+    def flush(self):
+        pass
+
+
+class Bar(tqdm):
+    """The progress bar of a long study (tqdm, on stderr).
+
+    On a terminal it is redrawn in place, and every `tick` seconds too, so the clock and the
+    time left move on during a long step. Anywhere else (a pipe, a log file, CI) it writes
+    one whole line each time it moves, instead of one line of carriage returns. `say`
+    prints a line to stdout above the bar; within `printing_above()`, all of stdout does."""
+
+    def __init__(self, *args, tick: float | None = 1.0, **kwargs):
+        self.live = _is_terminal(sys.stderr)
+        self._stderr = sys.stderr
+        self._shown = None
+        self._stop = threading.Event()
+        kwargs.setdefault("dynamic_ncols", True)
+        super().__init__(*args, file=self._stderr if self.live else _Nowhere(), miniters=0, leave=True, **kwargs)
+        if self.live and tick:
+            threading.Thread(target=self._tick, args=(tick,), daemon=True).start()
+
+    def _tick(self, seconds: float):
+        while not self._stop.wait(seconds):
+            self.refresh()
+
+    def display(self, msg=None, pos=None):
+        if self.live:
+            return super().display(msg, pos)
+        shown = (self.n, self.total, self.desc, self.postfix)
+        if msg is None and shown != self._shown:  # a line when the bar has moved, not for the clock
+            self._shown = shown
+            self._stderr.write(str(self) + "\n")
+            self._stderr.flush()
+        return True
+
+    def say(self, line: str, file=None):
+        """Print `line` (to stdout) above the bar."""
+        with self.get_lock():
+            if self.live:
+                self.clear(nolock=True)
+            print(line, file=file or sys.stdout, flush=True)
+            if self.live:
+                self.refresh(nolock=True)
+
+    @contextlib.contextmanager
+    def printing_above(self):
+        """Within: every line printed to stdout goes above the bar, not into it."""
+        lines = _Lines(self.say, sys.stdout)
+        with contextlib.redirect_stdout(lines):
+            yield self
+        lines.close()
+
+    def close(self):
+        self._stop.set()
+        super().close()
+
+
+class _Lines:
+    """A stdout that hands whole lines to `say` (a line written in pieces, as print does,
+    must not be split by the bar)."""
+
+    def __init__(self, say, stream):
+        self.say, self.stream, self.pending = say, stream, ""
+
+    def write(self, text: str) -> int:
+        self.pending += text
+        if "\n" in self.pending:
+            done, _, self.pending = self.pending.rpartition("\n")
+            self.say(done, file=self.stream)
+        return len(text)
+
+    def flush(self):
+        self.stream.flush()
+
+    def close(self):
+        if self.pending:
+            self.say(self.pending, file=self.stream)
+            self.pending = ""
+
+    def __getattr__(self, name):
+        return getattr(self.stream, name)
+
+
+def _is_terminal(stream) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
 
 
 def parallel_jobs(text: str) -> int:
