@@ -48,3 +48,25 @@ def test_run_all_shows_a_bar_over_its_jobs_and_keeps_the_job_lines(tmp_path, cap
     assert failed == ["broken"]
     assert out.splitlines()[0] == "demo: 3 of 4 already done"
     assert "demo 1/1 done" in err
+
+
+def test_bench_shows_a_bar_over_its_parts_with_the_figures_above_it(capsys):
+    from agents.studies import bench
+    table = bench.run(["learner"], quick=True)
+    out, err = capsys.readouterr()
+    assert set(table["section"]) == {"learner", "replay"}
+    assert "3. learner and replay" in out and "Double-DQN updates per second" in out
+    lines = err.strip().splitlines()  # not a terminal: one whole line per step
+    assert lines[0].startswith("bench 0/1 parts done |") and lines[0].endswith("? left, now: learner"), err
+    assert re.fullmatch(r"bench 1/1 parts done \|#+\| \d\d:\d\d elapsed, 00:00 left", lines[-1]), err
+    assert "updates per second" not in err and "\r" not in err
+
+
+def test_soak_shows_a_bar_over_the_episodes_it_watches(tmp_path, capsys):
+    from agents.studies.soak import soak
+    row = soak(tmp_path / "long", "tiny", 1, 4, 1, 5000)
+    err = capsys.readouterr().err
+    assert row["check"].startswith("4 episodes")
+    assert err.startswith("soak: 4 episodes:   0%|"), err
+    last = err.strip().splitlines()[-1]
+    assert re.match(r"soak: 4 episodes: 100%\|#+\| 4/4 \[\d\d:\d\d<00:00, .*ep.*, rss \d+ MiB\]$", last), err

@@ -25,6 +25,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from agents.studies.jobs import Bar
+
 ROWS: list[dict] = []
 
 
@@ -207,21 +209,32 @@ def memory(quick: bool, big: dict | None = None):
 
 
 PARTS = ("environment", "learner", "collection", "learning", "memory")
+# the order they run in: part 1's 1000-robot process is kept for --quick's memory row
+ORDER = ("environment", "learner", "memory", "collection", "learning")
 
 
 def run(parts, quick: bool) -> pd.DataFrame:
-    """The figures of `parts` (in the order that keeps part 1's 1000-robot process for
-    --quick's memory row), one row each."""
+    """The figures of `parts`, one row each; a bar on stderr counts the parts done and the
+    time left (the figures are printed above it as they come)."""
     ROWS.clear()
-    big = environment(quick) if "environment" in parts else None
-    if "learner" in parts:
-        learner(quick)
-    if "memory" in parts:
-        memory(quick, big)
-    if "collection" in parts:
-        collection(quick)
-    if "learning" in parts:
-        time_to_learn()
+    todo = [part for part in ORDER if part in parts]
+    big = None
+    bar = Bar(total=len(todo), desc="bench", smoothing=0, postfix=f"now: {todo[0]}" if todo else "",
+              bar_format="{desc} {n}/{total} parts done |{bar}| {elapsed} elapsed, {remaining} left{postfix}")
+    with bar, bar.printing_above():
+        for k, part in enumerate(todo):
+            if part == "environment":
+                big = environment(quick)
+            elif part == "learner":
+                learner(quick)
+            elif part == "memory":
+                memory(quick, big)
+            elif part == "collection":
+                collection(quick)
+            elif part == "learning":
+                time_to_learn()
+            bar.set_postfix_str(f"now: {todo[k + 1]}" if k + 1 < len(todo) else "", refresh=False)
+            bar.update(1)
     table = pd.DataFrame(ROWS)
     table.insert(0, "quick", quick)
     return table

@@ -89,7 +89,6 @@ def run_all(jobs: list[Job], parallel: int, log_dir: Path, label: str) -> list[s
                 bar.say(f"{label} [{k}/{len(todo)}] {job.name}: FAILED ({first}); see {log_dir}")
             bar.set_description_str(f"{label} {k}/{len(todo)}", refresh=False)
             bar.update(weight[job.name])
-            bar.refresh()
     return failed
 
 
@@ -106,13 +105,15 @@ class Bar(tqdm):
 
     On a terminal it is redrawn in place, and every `tick` seconds too, so the clock and the
     time left move on during a long step. Anywhere else (a pipe, a log file, CI) it writes
-    one whole line each time it moves, instead of one line of carriage returns. `say`
+    one whole line each time it moves (at most one per `log_every` seconds, and the last),
+    instead of one line of carriage returns. `say`
     prints a line to stdout above the bar; within `printing_above()`, all of stdout does."""
 
-    def __init__(self, *args, tick: float | None = 1.0, **kwargs):
+    def __init__(self, *args, tick: float | None = 1.0, log_every: float = 0.0, **kwargs):
         self.live = _is_terminal(sys.stderr)
         self._stderr = sys.stderr
         self._shown = None
+        self._log_every, self._logged_at = log_every, -float("inf")
         self._stop = threading.Event()
         kwargs.setdefault("dynamic_ncols", True)
         super().__init__(*args, file=self._stderr if self.live else _Nowhere(), miniters=0, leave=True, **kwargs)
@@ -123,12 +124,22 @@ class Bar(tqdm):
         while not self._stop.wait(seconds):
             self.refresh()
 
+    def update(self, n=1):
+        """Move on by `n` and show it now (tqdm alone may wait for its `mininterval`)."""
+        moved = super().update(n)
+        self.refresh()
+        return moved
+
     def display(self, msg=None, pos=None):
         if self.live:
             return super().display(msg, pos)
+        # a line when the bar has moved (not for the clock), at most one per `log_every`
+        # seconds but always the last
         shown = (self.n, self.total, self.desc, self.postfix)
-        if msg is None and shown != self._shown:  # a line when the bar has moved, not for the clock
-            self._shown = shown
+        now = time.monotonic()
+        due = now - self._logged_at >= self._log_every or self.n >= (self.total or float("inf"))
+        if msg is None and shown != self._shown and due:
+            self._shown, self._logged_at = shown, now
             self._stderr.write(str(self) + "\n")
             self._stderr.flush()
         return True

@@ -22,6 +22,7 @@ from pathlib import Path
 import pandas as pd
 import psutil
 
+from agents.studies.jobs import Bar
 
 
 def episodes_logged(folder: Path) -> int:
@@ -61,13 +62,22 @@ def soak(folder: Path, layout: str, robots: int, episodes: int, warmup: int, cap
     watched = psutil.Process(proc.pid)
     samples, children = [], set()
     start = time.perf_counter()
-    while proc.poll() is None:
-        try:
-            samples.append((episodes_logged(folder), watched.memory_info().rss))
-            children.update(descendants(watched))
-        except psutil.NoSuchProcess:
-            break
-        time.sleep(0.5)
+    bar = Bar(total=episodes, desc=f"soak: {episodes} episodes", unit="ep", smoothing=0, log_every=15)
+    with bar:
+        while proc.poll() is None:
+            try:
+                done, rss = episodes_logged(folder), watched.memory_info().rss
+                samples.append((done, rss))
+                children.update(descendants(watched))
+            except psutil.NoSuchProcess:
+                break
+            if done > bar.n:
+                bar.set_postfix_str(f"rss {rss / 2**20:.0f} MiB", refresh=False)
+                bar.update(done - bar.n)
+            time.sleep(0.5)
+        if samples and episodes_logged(folder) > bar.n:  # the episodes of the last half second
+            bar.set_postfix_str(f"rss {samples[-1][1] / 2**20:.0f} MiB", refresh=False)
+            bar.update(episodes_logged(folder) - bar.n)
     err = proc.stderr.read()
     if proc.returncode != 0:
         raise SystemExit(f"error: the soak training failed ({err.strip().splitlines()[-1] if err.strip() else proc.returncode})")
@@ -92,9 +102,13 @@ def crash(folder: Path, layout: str, robots: int) -> dict:
     watched = psutil.Process(proc.pid)
     children: set = set()
     start = time.perf_counter()
-    while episodes_logged(folder) < 3 and proc.poll() is None and time.perf_counter() - start < 600:
-        children.update(descendants(watched))
-        time.sleep(0.5)
+    with Bar(total=3, desc="soak: Ray run until the kill", unit="ep", smoothing=0) as bar:
+        while episodes_logged(folder) < 3 and proc.poll() is None and time.perf_counter() - start < 600:
+            children.update(descendants(watched))
+            if min(episodes_logged(folder), 3) > bar.n:
+                bar.update(min(episodes_logged(folder), 3) - bar.n)
+            time.sleep(0.5)
+        bar.update(min(episodes_logged(folder), 3) - bar.n)
     children.update(descendants(watched))
     proc.send_signal(signal.SIGKILL)
     proc.wait()
