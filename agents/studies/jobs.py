@@ -69,10 +69,9 @@ def run_all(jobs: list[Job], parallel: int, log_dir: Path, label: str) -> list[s
     if not todo:
         return failed
     ctx = multiprocessing.get_context("spawn")
-    weight = {j.name: max(float(j.cost), 1e-6) for j in todo}
     # the average pace (smoothing 0): the longest jobs run first, so the last few to end say
     # little about the ones still to come
-    bar = Bar(total=sum(weight.values()), desc=f"{label} 0/{len(todo)}", smoothing=0,
+    bar = Bar(total=sum(_weight(j) for j in todo), desc=f"{label} 0/{len(todo)}", smoothing=0,
               bar_format="{desc} done |{bar}| {percentage:3.0f}% of the work, {elapsed} elapsed, {remaining} left")
     # processes are reused from job to job (each job closes its simulation), which saves
     # importing torch and SUMO again for every one of the many short evaluations
@@ -88,8 +87,13 @@ def run_all(jobs: list[Job], parallel: int, log_dir: Path, label: str) -> list[s
                 first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
                 bar.say(f"{label} [{k}/{len(todo)}] {job.name}: FAILED ({first}); see {log_dir}")
             bar.set_description_str(f"{label} {k}/{len(todo)}", refresh=False)
-            bar.update(weight[job.name])
+            bar.update(_weight(job))
     return failed
+
+
+def _weight(job: Job) -> float:
+    """A job's share of the bar: its cost (a job of cost 0 still counts, a little)."""
+    return max(float(job.cost), 1e-6)
 
 
 class _Nowhere:
@@ -106,8 +110,8 @@ class Bar(tqdm):
     On a terminal it is redrawn in place, and every `tick` seconds too, so the clock and the
     time left move on during a long step. Anywhere else (a pipe, a log file, CI) it writes
     one whole line each time it moves (at most one per `log_every` seconds, and the last),
-    instead of one line of carriage returns. `say`
-    prints a line to stdout above the bar; within `printing_above()`, all of stdout does."""
+    instead of one line of carriage returns. `say` prints a line to stdout above the bar;
+    within `printing_above()`, all of stdout goes there."""
 
     def __init__(self, *args, tick: float | None = 1.0, log_every: float = 0.0, **kwargs):
         self.live = _is_terminal(sys.stderr)
