@@ -161,9 +161,11 @@ class Bar(tqdm):
     def printing_above(self):
         """Within: every line printed to stdout goes above the bar, not into it."""
         lines = _Lines(self.say, sys.stdout)
-        with contextlib.redirect_stdout(lines):
-            yield self
-        lines.close()
+        try:
+            with contextlib.redirect_stdout(lines):
+                yield self
+        finally:
+            lines.close()
 
     def close(self):
         self._stop.set()
