@@ -69,9 +69,13 @@ def run_all(jobs: list[Job], parallel: int, log_dir: Path, label: str) -> list[s
     if not todo:
         return failed
     ctx = multiprocessing.get_context("spawn")
-    # the average pace (smoothing 0): the longest jobs run first, so the last few to end say
-    # little about the ones still to come
-    bar = Bar(total=sum(_weight(j) for j in todo), desc=f"{label} 0/{len(todo)}", smoothing=0,
+    # each job's share of the bar: its cost plus a start-up common to all (a process, a
+    # policy, a SUMO reset), half an average job's (in a --quick run it is nearer a whole one)
+    start_up = 0.5 * sum(max(j.cost, 0.0) for j in todo) / len(todo) or 1.0
+    weight = {id(j): max(j.cost, 0.0) + start_up for j in todo}
+    # the time left at the average pace (smoothing 0): the longest jobs run first, so the
+    # last few to end say little about the ones still to come
+    bar = Bar(total=sum(weight.values()), desc=f"{label} 0/{len(todo)}", smoothing=0,
               bar_format="{desc} done |{bar}| {percentage:3.0f}% of the work, {elapsed} elapsed, {remaining} left")
     # processes are reused from job to job (each job closes its simulation), which saves
     # importing torch and SUMO again for every one of the many short evaluations
@@ -87,13 +91,8 @@ def run_all(jobs: list[Job], parallel: int, log_dir: Path, label: str) -> list[s
                 first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
                 bar.say(f"{label} [{k}/{len(todo)}] {job.name}: FAILED ({first}); see {log_dir}")
             bar.set_description_str(f"{label} {k}/{len(todo)}", refresh=False)
-            bar.update(_weight(job))
+            bar.update(weight[id(job)])
     return failed
-
-
-def _weight(job: Job) -> float:
-    """A job's share of the bar: its cost (a job of cost 0 still counts, a little)."""
-    return max(float(job.cost), 1e-6)
 
 
 class _Nowhere:
