@@ -16,7 +16,7 @@ import os
 import subprocess
 import sys
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -30,6 +30,30 @@ BUILT_DIR = Path(__file__).resolve().parent / "built"
 ROBOT_VCLASS = "custom1"
 JUNCTION_RADIUS = 0.5  # m; robots turn on the spot, cars need metres
 BUILDER_VERSION = 3    # bump when the files this module writes change, to invalidate caches
+
+
+@dataclass(frozen=True)
+class NetOptions:
+    """How the junctions are built; the defaults are the project's network. The junction
+    study (agents/studies/junctions.py) builds variants of it to measure each choice.
+
+    connections: "all": every lane of an aisle leads to every aisle ahead (same lane index).
+    turnarounds: "all": a turn round at every junction from every lane; "none": no turn rounds.
+    netconvert:  further netconvert options, as (option, value) pairs.
+    vtype:       further attributes of the robots' vType (e.g. the junction model's jm*).
+    radius:      the junctions' corner radius, m.
+    """
+    connections: str = "all"
+    turnarounds: str = "all"
+    radius: float = JUNCTION_RADIUS
+    netconvert: tuple = ()
+    vtype: tuple = ()
+
+    def stamp(self) -> str:
+        return "" if self == NetOptions() else f" {self!r}"
+
+
+DEFAULT_OPTIONS = NetOptions()
 
 
 @dataclass(frozen=True)
@@ -83,7 +107,7 @@ def _write_plain(layout: Layout, folder: Path) -> tuple[Path, Path]:
     return nodes, edges
 
 
-def _write_connections(layout: Layout, folder: Path) -> Path:
+def _write_connections(layout: Layout, folder: Path, options: NetOptions = DEFAULT_OPTIONS) -> Path:
     """Every lane of an aisle leads to every aisle at the junction ahead (same lane index).
 
     netconvert would reserve turns for particular lanes, as for cars; an AGV choosing its
@@ -100,20 +124,44 @@ def _write_connections(layout: Layout, folder: Path) -> Path:
         for mid, neighbours in out.items():
             for src in neighbours:          # incoming aisle src -> mid
                 for dst in neighbours:      # outgoing aisle mid -> dst (dst == src: turn round)
-                    for lane in range(layout.lanes):
+                    turn = _turn(src, mid, dst)
+                    if turn == "t" and options.turnarounds == "none":
+                        continue
+                    for lane in _lanes_for(turn, layout.lanes, options.connections):
                         f.write(f'  <connection from="{edge_id((src, mid))}" to="{edge_id((mid, dst))}" '
                                 f'fromLane="{lane}" toLane="{lane}"/>\n')
         f.write("</connections>\n")
     return path
 
 
-def _write_additional(layout: Layout, net, path: Path) -> None:
+def _turn(src, mid, dst) -> str:
+    """r, s, l or t (turn round) for driving src -> mid -> dst on the grid (right-hand traffic)."""
+    ax, ay = mid[0] - src[0], mid[1] - src[1]
+    bx, by = dst[0] - mid[0], dst[1] - mid[1]
+    cross, dot = ax * by - ay * bx, ax * bx + ay * by
+    return "s" if cross == 0 and dot > 0 else "t" if cross == 0 else "l" if cross > 0 else "r"
+
+
+def _lanes_for(turn: str, lanes: int, scheme: str) -> range | tuple:
+    """The lanes (index 0 = rightmost) whose connection makes `turn`. "all": every lane;
+    "lanes": straight on from every lane, right turns from the rightmost lane only, left
+    turns and turn rounds from the leftmost lane only, so no two connections of one
+    approach cross inside the junction."""
+    if scheme == "all" or lanes == 1 or turn == "s":
+        return range(lanes)
+    if scheme == "lanes":
+        return (0,) if turn == "r" else (lanes - 1,)
+    raise ValueError(f"unknown connection scheme {scheme!r}")
+
+
+def _write_additional(layout: Layout, net, path: Path, options: NetOptions = DEFAULT_OPTIONS) -> None:
     rb = layout.robot
+    extra = "".join(f' {k}="{v}"' for k, v in options.vtype)
     lines = [
         "<additional>",
         f'  <vType id="agv" vClass="{ROBOT_VCLASS}" length="{rb.length}" width="{rb.width}" '
         f'minGap="{rb.min_gap}" maxSpeed="{rb.max_speed}" accel="{rb.accel}" decel="{rb.decel}" '
-        f'emergencyDecel="{2 * rb.decel}" sigma="0" speedFactor="1" guiShape="truck" color="0,0.45,0.9"/>',
+        f'emergencyDecel="{2 * rb.decel}" sigma="0" speedFactor="1" guiShape="truck" color="0,0.45,0.9"{extra}/>',
         f'  <vType id="obstacle" vClass="{ROBOT_VCLASS}" length="1.0" width="{layout.lane_width}" '
         f'minGap="0" maxSpeed="0.01" guiShape="passenger" color="0.85,0.1,0.1"/>',
     ]
@@ -157,12 +205,12 @@ def read_net(net_file: Path, with_internal: bool = False):
 
 
 def build_network(layout: Layout | str | Path, out_dir: Path = BUILT_DIR,
-                  force: bool = False) -> BuiltNetwork:
+                  force: bool = False, options: NetOptions = DEFAULT_OPTIONS) -> BuiltNetwork:
     """Validate and build a layout (cached by its hash); raise LayoutError if it is invalid."""
     if not isinstance(layout, Layout):
         layout = load_layout(layout)
     net_file, add_file, cfg_file, stamp = built_paths(layout.name, out_dir)
-    stamp_text = f"{layout.digest} builder-{BUILDER_VERSION}"
+    stamp_text = f"{layout.digest} builder-{BUILDER_VERSION}{options.stamp()}"
     if (not force and stamp.exists() and stamp.read_text() == stamp_text
             and net_file.exists() and add_file.exists()):
         return BuiltNetwork(layout, net_file, add_file, cfg_file)
@@ -171,20 +219,21 @@ def build_network(layout: Layout | str | Path, out_dir: Path = BUILT_DIR,
     with tempfile.TemporaryDirectory(dir=out_dir, prefix=f".{layout.name}-") as tmp:
         tmp = Path(tmp)
         nodes, edges = _write_plain(layout, tmp)
-        connections = _write_connections(layout, tmp)
+        connections = _write_connections(layout, tmp, options)
         tmp_net = tmp / net_file.name
         cmd = [sumo_binary("netconvert"), "--node-files", str(nodes), "--edge-files", str(edges),
                "--connection-files", str(connections),
                "--output-file", str(tmp_net), "--offset.disable-normalization", "true",
-               "--default.junctions.radius", str(JUNCTION_RADIUS), "--junctions.corner-detail", "0",
-               "--no-warnings", "true", "--no-turnarounds", "false"]
+               "--default.junctions.radius", str(options.radius), "--junctions.corner-detail", "0",
+               "--no-warnings", "true", "--no-turnarounds", str(options.turnarounds == "none").lower()]
+        cmd += [str(x) for kv in options.netconvert for x in kv]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
             first = (proc.stderr.strip().splitlines() or ["no output"])[0]
             raise LayoutError(f"{layout.source}: netconvert failed: {first}")
         net = sumolib.net.readNet(str(tmp_net), withInternal=False)
         _check_built(layout, net)
-        _write_additional(layout, net, tmp / add_file.name)
+        _write_additional(layout, net, tmp / add_file.name, options)
         _write_config(layout, tmp / cfg_file.name)
         (tmp / stamp.name).write_text(stamp_text)
         for f in (net_file, add_file, cfg_file, stamp):  # stamp last: it marks a whole build
