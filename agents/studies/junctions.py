@@ -47,7 +47,7 @@ class Setting:
     note: str = ""
 
 
-TODAY = NetOptions(connections="all", turnarounds="all")
+TODAY = NetOptions(connections="all", turnarounds="all", radius=0.5)  # the network as built today
 SETTINGS = {s.name: s for s in [
     Setting("today", TODAY, note="today's network: every lane to every turn, same lane index, turn rounds everywhere"),
     Setting("step0.5", TODAY, step_length=0.5, note="half-second steps"),
