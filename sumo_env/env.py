@@ -41,7 +41,7 @@ from sumo_env.zones import ZONE_FEATURES, Zones
 
 __all__ = ["AGVFleetEnv", "ConfigError", "SimulationError", "OBS_FEATURES", "OBS_SIZE"]
 
-SAFETY = ("none", "shield")
+SAFETY = ("none", "shield", "sumo")  # sumo: SUMO's own right of way, no zones (for comparison)
 REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")
 OBSTACLE_MODES = ("fixed", "random")

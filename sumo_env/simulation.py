@@ -54,7 +54,8 @@ class Simulation:
         self.safety = safety
         # shield: SUMO's safe speed and its accel/decel limits; the right of way at junctions
         # is the zones' (sumo_env/zones.py), which let one robot at a time into a junction
-        self.speed_mode = 0 if safety == "none" else ZONE_SPEED_MODE
+        # ("sumo": SUMO's own right of way instead, speed mode 31, the shield before zones)
+        self.speed_mode = {"none": 0, "sumo": 31}.get(safety, ZONE_SPEED_MODE)
         self.lane_mode = 0 if safety == "none" else 2 << 8
         self.sumo = None
 

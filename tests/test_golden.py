@@ -5,8 +5,10 @@ tests/golden/ holds episodes recorded at commit 08443e2 (before the restructure 
 8 and 20 robots on `paper`, one task each and a 300-s lifelong shift. For each, the robot
 records and the task records as CSV, and a digest of every observation, mask, reward,
 termination and truncation on the way. A change that is meant to change behaviour
-rewrites them, on purpose and in its own commit (so far: the route-offset fix changed the
-observation of robots crossing a junction, and with it every digest, but no record):
+rewrites them, on purpose and in its own commit. So far: the route-offset fix changed the
+observation of robots crossing a junction, and with it every digest but no record; zone
+control (issue 14) changed the shield, and with it the tracking episodes (the planner and
+the Double-DQN run with safety "none" and are still those of 08443e2). To rewrite them:
 
     .venv/bin/python tests/test_golden.py tests/golden
 """

@@ -1,5 +1,5 @@
-"""Why robots under the shield still meet inside junctions: tracking (safety="shield",
-fixed obstacles) on network variants, with SUMO's own collision output classified.
+"""Why robots under SUMO's own right of way meet inside junctions: tracking (safety="sumo",
+the shield before zone control, fixed obstacles) on network variants, with SUMO's own collision output classified.
 
 Each setting is a network variant (networks.build.NetOptions: connections, turn rounds,
 netconvert options, vType junction-model attributes), a step length, or extra SUMO options.
@@ -15,13 +15,12 @@ the robots were on: "same approach" (both came in on the same aisle edge), "turn
 """
 from __future__ import annotations
 
-import math
 import os
 import tempfile
 import time
 import xml.etree.ElementTree as ET
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 import multiprocessing
@@ -106,7 +105,7 @@ def episode(setting: Setting, layout_file: str, robots: int, seed: int, folder: 
         plain = simulation.Simulation.args
         simulation.Simulation.args = lambda self, s: plain(self, s) + [str(a) for a in setting.sumo_args]
     out = folder / f"collisions-{os.getpid()}-{setting.name}-{robots}-{seed}.xml"
-    env = sumo_env.parallel_env(layout=layout_file, num_robots=robots, seed=0, safety="shield",
+    env = sumo_env.parallel_env(layout=layout_file, num_robots=robots, seed=0, safety="sumo",
                                 step_length=setting.step_length, collision_output=str(out))
     try:
         start = time.perf_counter()

@@ -90,7 +90,7 @@ class TrainConfig:
 
 
 CHOICES = {
-    "algo": ALGOS, "safety": ("none", "shield"), "reward": ("paper", "shaped"),
+    "algo": ALGOS, "safety": ("none", "shield", "sumo"), "reward": ("paper", "shaped"),
     "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
     "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "q_head": ("factored", "joint"),
     "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
