@@ -2,8 +2,8 @@
 
 Double-DQN (the paper's learner), DQN, DDPG or TD3 on a layout. `--workers 0` (the default)
 runs everything in this process with no Ray; `--workers N` starts a local Ray with N rollout
-workers and N replay shards; `--ray-address ADDR` joins an existing Ray cluster. The run is
-written to runs/<name>/ (see agents/training/run.py); `--resume` continues it from its checkpoint.
+workers and N replay shards, whatever other Ray runs on the machine; `--ray-address auto|HOST:PORT`
+joins an existing Ray cluster instead (README, "Scale out"). The run is written to runs/<name>/ (see agents/training/run.py); `--resume` continues it from its checkpoint.
 """
 from __future__ import annotations
 
@@ -25,7 +25,8 @@ def parse_args(argv):
     p.add_argument("--robots", type=int, help="robots per episode (default 8)")
     p.add_argument("--episodes", type=int, help="training episodes (default 200, Table 2)")
     p.add_argument("--workers", type=int, help="Ray rollout workers; 0 = no Ray, one process (default 0)")
-    p.add_argument("--ray-address", dest="ray_address", help="join this Ray cluster instead of starting one")
+    p.add_argument("--ray-address", dest="ray_address", metavar="auto|HOST:PORT",
+                   help="join this Ray cluster (with --workers N) instead of starting a local Ray")
     p.add_argument("--seed", type=int, help="run seed (default 0)")
     p.add_argument("--config", help="YAML file with any config keys (see agents/config.py)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -48,12 +49,42 @@ def build_config(args) -> TrainConfig:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
+    joined = False
     try:
-        return train(build_config(args), Path(args.out) if args.out else None, resume=args.resume,
+        cfg = build_config(args)
+        joined = _join_cluster_first(cfg, args)
+        return train(cfg, Path(args.out) if args.out else None, resume=args.resume,
                      given=frozenset(_explicit_keys(args)), quiet=args.quiet)
     except (ConfigError, EnvConfigError, LayoutError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        if joined:
+            import ray
+            ray.shutdown()
+
+
+def _join_cluster_first(cfg, args) -> bool:
+    """Join the Ray cluster the run will use before anything is written, so that an
+    unreachable address or a missing token is one line and no half-made run folder.
+    A resumed run uses the address of its own config unless --ray-address is given."""
+    address, workers = cfg.ray_address, cfg.workers
+    if args.resume and args.out and (Path(args.out) / "checkpoint.pt").exists():
+        try:
+            saved = checkpoint.load(Path(args.out) / "checkpoint.pt", need_full=True)["config"]
+        except checkpoint.CheckpointError:
+            return False  # train() says what is wrong with it
+        if args.ray_address is None:
+            address = saved.get("ray_address", "")
+        if args.workers is None and "workers" not in _explicit_keys(args):
+            workers = saved.get("workers", 0)
+    if not address:
+        return False
+    if workers == 0:
+        raise ConfigError(f"--ray-address {address} needs rollout workers to send there; add --workers N")
+    from agents.training.distributed import join_cluster
+    join_cluster(address)
+    return True
 
 
 def _explicit_keys(args) -> set:

@@ -72,6 +72,13 @@ CASES = [
     ("set-unknown-choice", ["agents.train", "--set", "replay=huge", "--out", "{out}"], "replay='huge'", "{out}"),
     ("set-impossible-combination", ["agents.train", "--set", "encoder=conv", "--out", "{out}"],
      "needs the occupancy grid", "{out}"),
+    ("ray-address-unreachable", ["agents.train", "--layout", "tiny", "--workers", "2", "--ray-address", "127.0.0.1:1",
+                                 "--out", "{out}"], "could not join the Ray cluster at 127.0.0.1:1", "{out}"),
+    ("ray-address-not-an-address", ["agents.train", "--layout", "tiny", "--workers", "2", "--ray-address",
+                                    "no-such-host.invalid:6379", "--out", "{out}"], "could not join the Ray cluster",
+     "{out}"),
+    ("ray-address-without-workers", ["agents.train", "--layout", "tiny", "--ray-address", "127.0.0.1:1", "--out",
+                                     "{out}"], "add --workers N", "{out}"),
     ("gamma-above-one", ["agents.train", "--set", "gamma=1.5", "--out", "{out}"], "gamma=1.5", "{out}"),
     # config files
     ("config-missing", ["agents.train", "--config", "{tmp}/nowhere.yaml", "--out", "{out}"], "does not exist", "{out}"),

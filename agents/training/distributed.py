@@ -22,6 +22,7 @@ from __future__ import annotations
 import os
 import sys
 from collections import deque
+from contextlib import contextmanager
 
 import numpy as np
 import ray
@@ -30,7 +31,7 @@ from ray.exceptions import RayActorError
 from agents.learners import action_spec, make_learner
 from agents.learners.replay import make_replay
 from agents.training.run import WorkerFailure, beta, exploration, validation_seeds
-from agents.training.config import make_env
+from agents.training.config import ConfigError, make_env
 from agents.training.evaluation import greedy_episodes
 from agents.training.worker import RolloutWorker
 
@@ -127,14 +128,129 @@ class Evaluator:
 
 
 def _start_ray(cfg):
+    """Join `cfg.ray_address`, or start a local Ray of our own; False if this process
+    already runs Ray (e.g. agents.train joined the cluster before writing anything)."""
     if ray.is_initialized():
         return False
     if cfg.ray_address:
-        ray.init(address=cfg.ray_address, log_to_driver=False)
+        join_cluster(cfg.ray_address)
     else:
-        ray.init(num_cpus=max(os.cpu_count() or 1, cfg.workers), include_dashboard=False,
-                 log_to_driver=False, configure_logging=False)
+        start_local_ray(cfg.workers)
     return True
+
+
+def start_local_ray(workers: int) -> None:
+    """A Ray of this run's own, whatever else is on the machine: address="local" never
+    joins a cluster started with `ray start` (nor the address file one leaves in /tmp/ray),
+    and the RAY_ADDRESS environment variable does not redirect it; `--ray-address auto`
+    is the way to join one."""
+    ray.init(address="local", num_cpus=max(os.cpu_count() or 1, workers), include_dashboard=False,
+             log_to_driver=False, configure_logging=False)
+
+
+class ClusterError(ConfigError):
+    """The Ray cluster named by --ray-address cannot be joined; the message says why and what to do."""
+
+
+CONNECT_TIMEOUT_S = 5.0
+TOKEN_FIX = ("put the head's token (its ~/.ray/auth_token, or `ray get-auth-token` there) in ~/.ray/auth_token "
+             "here, or in RAY_AUTH_TOKEN or a file named by RAY_AUTH_TOKEN_PATH")
+
+
+def _token_available() -> bool:
+    if os.environ.get("RAY_AUTH_TOKEN"):
+        return True
+    path = os.environ.get("RAY_AUTH_TOKEN_PATH") or os.path.expanduser("~/.ray/auth_token")
+    try:
+        return os.path.getsize(path) > 0
+    except OSError:
+        return False
+
+
+def _use_token_auth() -> None:
+    """Send the token from now on (Ray only does this by itself for a cluster it finds with
+    address "auto", not for an explicit HOST:PORT)."""
+    os.environ["RAY_AUTH_MODE"] = "token"
+    from ray._raylet import Config
+    Config.initialize("")
+
+
+def _resolve(address: str) -> str:
+    """HOST:PORT of `address` ("auto": RAY_ADDRESS, else the cluster `ray start` started on this machine)."""
+    from ray._private import services
+    try:
+        resolved = services.canonicalize_bootstrap_address(address)
+    except ConnectionError:
+        raise ClusterError(f"could not join the Ray cluster at {address} (no running cluster found on this "
+                           "machine); start one with `ray start --head --port 6379`, or give --ray-address "
+                           "HOST:PORT") from None
+    except Exception as exc:
+        raise ClusterError(f"could not join the Ray cluster at {address} ({exc}); give --ray-address auto "
+                           "or HOST:PORT, the head's address as `ray start --head` prints it") from None
+    if not resolved:
+        raise ClusterError(f"could not join the Ray cluster at {address} (not an address); give --ray-address "
+                           "auto or HOST:PORT")
+    return resolved
+
+
+@contextmanager
+def _quiet_stderr():
+    """Ray's C++ client logs every failed attempt to fd 2; the probe's failures become one ClusterError."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+def _probe(address: str, shown: str) -> None:
+    """Reach the cluster's GCS within a few seconds, with the token if it wants one."""
+    import socket
+    from ray._raylet import InnerGcsClient
+    from ray.exceptions import AuthenticationError
+    host, _, port = address.rpartition(":")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT_S).close()
+    except (OSError, ValueError) as exc:
+        reason = "timed out" if isinstance(exc, TimeoutError) else (getattr(exc, "strerror", None) or str(exc))
+        raise ClusterError(f"could not join the Ray cluster at {shown} ({reason}); check the address and "
+                           "that the head runs (`ray start --head --port PORT` prints it), and that this "
+                           "machine can reach that port") from None
+    for attempt in range(2):
+        try:
+            with _quiet_stderr():
+                InnerGcsClient.standalone(address, None, int(CONNECT_TIMEOUT_S * 1000))
+            return
+        except AuthenticationError:
+            if attempt == 0 and not os.environ.get("RAY_AUTH_MODE") and _token_available():
+                _use_token_auth()
+                continue
+            why = ("the cluster refused the token" if os.environ.get("RAY_AUTH_MODE") == "token"
+                   and _token_available() else "the cluster wants a token and none was found")
+            raise ClusterError(f"could not join the Ray cluster at {shown} ({why}); {TOKEN_FIX}") from None
+        except Exception as exc:
+            raise ClusterError(f"could not join the Ray cluster at {shown} ({type(exc).__name__}: "
+                               f"{str(exc).splitlines()[0] if str(exc) else 'no answer'}); is that the port "
+                               "of a Ray head (`ray start --head --port PORT`)?") from None
+
+
+def join_cluster(address: str) -> None:
+    """Join the cluster at `address` ("auto" or HOST:PORT), or raise ClusterError, a
+    one-line reason and fix, within about 20 s (Ray by itself retries for minutes and
+    fails with a traceback)."""
+    resolved = _resolve(address)
+    shown = address if address == resolved else f"{address} ({resolved})"
+    _probe(resolved, shown)
+    try:
+        ray.init(address=resolved, log_to_driver=False, configure_logging=False)
+    except Exception as exc:
+        raise ClusterError(f"could not join the Ray cluster at {shown} ({type(exc).__name__}: "
+                           f"{str(exc).splitlines()[0] if str(exc) else ''}); check that every node runs the "
+                           "same Ray version as this machine") from None
 
 
 def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
