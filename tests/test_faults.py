@@ -1,4 +1,4 @@
-"""What a machine can do to a run: a SIGKILLed Ray rollout worker, an error inside SUMO, a
+"""What a machine can do to a run: a SIGKILLed Ray rollout worker or replay shard, an error inside SUMO, a
 SIGKILLed trainer; and what a run must be: deterministic, with collisions counted as SUMO
 counts them."""
 import signal
@@ -63,6 +63,42 @@ def test_sigkilled_rollout_worker_is_replaced_and_no_episode_is_lost_or_doubled(
     assert list(metrics["episode"]) == list(range(1, 9))
     assert not metrics.duplicated(["worker", "seed"]).any()  # no episode recorded twice
     assert checkpoint.load(out / "checkpoint.pt")["progress"]["worker_restarts"] == 1
+
+
+def test_sigkilled_replay_shard_is_replaced_and_its_transitions_are_counted_as_lost(tmp_path):
+    out = tmp_path / "shard"
+    proc = subprocess.Popen(train_command(out, "--episodes", "8", "--workers", "2", "--set", "eval_every=0",
+                                          "--set", "learning_starts=100", "--set", "collect_steps=50"),
+                            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        wait_for(lambda: episodes_logged(out) >= 2, 300, "two episodes")
+        # the trainer's own shards: ray::ReplayShard processes of its local Ray
+        trainer = psutil.Process(proc.pid)
+        shards = [p for p in psutil.process_iter(["cmdline"])
+                  if any("ray::ReplayShard" in part for part in (p.info["cmdline"] or []))
+                  and trainer in _ancestors(p)]
+        assert shards, "no Ray replay shard process found"
+        shards[0].send_signal(signal.SIGKILL)
+        _, stderr = proc.communicate(timeout=600)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, stderr
+    assert "replay shard" in stderr and "starting an empty replacement" in stderr
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert list(metrics["episode"]) == list(range(1, 9))
+    assert not metrics.duplicated(["worker", "seed"]).any()
+    assert metrics["replay_lost"].iloc[0] == 0 and metrics["replay_lost"].is_monotonic_increasing
+    progress = checkpoint.load(out / "checkpoint.pt")["progress"]
+    assert progress["replay_lost"] > 0 and progress["worker_restarts"] == 0
+    assert metrics["replay_lost"].iloc[-1] <= progress["replay_lost"]
+
+
+def _ancestors(process: psutil.Process) -> list:
+    try:
+        return process.parents()
+    except psutil.NoSuchProcess:
+        return []
 
 
 def test_sumo_error_mid_episode_is_a_failed_episode_and_the_worker_goes_on(monkeypatch):

@@ -14,14 +14,15 @@
 4. model capacity: the networks of agents/learners/networks.py.
 
 The algorithm is the same object as in the one-process runner: only where its inputs come
-from changes. `--ray-address` joins an existing cluster (every node needs this package
-installed); otherwise a local Ray is started and shut down at the end.
+from changes. `--ray-address auto|HOST:PORT` joins an existing cluster (`join_cluster`; every
+node needs this package installed); otherwise the run starts a local Ray of its own, never
+an existing one, and shuts it down at the end. A dead rollout worker or replay shard is
+replaced and the run goes on (a dead shard's transitions are lost: `replay_lost`).
 """
 from __future__ import annotations
 
 import os
 import sys
-from collections import deque
 from contextlib import contextmanager
 
 import numpy as np
@@ -36,7 +37,7 @@ from agents.training.evaluation import greedy_episodes
 from agents.training.worker import RolloutWorker
 
 PREFETCH = 4  # sample requests in flight
-MAX_RESTARTS = 3  # replacements of one worker in a row (without a finished episode) before giving up
+MAX_RESTARTS = 3  # replacements of one worker (without a finished episode) or shard (without a sample) in a row
 
 
 @ray.remote(num_cpus=0)
@@ -94,6 +95,10 @@ class RemoteWorker:
 
     def pid(self) -> int:
         return os.getpid()
+
+    def set_shard(self, shard):
+        """Write to `shard` from the next collect on (the old one died)."""
+        self.shard = shard
 
     def collect(self, steps: int, explore: float, episodes_started: int | None = None) -> dict:
         if episodes_started is not None:
@@ -261,9 +266,13 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
     spec = action_spec(cfg.algo)
     rng = np.random.default_rng([cfg.seed, 99])
     try:
-        shards = [ReplayShard.remote(max(1, cfg.replay_capacity // n_shards), obs_size, spec,
-                                     cfg.replay == "prioritized", cfg.alpha, cfg.seed * 1000 + s)
-                  for s in range(n_shards)]
+        def new_shard(s: int):
+            return ReplayShard.remote(max(1, cfg.replay_capacity // n_shards), obs_size, spec,
+                                      cfg.replay == "prioritized", cfg.alpha, cfg.seed * 1000 + s)
+
+        shards = [new_shard(s) for s in range(n_shards)]
+        shard_generation = [0] * n_shards  # how many times each shard was replaced
+        shard_restarts_in_a_row = [0] * n_shards
         params = ParameterServer.remote()
         version = 0
         params.publish.remote(learner.policy_state(), version)
@@ -285,6 +294,26 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
             workers[i] = RemoteWorker.remote(cfg, i, shards[i % n_shards], params)
             submit(i, first=True)
 
+        def replace_shard(s: int, exc: Exception):
+            """A replay shard died: start an empty one in its place; what it held is lost,
+            counted in `replay_lost`. Its workers write to the new one from their next
+            collect on; what a collect already under way sends to the dead one is lost too."""
+            shard_restarts_in_a_row[s] += 1
+            if shard_restarts_in_a_row[s] > MAX_RESTARTS:
+                raise WorkerFailure(f"replay shard {s} died {MAX_RESTARTS + 1} times in a row "
+                                    f"({type(exc).__name__}); check memory (replay_capacity) and the Ray logs "
+                                    "in /tmp/ray") from None
+            lost = int(shard_size[s])
+            p.replay_lost += lost
+            print(f"\nreplay shard {s} died ({type(exc).__name__}); starting an empty replacement, "
+                  f"{lost} transitions lost ({p.replay_lost} so far)", file=sys.stderr, flush=True)
+            shards[s] = new_shard(s)
+            shard_generation[s] += 1
+            shard_size[s] = 0
+            for i in range(s, n_workers, n_shards):
+                workers[i].set_shard.remote(shards[s])
+            in_flight[:] = [(t, r) for t, r in in_flight if t != s]
+
         def evaluate(weights):
             nonlocal evaluator
             for attempt in range(2):
@@ -300,19 +329,23 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
             start = p.episodes_started.get(str(i), 0) if first else None
             ref = workers[i].collect.remote(cfg.collect_steps, exploration(cfg, i, n_workers, p.episodes), start)
             pending[ref] = i
+            generation_at[ref] = shard_generation[i % n_shards]
 
         pending: dict = {}
+        generation_at: dict = {}  # collect -> the generation of its shard when it was sent
+        in_flight: list = []
         for i in range(n_workers):
             submit(i, first=True)
-        in_flight: deque = deque()
         owed = 0.0
         published_at = 0
         stop = False
         while p.episodes < cfg.episodes and not stop:
-            can_learn = p.transitions >= max(cfg.learning_starts, cfg.batch_size) and owed >= 1
+            can_learn = (p.transitions >= max(cfg.learning_starts, cfg.batch_size) and owed >= 1
+                         and shard_size.sum() > 0)
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=0 if can_learn else 1.0)
             for ref in ready:
                 i = pending.pop(ref)
+                generation = generation_at.pop(ref)
                 try:
                     result = ray.get(ref)
                 except RayActorError as exc:
@@ -324,7 +357,10 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
                 key = str(i)
                 p.transitions_by_worker[key] = p.transitions_by_worker.get(key, 0) + n
                 p.episodes_started[key] = result["episodes_started"]
-                shard_size[i % n_shards] += n
+                if generation == shard_generation[i % n_shards]:
+                    shard_size[i % n_shards] += n
+                else:  # written to a shard that has died since
+                    p.replay_lost += n
                 if p.transitions >= max(cfg.learning_starts, cfg.batch_size):
                     owed += result["steps"] * cfg.updates_per_step
                 if learner.updates > published_at:
@@ -349,18 +385,29 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
             while len(in_flight) < PREFETCH:
                 s = int(rng.choice(n_shards, p=shard_size / shard_size.sum()))
                 in_flight.append((s, shards[s].sample.remote(cfg.batch_size, beta(cfg, p.episodes))))
-            s, ref = in_flight.popleft()
-            batch = ray.get(ref)
+            s, ref = in_flight.pop(0)
+            try:
+                batch = ray.get(ref)
+            except RayActorError as exc:
+                replace_shard(s, exc)
+                continue
             if batch is None:  # that shard is still filling
                 continue
+            shard_restarts_in_a_row[s] = 0
             batch = {k: np.array(v) for k, v in batch.items()}  # Ray hands out read-only arrays
             info = learner.update(batch)
             shards[s].update_priorities.remote(batch["index"], info["td_error"])
             run.learner_step(info)
             owed -= 1
         # what the shards actually hold, per worker (the learner sampled from these)
-        p.replay_by_worker = {str(w): n for stats in ray.get([s.stats.remote() for s in shards])
-                              for w, n in stats["by_worker"].items()}
+        p.replay_by_worker = {}
+        for s, ref in enumerate([shard.stats.remote() for shard in shards]):
+            try:
+                stats = ray.get(ref)
+            except RayActorError:  # died since the learner last sampled from it
+                p.replay_lost += int(shard_size[s])
+                continue
+            p.replay_by_worker.update({str(w): n for w, n in stats["by_worker"].items()})
         if p.episodes >= cfg.episodes:
             run.save(learner, obs_size)
     finally:

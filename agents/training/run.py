@@ -30,7 +30,8 @@ from analysis.episodes import write_csv_atomic
 
 METRIC_COLUMNS = ["episode", "worker", "seed", "explore", "sim_steps", "robots", "success_rate", "collisions",
                   "timeouts", "completion_time", "fleet_completion_time", "idle_time", "reward_per_step",
-                  "robot_steps", "transitions", "updates", "loss", "q_mean", "wall_time", "transitions_per_s", "stranded", "error"]
+                  "robot_steps", "transitions", "updates", "loss", "q_mean", "wall_time", "transitions_per_s", "stranded", "error",
+                  "replay_lost"]
 EVAL_COLUMNS = ["episode", "transitions", "updates", "wall_time", "eval_episodes", "success_rate", "collisions",
                 "timeouts", "completion_time", "idle_time", "reward_per_step"]
 EVAL_EPISODE_COLUMNS = ["episode", "seed", "robots", "success_rate", "collisions", "timeouts", "completion_time",
@@ -54,6 +55,7 @@ class Progress:
     replay_by_worker: dict = field(default_factory=dict)     # Ray: transitions in the shards, per worker
     best_eval: list = field(default_factory=list)           # [success, reward, episode] of best_policy.pt
     worker_restarts: int = 0                                # Ray rollout workers replaced after dying
+    replay_lost: int = 0                                    # Ray: transitions lost with dead replay shards
 
 
 def exploration(cfg, worker: int, n_workers: int, episodes_done: int) -> float:
@@ -141,7 +143,7 @@ class Run:
         wall = self.wall_time
         row = {"episode": p.episodes, **summary, "transitions": p.transitions, "updates": p.updates,
                "loss": _finite(self.losses), "q_mean": _finite(self.qs), "wall_time": round(wall, 3),
-               "transitions_per_s": p.transitions / max(wall, 1e-9)}
+               "transitions_per_s": p.transitions / max(wall, 1e-9), "replay_lost": p.replay_lost}
         self.losses, self.qs = [], []
         _append_row(self.metrics_path, METRIC_COLUMNS, row)
         self.recent = (self.recent + [row])[-10:]
