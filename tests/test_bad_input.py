@@ -77,6 +77,8 @@ CASES = [
     ("ray-address-not-an-address", ["agents.train", "--layout", "tiny", "--workers", "2", "--ray-address",
                                     "no-such-host.invalid:6379", "--out", "{out}"], "could not join the Ray cluster",
      "{out}"),
+    ("ray-address-not-host-port", ["agents.train", "--layout", "tiny", "--workers", "2", "--ray-address", "127.0.0.1",
+                                   "--out", "{out}"], "(not HOST:PORT)", "{out}"),
     ("ray-address-without-workers", ["agents.train", "--layout", "tiny", "--ray-address", "127.0.0.1:1", "--out",
                                      "{out}"], "add --workers N", "{out}"),
     ("gamma-above-one", ["agents.train", "--set", "gamma=1.5", "--out", "{out}"], "gamma=1.5", "{out}"),

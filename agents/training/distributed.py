@@ -181,20 +181,30 @@ def _use_token_auth() -> None:
 
 
 def _resolve(address: str) -> str:
-    """HOST:PORT of `address` ("auto": RAY_ADDRESS, else the cluster `ray start` started on this machine)."""
+    """HOST:PORT of `address`. "auto" is RAY_ADDRESS, else the head `ray start` started on
+    this machine (its address file in /tmp/ray, or $RAY_TMPDIR/ray); never, as Ray's own
+    "auto" would, whichever Ray process happens to run here (another run's private one)."""
     from ray._private import services
+    given = address
+    if address == "auto":
+        address = os.environ.get("RAY_ADDRESS") or services.find_bootstrap_address(None)
+        if not address:
+            raise ClusterError("could not join the Ray cluster at auto (no head started with `ray start` on "
+                               "this machine, and RAY_ADDRESS is not set); start one with `ray start --head "
+                               "--port 6379`, or give --ray-address HOST:PORT")
+    host, _, port = address.rpartition(":")
+    if not host or not port.isdigit() or not 0 < int(port) < 65536 or "://" in address:
+        raise ClusterError(f"could not join the Ray cluster at {given} (not HOST:PORT); give --ray-address auto "
+                           "or HOST:PORT, the head's address as `ray start --head` prints it")
     try:
         resolved = services.canonicalize_bootstrap_address(address)
-    except ConnectionError:
-        raise ClusterError(f"could not join the Ray cluster at {address} (no running cluster found on this "
-                           "machine); start one with `ray start --head --port 6379`, or give --ray-address "
-                           "HOST:PORT") from None
     except Exception as exc:
-        raise ClusterError(f"could not join the Ray cluster at {address} ({exc}); give --ray-address auto "
-                           "or HOST:PORT, the head's address as `ray start --head` prints it") from None
+        resolved, reason = None, str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    else:
+        reason = "not HOST:PORT"
     if not resolved:
-        raise ClusterError(f"could not join the Ray cluster at {address} (not an address); give --ray-address "
-                           "auto or HOST:PORT")
+        raise ClusterError(f"could not join the Ray cluster at {given} ({reason}); give --ray-address auto or "
+                           "HOST:PORT, the head's address as `ray start --head` prints it")
     return resolved
 
 
