@@ -48,9 +48,12 @@ def test_sigkilled_rollout_worker_is_replaced_and_no_episode_is_lost_or_doubled(
                             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         wait_for(lambda: episodes_logged(out) >= 2, 300, "two episodes")
-        # Ray names its actor processes ray::<Class>; they descend from the trainer's local Ray
+        # Ray names its actor processes ray::<Class>; this trainer's descend from its local Ray
+        # (other runs on the machine, e.g. tests in parallel, have their own: leave those alone)
+        trainer = psutil.Process(proc.pid)
         workers = [p for p in psutil.process_iter(["cmdline"])
-                   if any("ray::RemoteWorker" in part for part in (p.info["cmdline"] or []))]
+                   if any("ray::RemoteWorker" in part for part in (p.info["cmdline"] or []))
+                   and trainer in _ancestors(p)]
         assert workers, "no Ray rollout worker process found"
         workers[0].send_signal(signal.SIGKILL)
         _, stderr = proc.communicate(timeout=600)
