@@ -24,7 +24,7 @@ from networks.cli import ArgumentParser
 def step_table(args) -> int:
     print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} {'ratio':>6}")
     for n in args.robots:
-        r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety)
+        r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety, args.backend)
         print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
               f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f}")
     if args.profile:
@@ -44,7 +44,8 @@ def main(argv=None) -> int:
     step.add_argument("--layout", default="paper")
     step.add_argument("--steps", type=int, default=200)
     step.add_argument("--seed", type=int, default=0)
-    step.add_argument("--safety", default="shield", choices=["none", "shield"])
+    step.add_argument("--safety", default="shield", choices=["none", "shield", "sumo"])
+    step.add_argument("--backend", default="auto", choices=["auto", "libsumo", "traci"])
     step.add_argument("--profile", action="store_true", help="also print cProfile's hottest functions of env.step")
     args = p.parse_args(argv)
     if args.robots:

@@ -24,6 +24,8 @@ import os
 import numpy as np
 from gymnasium import spaces
 from libsumo import FatalTraCIError, TraCIException
+from traci.exceptions import FatalTraCIError as TraciFatalError
+from traci.exceptions import TraCIException as TraciException
 from pettingzoo import ParallelEnv
 
 from networks.build import build_network
@@ -35,12 +37,13 @@ from sumo_env.floor import Floor, Routes
 from sumo_env.observation import OBS_FEATURES, OBS_SIZE, Observer
 from sumo_env.records import Records
 from sumo_env.rewards import RewardLedger
-from sumo_env.simulation import Simulation, SimulationError, empty_state, simulation_error
+from sumo_env.simulation import BACKENDS, Simulation, SimulationError, empty_state, simulation_error
 from sumo_env.tasks import ALLOCATORS
 from sumo_env.zones import ZONE_FEATURES, Zones
 
 __all__ = ["AGVFleetEnv", "ConfigError", "SimulationError", "OBS_FEATURES", "OBS_SIZE"]
 
+SUMO_ERRORS = (TraCIException, FatalTraCIError, TraciException, TraciFatalError)  # libsumo's and TraCI's
 SAFETY = ("none", "shield", "sumo")  # sumo: SUMO's own right of way, no zones (for comparison)
 REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")
@@ -70,12 +73,14 @@ class AGVFleetEnv(ParallelEnv):
                  action_type="discrete", allocator="optimal", obstacles="fixed", step_length=1.0,
                  sensor_range=10.0, deadline_factor=2.0, deadline_slack=60.0, max_time=None,
                  record_paths=False, collision_output=None, render_mode=None,
-                 occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None):
+                 occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
+                 backend="auto"):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
         self.allocator = _choice("allocator", allocator, ALLOCATORS)
         self.obstacle_mode = _choice("obstacles", obstacles, OBSTACLE_MODES)
+        self.backend = _choice("backend", backend, BACKENDS)
         if render_mode is not None:
             _choice("render_mode", render_mode, RENDER_MODES)
         if render_mode == "human" and not os.environ.get("DISPLAY"):
@@ -143,7 +148,8 @@ class AGVFleetEnv(ParallelEnv):
             mask_key: spaces.Box(0, 1, shape=(mask_size,), dtype=np.int8),
         })
         self._act_space = act.discrete_space() if action_type == "discrete" else act.continuous_space()
-        self._simulation = Simulation(self.floor, self.step_length, self.safety, render_mode, collision_output)
+        self._simulation = Simulation(self.floor, self.step_length, self.safety, render_mode, collision_output,
+                                      self.backend)
         self._renderer = None
         self.fleet = None
         self._zones = None
@@ -211,7 +217,7 @@ class AGVFleetEnv(ParallelEnv):
     def reset(self, seed=None, options=None):
         try:
             return self._reset(seed, options)
-        except (TraCIException, FatalTraCIError) as exc:
+        except SUMO_ERRORS as exc:
             raise simulation_error("while starting an episode", exc) from exc
 
     def _reset(self, seed, options):
@@ -264,7 +270,7 @@ class AGVFleetEnv(ParallelEnv):
     def step(self, actions):
         try:
             return self._step(actions)
-        except (TraCIException, FatalTraCIError) as exc:
+        except SUMO_ERRORS as exc:
             raise simulation_error(f"at t={self.time:.1f} s", exc) from exc
 
     def _step(self, actions):

@@ -2,9 +2,15 @@
 through traci), adding the robots and the parked obstacles, setting routes, and reading the
 robots' subscribed state into arrays once a step.
 
-libsumo runs one simulation per process, so at most one `Simulation` may be live at a time.
+libsumo runs one simulation per process. The first environment of a process gets it; any
+further one (backend "auto") runs its own SUMO through TraCI under a label of its own, a
+little slower, with the same results for the same seed. sumo-gui always runs through TraCI.
 """
 from __future__ import annotations
+
+import contextlib
+import io
+import subprocess
 
 import numpy as np
 from libsumo import constants as tc
@@ -16,7 +22,8 @@ from sumo_env.zones import SPEED_MODE as ZONE_SPEED_MODE
 SUBSCRIBED = [tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION, tc.VAR_LANE_INDEX,
               tc.VAR_ROAD_ID, tc.VAR_LANEPOSITION, tc.VAR_ROUTE_INDEX, tc.VAR_DISTANCE]
 
-_active = None  # the Simulation that holds this process's libsumo
+BACKENDS = ("auto", "libsumo", "traci")
+_libsumo_owner = None  # the Simulation that holds this process's libsumo (it runs one at a time)
 
 
 class SimulationError(RuntimeError):
@@ -48,8 +55,9 @@ class Simulation:
     distance on aisles and makes lane changes only where they are safe (lane-change mode
     512), and the zones decide who enters a junction."""
 
-    def __init__(self, floor, step_length: float, safety: str, render_mode=None, collision_output=None):
-        self.floor, self.step_length = floor, step_length
+    def __init__(self, floor, step_length: float, safety: str, render_mode=None, collision_output=None,
+                 backend: str = "auto"):
+        self.floor, self.step_length, self.backend = floor, step_length, backend
         self.render_mode, self.collision_output = render_mode, collision_output
         self.safety = safety
         # shield: SUMO's safe speed and its accel/decel limits; the right of way at junctions
@@ -73,35 +81,38 @@ class Simulation:
 
     def start(self, seed: int):
         """Start SUMO, or reload it with a new seed if this simulation already runs."""
-        global _active
-        if _active is not None and _active is not self and _active.sumo is not None:
-            raise RuntimeError("libsumo runs one simulation per process: close the other "
-                               "environment first, or run each environment in its own process")
-        if self.render_mode == "human":
-            import traci as sim
-            if self.sumo is not None:
-                sim.load(self.args(seed) + ["--start", "--quit-on-end"])
-            else:
-                sim.start([sumo_binary("sumo-gui")] + self.args(seed) + ["--start", "--quit-on-end"])
-        else:
-            import libsumo as sim
-            if self.sumo is not None:
-                sim.load(self.args(seed))
-            else:
-                sim.start([sumo_binary("sumo")] + self.args(seed))
-        self.sumo = sim
-        _active = self
+        global _libsumo_owner
+        human = self.render_mode == "human"
+        extra = ["--start", "--quit-on-end"] if human else []
+        if self.sumo is not None:
+            self.sumo.load(self.args(seed) + extra)
+            return
+        taken = _libsumo_owner is not None and _libsumo_owner is not self
+        if human or self.backend == "traci" or (self.backend == "auto" and taken):
+            import traci
+            label = f"agv-fleet-{id(self)}"
+            with contextlib.redirect_stdout(io.StringIO()):  # TraCI's "Retrying in 1 seconds" while SUMO starts
+                traci.start([sumo_binary("sumo-gui" if human else "sumo")] + self.args(seed) + extra, label=label,
+                            stdout=subprocess.DEVNULL)
+            self.sumo = traci.getConnection(label)
+            return
+        if taken:
+            raise RuntimeError("libsumo runs one simulation per process and another environment holds it: "
+                               "use backend='auto' or 'traci' for this one, or close the other first")
+        import libsumo
+        libsumo.start([sumo_binary("sumo")] + self.args(seed))
+        self.sumo, _libsumo_owner = libsumo, self
 
     def close(self):
-        global _active
+        global _libsumo_owner
         if self.sumo is not None:
             try:
                 self.sumo.close()
             except Exception:
                 pass
             self.sumo = None
-        if _active is self:
-            _active = None
+        if _libsumo_owner is self:
+            _libsumo_owner = None
 
     # ------------------------------------------------------------------ vehicles and routes
     def add_vehicles(self, robots, starts, obstacles, first_path):

@@ -44,10 +44,10 @@ def in_subprocess(code: str) -> dict:
 
 
 # ---------------------------------------------------------------------------- 1-2 environment
-def measured(layout: str, robots: int, steps: int, safety: str = "shield") -> dict:
+def measured(layout: str, robots: int, steps: int, safety: str = "shield", backend: str = "auto") -> dict:
     """env_bench.measure in a fresh process, with that process's peak RSS."""
     return in_subprocess(f"import json, resource; from agents.studies.env_bench import measure; "
-                         f"r = measure({layout!r}, {robots}, {steps}, safety={safety!r}); "
+                         f"r = measure({layout!r}, {robots}, {steps}, safety={safety!r}, backend={backend!r}); "
                          f"r['rss_mib'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024; "
                          f"print(json.dumps(r))")
 
@@ -79,6 +79,13 @@ def environment(quick: bool) -> dict:
            layout="paper", robots=160, steps=none["steps"], safety="none")
     record("overhead", "paper 160 robots: shield step / none step", shield / none["env_step_ms"], "x", "<= 1.15",
            cmd, layout="paper", robots=160, steps=none["steps"])
+    # a second environment in one process runs through TraCI: what its step costs
+    traci = measured("paper", 160, steps, backend="traci")
+    cmd = f"python -m agents.bench --robots 160 --steps {steps} --backend traci"
+    record("overhead", "paper 160 robots: env step through TraCI", traci["env_step_ms"], "ms", "", cmd,
+           layout="paper", robots=160, steps=traci["steps"], backend="traci")
+    record("overhead", "paper 160 robots: TraCI step / libsumo step", traci["env_step_ms"] / shield, "x", "",
+           cmd, layout="paper", robots=160, steps=traci["steps"])
     print("2. scaling on large")
     counts = [20, 80, 320, 1000] if quick else [20, 40, 80, 160, 320, 640, 1000]
     times = []

@@ -77,8 +77,9 @@ def time_bare(env, steps: int, seed: int) -> float:
     return (time.perf_counter() - t) / steps
 
 
-def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "shield") -> dict:
-    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety)
+def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "shield",
+            backend: str = "auto") -> dict:
+    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety, backend=backend)
     try:
         t = time.perf_counter()
         env.reset(seed=seed)
