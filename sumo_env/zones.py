@@ -99,6 +99,9 @@ class Zones:
                 self.holder[self.held[i]] = -1
                 self.held[i] = self.approach[i] = self.exit[i] = -1
 
+        # a detour's lock holds only on the aisle it was given on
+        self.detour_edge[(self.detour_edge >= 0) & (edge != self.detour_edge)] = -1
+
         # who is near the junction ahead of it, on an aisle
         idx = live[moving & ~internal[live]]
         dist = fl.length[edge[idx]] - pos[idx]
