@@ -41,58 +41,45 @@ def episodes_logged(out: Path) -> int:
     return max(0, len(path.read_text().splitlines()) - 1) if path.exists() else 0
 
 
-def test_sigkilled_rollout_worker_is_replaced_and_no_episode_is_lost_or_doubled(tmp_path):
-    out = tmp_path / "ray"
+def train_and_kill(out: Path, actor: str) -> tuple[int, str, pd.DataFrame]:
+    """A 2-worker Ray training of 8 episodes in which, after two episodes, one of its own
+    `ray::<actor>` processes is SIGKILLed (other runs' Ray processes are left alone);
+    returns the exit code, stderr and the run's metrics."""
     proc = subprocess.Popen(train_command(out, "--episodes", "8", "--workers", "2", "--set", "eval_every=0",
                                           "--set", "learning_starts=100", "--set", "collect_steps=50"),
                             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         wait_for(lambda: episodes_logged(out) >= 2, 300, "two episodes")
-        # Ray names its actor processes ray::<Class>; this trainer's descend from its local Ray
-        # (other runs on the machine, e.g. tests in parallel, have their own: leave those alone)
         trainer = psutil.Process(proc.pid)
-        workers = [p for p in psutil.process_iter(["cmdline"])
-                   if any("ray::RemoteWorker" in part for part in (p.info["cmdline"] or []))
+        victims = [p for p in psutil.process_iter(["cmdline"])
+                   if any(f"ray::{actor}" in part for part in (p.info["cmdline"] or []))
                    and trainer in _ancestors(p)]
-        assert workers, "no Ray rollout worker process found"
-        workers[0].send_signal(signal.SIGKILL)
+        assert victims, f"no Ray {actor} process found"
+        victims[0].send_signal(signal.SIGKILL)
         _, stderr = proc.communicate(timeout=600)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 0, stderr
+    return proc.returncode, stderr, pd.read_csv(out / "metrics.csv")
+
+
+def test_sigkilled_rollout_worker_is_replaced_and_no_episode_is_lost_or_doubled(tmp_path):
+    code, stderr, metrics = train_and_kill(tmp_path / "ray", "RemoteWorker")
+    assert code == 0, stderr
     assert "starting a replacement" in stderr
-    metrics = pd.read_csv(out / "metrics.csv")
     assert list(metrics["episode"]) == list(range(1, 9))
     assert not metrics.duplicated(["worker", "seed"]).any()  # no episode recorded twice
-    assert checkpoint.load(out / "checkpoint.pt")["progress"]["worker_restarts"] == 1
+    assert checkpoint.load(tmp_path / "ray" / "checkpoint.pt")["progress"]["worker_restarts"] == 1
 
 
 def test_sigkilled_replay_shard_is_replaced_and_its_transitions_are_counted_as_lost(tmp_path):
-    out = tmp_path / "shard"
-    proc = subprocess.Popen(train_command(out, "--episodes", "8", "--workers", "2", "--set", "eval_every=0",
-                                          "--set", "learning_starts=100", "--set", "collect_steps=50"),
-                            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        wait_for(lambda: episodes_logged(out) >= 2, 300, "two episodes")
-        # the trainer's own shards: ray::ReplayShard processes of its local Ray
-        trainer = psutil.Process(proc.pid)
-        shards = [p for p in psutil.process_iter(["cmdline"])
-                  if any("ray::ReplayShard" in part for part in (p.info["cmdline"] or []))
-                  and trainer in _ancestors(p)]
-        assert shards, "no Ray replay shard process found"
-        shards[0].send_signal(signal.SIGKILL)
-        _, stderr = proc.communicate(timeout=600)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 0, stderr
+    code, stderr, metrics = train_and_kill(tmp_path / "shard", "ReplayShard")
+    assert code == 0, stderr
     assert "replay shard" in stderr and "starting an empty replacement" in stderr
-    metrics = pd.read_csv(out / "metrics.csv")
     assert list(metrics["episode"]) == list(range(1, 9))
     assert not metrics.duplicated(["worker", "seed"]).any()
     assert metrics["replay_lost"].iloc[0] == 0 and metrics["replay_lost"].is_monotonic_increasing
-    progress = checkpoint.load(out / "checkpoint.pt")["progress"]
+    progress = checkpoint.load(tmp_path / "shard" / "checkpoint.pt")["progress"]
     assert progress["replay_lost"] > 0 and progress["worker_restarts"] == 0
     assert metrics["replay_lost"].iloc[-1] <= progress["replay_lost"]
 
