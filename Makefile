@@ -13,7 +13,7 @@ EPISODES ?=
 ARGS   ?=
 PRETRAINED_RUN := runs/pretrained-ddqn-paper
 
-.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak animate compare shield
+.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak animate compare shield gui
 
 setup: $(STAMP)
 
@@ -55,6 +55,11 @@ compare: $(STAMP)
 	$(PY) -m agents.compare $(if $(QUICK),--quick) --jobs $(JOBS) $(if $(CHECKPOINT),--checkpoint $(CHECKPOINT)) $(ARGS)
 	$(PY) -m analysis.report --reports $(if $(QUICK),reports/quick,reports)
 
+# Watch one episode in sumo-gui: make gui [LAYOUT=paper] [CONTROLLER=tracking|planner | CHECKPOINT=F]
+# [ARGS="--robots 40"]; needs a display (or: xvfb-run -a make gui ARGS="--screenshot shot.png")
+gui: $(STAMP)
+	$(PY) -m agents.gui --layout $(LAYOUT) $(if $(CHECKPOINT),--checkpoint $(CHECKPOINT),$(if $(CONTROLLER),--controller $(CONTROLLER))) $(ARGS)
+
 # Tracking under the shield's zone control at scale (paper 20-160, large 1000, random floors,
 # lifelong): make shield [QUICK=1] [JOBS=2]; writes reports/shield/ (reports/quick/shield/)
 shield: $(STAMP)
@@ -76,7 +81,13 @@ animate: $(STAMP)
 soak: $(STAMP)
 	$(PY) -m agents.soak $(ARGS)
 
+# The virtual display (Xvfb, xwd) for the tests of sumo-gui and netedit, where apt-get can
+# install it; without it those tests are skipped with the reason
 test: $(STAMP)
+	@command -v xvfb-run >/dev/null 2>&1 && command -v xwd >/dev/null 2>&1 || \
+	  { command -v apt-get >/dev/null 2>&1 && { apt-get install -y -q xvfb x11-apps >/dev/null 2>&1 || \
+	    { apt-get update -q >/dev/null 2>&1 && apt-get install -y -q xvfb x11-apps >/dev/null 2>&1; }; }; } || \
+	  echo "note: could not install xvfb and x11-apps; the display tests will be skipped"
 	$(PY) -m pytest -n 2 -q
 
 net: $(STAMP)

@@ -34,6 +34,7 @@ from sumo_env import actions as act
 from sumo_env.control import apply_actions
 from sumo_env.fleet import DONE, Fleet, Robot
 from sumo_env.floor import Floor, Routes
+from sumo_env.gui import PhaseColours
 from sumo_env.observation import OBS_FEATURES, OBS_SIZE, Observer
 from sumo_env.records import Records
 from sumo_env.rewards import RewardLedger
@@ -153,6 +154,7 @@ class AGVFleetEnv(ParallelEnv):
         self._renderer = None
         self.fleet = None
         self._zones = None
+        self._colours = None
 
     # ------------------------------------------------------------------ spaces
     def observation_space(self, agent):
@@ -243,6 +245,7 @@ class AGVFleetEnv(ParallelEnv):
         self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed)
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
         self._zones = Zones(fl, lay.robot, self.step_length, n) if self.safety == "shield" else None
+        self._colours = PhaseColours() if self.render_mode == "human" else None
 
         simulation = self._simulation
         simulation.start(int(rng.integers(0, 2**31 - 1)))
@@ -292,6 +295,8 @@ class AGVFleetEnv(ParallelEnv):
         view = fleet.phases(live)
         self._records.update(st, robots, live, view, self.time)
         fleet.dock(st, live, view)
+        if self._colours is not None:  # sumo-gui: robots coloured by phase
+            self._colours.update(sim, robots, live)
         truncate = self.time >= self.max_time - 1e-9
 
         observer = self._observer

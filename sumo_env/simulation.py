@@ -16,6 +16,7 @@ import numpy as np
 from libsumo import constants as tc
 
 from networks.build import sumo_binary
+from sumo_env.gui import OBSTACLE_COLOUR, gui_args
 from sumo_env.zones import SPEED_MODE as ZONE_SPEED_MODE
 
 # What every robot reports each step, read in one call through a libsumo subscription
@@ -83,7 +84,7 @@ class Simulation:
         """Start SUMO, or reload it with a new seed if this simulation already runs."""
         global _libsumo_owner
         human = self.render_mode == "human"
-        extra = ["--start", "--quit-on-end"] if human else []
+        extra = gui_args(self.floor) if human else []
         if self.sumo is not None:
             self.sumo.load(self.args(seed) + extra)
             return
@@ -123,6 +124,8 @@ class Simulation:
             rid = self.route_id(e)
             sim.vehicle.add(vid, rid, typeID="obstacle", departLane=str(lane), departPos=f"{pos:.2f}", departSpeed="0")
             sim.vehicle.setStop(vid, fl.edge_ids[e], pos=pos, laneIndex=lane, duration=1e7)
+            if self.render_mode == "human":
+                sim.vehicle.setColor(vid, OBSTACLE_COLOUR)
         for r, s in zip(robots, starts):
             sim.vehicle.add(r.name, self.route_id(s.edge), typeID="agv", departLane=str(s.lane),
                             departPos=f"{s.pos:.2f}", departSpeed="0")
