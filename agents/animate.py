@@ -17,12 +17,9 @@ import torch
 from PIL import Image
 
 from agents.controllers.episode import run_episode
-from agents.controllers.planner import ReservationPlanner
-from agents.controllers.policy import PolicyController
-from agents.controllers.rules import TrackingController
 from agents.training import checkpoint
-from agents.training.config import ConfigError, make_config, make_env
-from agents.training.evaluation import load_policy, rule_env
+from agents.training.config import ConfigError, make_config
+from agents.training.evaluation import load_policy, policy_controller, rule_controller
 from analysis.episodes import replace_atomic
 from networks.cli import ArgumentParser
 from networks.layout import LayoutError
@@ -96,16 +93,13 @@ def main(argv=None) -> int:
     try:
         if args.controller:
             cfg = make_config({}, {k: v for k, v in (("layout", args.layout), ("robots", args.robots)) if v})
-            safety = "shield" if args.controller == "tracking" else "none"  # as agents.compare runs them
-            env = rule_env(cfg, safety, render_mode="rgb_array")
-            controller = TrackingController() if args.controller == "tracking" else ReservationPlanner(env)
+            controller, env = rule_controller(args.controller, cfg, render_mode="rgb_array")
             default = (Path("reports") / "animations" /
                        f"{args.controller}-{cfg.layout}-{cfg.robots}r-s{args.seed}.gif")
         else:
             path = policy_file(Path(args.run)) if args.run else Path(args.checkpoint)
             learner, cfg, _ = load_policy(path, layout=args.layout, robots=args.robots)
-            controller = PolicyController(learner, cfg.algo, cfg.safety)
-            env = make_env(cfg, render_mode="rgb_array")
+            controller, env = policy_controller(learner, cfg, render_mode="rgb_array")
             default = (Path(args.run) / "episode.gif" if args.run else
                        Path("reports") / "animations" / f"{path.stem}-{cfg.layout}-{cfg.robots}r-s{args.seed}.gif")
         try:

@@ -15,12 +15,9 @@ from pathlib import Path
 import torch
 
 from agents.controllers.episode import run_episode
-from agents.controllers.planner import ReservationPlanner
-from agents.controllers.policy import PolicyController
-from agents.controllers.rules import TrackingController
 from agents.training import checkpoint
-from agents.training.config import ConfigError, make_config, make_env
-from agents.training.evaluation import load_policy, rule_env
+from agents.training.config import ConfigError, make_config
+from agents.training.evaluation import load_policy, policy_controller, rule_controller
 from networks.cli import ArgumentParser
 from networks.layout import LayoutError
 from sumo_env import ConfigError as EnvConfigError
@@ -55,13 +52,10 @@ def main(argv=None) -> int:
     try:
         if args.checkpoint:
             learner, cfg, _ = load_policy(args.checkpoint, layout=args.layout, robots=args.robots)
-            controller = PolicyController(learner, cfg.algo, cfg.safety)
-            env = make_env(cfg, render_mode="human")
+            controller, env = policy_controller(learner, cfg, render_mode="human")
         else:
             cfg = make_config({}, {k: v for k, v in (("layout", args.layout), ("robots", args.robots)) if v})
-            safety = TrackingController.safety if args.controller == "tracking" else ReservationPlanner.safety
-            env = rule_env(cfg, safety, render_mode="human")
-            controller = TrackingController() if args.controller == "tracking" else ReservationPlanner(env)
+            controller, env = rule_controller(args.controller, cfg, render_mode="human")
         shot = Screenshot(env, args.screenshot_at, Path(args.screenshot) if args.screenshot else None)
         try:
             records = run_episode(env, controller, args.seed, on_step=shot)

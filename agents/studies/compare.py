@@ -71,20 +71,13 @@ def _controller_and_env(controller: str, mode: str, robots: int, shift: float, c
     three; each controller with the safety it is meant for)."""
     import torch
 
-    from agents.controllers.planner import ReservationPlanner
-    from agents.controllers.policy import PolicyController
-    from agents.controllers.rules import TrackingController
-    from agents.training.config import make_env
-    from agents.training.evaluation import load_policy, rule_env
+    from agents.training.evaluation import load_policy, policy_controller, rule_controller
     torch.set_num_threads(1)
     learner, cfg, _ = load_policy(checkpoint, robots=robots, layout="paper", obstacles="fixed")
     options = dict(lifelong=True, max_time=shift) if mode == "lifelong" else {}
     if controller == "ddqn":
-        return PolicyController(learner, controller, cfg.safety), make_env(cfg, **options)
-    if controller == "tracking":
-        return TrackingController(), rule_env(cfg, TrackingController.safety, **options)
-    env = rule_env(cfg, ReservationPlanner.safety, **options)
-    return ReservationPlanner(env), env
+        return policy_controller(learner, cfg, controller, **options)
+    return rule_controller(controller, cfg, **options)
 
 
 def episode_row(controller: str, mode: str, robots: int, seed: int, shift: float, checkpoint: str) -> dict:

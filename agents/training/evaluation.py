@@ -6,7 +6,9 @@ from __future__ import annotations
 import pandas as pd
 
 from agents.controllers.episode import run_episode, run_episodes
+from agents.controllers.planner import ReservationPlanner
 from agents.controllers.policy import PolicyController
+from agents.controllers.rules import TrackingController
 from agents.learners import make_learner
 from agents.training import checkpoint
 from agents.training.config import make_config, make_env
@@ -49,6 +51,21 @@ def rule_env(cfg, controller_safety: str, **options):
     """The environment a non-learning controller runs in beside a policy: the policy's
     floor and robots, the controller's own safety, discrete actions, no occupancy grid."""
     return make_env(cfg, safety=controller_safety, action_type="discrete", occupancy_patch=0, **options)
+
+
+def rule_controller(name: str, cfg, **env_options):
+    """A non-learning controller by name ("tracking" or "planner") and the environment it
+    runs in, with the safety it is meant for: tracking under the shield, the planner on its
+    own reservations (safety "none")."""
+    if name == "tracking":
+        return TrackingController(), rule_env(cfg, TrackingController.safety, **env_options)
+    env = rule_env(cfg, ReservationPlanner.safety, **env_options)
+    return ReservationPlanner(env), env
+
+
+def policy_controller(learner, cfg, name: str | None = None, **env_options):
+    """A trained policy as a controller, in the environment its config describes."""
+    return PolicyController(learner, name or cfg.algo, cfg.safety), make_env(cfg, **env_options)
 
 
 def evaluate_controller(controller, cfg, seeds) -> pd.DataFrame:
