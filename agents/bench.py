@@ -22,11 +22,11 @@ from networks.cli import ArgumentParser
 
 
 def step_table(args) -> int:
-    print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} {'ratio':>6}")
+    print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} {'ratio':>6} {'robots acting':>14} {'us/robot':>9}")
     for n in args.robots:
         r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety, args.backend)
         print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
-              f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f}")
+              f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f} {r['mean_robots']:>14.1f} {r['us_per_robot_step']:>9.1f}")
     if args.profile:
         for n in args.robots:
             env_bench.profile(args.layout, n, args.steps, args.seed, args.safety)

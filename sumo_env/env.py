@@ -244,7 +244,7 @@ class AGVFleetEnv(ParallelEnv):
             fleet.open_stream(rng, self.arrival_rate, self.max_time)
         self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed)
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
-        self._zones = Zones(fl, lay.robot, self.step_length, n) if self.safety == "shield" else None
+        self._zones = Zones(fl, lay.robot, self.step_length, n, self.stranded_after) if self.safety == "shield" else None
         self._colours = PhaseColours() if self.render_mode == "human" else None
 
         simulation = self._simulation

@@ -36,6 +36,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sumo_env.gridlock import STATIONARY, GridlockWatch, blockers, gridlocked, rearmost
+
 STOP_MARGIN = 0.2    # m short of the stop line where a robot without the grant stops
 CLEAR = 0.2          # m the holder's rear must be past the junction to release it
 BREAK_AFTER = 10.0   # s a cycle of full aisles stands before it is broken
@@ -60,7 +62,7 @@ class Zones:
     the junction it waits for (-1 none) and since when; per junction `holder`. Records:
     time spent waiting, longest single wait and number of grants per robot."""
 
-    def __init__(self, floor, robot_spec, step_length: float, n: int):
+    def __init__(self, floor, robot_spec, step_length: float, n: int, stranded_after: float = 60.0):
         self.floor, self.dt = floor, step_length
         self.length, self.gap, self.decel = robot_spec.length, robot_spec.min_gap, robot_spec.decel
         self.accel, self.max_speed = robot_spec.accel, robot_spec.max_speed
@@ -80,6 +82,8 @@ class Zones:
         self.detour_edge = -np.ones(n, dtype=np.int64)  # sent through another exit from this aisle
         self.cycle_since = np.inf                     # when the current cycle of full aisles formed
         self.detours = 0
+        self.stranded_after = stranded_after
+        self.gridlock = GridlockWatch(n, step_length)  # who stands in a cycle of waits, and how long
 
     # ------------------------------------------------------------------ one step
     def update(self, st: dict, robots, live: np.ndarray, view: dict, time: float, set_route):
@@ -121,6 +125,7 @@ class Zones:
         self.asked_at[new] = time
 
         waiting = idx[asking]
+        room = None
         # only the front robot of each lane can enter: one behind it waits for it anyway
         key = edge[idx] * LANES + st["lane"][idx]
         order = np.lexsort((-pos[idx], key))
@@ -148,6 +153,27 @@ class Zones:
             self.wait_time[still] += self.dt
             self.longest_wait[still] = np.maximum(self.longest_wait[still], time - self.asked_at[still] + self.dt)
             self._break_cycles(st, robots, live, present, view["docking"], still, time, set_route)
+        self._watch(st, live, on_floor, view, room, robots)
+
+    def _watch(self, st, live, on_floor, view, room, robots):
+        """Who waits for whom at the junctions (the holder, or whoever fills the exit), and
+        with the robots ahead on the aisles, who is gridlocked (gridlock.py)."""
+        n = len(self.held)
+        zone_blocker = -np.ones(n, dtype=np.int64)
+        waiting = np.flatnonzero(self.asked >= 0)
+        if len(waiting):
+            holder = self.holder[self.asked[waiting]]
+            exits = np.array([self._exit_of(robots[i], st["edge"][i]) for i in waiting], dtype=np.int64)
+            on_aisle = np.flatnonzero(on_floor & ~st["internal"])
+            rear = rearmost(st["edge"], st["pos"], on_aisle, len(self.floor.length))
+            granted = np.flatnonzero(self.exit >= 0)
+            rear[self.exit[granted]] = granted
+            full = (exits >= 0) & (~room[np.maximum(exits, 0)] if room is not None else False)
+            zone_blocker[waiting] = np.where(holder >= 0, holder, np.where(full, rear[np.maximum(exits, 0)], -1))
+        standing = np.zeros(n, dtype=bool)
+        standing[live] = (st["speed"][live] < STATIONARY) & ~view["dwelling"] & on_floor[live]
+        blocker = blockers(st, on_floor, standing, self.length, self.gap, zone_blocker, len(self.floor.length))
+        self.gridlock.update(gridlocked(blocker) & standing)
 
     def _exit_of(self, robot, edge: int) -> int:
         """The aisle a robot on `edge` turns into at the junction ahead (-1: none planned)."""
@@ -229,8 +255,10 @@ class Zones:
         return np.stack([claim, waited], axis=1)
 
     def record(self, i: int) -> dict:
+        g = self.gridlock
         return {"zone_wait_time": float(self.wait_time[i]), "longest_zone_wait": float(self.longest_wait[i]),
-                "zone_grants": int(self.grants[i])}
+                "zone_grants": int(self.grants[i]), "gridlock_time": float(g.total[i]),
+                "stranded_in_gridlock": bool(self.stranded_after > 0 and g.longest[i] >= self.stranded_after)}
 
 
 def _cycle(waits_for: dict) -> list:

@@ -9,6 +9,7 @@ import sumo_env
 from agents.controllers.episode import run_episode
 from agents.controllers.rules import TrackingController
 from sumo_env.actions import encode
+from sumo_env.gridlock import blockers, gridlocked
 from sumo_env.zones import _cycle, stopping_speed
 
 
@@ -63,6 +64,19 @@ def test_stopping_speed_stops_short_of_the_line():
 def test_cycle_finds_a_ring_of_waits_and_nothing_else():
     assert sorted(_cycle({1: (0, 2), 2: (0, 3), 3: (0, 1), 4: (0, 1)})) == [1, 2, 3]
     assert _cycle({1: (0, 2), 2: (0, 3), 4: (0, 1)}) == []
+
+
+def test_a_chain_of_waits_ending_in_a_cycle_is_a_gridlock_and_one_ending_in_progress_a_queue():
+    """Robots 0-3 wait for each other at junctions (a ring), 4 waits for 0 behind it on its
+    lane; 5 stands behind 6, who drives: only 0-4 are gridlocked."""
+    n = 7
+    st = {"edge": np.array([0, 1, 2, 3, 0, 5, 5]), "lane": np.zeros(n, dtype=np.int64),
+          "pos": np.array([10.0, 10.0, 10.0, 10.0, 8.0, 3.0, 5.2]), "internal": np.zeros(n, dtype=bool)}
+    standing = np.array([True] * 6 + [False])
+    zone_blocker = np.array([1, 2, 3, 0, -1, -1, -1])
+    b = blockers(st, np.ones(n, dtype=bool), standing, 1.0, 1.0, zone_blocker, 6)
+    assert b.tolist() == [1, 2, 3, 0, 0, 6, 6]
+    assert gridlocked(b).tolist() == [True] * 5 + [False, False]
 
 
 def test_four_robots_entering_one_junction_at_once(tmp_path):
@@ -157,9 +171,11 @@ def test_a_ring_of_robots_around_a_block_is_found_and_broken(tmp_path, monkeypat
     robot is sent another way and the ring moves again."""
     records, _, detours = ring_episode(tmp_path, monkeypatch, break_after=1e9)
     assert detours == 0 and records["stranded"].all()
+    assert records["stranded_in_gridlock"].all()  # the watch sees the ring as a gridlock
     records, watch, detours = ring_episode(tmp_path, monkeypatch, break_after=10.0)
     assert detours >= 1
     assert not records["stranded"].any(), records[["robot", "longest_standstill"]].to_string()
+    assert not records["stranded_in_gridlock"].any()
     assert not records["collision"].any() and watch.max_inside == 1
 
 
@@ -174,6 +190,7 @@ def test_a_full_station_queue_keeps_junctions_clear(tmp_path):
     assert records["success"].all() and not records["collision"].any()
     assert watch.max_inside == 1
     assert records["longest_zone_wait"].max() > 0
+    assert records["gridlock_time"].sum() == 0  # a queue behind a station is not a gridlock
 
 
 @pytest.mark.parametrize("k", range(20))

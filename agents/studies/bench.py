@@ -63,6 +63,8 @@ def environment(quick: bool) -> dict:
         r = measured(layout, robots, n)
         if robots >= 1000:
             big = r
+        if (layout, robots) == ("paper", 160):
+            paper160 = r
         cmd = f"python -m agents.bench --layout {layout} --robots {robots} --steps {n}"
         target = {160: "<= 1.5", 1000: "<= 2.0"}.get(robots, "")
         record("overhead", f"{layout} {robots} robots: env step", r["env_step_ms"], "ms", "", cmd,
@@ -71,20 +73,25 @@ def environment(quick: bool) -> dict:
                layout=layout, robots=robots, steps=r["steps"])
         record("overhead", f"{layout} {robots} robots: ratio", r["overhead"], "x", target, cmd,
                layout=layout, robots=robots, steps=r["steps"])
-    # what the shield's zone control costs: the same 160-robot episode under "none"
+    # what the shield's zone control costs: the same 160-robot episode under "none". There
+    # robots that collide leave the floor, so the fair figure is the cost per acting robot.
     none = measured("paper", 160, steps, safety="none")
-    shield = next(r for r in ROWS if r["figure"] == "paper 160 robots: env step")["value"]
+    shield = paper160
     cmd = f"python -m agents.bench --robots 160 --steps {steps} --safety none"
     record("overhead", "paper 160 robots: env step, safety none", none["env_step_ms"], "ms", "", cmd,
-           layout="paper", robots=160, steps=none["steps"], safety="none")
-    record("overhead", "paper 160 robots: shield step / none step", shield / none["env_step_ms"], "x", "<= 1.15",
-           cmd, layout="paper", robots=160, steps=none["steps"])
+           layout="paper", robots=160, steps=none["steps"], safety="none", mean_robots=round(none["mean_robots"], 1))
+    record("overhead", "paper 160 robots: shield step / none step", shield["env_step_ms"] / none["env_step_ms"], "x", "",
+           cmd, layout="paper", robots=160, steps=none["steps"], mean_robots_shield=round(shield["mean_robots"], 1),
+           mean_robots_none=round(none["mean_robots"], 1))
+    record("overhead", "paper 160 robots: shield / none, per acting robot",
+           shield["us_per_robot_step"] / none["us_per_robot_step"], "x", "<= 1.15", cmd, layout="paper", robots=160,
+           steps=none["steps"])
     # a second environment in one process runs through TraCI: what its step costs
     traci = measured("paper", 160, steps, backend="traci")
     cmd = f"python -m agents.bench --robots 160 --steps {steps} --backend traci"
     record("overhead", "paper 160 robots: env step through TraCI", traci["env_step_ms"], "ms", "", cmd,
            layout="paper", robots=160, steps=traci["steps"], backend="traci")
-    record("overhead", "paper 160 robots: TraCI step / libsumo step", traci["env_step_ms"] / shield, "x", "",
+    record("overhead", "paper 160 robots: TraCI step / libsumo step", traci["env_step_ms"] / shield["env_step_ms"], "x", "",
            cmd, layout="paper", robots=160, steps=traci["steps"])
     print("2. scaling on large")
     counts = [20, 80, 320, 1000] if quick else [20, 40, 80, 160, 320, 640, 1000]

@@ -27,20 +27,22 @@ def _drive_actions(env, obs, rng) -> dict:
             for a, o in obs.items() if a in env.agents}
 
 
-def time_env(env, steps: int, seed: int) -> tuple[float, int]:
-    """Seconds per env.step (actions computed outside the timing) and steps run."""
+def time_env(env, steps: int, seed: int) -> tuple[float, int, float]:
+    """Seconds per env.step (actions computed outside the timing), steps run, and the mean
+    number of robots acting per step (under "none" collisions take robots off the floor)."""
     obs, _ = env.reset(seed=seed)
     rng = np.random.default_rng(seed)
-    elapsed, done = 0.0, 0
+    elapsed, done, acting = 0.0, 0, 0
     for _ in range(steps):
         if not env.agents:
             break
         acts = _drive_actions(env, obs, rng)
+        acting += len(acts)
         t = time.perf_counter()
         obs, *_ = env.step(acts)
         elapsed += time.perf_counter() - t
         done += 1
-    return elapsed / max(done, 1), done
+    return elapsed / max(done, 1), done, acting / max(done, 1)
 
 
 def _round_trip(env, robot, edge: int, length: float) -> list[str]:
@@ -84,12 +86,13 @@ def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "
         t = time.perf_counter()
         env.reset(seed=seed)
         reset_s = time.perf_counter() - t
-        env_s, done = time_env(env, steps, seed)
+        env_s, done, acting = time_env(env, steps, seed)
         bare_s = time_bare(env, done, seed)
     finally:
         env.close()
     return {"layout": layout, "robots": robots, "safety": safety, "steps": done, "reset_s": reset_s,
-            "env_step_ms": 1000 * env_s, "bare_step_ms": 1000 * bare_s, "overhead": env_s / bare_s}
+            "env_step_ms": 1000 * env_s, "bare_step_ms": 1000 * bare_s, "overhead": env_s / bare_s,
+            "mean_robots": acting, "us_per_robot_step": 1e6 * env_s / max(acting, 1e-9)}
 
 
 def scaling_exponent(robots, step_ms) -> float:

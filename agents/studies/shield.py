@@ -8,7 +8,9 @@ zone control on every floor issue 14 names, one row per episode.
   lifelong  40 robots on paper, 2 shifts of 1800 s.
 Collisions are counted twice: by the environment and from SUMO's own --collision-output
 file, which must agree. A robot is "stranded" when it stood still a minute or more while
-holding a task (the watchdog). Every episode is a job of its own (agents.studies.jobs),
+holding a task (the watchdog); "stranded in a gridlock" when, for a minute or more, the
+chain of robots it waited for ran into a cycle (sumo_env/gridlock.py), so that queueing
+behind a busy station or junction is told apart from a gridlock. Every episode is a job of its own (agents.studies.jobs),
 written atomically and skipped when done.
 """
 from __future__ import annotations
@@ -138,7 +140,8 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift) -> dict:
         sumo_count = sumo_collisions(collisions_file)
     row = {"setting": setting, "layout": layout, "obstacles": obstacles, "mode": mode, "robots": robots,
            "seed": seed, "collisions": int(records["collision"].sum()), "sumo_collisions": sumo_count,
-           "stranded": int(records["stranded"].sum()), "zone_wait_time": float(records["zone_wait_time"].mean()),
+           "stranded": int(records["stranded"].sum()), "stranded_in_gridlock": int(records["stranded_in_gridlock"].sum()),
+           "gridlock_time": float(records["gridlock_time"].mean()), "zone_wait_time": float(records["zone_wait_time"].mean()),
            "longest_zone_wait": float(records["longest_zone_wait"].max()),
            "zone_grants": int(records["zone_grants"].sum()), "detours": int(zones.detours),
            "idle_time": float(records["idle_time"].mean())}
@@ -162,7 +165,8 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
     g = table.groupby(keys, sort=False)
     out = g.agg(episodes=("seed", "size"), collisions=("collisions", "sum"), sumo_collisions=("sumo_collisions", "sum"),
                 success_mean=("success_rate", "mean"), success_min=("success_rate", "min"),
-                stranded=("stranded", "sum"), longest_zone_wait=("longest_zone_wait", "max"),
+                stranded=("stranded", "sum"), stranded_in_gridlock=("stranded_in_gridlock", "sum"),
+                longest_zone_wait=("longest_zone_wait", "max"),
                 detours=("detours", "sum"), idle_time=("idle_time", "mean"))
     if "deliveries_per_hour" in table:
         out["deliveries_per_hour"] = g["deliveries_per_hour"].mean()
