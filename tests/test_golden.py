@@ -8,7 +8,8 @@ termination and truncation on the way. A change that is meant to change behaviou
 rewrites them, on purpose and in its own commit. So far: the route-offset fix changed the
 observation of robots crossing a junction, and with it every digest but no record; zone
 control (issue 14) changed the shield, and with it the tracking episodes (the planner and
-the Double-DQN run with safety "none" and are still those of 08443e2). To rewrite them:
+the Double-DQN run with safety "none" and are still those of 08443e2); the gridlock watch
+added two columns to the tracking robot records and changed nothing else. To rewrite them:
 
     .venv/bin/python tests/test_golden.py tests/golden
 """
