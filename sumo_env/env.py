@@ -322,6 +322,9 @@ class AGVFleetEnv(ParallelEnv):
         """Send robot i through `direction` at the junction ahead and on to its target from
         there (the zones' way out of a gridlock); False if there is no aisle that way."""
         fl, r, edge = self.floor, self.robots[i], int(self._state["edge"][i])
+        exit_edge = fl.out[edge, direction]
+        if exit_edge < 0 or self.routes.is_blocked[exit_edge]:
+            return False
         path = self.routes.path(self.fleet.target_index(r), edge, first_direction=direction)
         if len(path) < 2 or path[1] != fl.out[edge, direction]:
             return False

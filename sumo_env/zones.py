@@ -24,10 +24,13 @@ Why no cycle of waits can form at a junction: a robot inside a junction never wa
 it entered only with room on its exit and only it is there; so every wait is a robot on an
 aisle waiting either for the junction's holder, who is crossing and will leave, or for room
 on its exit aisle. Waits for room can close a cycle only when a ring of aisles is full
-bumper to bumper, each front robot waiting for the next aisle. That cycle is detected
-(following each full aisle's front robot to the aisle it waits for) and, after
-BREAK_AFTER seconds, broken: the front robot that has waited longest (ties: the lower
-index) is sent through another exit of its junction that has room, and re-routed from there.
+bumper to bumper, each front robot waiting for the next aisle (on our floors typically round
+a station: robots leaving it wait for an aisle full of robots coming round to enter it).
+Such a cycle is detected (gridlock.py follows every standing robot's chain of waits) and,
+once its robots have stood in it BREAK_AFTER
+seconds, broken: of its robots waiting at a free junction for room, the one that has waited
+longest (ties: the lower index) is sent through another exit that has room, and re-routed
+from there.
 
 SUMO's own right of way is left to the zones (speed mode 23 instead of 31); its safe
 car-following still keeps the distance on aisles, and lane changes stay SUMO's safe ones.
@@ -80,7 +83,6 @@ class Zones:
         self.cap = np.full(n, np.inf)                 # this step's speed cap per robot
         self.capped_docking = np.zeros(n, dtype=bool)  # SUMO drives them; capped by setSpeed
         self.detour_edge = -np.ones(n, dtype=np.int64)  # sent through another exit from this aisle
-        self.cycle_since = np.inf                     # when the current cycle of full aisles formed
         self.detours = 0
         self.stranded_after = stranded_after
         self.gridlock = GridlockWatch(n, step_length)  # who stands in a cycle of waits, and how long
@@ -172,8 +174,8 @@ class Zones:
             zone_blocker[waiting] = np.where(holder >= 0, holder, np.where(full, rear[np.maximum(exits, 0)], -1))
         standing = np.zeros(n, dtype=bool)
         standing[live] = (st["speed"][live] < STATIONARY) & ~view["dwelling"] & on_floor[live]
-        blocker = blockers(st, on_floor, standing, self.length, self.gap, zone_blocker, len(self.floor.length))
-        self.gridlock.update(gridlocked(blocker) & standing)
+        self.blocker = blockers(st, on_floor, standing, self.length, self.gap, zone_blocker, len(self.floor.length))
+        self.gridlock.update(gridlocked(self.blocker) & standing)
 
     def _exit_of(self, robot, edge: int) -> int:
         """The aisle a robot on `edge` turns into at the junction ahead (-1: none planned)."""
@@ -206,31 +208,22 @@ class Zones:
 
     # ------------------------------------------------------------------ gridlock
     def _break_cycles(self, st, robots, live, present, docking, waiting, time, set_route):
-        """Find a ring of full aisles whose front robots each wait for room on the next one;
-        after BREAK_AFTER s, send the longest waiter of the ring through another exit."""
-        edge = st["edge"]
-        front_of = {}   # aisle -> the waiting robot at its front, and the aisle it waits for
-        for i in waiting:
-            f = self._exit_of(robots[i], edge[i])
-            if f >= 0 and self.holder[self.asked[i]] < 0:
-                front_of[int(edge[i])] = (int(i), f)
-        ring = _cycle(front_of)
-        if not ring:
-            self.cycle_since = np.inf
-            return
-        self.cycle_since = min(self.cycle_since, time)
-        if time - self.cycle_since < BREAK_AFTER:
+        """Robots that have stood BREAK_AFTER s in a cycle of waits (gridlock.py) and wait at
+        a free junction for room on their exit: the longest waiter of them (ties: the lower
+        index) is sent through another exit of its junction that has room, and re-routed
+        from there; one a step, so that the room it makes is seen before the next."""
+        stuck = waiting[(self.gridlock.now[waiting] >= BREAK_AFTER) & (self.holder[self.asked[waiting]] < 0)]
+        if not len(stuck):
             return
         room = self._room(st, live, present, docking)
-        fl = self.floor
-        for i in sorted((front_of[e][0] for e in ring), key=lambda i: (self.asked_at[i], i)):
-            e = int(edge[i])
+        fl, edge = self.floor, st["edge"]
+        for i in sorted(stuck, key=lambda i: (self.asked_at[i], i)):
+            e, f = int(edge[i]), self._exit_of(robots[i], int(edge[i]))
             for d in range(4):
-                f = fl.out[e, d]
-                if f >= 0 and f != front_of[e][1] and room[f] and set_route(i, d):
+                g = fl.out[e, d]
+                if g >= 0 and g != f and room[g] and set_route(i, d):
                     self.detours += 1
                     self.detour_edge[i] = e
-                    self.cycle_since = np.inf
                     return
 
     # ------------------------------------------------------------------ what others read
@@ -259,20 +252,3 @@ class Zones:
         return {"zone_wait_time": float(self.wait_time[i]), "longest_zone_wait": float(self.longest_wait[i]),
                 "zone_grants": int(self.grants[i]), "gridlock_time": float(g.total[i]),
                 "stranded_in_gridlock": bool(self.stranded_after > 0 and g.longest[i] >= self.stranded_after)}
-
-
-def _cycle(waits_for: dict) -> list:
-    """A cycle in the graph aisle -> aisle it waits for (each aisle waits for at most one),
-    as the list of its aisles; [] if there is none."""
-    done = set()
-    for start in waits_for:
-        path, seen = [], {}
-        e = start
-        while e in waits_for and e not in done and e not in seen:
-            seen[e] = len(path)
-            path.append(e)
-            e = waits_for[e][1]
-        if e in seen:
-            return path[seen[e]:]
-        done.update(path)
-    return []

@@ -10,7 +10,7 @@ from agents.controllers.episode import run_episode
 from agents.controllers.rules import TrackingController
 from sumo_env.actions import encode
 from sumo_env.gridlock import blockers, gridlocked
-from sumo_env.zones import _cycle, stopping_speed
+from sumo_env.zones import stopping_speed
 
 
 def write_layout(tmp_path, name, **fields):
@@ -59,11 +59,6 @@ def test_stopping_speed_stops_short_of_the_line():
             speed = max(0.0, speed - 1.0)
             travelled += speed
         assert travelled <= gap + 1e-9
-
-
-def test_cycle_finds_a_ring_of_waits_and_nothing_else():
-    assert sorted(_cycle({1: (0, 2), 2: (0, 3), 3: (0, 1), 4: (0, 1)})) == [1, 2, 3]
-    assert _cycle({1: (0, 2), 2: (0, 3), 4: (0, 1)}) == []
 
 
 def test_a_chain_of_waits_ending_in_a_cycle_is_a_gridlock_and_one_ending_in_progress_a_queue():
