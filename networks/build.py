@@ -3,6 +3,10 @@
     python -m networks.build networks/layouts/paper.yaml   # validate and build one
     python -m networks.build --all                         # every bundled layout
 
+A network-backed layout (``network: file.net.xml``) is not converted: its network is
+copied as it is (with the slow zones' speed limits set on their edges), so what a user
+saved in netedit is what runs.
+
 Outputs go to ``networks/built/``: ``<name>.net.xml`` (aisles and junctions),
 ``<name>.add.xml`` (robot and obstacle vehicle types, the K and M stations as SUMO
 container stops, obstacle markers) and ``<name>.sumocfg`` (to open both in sumo-gui or
@@ -13,11 +17,13 @@ layout file's hash.
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree
 from xml.sax.saxutils import quoteattr
 
 import sumo
@@ -72,9 +78,13 @@ def sumo_binary(name: str) -> str:
     return str(path)
 
 
-def station_span(layout: Layout, edge_length: float) -> tuple[float, float]:
-    """Start and end position of a station centred on an aisle edge of the given length."""
-    start = max(0.5, (edge_length - layout.station_length) / 2)
+def station_span(layout: Layout, edge_length: float, centre: float | None = None) -> tuple[float, float]:
+    """Start and end position of a station centred on an aisle edge of the given length
+    (or at `centre` m along it, where a network-backed layout says)."""
+    if centre is None:
+        start = max(0.5, (edge_length - layout.station_length) / 2)
+    else:
+        start = max(0.5, centre - layout.station_length / 2)
     return start, min(edge_length - 0.5, start + layout.station_length)
 
 
@@ -166,18 +176,42 @@ def _write_additional(layout: Layout, net, path: Path, options: NetOptions = DEF
         f'minGap="0" maxSpeed="0.01" guiShape="passenger" color="0.85,0.1,0.1"/>',
     ]
     for kind, stations in (("pickup", layout.pickups), ("dropoff", layout.dropoffs)):
-        for name, aisle in stations.items():
-            edge = net.getEdge(edge_id(aisle))
-            start, end = station_span(layout, edge.getLength())
+        for name, feature in stations.items():
+            edge = net.getEdge(layout.edge_of(feature))
+            start, end = station_span(layout, edge.getLength(), layout.pos_of(feature))
             lines.append(f'  <containerStop id={quoteattr(name)} lane="{edge.getID()}_0" '
                          f'startPos="{start:.2f}" endPos="{end:.2f}" name="{kind}"/>')
-    for name, (a, b) in layout.obstacles.items():
-        x = (a[0] + b[0]) / 2 * layout.spacing
-        y = (a[1] + b[1]) / 2 * layout.spacing
+    for name, feature in layout.obstacles.items():
+        x, y = obstacle_xy(layout, net, feature)
         lines.append(f'  <poi id={quoteattr(name)} type="obstacle" x="{x:.2f}" y="{y:.2f}" '
                      f'color="0.85,0.1,0.1" width="2" height="2"/>')
     lines.append("</additional>")
     path.write_text("\n".join(lines) + "\n")
+
+
+def obstacle_xy(layout: Layout, net, feature) -> tuple[float, float]:
+    """Where an obstacle's marker stands: mid-aisle on a grid; on a network, on its edge
+    (mid-edge or at its position)."""
+    if layout.is_grid:
+        (a, b) = feature
+        return (a[0] + b[0]) / 2 * layout.spacing, (a[1] + b[1]) / 2 * layout.spacing
+    edge = net.getEdge(feature.edge)
+    pos = edge.getLength() / 2 if feature.pos is None else feature.pos
+    return sumolib.geomhelper.positionAtShapeOffset(edge.getShape(), pos)
+
+
+def _copy_network(layout: Layout, target: Path) -> None:
+    """The layout's own network, as saved; slow zones set their edges' lane speeds."""
+    if not layout.zones:
+        shutil.copyfile(layout.network, target)
+        return
+    tree = ElementTree.parse(layout.network)
+    speed = {e: z.speed for z in layout.zones for e in z.edges}
+    for edge in tree.getroot().iter("edge"):
+        if edge.get("id") in speed:
+            for lane in edge.iter("lane"):
+                lane.set("speed", f"{speed[edge.get('id')]:.2f}")
+    tree.write(target, encoding="UTF-8", xml_declaration=True)
 
 
 def _write_config(layout: Layout, path: Path) -> None:
@@ -218,19 +252,11 @@ def build_network(layout: Layout | str | Path, out_dir: Path = BUILT_DIR,
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out_dir, prefix=f".{layout.name}-") as tmp:
         tmp = Path(tmp)
-        nodes, edges = _write_plain(layout, tmp)
-        connections = _write_connections(layout, tmp, options)
         tmp_net = tmp / net_file.name
-        cmd = [sumo_binary("netconvert"), "--node-files", str(nodes), "--edge-files", str(edges),
-               "--connection-files", str(connections),
-               "--output-file", str(tmp_net), "--offset.disable-normalization", "true",
-               "--default.junctions.radius", str(options.radius), "--junctions.corner-detail", "0",
-               "--no-warnings", "true", "--no-turnarounds", str(options.turnarounds == "none").lower()]
-        cmd += [str(x) for kv in options.netconvert for x in kv]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            first = (proc.stderr.strip().splitlines() or ["no output"])[0]
-            raise LayoutError(f"{layout.source}: netconvert failed: {first}")
+        if layout.is_grid:
+            _netconvert(layout, tmp, tmp_net, options)
+        else:
+            _copy_network(layout, tmp_net)
         net = sumolib.net.readNet(str(tmp_net), withInternal=False)
         _check_built(layout, net)
         _write_additional(layout, net, tmp / add_file.name, options)
@@ -241,17 +267,34 @@ def build_network(layout: Layout | str | Path, out_dir: Path = BUILT_DIR,
     return BuiltNetwork(layout, net_file, add_file, cfg_file)
 
 
+def _netconvert(layout: Layout, tmp: Path, tmp_net: Path, options: NetOptions) -> None:
+    """A grid layout's network, made by netconvert from plain node, edge and connection files."""
+    nodes, edges = _write_plain(layout, tmp)
+    connections = _write_connections(layout, tmp, options)
+    cmd = [sumo_binary("netconvert"), "--node-files", str(nodes), "--edge-files", str(edges),
+           "--connection-files", str(connections),
+           "--output-file", str(tmp_net), "--offset.disable-normalization", "true",
+           "--default.junctions.radius", str(options.radius), "--junctions.corner-detail", "0",
+           "--no-warnings", "true", "--no-turnarounds", str(options.turnarounds == "none").lower()]
+    cmd += [str(x) for kv in options.netconvert for x in kv]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        first = (proc.stderr.strip().splitlines() or ["no output"])[0]
+        raise LayoutError(f"{layout.source}: netconvert failed: {first}")
+
+
 def _check_built(layout: Layout, net) -> None:
     """The network netconvert made has every edge the layout refers to, long enough."""
     for kind in ("pickups", "dropoffs", "robots"):
-        for name, aisle in getattr(layout, kind).items():
-            if not net.hasEdge(edge_id(aisle)):
+        for name, feature in getattr(layout, kind).items():
+            eid = layout.edge_of(feature)
+            if not net.hasEdge(eid):
                 raise LayoutError(f"{layout.source}: {kind}.{name}: netconvert built no aisle "
-                                  f"{edge_id(aisle)}; check aisles.removed")
-            length = net.getEdge(edge_id(aisle)).getLength()
+                                  f"{eid}; check aisles.removed")
+            length = net.getEdge(eid).getLength()
             if kind != "robots" and length < layout.station_length + 1:
                 raise LayoutError(f"{layout.source}: stations.length: {layout.station_length} m "
-                                  f"does not fit aisle {edge_id(aisle)} ({length:.1f} m); shorten it")
+                                  f"does not fit aisle {eid} ({length:.1f} m); shorten it")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -7,6 +7,10 @@ stations and robot start places the order matters: the station stands beside the
 lane of the aisle as travelled from the first node to the second. See README.md for the
 whole format and `layouts/paper.yaml` for an example.
 
+A layout may instead name a SUMO network (``network: plant.net.xml``, drawn in netedit or
+made by netconvert or netgenerate) and place everything on its edges by id; see
+`networks/netlayout.py`.
+
 Every problem found raises :class:`LayoutError` with one line that names the field, the
 problem and the fix; nothing is built from an invalid layout.
 """
@@ -57,6 +61,22 @@ class Zone:
 
 
 @dataclass(frozen=True)
+class Spot:
+    """A place on a network-backed layout: a SUMO edge id and, optionally, where along it
+    (m from the edge's start; the centre of a station, the front of a robot, an obstacle)."""
+    edge: str
+    pos: float | None = None
+
+
+@dataclass(frozen=True)
+class EdgeZone:
+    """A slow zone of a network-backed layout: the edges it covers and their speed limit."""
+    name: str
+    edges: tuple[str, ...]
+    speed: float
+
+
+@dataclass(frozen=True)
 class Layout:
     name: str
     columns: int
@@ -78,10 +98,27 @@ class Layout:
     zones: tuple[Zone, ...] = ()
     description: str = ""
     source: str = ""                      # file the layout came from
-    digest: str = field(default="", compare=False)  # hash of the file, for build caching
+    digest: str = field(default="", compare=False)  # hash of the file(s), for build caching
+    network: str = ""                     # network-backed: the SUMO network file (absolute)
+
+    @property
+    def is_grid(self) -> bool:
+        return not self.network
+
+    def edge_of(self, feature) -> str:
+        """SUMO edge id of a feature: a directed grid aisle or a network Spot."""
+        return feature.edge if isinstance(feature, Spot) else edge_id(feature)
+
+    @staticmethod
+    def pos_of(feature) -> float | None:
+        """Where along its edge a feature stands, if the layout says; None: mid-edge."""
+        return feature.pos if isinstance(feature, Spot) else None
 
     def aisles(self) -> list[Aisle]:
-        """Every aisle of the grid that exists (each once, lower node first)."""
+        """Every aisle of the grid that exists (each once, lower node first); none on a
+        network-backed layout (its Floor lists the edges)."""
+        if not self.is_grid:
+            return []
         removed = {_undirected(a) for a in self.removed}
         out = []
         for r in range(self.rows):
@@ -155,12 +192,15 @@ def load_layout(layout: str | Path) -> Layout:
         problem = getattr(exc, "problem", None) or "cannot be parsed"
         raise LayoutError(f"{path}: not valid YAML{where} ({problem}); fix the syntax there") from None
     lay = parse_layout(data, source=str(path))
-    return _with_digest(lay, text)
+    extra = Path(lay.network).read_bytes() if lay.network else b""
+    return _with_digest(lay, text, extra)
 
 
-def _with_digest(lay: Layout, text: str) -> Layout:
+def _with_digest(lay: Layout, text: str, extra: bytes = b"") -> Layout:
+    """The build cache key: the layout text and, network-backed, the network's bytes, so a
+    network saved from netedit is rebuilt on the next run."""
     from dataclasses import replace
-    return replace(lay, digest=hashlib.sha256(text.encode()).hexdigest()[:16])
+    return replace(lay, digest=hashlib.sha256(text.encode() + extra).hexdigest()[:16])
 
 
 def parse_layout(data, source: str = "<layout>") -> Layout:
@@ -169,6 +209,9 @@ def parse_layout(data, source: str = "<layout>") -> Layout:
     if not isinstance(data, dict):
         v.fail("(top level)", f"must be a mapping of keys such as {', '.join(_REQUIRED)}, "
                f"not {type(data).__name__}")
+    if "network" in data:
+        from networks.netlayout import parse_network_layout
+        return parse_network_layout(data, source, v)
     v.keys("(top level)", data, _TOP_KEYS, required=_REQUIRED)
 
     grid = v.mapping("grid", data["grid"], {"columns", "rows", "spacing"}, required=("columns", "rows"))
@@ -189,6 +232,32 @@ def parse_layout(data, source: str = "<layout>") -> Layout:
     obstacles = v.named_aisles("obstacles", data.get("obstacles") or {}, minimum=0)
     robots = v.named_aisles("robots", data["robots"], minimum=1)
 
+    extra_spacing, (station_length, load_time, unload_time), robot = common_parts(data, v)
+
+    zones = []
+    for zname, z in v.mapping("zones", data.get("zones", {}) or {}, None).items():
+        z = v.mapping(f"zones.{zname}", z, {"from", "to", "speed"}, required=("from", "to", "speed"))
+        zones.append(Zone(str(zname), v.node(f"zones.{zname}.from", z["from"]),
+                          v.node(f"zones.{zname}.to", z["to"]),
+                          v.number(f"zones.{zname}.speed", z["speed"], minimum=0.2, maximum=5.0)))
+
+    name, description = name_parts(data, source, v)
+
+    lay = Layout(
+        name=name, columns=columns, rows=rows, spacing=spacing, lanes=lanes,
+        lane_width=lane_width, speed=speed, removed=removed, pickups=pickups,
+        dropoffs=dropoffs, obstacles=obstacles, robots=robots,
+        extra_start_spacing=extra_spacing, station_length=station_length,
+        load_time=load_time, unload_time=unload_time, robot=robot, zones=tuple(zones),
+        description=description, source=source,
+    )
+    _check_geometry(lay, v)
+    return lay
+
+
+def common_parts(data: dict, v: "_Validator"):
+    """What grid and network-backed layouts share: extra start spacing, the stations'
+    (length, load time, unload time) and the robot."""
     extra = data.get("extra_starts")
     extra_spacing = None
     if extra is not None:
@@ -204,31 +273,17 @@ def parse_layout(data, source: str = "<layout>") -> Layout:
     robot = RobotSpec(**{k: v.number(f"robot.{k}", val, minimum=0.01) for k, val in rb.items()})
     if robot.max_speed < 0.2:
         v.fail("robot.max_speed", "must be at least 0.2 m/s (the slowest moving speed, SPEC eq. 6)")
+    return extra_spacing, (station_length, load_time, unload_time), robot
 
-    zones = []
-    for zname, z in v.mapping("zones", data.get("zones", {}) or {}, None).items():
-        z = v.mapping(f"zones.{zname}", z, {"from", "to", "speed"}, required=("from", "to", "speed"))
-        zones.append(Zone(str(zname), v.node(f"zones.{zname}.from", z["from"]),
-                          v.node(f"zones.{zname}.to", z["to"]),
-                          v.number(f"zones.{zname}.speed", z["speed"], minimum=0.2, maximum=5.0)))
 
+def name_parts(data: dict, source: str, v: "_Validator") -> tuple[str, str]:
     name = data.get("name", Path(source).stem)
     if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
         v.fail("name", f"{name!r} must be letters, digits, '-' or '_' (it names the built files)")
     description = data.get("description", "")
     if not isinstance(description, str):
         v.fail("description", "must be text")
-
-    lay = Layout(
-        name=name, columns=columns, rows=rows, spacing=spacing, lanes=lanes,
-        lane_width=lane_width, speed=speed, removed=removed, pickups=pickups,
-        dropoffs=dropoffs, obstacles=obstacles, robots=robots,
-        extra_start_spacing=extra_spacing, station_length=station_length,
-        load_time=load_time, unload_time=unload_time, robot=robot, zones=tuple(zones),
-        description=description, source=source,
-    )
-    _check_geometry(lay, v)
-    return lay
+    return name, description
 
 
 def _check_geometry(lay: Layout, v: "_Validator") -> None:

@@ -204,7 +204,7 @@ class AGVFleetEnv(ParallelEnv):
         station reachable from every other (fig. 12's generalisation test)."""
         fl, lay = self.floor, self.layout
         reserved = {s.edge for s in fl.stations.values()} | {s.edge for s in fl.named_starts}
-        candidates = [a for a in lay.aisles() if not (set(fl.aisle_edges(a)) & reserved)]
+        candidates = [a for a in fl.aisles() if not (set(fl.aisle_edges(a)) & reserved)]
         for _ in range(200):
             picks = rng.choice(len(candidates), size=len(lay.obstacles), replace=False)
             obstacles = {name: candidates[k] for name, k in zip(lay.obstacles, picks)}

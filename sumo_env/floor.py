@@ -2,7 +2,10 @@
 start places and the routing tables that give network distances to every station.
 
 Read once per layout from the built SUMO network with sumolib; routing tables depend on
-which aisles are blocked, so they are rebuilt (in milliseconds) when obstacles move.
+which aisles are blocked, so they are rebuilt (in milliseconds) when obstacles move. The
+floor may be a grid or any SUMO network: the exits of each junction take the route
+action's four slots by heading (sumo_env/slots.py), which on a grid are exactly north,
+east, south and west.
 """
 from __future__ import annotations
 
@@ -12,12 +15,12 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from networks.build import BuiltNetwork, read_net, station_span
-from networks.layout import Aisle, edge_id
+from networks.build import ROBOT_VCLASS, BuiltNetwork, read_net, station_span
+from networks.layout import Aisle, Spot, edge_id
+from sumo_env import slots
 
 # Compass directions of the route action: the aisle to take at the coming junction.
-DIRECTIONS = ("north", "east", "south", "west")
-_DIR_VECTORS = np.array([[0, 1], [1, 0], [0, -1], [-1, 0]], dtype=float)
+DIRECTIONS = slots.SLOT_NAMES
 UNREACHABLE = np.inf
 
 
@@ -46,7 +49,7 @@ class Floor:
         self.built = built
         self.layout = lay = built.layout
         net = read_net(built.net_file, with_internal=True)
-        edges = [e for e in net.getEdges(withInternal=False)]
+        edges = [e for e in net.getEdges(withInternal=False) if e.allows(ROBOT_VCLASS)]
         edges.sort(key=lambda e: e.getID())
         self.edge_ids: list[str] = [e.getID() for e in edges]
         self.index: dict[str, int] = {eid: i for i, eid in enumerate(self.edge_ids)}
@@ -54,17 +57,21 @@ class Floor:
         self.lanes = np.array([e.getLaneNumber() for e in edges], dtype=np.int64)
         self.speed = np.array([e.getSpeed() for e in edges])
         n = len(edges)
-        # out[e, d] = index of the edge leaving e's end junction towards direction d, or -1;
+        # direction[e] = the route slot edge e takes at its start junction (its compass way)
+        self.direction = self._slots(edges)
+        # out[e, d] = index of the edge leaving e's end junction in slot d, or -1;
         # via[e, d] = length of the junction crossing for it.
         self.out = -np.ones((n, 4), dtype=np.int64)
         self.via = np.zeros((n, 4))
         for i, e in enumerate(edges):
             for f, conns in e.getOutgoing().items():
+                if f.getID() not in self.index:
+                    continue
                 j = self.index[f.getID()]
-                d = self._direction(f)
-                crossing = min(net.getLane(c.getViaLaneID()).getLength() for c in conns if c.getViaLaneID())
+                d = self.direction[j]
+                crossing = min((net.getLane(c.getViaLaneID()).getLength() for c in conns if c.getViaLaneID()),
+                               default=0.0)
                 self.out[i, d], self.via[i, d] = j, crossing
-        self.direction = np.array([self._direction(e) for e in edges], dtype=np.int64)
         nodes = sorted({e.getToNode().getID() for e in edges} | {e.getFromNode().getID() for e in edges})
         node_index = {nid: k for k, nid in enumerate(nodes)}
         self.from_node = np.array([node_index[e.getFromNode().getID()] for e in edges], dtype=np.int64)
@@ -72,22 +79,40 @@ class Floor:
         self.lane_shapes = {e.getID(): [np.array(l.getShape()) for l in e.getLanes()] for e in edges}
         xs = [xy for e in edges for xy in e.getShape()]
         self.bounds = (np.min(xs, axis=0), np.max(xs, axis=0))
-        self.scale = float(lay.spacing * (lay.columns + lay.rows))  # distances are divided by it
+        # distances are divided by it: the grid's span in aisles, or the network's extent
+        extent = self.bounds[1] - self.bounds[0]
+        self.scale = float(lay.spacing * (lay.columns + lay.rows)) if lay.is_grid else float(max(extent.sum(), 1.0))
+        # edges back between the same two junctions (an obstacle blocks both ways)
+        self.reverse = {i: [self.index[f.getID()] for f in e.getToNode().getOutgoing()
+                            if f.getToNode() == e.getFromNode() and f.getID() in self.index]
+                        for i, e in enumerate(edges)}
 
         self.stations: dict[str, Station] = {}
         for kind, named in (("pickup", lay.pickups), ("dropoff", lay.dropoffs)):
-            for name, aisle in named.items():
-                i = self.index[edge_id(aisle)]
-                start, end = station_span(lay, self.length[i])
+            for name, feature in named.items():
+                i = self.index[lay.edge_of(feature)]
+                start, end = station_span(lay, self.length[i], lay.pos_of(feature))
                 self.stations[name] = Station(name, kind, i, start, end, self.lane_point(i, 0, end))
         self.station_names = list(self.stations)
-        self.named_starts = [StartPlace(name, self.index[edge_id(a)], 0, self.length[self.index[edge_id(a)]] / 2)
-                             for name, a in lay.robots.items()]
+        self.named_starts = []
+        for name, feature in lay.robots.items():
+            i = self.index[lay.edge_of(feature)]
+            pos = lay.pos_of(feature)
+            self.named_starts.append(StartPlace(name, i, 0, self.length[i] / 2 if pos is None else pos))
 
     @staticmethod
-    def _direction(edge) -> int:
-        (x0, y0), (x1, y1) = edge.getFromNode().getCoord(), edge.getToNode().getCoord()
-        return int(np.argmax(_DIR_VECTORS @ np.array([x1 - x0, y1 - y0])))
+    def _slots(edges) -> np.ndarray:
+        """The route slot of every edge at its start junction: the exits of each junction
+        take the slots by heading, one exit per slot (slots.assign)."""
+        leaving: dict[str, list[int]] = {}
+        for i, e in enumerate(edges):
+            leaving.setdefault(e.getFromNode().getID(), []).append(i)
+        out = np.zeros(len(edges), dtype=np.int64)
+        for node, members in leaving.items():
+            heads = [slots.heading(edges[i].getShape()) for i in members]
+            for i, d in zip(members, slots.assign(heads)):
+                out[i] = d
+        return out
 
     def lane_point(self, edge: int, lane: int, pos: float) -> np.ndarray:
         shape = self.lane_shapes[self.edge_ids[edge]][lane]
@@ -95,18 +120,42 @@ class Floor:
         cum = np.concatenate([[0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))])
         return np.array([np.interp(pos, cum, shape[:, 0]), np.interp(pos, cum, shape[:, 1])])
 
-    def aisle_edges(self, aisle: Aisle) -> list[int]:
-        """Both directed edges of an aisle."""
+    def aisle_edges(self, aisle: Aisle | Spot) -> list[int]:
+        """Both directed edges of an aisle; on a network, an obstacle's edge and the edges
+        back between its junctions."""
+        if isinstance(aisle, Spot):
+            i = self.index[aisle.edge]
+            return [i] + self.reverse[i]
         return [self.index[edge_id(aisle)], self.index[edge_id((aisle[1], aisle[0]))]]
 
-    def obstacle_places(self, obstacles: dict[str, Aisle]) -> list[tuple[str, int, int, float]]:
+    def aisles(self) -> list:
+        """Every place an obstacle can stand, each aisle once: the grid's aisles, or on a
+        network one Spot per edge (the edge with the lower index of a two-way pair)."""
+        if self.layout.is_grid:
+            return self.layout.aisles()
+        return [Spot(self.edge_ids[i]) for i in range(len(self.edge_ids)) if all(i < j for j in self.reverse[i])]
+
+    def obstacle_places(self, obstacles: dict) -> list[tuple[str, int, int, float]]:
         """(vehicle id, edge, lane, pos): an obstacle fills every lane of both directions mid-aisle."""
         places = []
         for name, aisle in obstacles.items():
-            for e in self.aisle_edges(aisle):
+            edges = self.aisle_edges(aisle)
+            for e in edges:
+                pos = self.length[e] / 2 + 0.5
+                if isinstance(aisle, Spot) and aisle.pos is not None:  # where the layout puts it
+                    along = aisle.pos if e == edges[0] else self.length[e] - aisle.pos
+                    pos = float(np.clip(along + 0.5, 1.0, self.length[e]))
                 for lane in range(self.lanes[e]):
-                    places.append((f"{name}/{self.edge_ids[e]}/{lane}", e, lane, self.length[e] / 2 + 0.5))
+                    places.append((f"{name}/{self.edge_ids[e]}/{lane}", e, lane, pos))
         return places
+
+    def marker_xy(self, aisle: Aisle | Spot) -> np.ndarray:
+        """Where a drawing marks an obstacle: mid-aisle on a grid, on its edge on a network."""
+        if isinstance(aisle, Spot):
+            i = self.index[aisle.edge]
+            return self.lane_point(i, 0, self.length[i] / 2 if aisle.pos is None else aisle.pos)
+        (a, b), sp = aisle, self.layout.spacing
+        return np.array([(a[0] + b[0]) / 2 * sp, (a[1] + b[1]) / 2 * sp])
 
     def extra_starts(self, blocked_edges: set[int]) -> list[StartPlace]:
         """Start places every `extra_starts.spacing` metres on every lane of every free aisle."""

@@ -17,12 +17,20 @@ def draw_floor(ax, floor, obstacles):
     for a, b in lay.aisles():
         ax.plot([a[0] * lay.spacing, b[0] * lay.spacing], [a[1] * lay.spacing, b[1] * lay.spacing],
                 color="0.85", lw=2.5, zorder=1)
+    if not lay.is_grid:  # any network: every lane as SUMO shapes it, one-way ones marked
+        for eid, shapes in floor.lane_shapes.items():
+            for shape in shapes:
+                ax.plot(shape[:, 0], shape[:, 1], color="0.85", lw=2.5, zorder=1, solid_capstyle="butt")
+            i = floor.index[eid]
+            if not floor.reverse[i]:
+                mid, ahead = floor.lane_point(i, 0, floor.length[i] / 2), floor.lane_point(i, 0, floor.length[i] / 2 + 1)
+                ax.annotate("", ahead, mid, arrowprops=dict(arrowstyle="-|>", color="0.55", lw=1.2), zorder=2)
     for name, s in floor.stations.items():
         colour = "tab:green" if s.kind == "pickup" else "tab:purple"
         ax.scatter(*s.xy, marker="s", s=90, color=colour, zorder=3)
         ax.annotate(name, s.xy, xytext=(4, 4), textcoords="offset points", fontsize=8, color=colour)
-    for name, (a, b) in obstacles.items():
-        xy = ((a[0] + b[0]) / 2 * lay.spacing, (a[1] + b[1]) / 2 * lay.spacing)
+    for name, aisle in obstacles.items():
+        xy = tuple(floor.marker_xy(aisle))
         ax.scatter(*xy, marker="X", s=110, color="tab:red", zorder=3)
         ax.annotate(name, xy, xytext=(4, -10), textcoords="offset points", fontsize=8, color="tab:red")
     ax.set_aspect("equal")
