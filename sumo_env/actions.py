@@ -3,7 +3,9 @@
 Discrete index = speed * 12 + lane * 4 + route, with
   speed: 0 accelerate, 1 hold, 2 decelerate, 3 stop (brake at full deceleration)
   lane:  0 keep, 1 left, 2 right
-  route: the aisle to take at the coming junction, 0 north, 1 east, 2 south, 3 west.
+  route: the aisle to take at the coming junction, 0 north, 1 east, 2 south, 3 west: on
+         a grid the compass ways; on any floor the slot each exit took by its heading
+         (sumo_env/slots.py), so one policy acts on every floor.
 Continuous vector in [-1, 1]^6 (for DDPG and TD3), the same controls:
   [0] acceleration: +1 full acceleration, -1 full deceleration
   [1] lane: above +1/3 left, below -1/3 right, otherwise keep
@@ -19,6 +21,9 @@ LANES = ("keep", "left", "right")
 ROUTES = ("north", "east", "south", "west")
 N_ACTIONS = len(SPEEDS) * len(LANES) * len(ROUTES)
 CONTINUOUS_SIZE = 6
+# What an action index means, stored in checkpoints: a policy trained on another layout of
+# actions would turn the wrong way, so loading it is refused (agents/training/checkpoint.py).
+ACTION_LAYOUT = "speed4-lane3-route4:compass-slots"
 
 
 def encode(speed: int, lane: int, route: int) -> int:

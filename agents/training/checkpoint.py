@@ -1,7 +1,7 @@
 """Checkpoints: the learner's weights with everything needed to trust them later.
 
 A checkpoint carries its format number, the code version, the full training config, the
-observation size and the training progress. It is written atomically (temporary file in
+observation size, the layout of the actions it was trained on and the training progress. It is written atomically (temporary file in
 the same folder, fsync, rename), so a run killed mid-write leaves the previous one intact.
 Loading checks all of it and refuses a file that does not fit with a one-line
 `CheckpointError` that says why and what to do.
@@ -19,8 +19,12 @@ from pathlib import Path
 import torch
 
 from analysis.episodes import replace_atomic
+from sumo_env.actions import ACTION_LAYOUT
 
 FORMAT = 1
+# Checkpoints written before the action layout was recorded were trained on this one: the
+# route slots north, east, south and west have meant the same on grids all along.
+LEGACY_ACTION_LAYOUT = ACTION_LAYOUT
 
 
 class CheckpointError(ValueError):
@@ -40,7 +44,7 @@ def save(path, *, cfg: dict, obs_size: int, learner_state: dict, progress: dict,
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {"format": FORMAT, "code_version": code_version(), "algo": cfg["algo"], "config": cfg,
-               "obs_size": int(obs_size), "progress": progress, "policy_only": policy_only,
+               "obs_size": int(obs_size), "action_layout": ACTION_LAYOUT, "progress": progress, "policy_only": policy_only,
                "learner": learner_state}
     buffer = io.BytesIO()
     torch.save(payload, buffer)
@@ -77,6 +81,12 @@ def load(path, *, obs_size: int | None = None, algo: str | None = None, need_ful
     if payload["format"] != FORMAT:
         raise CheckpointError(f"checkpoint {path} has format {payload['format']}, this code reads format {FORMAT}; "
                               "retrain or use the code version that wrote it "
+                              f"({payload.get('code_version', 'unknown')})")
+    trained_on = payload.get("action_layout", LEGACY_ACTION_LAYOUT)
+    if trained_on != ACTION_LAYOUT:
+        raise CheckpointError(f"checkpoint {path} was trained on actions laid out as {trained_on!r}, but this "
+                              f"environment's actions are {ACTION_LAYOUT!r}, so its action indices would mean other "
+                              "turns; retrain on this code or use the code version that wrote it "
                               f"({payload.get('code_version', 'unknown')})")
     if algo is not None and payload["algo"] != algo:
         raise CheckpointError(f"checkpoint {path} holds a {payload['algo']} learner, not {algo}; "
