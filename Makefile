@@ -24,7 +24,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 demo: $(STAMP)
-	$(PY) -m agents.demo
+	$(PY) -m agents.demo --layout $(LAYOUT) $(ARGS)
 
 # Train a learner: make train ALGO=ddqn ROBOTS=8 [WORKERS=2] [EPISODES=200] [ARGS="--set lr=0.0005"]
 train: $(STAMP)
