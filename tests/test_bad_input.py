@@ -31,6 +31,62 @@ def cut_in_two() -> str:
     return tiny(obstacles={f"Z{i + 1}": a for i, a in enumerate(cut)}, robots=robots)
 
 
+def write_networks(tmp: Path):
+    """Network-backed layouts with each thing that can be wrong with one: a floor from
+    netconvert's plain XML (two-way aisles a-b-c-d and a one-way spur), and variants."""
+    from networks.build import sumo_binary
+
+    def net(name, nodes, edges):
+        (tmp / f"{name}.nod.xml").write_text("<nodes>" + "".join(
+            f'<node id="{n}" x="{x}" y="{y}" type="priority"/>' for n, (x, y) in nodes.items()) + "</nodes>")
+        (tmp / f"{name}.edg.xml").write_text("<edges>" + "".join(
+            f'<edge id="{f}{t}" from="{f}" to="{t}" {attrs}/>' for f, t, attrs in edges) + "</edges>")
+        subprocess.run([sumo_binary("netconvert"), "-n", str(tmp / f"{name}.nod.xml"), "-e",
+                        str(tmp / f"{name}.edg.xml"), "-o", str(tmp / f"{name}.net.xml"), "--no-warnings",
+                        "--default.speed", "1"], check=True, capture_output=True)
+
+    square = {"a": (0, 0), "b": (30, 0), "c": (30, 30), "d": (0, 30)}
+    two_way = [(f, t, "") for u, w in ("ab", "bc", "cd", "da") for f, t in ((u, w), (w, u))]
+    net("floor", square, two_way + [("a", "c", 'disallow="custom1"')])
+    net("pieces", {**square, "x": (100, 0), "y": (130, 0)}, two_way + [("a", "c", ""), ("x", "y", ""), ("y", "x", "")])
+    net("oneway", {**square, "s": (-30, 0)}, two_way + [("a", "s", "")])   # s: nobody gets out
+    star = {"o": (0, 0), **{f"p{k}": (30 * __import__("math").cos(k * 1.2566), 30 * __import__("math").sin(
+        k * 1.2566)) for k in range(5)}}
+    net("star", star, [(f, t, "") for k in range(5) for f, t in (("o", f"p{k}"), (f"p{k}", "o"))])
+    base = {"network": "floor.net.xml", "pickups": {"K1": "ab"}, "dropoffs": {"M1": "cd"},
+            "robots": {"A": "bc"}, "stations": {"length": 6.0}}
+    layouts = {
+        "net-unknown-edge": {**base, "pickups": {"K1": "zz"}},
+        "net-closed-edge": {**base, "dropoffs": {"M1": "ac"}},
+        "net-long-station": {**base, "stations": {"length": 40.0}},
+        "net-pieces": {**base, "network": "pieces.net.xml"},
+        "net-unreachable": {**base, "network": "oneway.net.xml", "pickups": {"K1": "as"}},
+        "net-cut": {**base, "obstacles": {"Z1": "da", "Z2": "bc"}, "robots": {"A": "ba"}},
+        "net-not-a-network": {**base, "network": "text.pt"},
+        "net-too-many-exits": {**base, "network": "star.net.xml", "pickups": {"K1": "op0"},
+                               "dropoffs": {"M1": "op1"}, "robots": {"A": "op2"}},
+    }
+    for name, data in layouts.items():
+        (tmp / f"{name}.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+
+
+def write_other_action_layout_checkpoint(path: Path):
+    """A valid policy of the right size, trained (it says) on another layout of actions."""
+    import torch
+    write_foreign_checkpoint(path)
+    payload = torch.load(path, weights_only=False)
+    cfg = make_config({"layout": "tiny", "robots": 1})
+    from sumo_env import parallel_env
+    env = parallel_env(layout="tiny", num_robots=1)
+    size = env.observation_space("A")["observation"].shape[0]
+    env.close()
+    checkpoint.save(path, cfg=cfg.to_dict(), obs_size=size, learner_state=make_learner(cfg, size).policy_state(),
+                    progress={}, policy_only=True)
+    payload = torch.load(path, weights_only=False)
+    payload["action_layout"] = "speed4-lane3-route6:by-turning-angle"
+    torch.save(payload, path)
+
+
 def write_foreign_checkpoint(path: Path):
     """A valid checkpoint of a policy for 10 observation values, not the environment's."""
     cfg = make_config({"layout": "tiny", "robots": 1})
@@ -105,6 +161,25 @@ CASES = [
     ("layout-obstacles-cut-the-floor", ["agents.train", "--layout", "{tmp}/layout-cut.yaml", "--out", "{out}"],
      "obstacles cut every path", "{out}"),
     ("layout-target-unreachable", ["networks.build", "{tmp}/layout-unreachable.yaml"], "pickups.K1", None),
+    # network-backed layouts
+    ("network-unknown-edge", ["networks.build", "{tmp}/net-unknown-edge.yaml"], "no edge 'zz' in the network", None),
+    ("network-edge-closed-to-robots", ["networks.build", "{tmp}/net-closed-edge.yaml"],
+     "closed to the robots' vehicle class", None),
+    ("network-station-longer-than-its-edge", ["networks.build", "{tmp}/net-long-station.yaml"],
+     "is longer than edge", None),
+    ("network-floor-in-pieces", ["networks.build", "{tmp}/net-pieces.yaml"], "are not joined to the rest", None),
+    ("network-station-nobody-can-reach", ["networks.build", "{tmp}/net-unreachable.yaml"],
+     "pickups.K1: edge 'as': robots there can never reach", None),
+    ("network-obstacles-cut-a-station-off", ["agents.train", "--layout", "{tmp}/net-cut.yaml", "--out", "{out}"],
+     "obstacles cut every path", "{out}"),
+    ("network-file-not-a-network", ["networks.build", "{tmp}/net-not-a-network.yaml"], "is not a SUMO network",
+     None),
+    ("network-junction-with-too-many-exits", ["networks.build", "{tmp}/net-too-many-exits.yaml"],
+     "has 5 exits but the route action has 4 slots", None),
+    ("eject-a-network-backed-layout", ["networks.eject", "{tmp}/net-unknown-edge.yaml", "--out", "{out}"],
+     "no edge 'zz'", "{out}"),
+    ("eject-over-an-existing-layout", ["networks.eject", "tiny", "--out", "{tmp}", "--name", "net-pieces"],
+     "exists already", None),
     # runs and checkpoints
     ("resume-without-out", ["agents.train", "--resume"], "--resume needs --out", None),
     ("resume-nothing-there", ["agents.train", "--resume", "--out", "{out}"], "does not exist", "{out}/checkpoint.pt"),
@@ -114,6 +189,8 @@ CASES = [
      "truncated or corrupt", "{tmp}/e.csv"),
     ("checkpoint-not-a-checkpoint", ["agents.evaluate", "--checkpoint", "{tmp}/text.pt", "--out", "{tmp}/e.csv"],
      "truncated or corrupt", "{tmp}/e.csv"),
+    ("checkpoint-other-action-layout", ["agents.evaluate", "--checkpoint", "{tmp}/other-actions.pt", "--out",
+                                        "{tmp}/e.csv"], "trained on actions laid out as", "{tmp}/e.csv"),
     ("checkpoint-other-observation-size", ["agents.evaluate", "--checkpoint", "{tmp}/foreign.pt", "--out",
                                            "{tmp}/e.csv"], "observation values", "{tmp}/e.csv"),
     ("evaluate-zero-episodes", ["agents.evaluate", "--checkpoint", str(PRETRAINED), "--episodes", "0", "--out",
@@ -140,6 +217,8 @@ def inputs(tmp_path_factory):
     for name, text in FILES.items():
         (tmp / name).write_bytes(text if isinstance(text, bytes) else text.encode())
     write_foreign_checkpoint(tmp / "foreign.pt")
+    write_other_action_layout_checkpoint(tmp / "other-actions.pt")
+    write_networks(tmp)
     (tmp / "corrupt" / "fig9").mkdir(parents=True)
     (tmp / "corrupt" / "fig9" / "episodes.csv").write_text("algo,reward\nddqn,1\n")
     return tmp
