@@ -74,24 +74,27 @@ def environment(quick: bool) -> dict:
         record("overhead", f"{layout} {robots} robots: ratio", r["overhead"], "x", target, cmd,
                layout=layout, robots=robots, steps=r["steps"])
     # what the shield's zone control costs: the same 160-robot episode under "none". There
-    # robots that collide leave the floor, so the fair figure is the cost per acting robot.
-    none = measured("paper", 160, steps, safety="none")
-    shield = paper160
+    # robots that collide leave the floor, so the fair figure is the cost per acting robot;
+    # shield and none alternate, and the median of the pairs' ratios is the figure.
+    pairs = [(measured("paper", 160, steps, safety="shield"), measured("paper", 160, steps, safety="none"))
+             for _ in range(3 if quick else 5)]
+    shield, none = pairs[-1]
     cmd = f"python -m agents.bench --robots 160 --steps {steps} --safety none"
     record("overhead", "paper 160 robots: env step, safety none", none["env_step_ms"], "ms", "", cmd,
            layout="paper", robots=160, steps=none["steps"], safety="none", mean_robots=round(none["mean_robots"], 1))
     record("overhead", "paper 160 robots: shield step / none step", shield["env_step_ms"] / none["env_step_ms"], "x", "",
            cmd, layout="paper", robots=160, steps=none["steps"], mean_robots_shield=round(shield["mean_robots"], 1),
            mean_robots_none=round(none["mean_robots"], 1))
-    record("overhead", "paper 160 robots: shield / none, per acting robot",
-           shield["us_per_robot_step"] / none["us_per_robot_step"], "x", "<= 1.15", cmd, layout="paper", robots=160,
-           steps=none["steps"])
+    per_robot = [s["us_per_robot_step"] / n["us_per_robot_step"] for s, n in pairs]
+    record("overhead", "paper 160 robots: shield / none, per acting robot", float(np.median(per_robot)), "x",
+           "<= 1.15", cmd, layout="paper", robots=160, steps=none["steps"], pairs=len(pairs),
+           ratios=[round(r, 3) for r in per_robot])
     # a second environment in one process runs through TraCI: what its step costs
     traci = measured("paper", 160, steps, backend="traci")
     cmd = f"python -m agents.bench --robots 160 --steps {steps} --backend traci"
     record("overhead", "paper 160 robots: env step through TraCI", traci["env_step_ms"], "ms", "", cmd,
            layout="paper", robots=160, steps=traci["steps"], backend="traci")
-    record("overhead", "paper 160 robots: TraCI step / libsumo step", traci["env_step_ms"] / shield["env_step_ms"], "x", "",
+    record("overhead", "paper 160 robots: TraCI step / libsumo step", traci["env_step_ms"] / paper160["env_step_ms"], "x", "",
            cmd, layout="paper", robots=160, steps=traci["steps"])
     print("2. scaling on large")
     counts = [20, 80, 320, 1000] if quick else [20, 40, 80, 160, 320, 640, 1000]
