@@ -60,6 +60,27 @@ def test_ray_runner_two_workers_two_shards(tmp_path):
     assert set(metrics["explore"].round(6)) <= {round(0.4 ** 8, 6), 0.4}
 
 
+def test_a_fleet_drawn_per_episode_from_a_range(tmp_path):
+    """With robots_max each training episode draws its fleet (the same for the same seed),
+    metrics.csv says which, and validation keeps the `robots` fleet."""
+    from agents.training.worker import RolloutWorker
+    out = tmp_path / "range"
+    code = train.main(["--layout", "tiny", "--robots", "1", "--quiet", "--episodes", "8", "--out", str(out),
+                       "--set", "robots_max=6", "--set", "eval_every=4", "--set", "eval_episodes=1",
+                       "--set", "learning_starts=50"])
+    assert code == 0
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert metrics["robots"].between(1, 6).all() and metrics["robots"].nunique() > 1
+    assert (pd.read_csv(out / "eval_episodes.csv")["robots"] == 1).all()
+    cfg = make_config(overrides={"layout": "tiny", "robots": 4, "robots_max": 160})
+    worker = RolloutWorker.__new__(RolloutWorker)
+    worker.cfg = cfg
+    sizes = [worker.fleet_size(seed) for seed in range(2000)]
+    assert sizes == [worker.fleet_size(seed) for seed in range(2000)]
+    assert min(sizes) == 4 and max(sizes) == 160
+    assert 0.35 < np.mean(np.array(sizes) <= 25) < 0.65  # log-uniform: half the episodes below sqrt(4 * 161)
+
+
 def test_exploration_schedules():
     cfg = make_config(overrides={"explore_start": 1.0, "explore_final": 0.1, "explore_episodes": 10})
     # one worker: linear from start to final, then flat
@@ -89,6 +110,8 @@ def test_resume_continues_without_duplicate_episodes(tmp_path):
     (["--set", "encoder=conv"], "needs the occupancy grid"),
     (["--robots", "0"], "robots=0 is out of range"),
     (["--robots", "500"], "has only"),
+    (["--robots", "4", "--set", "robots_max=2"], "robots_max=2 is below robots=4"),
+    (["--set", "robots_max=500"], "num_robots=500 but layout 'tiny' has only"),
     (["--layout", "nowhere"], "nowhere"),
     (["--set", "noequals"], "KEY=VALUE"),
     (["--resume"], "--resume needs --out"),

@@ -30,6 +30,8 @@ class TrainConfig:
     algo: str = "ddqn"
     layout: str = "paper"
     robots: int = 8
+    robots_max: int = 0               # 0: every episode has `robots`; else training episodes draw their
+                                      # fleet from robots..robots_max (log-uniform), validation keeps `robots`
     episodes: int = 200
     seed: int = 0
     # environment (see sumo_env.env.AGVFleetEnv)
@@ -97,7 +99,7 @@ CHOICES = {
 }
 # (low, high) inclusive bounds; None = unbounded
 BOUNDS = {
-    "robots": (1, None), "episodes": (1, None), "seed": (0, 2**31 - 1), "occupancy_patch": (0, 64),
+    "robots": (1, None), "robots_max": (0, None), "episodes": (1, None), "seed": (0, 2**31 - 1), "occupancy_patch": (0, 64),
     "gamma": (1e-6, 1.0), "n_step": (1, 100), "batch_size": (1, None), "lr": (1e-8, 1.0), "optimizer_eps": (1e-12, 1.0), "tau": (1e-6, 1.0),
     "target_period": (1, None), "grad_clip": (0.0, None), "huber_delta": (1e-6, None),
     "replay_capacity": (1, None), "replay_shards": (0, 256), "alpha": (0.0, 1.0), "beta_start": (0.0, 1.0),
@@ -151,6 +153,9 @@ def _check(cfg: TrainConfig) -> TrainConfig:
         if (low is not None and v < low) or (high is not None and v > high):
             span = f"at least {low}" if high is None else f"between {low} and {high}"
             raise ConfigError(f"{key}={v!r} is out of range; use a value {span}")
+    if cfg.robots_max and cfg.robots_max < cfg.robots:
+        raise ConfigError(f"robots_max={cfg.robots_max} is below robots={cfg.robots}; give the largest fleet "
+                          "to train with, or 0 for a fixed fleet")
     if cfg.encoder == "conv" and cfg.occupancy_patch == 0:
         raise ConfigError("encoder='conv' needs the occupancy grid; set occupancy_patch to an odd size such as 9")
     if cfg.occupancy_patch and cfg.occupancy_patch % 2 == 0:

@@ -213,4 +213,4 @@ class Run:
             return {}
         return {"success": f"{_finite([r['success_rate'] for r in self.recent]):.2f}",
                 "reward": f"{_finite([r['reward_per_step'] for r in self.recent]):.2f}",
-                "tps": f"{self.recent[-1]['transitions_per_s']:.0f}"}
+                "tps": f"{self.recent[-1]['transitions_per_s']:.0f}", "robots": self.recent[-1]["robots"]}

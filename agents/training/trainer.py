@@ -19,7 +19,11 @@ from agents.training.run import Progress, Run, WorkerFailure
 
 
 def default_name(cfg) -> str:
-    return f"{cfg.algo}-{cfg.layout}-{cfg.robots}r-s{cfg.seed}"
+    return f"{cfg.algo}-{cfg.layout}-{fleet_label(cfg)}r-s{cfg.seed}"
+
+
+def fleet_label(cfg) -> str:
+    return f"{cfg.robots}-{cfg.robots_max}" if cfg.robots_max > cfg.robots else str(cfg.robots)
 
 
 def train(cfg, out: Path | None = None, resume: bool = False, given: frozenset = frozenset(),
@@ -68,11 +72,13 @@ def _train(cfg, out: Path, progress, learner_state, tensorboard, quiet: bool) ->
     probe = make_env(cfg)
     obs_size = probe.observation_space(probe.possible_agents[0])["observation"].shape[0]
     probe.close()
+    if cfg.robots_max:  # the largest fleet a training episode may draw must fit the floor too
+        make_env(cfg, num_robots=cfg.robots_max).close()
     learner = make_learner(cfg, obs_size)
     if learner_state is not None:
         learner.load_state_dict(learner_state)
     run = Run(cfg, out, progress, tensorboard)
-    bar = tqdm(total=cfg.episodes, initial=run.progress.episodes, desc=f"{cfg.algo} {cfg.robots} robots",
+    bar = tqdm(total=cfg.episodes, initial=run.progress.episodes, desc=f"{cfg.algo} {fleet_label(cfg)} robots",
                unit="ep", disable=quiet, dynamic_ncols=True)
     try:
         if cfg.workers == 0:

@@ -96,10 +96,27 @@ class RolloutWorker:
         self.weights_version = version
 
     # ------------------------------------------------------------------ collecting
+    def fleet_size(self, seed: int) -> int:
+        """The fleet of the training episode with this seed: `robots`, or with `robots_max`
+        a size drawn log-uniformly from robots..robots_max (as many small fleets as large
+        ones by ratio; a 160-robot episode already gives 160 transitions a step)."""
+        lo, hi = self.cfg.robots, self.cfg.robots_max
+        if hi <= lo:
+            return lo
+        draw = np.random.default_rng([seed, 11]).uniform(np.log(lo), np.log(hi + 1))
+        return int(min(hi, np.floor(np.exp(draw))))
+
+    def _use_fleet(self, n: int):
+        """Rebuild the environment when the fleet size changes (its agents are fixed)."""
+        if self.env.num_robots != n:
+            self.env.close()
+            self.env = make_env(self.cfg, num_robots=n)
+
     def _start_episode(self):
         self.seed = train_seed(self.cfg.seed, self.index, self.episodes_started)
         self.episodes_started += 1
         self.nstep.clear()
+        self._use_fleet(self.fleet_size(self.seed))
         self.reward_sum, self.robot_steps, self.sim_steps = 0.0, 0, 0
         self.observations, _ = self.env.reset(seed=self.seed)
 
@@ -107,12 +124,13 @@ class RolloutWorker:
         """SUMO failed mid-episode: record the episode as failed, with the reason, and start
         a fresh simulation for the next one (the transitions already made are kept; the
         n-step ones still pending are dropped)."""
+        robots = self.env.num_robots
         self.env.close()
-        self.env = make_env(self.cfg)
+        self.env = make_env(self.cfg, num_robots=robots)
         self.observations = None
         self.nstep.clear()
         return {"worker": self.index, "seed": self.seed, "explore": eps, "sim_steps": self.sim_steps,
-                "robots": self.cfg.robots, "success_rate": float("nan"), "collisions": 0, "timeouts": 0,
+                "robots": robots, "success_rate": float("nan"), "collisions": 0, "timeouts": 0,
                 "completion_time": float("nan"), "fleet_completion_time": float("nan"), "idle_time": float("nan"),
                 "reward_per_step": self.reward_sum / max(self.robot_steps, 1), "robot_steps": self.robot_steps,
                 "error": " ".join(str(error).split())}
@@ -166,6 +184,7 @@ class RolloutWorker:
         Abandons any episode in progress (call it between episodes)."""
         self.observations = None
         self.nstep.clear()
+        self._use_fleet(self.cfg.robots)
         return greedy_episodes(self.env, self.policy, seeds)
 
     def close(self):
