@@ -14,7 +14,9 @@ latest deadline of the fleet). See README.md for the observation, actions and re
 With ``lifelong=True`` the floor runs like a shift instead: orders arrive as a seeded Poisson
 stream (``arrival_rate`` per hour), a robot that delivers takes its next order from the
 allocator at once (or parks beside the aisle until one arrives), and the episode runs for
-``max_time`` (3600 s by default). Deadlines then only mark a task late; ``task_records()``
+``max_time`` (3600 s by default). With ``demand="saturated"`` an order is always waiting: a
+robot that delivers gets a new random one that moment, so deliveries an hour measure what the
+floor and its controller can carry, not what the stream asks for. Deadlines then only mark a task late; ``task_records()``
 lists every order with its arrival, assignment, pick-up and delivery times.
 """
 from __future__ import annotations
@@ -52,6 +54,7 @@ OBSTACLE_MODES = ("fixed", "random")
 RENDER_MODES = ("rgb_array", "human")
 LIFELONG_TIME = 3600.0       # s, the default length of a lifelong episode
 LIFELONG_RATE_PER_ROBOT = 6.0  # orders per robot per hour when arrival_rate is not given
+DEMANDS = ("stream", "saturated")  # lifelong orders: a Poisson stream, or one waiting for every free robot
 
 
 class ConfigError(ValueError):
@@ -75,7 +78,7 @@ class AGVFleetEnv(ParallelEnv):
                  sensor_range=10.0, deadline_factor=2.0, deadline_slack=60.0, max_time=None,
                  record_paths=False, collision_output=None, render_mode=None,
                  occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
-                 backend="auto"):
+                 backend="auto", demand="stream"):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -107,6 +110,12 @@ class AGVFleetEnv(ParallelEnv):
         if max_time is not None and (isinstance(max_time, bool) or not isinstance(max_time, (int, float))
                                      or not max_time > 0):
             raise ConfigError(f"max_time={max_time!r} must be a positive number of seconds")
+        self.demand = _choice("demand", demand, DEMANDS)
+        if demand == "saturated" and not lifelong:
+            raise ConfigError("demand='saturated' is a lifelong setting; add lifelong=True or use demand='stream'")
+        if demand == "saturated" and arrival_rate is not None:
+            raise ConfigError(f"arrival_rate={arrival_rate!r} has no meaning with demand='saturated' (an order "
+                              "always waits); drop arrival_rate or use demand='stream'")
         self.lifelong = lifelong
         self.arrival_rate = float(arrival_rate if arrival_rate is not None
                                   else LIFELONG_RATE_PER_ROBOT * num_robots)
@@ -241,7 +250,7 @@ class AGVFleetEnv(ParallelEnv):
         self.max_time = (float(self.max_time_option) if self.max_time_option is not None
                          else LIFELONG_TIME if self.lifelong else max(r.deadline for r in fleet.robots))
         if self.lifelong:
-            fleet.open_stream(rng, self.arrival_rate, self.max_time)
+            fleet.open_stream(rng, self.arrival_rate, self.max_time, saturated=self.demand == "saturated")
         self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed)
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
         self._zones = Zones(fl, lay.robot, self.step_length, n) if self.safety == "shield" else None

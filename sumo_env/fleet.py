@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from libsumo import constants as tc
 
-from sumo_env.tasks import allocate, make_tasks, task_stream
+from sumo_env.tasks import allocate, make_tasks, random_task, task_stream
 
 # Phases of a robot's task
 TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING, DONE = "to_pickup", "loading", "to_dropoff", "unloading", "done"
@@ -94,13 +94,20 @@ class Fleet:
             r.task_id = k
         self.queue: list[int] = []  # lifelong: orders that arrived and wait for a robot
         self.stream, self.stream_next = [], 0
+        self.saturated_rng = None   # lifelong, demand "saturated": draws each delivering robot's next order
         self.leg_distances = np.array([r.leg_distance for r in self.robots])
         self.station_edge = np.array([fl.stations[name].edge for name in fl.station_names], dtype=np.int64)
 
-    def open_stream(self, rng, arrival_rate: float, until: float):
-        """Lifelong operation: the seeded Poisson stream of orders arriving over [0, until)."""
+    def open_stream(self, rng, arrival_rate: float, until: float, saturated: bool = False):
+        """Lifelong operation: the seeded Poisson stream of orders arriving over [0, until),
+        or (`saturated`) no stream but a new random order for each robot the moment it
+        delivers. Both draw the same one number from `rng`, so the rest of the episode's
+        set-up is the same for a seed either way."""
         stream_rng = np.random.default_rng(int(rng.integers(0, 2**31 - 1)))
         lay = self.layout
+        if saturated:
+            self.saturated_rng = stream_rng
+            return
         self.stream = task_stream(stream_rng, arrival_rate, until, list(lay.pickups), list(lay.dropoffs))
 
     def target_index(self, robot: Robot) -> int:
@@ -225,13 +232,18 @@ class Fleet:
     def _dispatch(self, st: dict, time: float, freed: list[int], ev: StepEvents):
         """Queue the orders that have arrived, give them to free robots with the allocator
         (robots that just delivered, and parked ones), and park the robots left without one."""
+        arrived = []
         while self.stream_next < len(self.stream) and self.stream[self.stream_next][0] <= time:
-            at, task = self.stream[self.stream_next]
+            arrived.append(self.stream[self.stream_next])
+            self.stream_next += 1
+        if self.saturated_rng is not None:  # saturated demand: a new order for every robot that delivered
+            lay = self.layout
+            arrived += [(time, random_task(self.saturated_rng, list(lay.pickups), list(lay.dropoffs))) for _ in freed]
+        for at, task in arrived:
             self.queue.append(len(self.tasks))
             self.tasks.append({"task": len(self.tasks), "pickup": task.pickup, "dropoff": task.dropoff,
                                "arrival": at, "assigned": math.nan, "robot": "", "picked_up": math.nan,
                                "delivered": math.nan, "deadline": math.nan})
-            self.stream_next += 1
         ended = ev.ended
         free = list(freed) + [i for i, r in enumerate(self.robots) if r.phase == WAITING and i not in ended]
         if free and self.queue:

@@ -57,3 +57,9 @@ def task_stream(rng: np.random.Generator, rate_per_hour: float, until: float,
     ks = rng.integers(0, len(pickups), size=len(times))
     ms = rng.integers(0, len(dropoffs), size=len(times))
     return [(at, Task(pickups[k], dropoffs[m])) for at, k, m in zip(times, ks, ms)]
+
+
+def random_task(rng: np.random.Generator, pickups: list[str], dropoffs: list[str]) -> Task:
+    """One order from a uniformly chosen pick-up to a uniformly chosen drop-off (saturated
+    lifelong demand: the next order of a robot that has just delivered)."""
+    return Task(pickups[int(rng.integers(0, len(pickups)))], dropoffs[int(rng.integers(0, len(dropoffs)))])

@@ -53,6 +53,24 @@ def test_quiet_shift_parks_robots_and_calls_them_back(make_env):
     assert robots["collision"].sum() == 0 and not robots["stranded"].any()
 
 
+def test_saturated_demand_gives_a_new_order_at_every_delivery(make_env):
+    env = make_env(layout="tiny", num_robots=2, safety="shield", lifelong=True, demand="saturated", max_time=500)
+    steps, robots, tasks = run_shift(env, seed=5)
+    assert steps == 500
+    done = tasks[tasks["delivered"].notna()]
+    assert len(done) >= 4
+    # every delivery brings a new order that arrives and is assigned, to that robot, the same step
+    for row in done.itertuples():
+        nxt = tasks[(tasks["arrival"] == row.delivered) & (tasks["robot"] == row.robot)]
+        assert len(nxt) == 1 and float(nxt["assigned"].iloc[0]) == row.delivered
+    assert (robots["waiting_time"] == 0).all()           # never parked: an order always waits
+    assert lifelong_summary(robots, tasks, 500.0)["queue_time"] == 0.0
+    # the same seed sets up the same episode as the stream, so the first orders are the same
+    stream = make_env(layout="tiny", num_robots=2, safety="shield", lifelong=True, max_time=50)
+    _, _, first = run_shift(stream, seed=5)
+    assert first.loc[:1, ["pickup", "dropoff", "robot"]].equals(tasks.loc[:1, ["pickup", "dropoff", "robot"]])
+
+
 def test_order_stream_is_seeded_and_has_its_rate():
     a = task_stream(np.random.default_rng(1), 120.0, 36000.0, ["K1", "K2"], ["M1"])
     b = task_stream(np.random.default_rng(1), 120.0, 36000.0, ["K1", "K2"], ["M1"])
@@ -87,6 +105,9 @@ def test_lifelong_summary_by_hand():
     ({"lifelong": "yes"}, "lifelong="),
     ({"lifelong": True, "arrival_rate": 0}, "arrival_rate="),
     ({"lifelong": True, "max_time": -5}, "max_time="),
+    ({"lifelong": True, "demand": "full"}, "demand="),
+    ({"demand": "saturated"}, "lifelong=True"),
+    ({"lifelong": True, "demand": "saturated", "arrival_rate": 50.0}, "arrival_rate="),
 ])
 def test_bad_lifelong_options_are_named(make_env, kwargs, needle):
     from sumo_env import ConfigError
