@@ -49,10 +49,11 @@ JOBS  ?= 2
 experiments: $(STAMP)
 	$(PY) -m agents.experiments $(if $(QUICK),--quick) --jobs $(JOBS) $(ARGS)
 
-# Tracking vs reservation planner vs Double-DQN on paper, 4-40 robots, one task each and a
-# lifelong shift: make compare [QUICK=1] [CHECKPOINT=runs/<name>/best_policy.pt] [JOBS=2]
+# Tracking vs reservation planner vs Double-DQN, 4-160 robots, one task each, a demand-limited
+# and a saturated lifelong shift: make compare [LAYOUT=paper] [QUICK=1] [CHECKPOINT=F] [JOBS=2]
+# [ARGS="--robots 20 40"]; another floor than paper goes to reports/compare-<layout>/
 compare: $(STAMP)
-	$(PY) -m agents.compare $(if $(QUICK),--quick) --jobs $(JOBS) $(if $(CHECKPOINT),--checkpoint $(CHECKPOINT)) $(ARGS)
+	$(PY) -m agents.compare $(if $(QUICK),--quick) --layout $(LAYOUT) --jobs $(JOBS) $(if $(CHECKPOINT),--checkpoint $(CHECKPOINT)) $(ARGS)
 	$(PY) -m analysis.report --reports $(if $(QUICK),reports/quick,reports)
 
 # Watch one episode in sumo-gui: make gui [LAYOUT=paper] [CONTROLLER=tracking|planner | CHECKPOINT=F]

@@ -1,8 +1,10 @@
 """Tracking, the reservation planner and Double-DQN on one floor, one task each and in
-lifelong shifts: python -m agents.compare [--quick] [--jobs 2] [--checkpoint F]
+lifelong shifts (demand-limited and saturated):
+python -m agents.compare [--quick] [--layout paper] [--robots 4 8 20 40 80 160] [--jobs 2] [--checkpoint F]
 
 What runs, and how, is in agents/studies/compare.py. One row per episode goes to
-reports/compare/episodes.csv (reports/quick/compare/ with --quick); `analysis.report`
+reports/compare/episodes.csv (reports/quick/compare/ with --quick; another layout
+than paper: compare-<layout>/); `analysis.report`
 draws the figure and writes the table in reports/summary.md. Resumable.
 """
 from __future__ import annotations
@@ -11,16 +13,30 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.studies.compare import BUNDLED, SIZES, run
+from agents.studies.compare import BUNDLED, SIZES, check_floor, folder, run
 from agents.training import checkpoint
 from agents.studies.jobs import add_study_arguments, exit_code
 from networks.cli import ArgumentParser
 
 
+def fleet_size(text: str) -> int:
+    """The argparse type of --robots: a whole number of robots, at least 1."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--robots {text!r} must be a whole number") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"--robots {n} must be at least 1")
+    return n
+
+
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.compare", description=__doc__.split("\n")[0],
                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    add_study_arguments(p, quick_help="one episode per setting and 900 s shifts, in minutes")
+    add_study_arguments(p, quick_help="4, 20 and 40 robots, one episode per setting and 600 s shifts, in minutes")
+    p.add_argument("--layout", default="paper", help="the floor: a bundled layout's name or a layout .yaml")
+    p.add_argument("--robots", type=fleet_size, nargs="+", default=None,
+                   help="fleet sizes to run (default: 4 8 20 40 80 160; with --quick 4 20 40)")
     p.add_argument("--checkpoint", default=str(BUNDLED), help="the Double-DQN policy to compare")
     p.add_argument("--runs", default="runs", help="folder for the per-episode results")
     p.add_argument("--reports", default="reports", help="folder of the reports")
@@ -30,9 +46,14 @@ def main(argv=None) -> int:
     except checkpoint.CheckpointError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    root = Path(args.runs) / ("compare-quick" if args.quick else "compare")
+    size = SIZES["quick" if args.quick else "full"]
+    problem = check_floor(args.layout, args.robots or size.robots)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
+    root = Path(args.runs) / (folder(args.layout) + ("-quick" if args.quick else ""))
     reports = Path(args.reports) / "quick" if args.quick else Path(args.reports)
-    failed = run(SIZES["quick" if args.quick else "full"], root, reports, args.checkpoint, args.jobs)
+    failed = run(size, root, reports, args.checkpoint, args.jobs, args.layout, args.robots)
     return exit_code(failed, "episodes", root / "logs")
 
 

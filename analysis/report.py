@@ -310,41 +310,53 @@ ONE_TASK = ["success_rate", "collisions", "stranded", "idle_time", "fleet_comple
 LIFELONG = ["throughput_per_h", "task_time", "queue_time", "idle_time", "collisions", "stranded"]
 
 
+SHIFTS = (("lifelong", "demand-limited lifelong"), ("saturated", "saturated lifelong"))
+
+
 def compare(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
-    """Issue 7: tracking, the reservation planner and Double-DQN by fleet size, one task
-    per robot and a lifelong shift; spread over episodes (none of them is retrained here)."""
+    """Issue 7 and 16: tracking, the reservation planner and Double-DQN by fleet size, one
+    task per robot, a demand-limited shift and a saturated one (an order always waiting: the
+    floor's capacity); spread over episodes (none of them is retrained here)."""
+    layout = str(raw["layout"].iloc[0]) if "layout" in raw and len(raw) else "paper"
     one = raw[raw["mode"] == "one-task"]
-    life = raw[raw["mode"] == "lifelong"]
     aggs = []
     if len(one):
         a = _agg(one, ["controller", "robots"], ONE_TASK)
         a.insert(0, "mode", "one-task")
         aggs.append(a)
-    if len(life):
-        a = _agg(life, ["controller", "robots"], LIFELONG)
-        a.insert(0, "mode", "lifelong")
-        aggs.append(a)
+    for mode, _ in SHIFTS:
+        part = raw[raw["mode"] == mode]
+        if len(part):
+            a = _agg(part, ["controller", "robots"], LIFELONG)
+            a.insert(0, "mode", mode)
+            aggs.append(a)
     agg = _long(aggs)
     pick = lambda mode, metric: agg[(agg["mode"] == mode) & (agg["metric"] == metric)]
     shown = [(pick("one-task", "success_rate"), "one task per robot: success rate", "success rate"),
-             (pick("lifelong", "throughput_per_h"), "lifelong: deliveries per hour", "throughput (1/h)"),
+             (pick("saturated", "throughput_per_h"), "saturated: deliveries per hour (capacity)", "throughput (1/h)"),
+             (pick("lifelong", "throughput_per_h"), "demand-limited: deliveries per hour", "throughput (1/h)"),
              (pick("one-task", "idle_time"), "one task per robot: idle time", "idle time per robot (s)")]
     figures.panels([p for p in shown if len(p[0])], "robots", "controller",
-                   "Tracking, reservation planner and Double-DQN on paper", folder / "compare.png")
-    lines = [f"Each cell is the mean [95% interval] over the episodes of a setting ({_counts(one, 'one-task')}; "
-             f"{_counts(life, 'lifelong')}).", ""]
-    for title, mode, metric, digits in (
-            ("One task per robot: success rate", "one-task", "success_rate", 2),
+                   f"Tracking, reservation planner and Double-DQN on {layout}", folder / "compare.png")
+    counts = "; ".join(_counts(raw[raw["mode"] == m], label) for m, label in (("one-task", "one-task"),) + SHIFTS)
+    lines = [f"Each cell is the mean [95% interval] over the episodes of a setting ({counts}).", ""]
+    rows = [("One task per robot: success rate", "one-task", "success_rate", 2),
             ("One task per robot: collisions per episode", "one-task", "collisions", 1),
             ("One task per robot: robots the watchdog flagged (standing 60 s or more)", "one-task", "stranded", 1),
             ("One task per robot: idle time per robot (s)", "one-task", "idle_time", 1),
             ("One task per robot: fleet completion time (s, episodes where all delivered)", "one-task",
-             "fleet_completion_time", 0),
-            ("Lifelong: throughput (deliveries per hour)", "lifelong", "throughput_per_h", 1),
-            ("Lifelong: task time (s, assignment to delivery)", "lifelong", "task_time", 0),
-            ("Lifelong: collisions per shift", "lifelong", "collisions", 1),
-            ("Lifelong: stranded robots per shift", "lifelong", "stranded", 1),
-            ("Lifelong: idle time per robot (s)", "lifelong", "idle_time", 1)):
+             "fleet_completion_time", 0)]
+    for mode, label in (("saturated", "Saturated (an order always waits)"),
+                        ("lifelong", "Demand-limited (6 orders per robot an hour)")):
+        rows += [(f"{label}: throughput (deliveries per hour)", mode, "throughput_per_h", 1),
+                 (f"{label}: queue time (s an order waits for a robot)", mode, "queue_time", 0),
+                 (f"{label}: task time (s, assignment to delivery)", mode, "task_time", 0),
+                 (f"{label}: collisions per shift", mode, "collisions", 1),
+                 (f"{label}: stranded robots per shift", mode, "stranded", 1),
+                 (f"{label}: idle time per robot (s)", mode, "idle_time", 1)]
+    for title, mode, metric, digits in rows:
+        if mode == "saturated" and metric == "queue_time":
+            continue  # an order is handed out the moment it arrives: always 0
         part = agg[(agg["mode"] == mode)]
         if len(part[part["metric"] == metric]):
             lines += [f"{title}:", "", _pivot(part, metric, "controller", "robots", digits), ""]
@@ -364,6 +376,7 @@ def _compare_sentence(agg: pd.DataFrame) -> str:
     """Which controller came out ahead, where, read off the table."""
     out = []
     for mode, metric, what in (("one-task", "success_rate", "success rate"),
+                               ("saturated", "throughput_per_h", "throughput"),
                                ("lifelong", "throughput_per_h", "throughput")):
         part = agg[(agg["mode"] == mode) & (agg["metric"] == metric)]
         for robots, g in part.groupby("robots"):
@@ -404,7 +417,7 @@ def build_one(exp: str, folder: Path) -> str:
         elif exp in ("fig11", "fig12"):
             agg, text = capacity(raw, folder, exp, "Fig. 11: success rate by fleet size, fixed obstacles"
                                  if exp == "fig11" else "Fig. 12: success rate by fleet size, obstacles at random")
-        elif exp == "compare":
+        elif exp == "compare" or exp.startswith("compare-"):
             agg, text = compare(raw, folder)
         else:
             agg, text = table3(raw, folder)
@@ -433,7 +446,10 @@ def build(reports) -> list[str]:
     """Rebuild every experiment found under `reports`, then reports/summary.md."""
     reports = Path(reports)
     sections, built = [], []
-    for exp, title in EXPERIMENTS:
+    # comparisons on other floors than paper (make compare LAYOUT=...), each in compare-<layout>/
+    others = [(f.name, f"Comparison on {f.name.removeprefix('compare-')}: tracking, reservation planner and "
+                       "Double-DQN") for f in sorted(reports.glob("compare-*")) if (f / "episodes.csv").exists()]
+    for exp, title in EXPERIMENTS + others:
         folder = reports / exp
         needed = folder / ("paths.csv" if exp == "fig13_14" else "episodes.csv")
         if not needed.exists():
@@ -443,7 +459,7 @@ def build(reports) -> list[str]:
         text = build_one(exp, folder)
         pngs = sorted(p.name for p in folder.glob("*.png"))
         images = "\n".join(f"![{exp}]({exp}/{p})" for p in pngs)
-        sections.append(f"## {title}\n\n{images}\n\n**Paper:** {PAPER[exp]}.\n\n{text}\n\n"
+        sections.append(f"## {title}\n\n{images}\n\n**Paper:** {PAPER[exp.split('-')[0]]}.\n\n{text}\n\n"
                         f"Data: [`{exp}/episodes.csv`]({exp}/episodes.csv) (raw), "
                         f"[`{exp}/aggregated.csv`]({exp}/aggregated.csv) (mean, 95% CI).\n")
         built.append(exp)

@@ -133,7 +133,11 @@ def hand_made_reports(root: Path):
               "throughput_per_h": 2.0 * d + k, "task_time": 400.0, "queue_time": 10.0, "late": 0, "idle_time": 3.0,
               "waiting_time": 1.0, "collisions": 0, "stranded": 0, "shift_s": 1800.0, "wall_s": 2.0}
              for c, d in (("tracking", 8), ("planner", 9), ("ddqn", 7)) for n in (4, 8) for k in range(2)]
+    rows += [{**r, "mode": "saturated", "queue_time": 0.0, "throughput_per_h": r["throughput_per_h"] + 10}
+             for r in rows if r["mode"] == "lifelong"]
     pd.DataFrame(rows).to_csv(root / "compare" / "episodes.csv", index=False)
+    (root / "compare-tiny").mkdir()   # make compare LAYOUT=tiny
+    pd.DataFrame([{**r, "layout": "tiny"} for r in rows]).to_csv(root / "compare-tiny" / "episodes.csv", index=False)
 
 
 def test_report_rebuilds_every_experiment_from_csvs_alone(tmp_path):
@@ -143,7 +147,8 @@ def test_report_rebuilds_every_experiment_from_csvs_alone(tmp_path):
         assert (tmp_path / exp / "aggregated.csv").stat().st_size > 0
         assert list((tmp_path / exp).glob("*.png")), exp
     summary = (tmp_path / "summary.md").read_text()
-    assert "Not run yet" not in summary and summary.count("**Paper:**") == len(report.EXPERIMENTS)
+    assert "Not run yet" not in summary and summary.count("**Paper:**") == len(report.EXPERIMENTS) + 1
+    assert "## Comparison on tiny" in summary and (tmp_path / "compare-tiny" / "aggregated.csv").exists()
 
     # fig7 at 8 robots, episode 4: per-seed means 0.6, 0.8, 1.0 -> mean 0.8, t interval with 2 dof
     agg = pd.read_csv(tmp_path / "fig7" / "aggregated.csv")
@@ -169,6 +174,8 @@ def test_report_rebuilds_every_experiment_from_csvs_alone(tmp_path):
     thr = cmp[(cmp["metric"] == "throughput_per_h") & (cmp["controller"] == "planner") & (cmp["robots"] == 8)].iloc[0]
     assert thr["mode"] == "lifelong" and thr["n"] == 2 and thr["mean"] == pytest.approx(18.5)
     assert "8 robots lifelong: highest throughput reservation planner (18.50)" in summary
+    assert "8 robots saturated: highest throughput reservation planner (28.50)" in summary
+    assert "Saturated (an order always waits): throughput" in summary
     assert "4 robots one-task: highest success rate reservation planner (0.95)" in summary
 
     # rebuilding gives the same files

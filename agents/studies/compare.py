@@ -1,19 +1,24 @@
 """Tracking, the reservation planner and the trained Double-DQN on one floor
-(`python -m agents.compare [--quick] [--jobs 2] [--checkpoint F]`).
+(`python -m agents.compare [--quick] [--layout paper] [--robots 4 8 ...] [--jobs 2] [--checkpoint F]`).
 
-Runs the three controllers on `paper` with 4, 8, 20 and 40 robots, on the same seeds:
+Runs the three controllers on a floor (`paper` unless --layout names another) with 4 to
+160 robots, on the same seeds, in three settings:
   one-task   every robot carries one order (the paper's setting): success rate,
              collisions, fleet completion and idle time;
-  lifelong   a shift of `shift` seconds with orders arriving at 6 per robot per hour
-             (a seeded Poisson stream) and the next order handed out on delivery:
-             throughput per hour, task time, idle time, collisions, stranded robots.
+  lifelong   demand-limited: a shift of `shift` seconds with orders arriving at 6 per robot
+             per hour (a seeded Poisson stream) and the next order handed out on delivery:
+             throughput per hour, queue time (how long orders wait for a robot), task time,
+             idle time, collisions, stranded robots; the stream caps the throughput;
+  saturated  the same shift with an order always waiting (demand="saturated": a robot that
+             delivers gets a new order at once), so deliveries an hour measure what the floor
+             carries under each controller, its capacity.
 Each controller runs as it is meant to: tracking under SUMO's shield, the planner and
 Double-DQN on their own (safety "none"; the planner keeps robots apart by its
 reservations, the learner by what it learned). Double-DQN is the bundled policy
 (agents/pretrained/ddqn-paper.pt, trained with 8 robots) unless --checkpoint names another.
 
 One row per episode goes to reports/compare/episodes.csv (reports/quick/compare/ with
---quick); `analysis.report` draws the figure and writes the table in reports/summary.md.
+--quick; another floor than paper: reports/compare-<layout>/); `analysis.report` draws the figure and writes the table in reports/summary.md.
 Every episode is a job of its own, written atomically and skipped when done, so a stopped
 run continues where it was.
 """
@@ -32,8 +37,9 @@ from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
 
 CONTROLLERS = ("tracking", "planner", "ddqn")
-ROBOTS = (4, 8, 20, 40)
-MODES = ("one-task", "lifelong")
+ROBOTS = (4, 8, 20, 40, 80, 160)
+MODES = ("one-task", "lifelong", "saturated")
+SHIFT_MODES = {"lifelong": "stream", "saturated": "saturated"}   # mode -> the env's demand
 SEED_BASE = TEST_SEED_BASE + 300_000   # test seeds of their own
 BUNDLED = Path(__file__).parent.parent / "pretrained" / "ddqn-paper.pt"
 
@@ -41,48 +47,67 @@ BUNDLED = Path(__file__).parent.parent / "pretrained" / "ddqn-paper.pt"
 @dataclass(frozen=True)
 class Size:
     one_task_episodes: int
-    lifelong_episodes: int
-    shift: float  # s, the length of a lifelong episode
+    lifelong_episodes: int   # shifts per setting, demand-limited and saturated each
+    shift: float             # s, the length of a lifelong episode
+    robots: tuple = ROBOTS   # the fleet sizes run unless --robots says otherwise
 
 
-SIZES = {"full": Size(one_task_episodes=5, lifelong_episodes=2, shift=1800.0),
-         "quick": Size(one_task_episodes=1, lifelong_episodes=1, shift=900.0)}
+SIZES = {"full": Size(one_task_episodes=5, lifelong_episodes=5, shift=1800.0),
+         "quick": Size(one_task_episodes=1, lifelong_episodes=1, shift=600.0, robots=(4, 20, 40))}
 
 
-def plan(size: Size, root: Path, checkpoint: str) -> list[Job]:
+def plan(size: Size, root: Path, checkpoint: str, layout: str = "paper", robots_run=None) -> list[Job]:
     jobs = []
     for mode in MODES:
         episodes = size.one_task_episodes if mode == "one-task" else size.lifelong_episodes
-        for robots in ROBOTS:
+        for robots in robots_run or size.robots:
             for k in range(episodes):
                 seed = SEED_BASE + k
                 for controller in CONTROLLERS:
-                    name = f"compare {controller} {mode} {robots}r {seed}"
+                    name = f"compare {layout} {controller} {mode} {robots}r {seed}"
                     out = root / "episodes" / f"{controller}-{mode}-{robots}r-{seed}.csv"
-                    cost = robots * (size.shift / 600 if mode == "lifelong" else 1) * (4 if controller == "planner" else 1)
+                    cost = robots * (size.shift / 600 if mode != "one-task" else 1) * (2 if controller == "planner" else 1)
                     jobs.append(Job(name, "agents.studies.compare:episode_job", str(out),
                                     (("controller", controller), ("mode", mode), ("robots", robots), ("seed", seed),
-                                     ("shift", size.shift), ("checkpoint", checkpoint)), cost=cost))
+                                     ("shift", size.shift), ("checkpoint", checkpoint), ("layout", layout)),
+                                    cost=cost))
     return jobs
 
 
-def _controller_and_env(controller: str, mode: str, robots: int, shift: float, checkpoint: str):
+def check_floor(layout: str, robots) -> str | None:
+    """None if `layout` loads and has start places for the largest fleet, else the one-line
+    problem and its fix (before any episode runs or anything is written)."""
+    import sumo_env
+    from networks.layout import LayoutError
+    try:
+        sumo_env.parallel_env(layout=layout, num_robots=max(robots)).close()
+    except (LayoutError, sumo_env.ConfigError) as exc:
+        problem = " ".join(str(exc).split())
+        if isinstance(exc, sumo_env.ConfigError) and "start places" in problem:
+            problem += f"; or pass --robots with smaller fleets than {max(robots)}"
+        return f"--layout {layout}: {problem}"
+    return None
+
+
+def _controller_and_env(controller: str, mode: str, robots: int, shift: float, checkpoint: str,
+                        layout: str = "paper"):
     """The controller and the environment it runs in (the policy's floor and robots for all
     three; each controller with the safety it is meant for)."""
     import torch
 
     from agents.training.evaluation import load_policy, policy_controller, rule_controller
     torch.set_num_threads(1)
-    learner, cfg, _ = load_policy(checkpoint, robots=robots, layout="paper", obstacles="fixed")
-    options = dict(lifelong=True, max_time=shift) if mode == "lifelong" else {}
+    learner, cfg, _ = load_policy(checkpoint, robots=robots, layout=layout, obstacles="fixed")
+    options = dict(lifelong=True, max_time=shift, demand=SHIFT_MODES[mode]) if mode in SHIFT_MODES else {}
     if controller == "ddqn":
         return policy_controller(learner, cfg, controller, **options)
     return rule_controller(controller, cfg, **options)
 
 
-def episode_row(controller: str, mode: str, robots: int, seed: int, shift: float, checkpoint: str) -> dict:
+def episode_row(controller: str, mode: str, robots: int, seed: int, shift: float, checkpoint: str,
+                layout: str = "paper") -> dict:
     """One episode of one controller; its row of figures."""
-    ctl, env = _controller_and_env(controller, mode, robots, shift, checkpoint)
+    ctl, env = _controller_and_env(controller, mode, robots, shift, checkpoint, layout)
     try:
         start = time.perf_counter()
         robots_df = run_episode(env, ctl, seed)
@@ -90,8 +115,8 @@ def episode_row(controller: str, mode: str, robots: int, seed: int, shift: float
         tasks = pd.DataFrame(env.task_records())
     finally:
         env.close()
-    row = {"controller": controller, "mode": mode, "robots": robots, "seed": seed}
-    if mode == "lifelong":
+    row = {"layout": layout, "controller": controller, "mode": mode, "robots": robots, "seed": seed}
+    if mode in SHIFT_MODES:
         row.update(lifelong_summary(robots_df, tasks, shift))
         row["shift_s"] = shift
     else:
@@ -110,29 +135,35 @@ def episode_row(controller: str, mode: str, robots: int, seed: int, shift: float
     return row
 
 
-def episode_job(controller, mode, robots, seed, shift, checkpoint, output) -> None:
-    row = episode_row(controller, mode, robots, seed, shift, checkpoint)
+def episode_job(controller, mode, robots, seed, shift, checkpoint, output, layout="paper") -> None:
+    row = episode_row(controller, mode, robots, seed, shift, checkpoint, layout)
     write_csv_atomic(pd.DataFrame([row]), Path(output))
 
 
-def gather(jobs: list[Job], reports: Path) -> Path | None:
+def folder(layout: str) -> str:
+    """The folder name of a comparison: `compare` on paper, `compare-<layout>` elsewhere."""
+    return "compare" if layout == "paper" else f"compare-{Path(layout).stem}"
+
+
+def gather(jobs: list[Job], reports: Path, name: str = "compare") -> Path | None:
     files = [Path(j.output) for j in jobs if Path(j.output).exists()]
     if not files:
         return None
     table = pd.concat([pd.read_csv(f) for f in sorted(files)], ignore_index=True)
     table = table.sort_values(["mode", "robots", "controller", "seed"], kind="stable").reset_index(drop=True)
-    out = reports / "compare" / "episodes.csv"
+    out = reports / name / "episodes.csv"
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(table, out)
     return out
 
 
-def run(size: Size, root: Path, reports: Path, checkpoint: str, parallel: int) -> list[str]:
+def run(size: Size, root: Path, reports: Path, checkpoint: str, parallel: int, layout: str = "paper",
+        robots=None) -> list[str]:
     """Every episode of the comparison (the ones not done yet), then the gathered table;
     the names of the episodes that failed."""
-    jobs = plan(size, root, checkpoint)
+    jobs = plan(size, root, checkpoint, layout, robots)
     start = time.perf_counter()
     failed = run_all(jobs, parallel, root / "logs", "compare")
-    out = gather(jobs, reports)
+    out = gather(jobs, reports, folder(layout))
     print(f"gathered {out} in {time.perf_counter() - start:.0f} s")
     return failed
