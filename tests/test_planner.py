@@ -31,7 +31,7 @@ def overlapping_pairs(graph, plans, sharing, since):
 @pytest.mark.parametrize("robots, seed", [(6, 1), (15, 2), (30, 3), (40, 4)])
 def test_plans_never_share_a_segment_on_random_task_sets(make_env, robots, seed):
     env = make_env(layout="paper", num_robots=robots, safety="none", seed=seed)
-    planner = ReservationPlanner(env)
+    planner = ReservationPlanner(env, incremental=False)   # whole-fleet plans from wherever the fleet is
     obs, _ = env.reset(seed=seed)        # random start places and task set
     checked = 0
     for step in range(400):
@@ -73,6 +73,27 @@ def test_fleet_following_its_plans_never_collides_without_sumo_safety(make_env):
     assert records["collision"].sum() == 0
     assert records["success"].all()
     assert shared_cells == 0
+
+
+@pytest.mark.parametrize("robots, seed", [(20, 6), (40, 7)])
+def test_incremental_plans_touch_few_robots_and_never_share_a_segment(make_env, robots, seed):
+    """Saturated shift: every delivery hands out an order; only that robot and those in its
+    way are planned again, and the plans left and new never put two robots on one segment."""
+    env = make_env(layout="paper", num_robots=robots, safety="none", seed=seed, lifelong=True,
+                   demand="saturated", max_time=500)
+    planner = ReservationPlanner(env)
+    obs, _ = env.reset(seed=seed)
+    checked = 0
+    while env.agents:
+        before = planner.replans
+        obs, *_ = env.step(planner.act(obs))
+        if planner.replans > before:
+            assert planner.reservation_conflicts() == []
+            checked += 1
+    records = pd.DataFrame(env.episode_records())
+    assert records["collision"].sum() == 0 and records["deliveries"].sum() >= robots // 2
+    assert checked >= 5 and planner.full_replans == 1          # the one at the start
+    assert planner.replanned_robots < 0.5 * robots * planner.replans
 
 
 def test_planner_runs_a_lifelong_shift(make_env):

@@ -13,10 +13,16 @@ robot into a segment only when its turn there has come:
     has no turn on, and brakes otherwise.
 
 Following the order, not the clock, keeps the fleet free of collisions and gridlock when
-robots run late (an action-dependency graph, Hönig et al. 2019). Everyone is replanned
-from where they stand when a robot gets a new order (lifelong operation), when one has
-strayed from its plan, and every `replan_every` seconds while some robot has no plan (it
-then holds its place, reserved, until a plan fits).
+robots run late (an action-dependency graph, Hönig et al. 2019). A robot is planned again
+from where it stands when it gets a new order (lifelong operation), when it has strayed
+from its plan, and every `replan_every` seconds while it has no plan (it then holds its
+place, reserved, until a plan fits). Planning is incremental: only those robots, and the
+robots whose remaining plans they would run into where they stand, are planned again,
+against what is left of everyone else's plans; a robot keeps its plan's entry time for the
+segment it is in, so its place in that segment's order holds, and every other stay is
+searched against, so the plans stay conflict-free in one timeline and the order stays free
+of cycles. The whole fleet is planned only at the start of an episode (or with
+`incremental=False`, as before: a whole-fleet replan at every such event).
 
 The planner acts through the same `act(observations)` as every controller, reading the
 fleet's positions from `env.fleet_state()` as a fleet manager would. It needs none of
@@ -40,14 +46,18 @@ class ReservationPlanner:
     name = "planner"
     safety = "none"
 
-    def __init__(self, env, cell_length: float = 4.0, station_capacity: int = 4, replan_every: float = 10.0):
+    def __init__(self, env, cell_length: float = 4.0, station_capacity: int = 4, replan_every: float = 10.0,
+                 incremental: bool = True):
         self.env = env
         self.cell_length, self.station_capacity = cell_length, station_capacity
         self.replan_every = replan_every
         self.graph = None
         self._graph_key = None
         self._episode = None
-        self.replans = 0
+        self.replans = 0            # plannings, of the whole fleet or of some robots
+        self.full_replans = 0       # plannings of the whole fleet
+        self.replanned_robots = 0   # robots planned, summed over the plannings
+        self.incremental = incremental
         self.dwell_started, self._dwell_phase = {}, {}
         self.plans, self.sharing = {}, set()
 
@@ -89,32 +99,83 @@ class ReservationPlanner:
             rear = nodes[k - 1] if k > 0 else g.junction_into.get(edge, -1)
         return node, rear
 
-    def replan(self, fs, live):
-        """Plan every robot on the floor from where it stands, one after another."""
+    def _start(self, i, fs, now, keep_order: bool = False):
+        """(node, rear, t_in, rear_in) robot i is planned from, or None when it is on no
+        segment. With `keep_order`, a robot still where its plan has it keeps the entry times
+        of its plan there, and so its place in the order of those segments."""
+        g = self.graph
+        node, rear = self._where(i, fs)
+        if node < 0:
+            return None
+        t_in, rear_in = now, now - 1
+        if g.capacity[g.resource[node]] > 1:  # inside a station queue: the front-most came first
+            t_in = now - 1 - 2 * int(fs["pos"][i])
+        plan, cur = self.plans.get(i), self.cur.get(i, 0)
+        if keep_order and plan is not None and cur < len(plan) and plan[cur].node == node:
+            t_in = min(t_in, plan[cur].t_in)
+            if rear >= 0 and cur > 0 and plan[cur - 1].node == rear:
+                rear_in = min(rear_in, plan[cur - 1].t_in)
+        return node, rear, t_in, rear_in
+
+    def replan(self, fs, live, only=None):
+        """Plan robots from where they stand, one after another: every robot on the floor,
+        or (`only`) those robots and the ones their new plans would run into where they
+        stand (`_in_the_way`); everyone else keeps the plan it has, and its turns."""
         self._ensure_graph(fs["blocked"])
         g, now = self.graph, int(math.floor(fs["time"]))
+        if only is not None and self.plans:
+            live_set = set(live)
+            chosen = {i for i in only if i in live_set}
+            starts = {}
+            for _ in range(6):  # grow the set until nobody outside it is in its way
+                for i in chosen - set(starts):
+                    starts[i] = self._start(i, fs, now, keep_order=True)
+                self._plan_some(fs, now, chosen, starts)
+                more = self._in_the_way(chosen, starts, live_set)
+                if not more:
+                    break
+                chosen |= more
+            else:
+                only = None
+            if only is not None:
+                self.replanned_robots += sum(1 for i in chosen if starts[i] is not None)
+        if only is None or not self.plans:
+            self.plans, self.cur, self.done_upto = {}, {}, {}
+            self.sharing, self.unplanned, self.tasks_planned = set(), set(), {}
+            self.full_replans += 1
+            self.last_retry = fs["time"]
+            chosen = set(live)
+            starts = {i: self._start(i, fs, now) for i in live}
+            self._plan_some(fs, now, chosen, starts)
+            self.replanned_robots += sum(1 for i in chosen if starts[i] is not None)
+        self.last_replan = fs["time"]
+        self.tasks_planned.update({i: fs["task"][i] for i in chosen})
+        self.replans += 1
+        self._build_order()
+
+    def _plan_some(self, fs, now, chosen: set, starts: dict):
+        """Plan the robots in `chosen` (from `starts`) against what is left of everyone
+        else's plans, the front-most first."""
+        g = self.graph
         self.res = Reservations(g)
-        self.plans, self.cur, self.done_upto = {}, {}, {}
-        self.unplanned = set()
-        starts = {}
-        for i in live:
-            node, rear = self._where(i, fs)
-            if node < 0:
-                continue
-            t_in = now
-            if g.capacity[g.resource[node]] > 1:  # inside a station queue: the front-most came first
-                t_in = now - 1 - 2 * int(fs["pos"][i])
-            starts[i] = (node, rear, t_in)
+        for k, stays in self.plans.items():  # what the others have not done yet
+            if k not in chosen and self.done_upto[k] < len(stays):
+                self.res.add(k, stays[self.done_upto[k]:])
+        placed = {i: st for i, st in starts.items() if st is not None}
+        for i in chosen:
+            if i not in placed and i in self.plans:  # on no segment (a blocked aisle): nothing holds
+                self.done_upto[i] = self.cur[i] = len(self.plans[i])
         # who shares a start cell with whom (side by side on two lanes, or a robot still in the
         # same cell as the one ahead of it): they may stay there together
         by_resource = {}
-        for i, (node, _, _) in starts.items():
+        for i, (node, *_) in placed.items():
             by_resource.setdefault(g.resource[node], []).append(i)
-        self.sharing = {frozenset(group) for group in by_resource.values() if len(group) > 1}
-        for i, (node, rear, t_in) in starts.items():
-            self._hold_place(i, node, rear, t_in, now)
+        self.sharing = ({grp for grp in self.sharing if not grp & chosen}
+                        | {frozenset(group) for group in by_resource.values() if len(group) > 1})
+        for i, (node, rear, t_in, rear_in) in placed.items():
+            self._hold_place(i, node, rear, t_in, now, rear_in)
         # front-most on its aisle first, robots at stations and in junctions before the rest
-        order = sorted(starts, key=lambda i: (g.kind[starts[i][0]] not in (JUNCTION, STATION),
+        order = sorted(placed, key=lambda i: (g.kind[placed[i][0]] not in (JUNCTION, STATION),
                                               -float(fs["pos"][i]), float(fs["deadline"][i])))
         pending = list(order)
         # passes: a robot blocked by one not yet planned may fit next time; in the last, who
@@ -122,29 +183,55 @@ class ReservationPlanner:
         for last in (False, False, True):
             left = []
             for i in pending:
-                node, rear, t_in = starts[i]
-                sharing = frozenset(j for j in by_resource[g.resource[node]] if j != i)
-                if not self._plan_one(i, node, rear, t_in, now, fs, sharing, partial=last):
+                node, rear, t_in, rear_in = placed[i]
+                # robots outside `chosen` with stays where it stands are checked after (_in_the_way)
+                outside = {x[2] for x in self.res.table.get(g.resource[node], ()) if x[2] not in chosen}
+                sharing = frozenset(j for j in by_resource[g.resource[node]] if j != i) | outside
+                if not self._plan_one(i, node, rear, t_in, now, fs, sharing, partial=last, rear_in=rear_in):
                     left.append(i)
             pending = left
             if not pending:
                 break
-        self.unplanned = {i for i in starts if self.plans[i][-1].t_out >= INF}
-        self.last_replan = fs["time"]
-        self.tasks_planned = {i: fs["task"][i] for i in live}
-        self.replans += 1
-        self._build_order()
+        self.unplanned = ({i for i in self.unplanned if i not in chosen}
+                          | {i for i in placed if self.plans[i][-1].t_out >= INF})
 
-    def _hold_place(self, i, node, rear, t_in, now):
+    def _in_the_way(self, chosen: set, starts: dict, live: set) -> set:
+        """Robots outside `chosen` whose stays not yet left, where a chosen robot stands,
+        no longer fit its new plan there (or would enter while it is there): they are planned
+        again with it. Every other stay is searched against, so it fits by construction."""
+        g, found = self.graph, set()
+        for i in chosen:
+            if starts.get(i) is None:
+                continue
+            first = self.plans[i][: 2 if starts[i][1] >= 0 else 1]  # its rear's stay and its own
+            mine = Reservations(g)
+            mine.add(i, first)
+            for s in first:
+                r = g.resource[s.node]
+                for _, o, jo in self.visits.get(r, ()):
+                    if o in chosen or o in found or o not in live or jo < self.done_upto[o] or jo >= len(self.plans[o]):
+                        continue
+                    so = self.plans[o][jo]
+                    inside = self.cur[o] == jo
+                    if inside and g.capacity[r] == 1:
+                        self.sharing.add(frozenset((i, o)))
+                        continue  # side by side in one cell, as in a whole replan
+                    if (not mine.fits(so.node, so.t_in, so.t_out, o, open_=so.open)
+                            or (so.t_in < s.t_in and not inside)):
+                        found.add(o)
+        return found
+
+    def _hold_place(self, i, node, rear, t_in, now, rear_in=None):
         """A robot without a plan keeps its place (and its rear's) reserved, open-ended."""
-        stays = ([Stay(rear, now - 1, now)] if rear >= 0 else []) + [Stay(node, t_in, INF, open=True)]
+        rear_in = now - 1 if rear_in is None else rear_in
+        stays = ([Stay(rear, rear_in, now)] if rear >= 0 else []) + [Stay(node, t_in, INF, open=True)]
         self.res.remove(i)
         self.res.add(i, stays)
         self.plans[i] = stays
         self.cur[i] = len(stays) - 1
         self.done_upto[i] = 0
 
-    def _plan_one(self, i, node, rear, t_in, now, fs, sharing, partial=False) -> bool:
+    def _plan_one(self, i, node, rear, t_in, now, fs, sharing, partial=False, rear_in=None) -> bool:
         g, lay = self.graph, self.env.layout
         phase = fs["phase"][i]
         goals = self._goals(phase, fs["pickup"][i], fs["dropoff"][i])
@@ -161,10 +248,11 @@ class ReservationPlanner:
         first_stay = (now - t_in) + remaining
         self.res.remove(i)
         plan = plan_route(self.res, i, node, t_in, first_stay, goals, sharing=sharing, partial=partial)
+        rear_in = now - 1 if rear_in is None else rear_in
         if plan is None:
-            self._hold_place(i, node, rear, t_in, now)
+            self._hold_place(i, node, rear, t_in, now, rear_in)
             return False
-        stays = ([Stay(rear, now - 1, now)] if rear >= 0 else []) + plan
+        stays = ([Stay(rear, rear_in, now)] if rear >= 0 else []) + plan
         self.res.add(i, stays)
         self.plans[i] = stays
         self.cur[i] = 1 if rear >= 0 else 0
@@ -316,10 +404,14 @@ class ReservationPlanner:
                 self.done_upto[i] = len(self.plans[i])
                 self.cur[i] = len(self.plans[i])
             strayed = [i for i in on_floor if i not in self.plans or not self._track(i, fs)]
-            new_task = any(self.tasks_planned.get(i) != fs["task"][i] for i in on_floor)
-            retry = self.unplanned and fs["time"] - self.last_replan >= self.replan_every
+            new_task = [i for i in on_floor if self.tasks_planned.get(i) != fs["task"][i]]
+            retry = self.unplanned and fs["time"] - self.last_retry >= self.replan_every
+            if retry:
+                self.last_retry = fs["time"]
             if strayed or new_task or retry:
-                self.replan(fs, on_floor)
+                # only the robots whose plans change (and those in their way), or everyone
+                only = set(strayed) | set(new_task) | (self.unplanned if retry else set())
+                self.replan(fs, on_floor, only if self.incremental else None)
                 for i in on_floor:  # where everyone stands in the new plans
                     self._track(i, fs)
         actions = {}
@@ -334,8 +426,9 @@ class ReservationPlanner:
 
     def reservation_conflicts(self) -> list[tuple]:
         """Pairs of robots the current plans put on one segment at once (should be none):
-        checked directly on the stays, for the tests."""
-        return conflicts(self.graph, self.plans, self.sharing, int(math.floor(self.last_replan)))
+        checked directly on the stays not left yet, for the tests."""
+        left = {i: stays[self.done_upto[i]:] for i, stays in self.plans.items()}
+        return conflicts(self.graph, left, self.sharing, int(math.floor(self.last_replan)))
 
 
 def conflicts(graph: SegmentGraph, plans: dict, sharing=(), since: int = -INF) -> list[tuple]:
