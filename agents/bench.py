@@ -50,7 +50,7 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.robots:
         return step_table(args)
-    parts = args.only or ["environment", "learner", "memory"] + ([] if args.quick else ["collection", "learning"])
+    parts = args.only or ["environment", "learner", "memory", "planner"] + ([] if args.quick else ["collection", "learning"])
     out = Path(args.out or ("reports/quick/bench/bench.csv" if args.quick else "reports/bench/bench.csv"))
     start = time.perf_counter()
     table = bench.run(parts, args.quick)

@@ -10,7 +10,9 @@ run so their ratios hold on a noisy machine.
    (updates_per_step 0) and training as usual;
 5. time to learn: wall time until the 8-robot `paper` policy first reaches greedy success
    0.8 on the validation seeds (skipped with --quick);
-6. memory: peak resident memory of a 1000-robot episode on `large`.
+6. memory: peak resident memory of a 1000-robot episode on `large`;
+7. planner: the reservation planner's computing per simulated second in a saturated shift
+   at 40 and 160 robots on `paper` (agents.studies.planner_bench).
 Each figure is one row: its unit, the target, and the command that reproduces it.
 """
 from __future__ import annotations
@@ -223,9 +225,23 @@ def memory(quick: bool, big: dict | None = None):
            "python -m agents.bench", robots=1000, steps=steps)
 
 
-PARTS = ("environment", "learner", "collection", "learning", "memory")
+# ---------------------------------------------------------------------------- 7 planner
+def planner(quick: bool):
+    print("7. reservation planner (paper, saturated shift)")
+    shift = 300.0 if quick else 900.0
+    for robots, target in ((40, "<= 0.05"), (160, "<= 0.2")):
+        r = in_subprocess(f"import json; from agents.studies.planner_bench import measure; "
+                          f"print(json.dumps(measure('paper', {robots}, {shift})))")
+        cmd = f"python -m agents.bench --only planner{' --quick' if quick else ''}"
+        record("planner", f"paper {robots} robots: planning per simulated second", r["planning_s_per_sim_s"],
+               "s/s", target, cmd, robots=robots, shift_s=shift, plannings=r["plannings"],
+               whole_fleet=r["whole_fleet_plannings"], robots_planned=r["robots_planned"],
+               throughput_per_h=r["throughput_per_h"], collisions=r["collisions"], stranded=r["stranded"])
+
+
+PARTS = ("environment", "learner", "collection", "learning", "memory", "planner")
 # the order they run in: part 1's 1000-robot process is kept for --quick's memory row
-ORDER = ("environment", "learner", "memory", "collection", "learning")
+ORDER = ("environment", "learner", "memory", "collection", "learning", "planner")
 
 
 def run(parts, quick: bool) -> pd.DataFrame:
@@ -248,6 +264,8 @@ def run(parts, quick: bool) -> pd.DataFrame:
                 collection(quick)
             elif part == "learning":
                 time_to_learn()
+            elif part == "planner":
+                planner(quick)
             bar.set_postfix_str(f"now: {todo[k + 1]}" if k + 1 < len(todo) else "", refresh=False)
             bar.update(1)
     table = pd.DataFrame(ROWS)

@@ -1,0 +1,43 @@
+"""What the reservation planner's computing costs against the simulated time it plans for.
+
+    python -m agents.bench --only planner
+
+One saturated lifelong shift (an order always waiting, so orders are handed out as often
+as the floor allows) with the planner acting for the fleet: the seconds spent in
+`planner.act` (planning and the per-step execution order) per simulated second, and the
+shift's deliveries, collisions and stranded robots beside it, so a faster planner that
+plans worse shows."""
+from __future__ import annotations
+
+import time
+
+import pandas as pd
+
+import sumo_env
+from agents.controllers.planner import ReservationPlanner
+from agents.training.seeds import TEST_SEED_BASE
+from analysis.metrics import lifelong_summary
+
+SEED = TEST_SEED_BASE + 400_000   # a test seed of its own
+
+
+def measure(layout: str, robots: int, shift: float, seed: int = SEED, incremental: bool = True) -> dict:
+    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety="none", lifelong=True,
+                                demand="saturated", max_time=shift)
+    planner = ReservationPlanner(env, incremental=incremental)
+    try:
+        obs, _ = env.reset(seed=seed)
+        planning = 0.0
+        while env.agents:
+            t = time.perf_counter()
+            actions = planner.act(obs)
+            planning += time.perf_counter() - t
+            obs, *_ = env.step(actions)
+            obs = {a: obs[a] for a in env.agents}
+        summary = lifelong_summary(pd.DataFrame(env.episode_records()), pd.DataFrame(env.task_records()), shift)
+    finally:
+        env.close()
+    return {"layout": layout, "robots": robots, "shift_s": shift, "planning_s_per_sim_s": planning / shift,
+            "plannings": planner.replans, "whole_fleet_plannings": planner.full_replans,
+            "robots_planned": planner.replanned_robots, **{k: summary[k] for k in
+                                                           ("throughput_per_h", "collisions", "stranded")}}
