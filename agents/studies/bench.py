@@ -228,7 +228,7 @@ def memory(quick: bool, big: dict | None = None):
 # ---------------------------------------------------------------------------- 7 planner
 def planner(quick: bool):
     print("7. reservation planner (paper, saturated shift)")
-    shift = 300.0 if quick else 900.0
+    shift = 600.0 if quick else 1800.0   # the first orders take some 250 s: shorter shifts hand out few
     for robots, target in ((40, "<= 0.05"), (160, "<= 0.2")):
         r = in_subprocess(f"import json; from agents.studies.planner_bench import measure; "
                           f"print(json.dumps(measure('paper', {robots}, {shift})))")
