@@ -1,5 +1,7 @@
 """The learners' update rules on hand-made batches: Double-DQN's target, the action mask,
 DDPG and TD3 changing their policy, checkpoints round-tripping."""
+import copy
+
 import numpy as np
 import pytest
 import torch
@@ -24,25 +26,24 @@ def batch(n=32, seed=0, discrete=True, mask_fill=True):
             "weight": np.ones(n, dtype=np.float32)}
 
 
-class FixedQ(torch.nn.Module):
-    """Q(s, .) = a fixed row, whatever s: lets a test read off the target."""
-
-    def __init__(self, row):
-        super().__init__()
-        self.row = torch.nn.Parameter(torch.tensor(row, dtype=torch.float32))
-
-    def forward(self, obs):
-        return self.row.expand(len(obs), -1)
+def fix_q(net, row):
+    """Q(s, .) = a fixed row, whatever s (a joint head with zero weights and the row as its
+    bias): lets a test read off the target."""
+    last = net.head[-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.copy_(torch.as_tensor(row, dtype=torch.float32))
 
 
 def dqn_target(double: bool, mask):
-    cfg = make_config(overrides={"algo": "ddqn" if double else "dqn", "gamma": 0.5})
+    cfg = make_config(overrides={"algo": "ddqn" if double else "dqn", "gamma": 0.5, "q_head": "joint"})
     learner = make_learner(cfg, OBS)
     online = np.zeros(N_ACTIONS)
     online[5], online[7] = 10.0, 1.0      # online net prefers action 5, then 7
     target = np.zeros(N_ACTIONS)
     target[5], target[7], target[9] = 2.0, 4.0, 100.0
-    learner.q, learner.q_target = FixedQ(online), FixedQ(target)
+    fix_q(learner.q, online)
+    fix_q(learner.q_target, target)
     b = batch(1)
     b["reward"][:] = 0.0
     b["discount"][:] = cfg.gamma
@@ -74,8 +75,9 @@ def test_the_mask_binds_in_the_target_and_when_acting():
 
 
 def test_terminal_transitions_do_not_bootstrap():
-    learner = make_learner(make_config(overrides={"gamma": 0.9}), OBS)
-    learner.q, learner.q_target = FixedQ(np.zeros(N_ACTIONS)), FixedQ(np.full(N_ACTIONS, 50.0))
+    learner = make_learner(make_config(overrides={"gamma": 0.9, "q_head": "joint"}), OBS)
+    fix_q(learner.q, np.zeros(N_ACTIONS))
+    fix_q(learner.q_target, np.full(N_ACTIONS, 50.0))
     b = batch(2)
     b["reward"][:] = 1.0
     b["discount"][:] = 0.9
@@ -201,3 +203,61 @@ def test_factored_head_is_value_plus_centred_advantages():
     for s, lane, r in [(0, 0, 0), (3, 2, 1), (1, 1, 3), (2, 0, 2)]:
         expected = v + a[0][:, s] + a[1][:, lane] + a[2][:, r]
         assert torch.allclose(q[:, s, lane, r], expected, atol=1e-5)
+
+
+def test_flat_parameters_train_exactly_as_per_tensor_ones():
+    """The learner's flat parameters, its RMSprop step and its clipping give the very
+    numbers of torch's RMSprop and clip_grad_norm_ on the separate tensors."""
+    from agents.learners.dqn import make_optimizer
+    cfg = make_config(overrides={"grad_clip": 0.05})  # small enough to clip every step
+    torch.manual_seed(3)
+    learner = make_learner(cfg, OBS)
+    reference = copy.deepcopy(learner.q)  # deepcopy clones: separate tensors, not views
+    optimizer = torch.optim.RMSprop(reference.parameters(), lr=cfg.lr, alpha=0.95, eps=cfg.optimizer_eps,
+                                    centered=True, foreach=True)
+    flat = learner.online.flat
+    assert all(p.untyped_storage().data_ptr() == flat.untyped_storage().data_ptr() for p in learner.q.parameters())
+    assert isinstance(learner.optimizer, torch.optim.RMSprop) and type(learner.optimizer) is not torch.optim.RMSprop
+    for k in range(4):
+        b = batch(40, seed=k)
+        obs = torch.as_tensor(b["obs"])
+        for net, opt, params in ((learner.q, learner.optimizer, learner.online.params),
+                                 (reference, optimizer, list(reference.parameters()))):
+            loss = net(obs).square().mean()
+            grads = torch.autograd.grad(loss, params)
+            if net is learner.q:
+                learner.online.set_grad(grads, clip=cfg.grad_clip)
+            else:
+                for p, g in zip(params, grads):
+                    p.grad = g
+                torch.nn.utils.clip_grad_norm_(params, cfg.grad_clip, foreach=True)
+            opt.step()
+        for a, r in zip(learner.q.parameters(), reference.parameters()):
+            assert torch.equal(a, r)
+    state = learner.optimizer.state_dict()["state"][0]
+    theirs = optimizer.state_dict()["state"]
+    for key in ("square_avg", "grad_avg"):
+        assert torch.equal(state[key], torch.cat([theirs[i][key].reshape(-1) for i in sorted(theirs)]))
+    assert make_optimizer("rmsprop", [torch.nn.Parameter(torch.zeros(3))], 0.1).param_groups[0]["centered"]
+
+
+def test_checkpoints_with_per_tensor_optimizer_state_still_resume():
+    """Checkpoints written before the parameters were flat hold one optimizer state per
+    parameter tensor; loading joins them in the order of the parameters."""
+    learner = make_learner(make_config(), OBS)
+    learner.update(batch())
+    saved = learner.state_dict()
+    flat = saved["optimizer"]["state"][0]
+    sizes = learner.online.sizes
+    old = {"state": {i: {"step": flat["step"].clone(), "square_avg": sq.reshape(p.shape).clone(),
+                         "grad_avg": ga.reshape(p.shape).clone()}
+                     for i, (p, sq, ga) in enumerate(zip(learner.online.params, flat["square_avg"].split(sizes),
+                                                         flat["grad_avg"].split(sizes)))},
+           "param_groups": [{**saved["optimizer"]["param_groups"][0], "params": list(range(len(sizes)))}]}
+    other = make_learner(make_config(), OBS)
+    other.load_state_dict({**saved, "optimizer": old})
+    loaded = other.optimizer.state_dict()["state"][0]
+    assert torch.equal(loaded["square_avg"], flat["square_avg"]) and torch.equal(loaded["grad_avg"], flat["grad_avg"])
+    b = batch(seed=4)
+    assert learner.update(b)["loss"] == other.update(b)["loss"]
+    assert all(torch.equal(a, c) for a, c in zip(learner.q.parameters(), other.q.parameters()))

@@ -14,12 +14,41 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from agents.learners.networks import QNetwork, SharedPolicy
+from agents.learners.networks import FlatParameters, QNetwork, SharedPolicy
+
+
+class RMSprop(torch.optim.RMSprop):
+    """torch's RMSprop (state, checkpoints, every option), with its step written out for the
+    case the DQN learner has: one flat parameter tensor, centred, no momentum or weight
+    decay. The kernels are those of torch's foreach step, in its order, so the numbers are
+    the same; what goes is the ~0.15 ms of Python the generic step spends per call."""
+
+    @torch.no_grad()
+    def step(self, closure=None):
+        group = self.param_groups[0]
+        plain = (closure is None and len(self.param_groups) == 1 and len(group["params"]) == 1
+                 and group["centered"] and not (group["momentum"] or group["weight_decay"] or group["maximize"]
+                                                or group["capturable"] or group["differentiable"]))
+        param = group["params"][0]
+        if not plain or param.grad is None or param.is_complex():
+            return super().step(closure)
+        state = self.state[param]
+        if not state:
+            state["step"] = torch.zeros((), dtype=torch.get_default_dtype())
+            state["square_avg"] = torch.zeros_like(param, memory_format=torch.preserve_format)
+            state["grad_avg"] = torch.zeros_like(param, memory_format=torch.preserve_format)
+        grad, alpha, square_avg, grad_avg = param.grad, group["alpha"], state["square_avg"], state["grad_avg"]
+        state["step"] += 1
+        square_avg.mul_(alpha).addcmul_(grad, grad, value=1 - alpha)
+        grad_avg.lerp_(grad, 1 - alpha)
+        avg = torch.addcmul(square_avg, grad_avg, grad_avg, value=-1).sqrt_().add_(group["eps"])
+        param.addcdiv_(grad, avg, value=-group["lr"])
+        return None
 
 
 def make_optimizer(name: str, params, lr: float, eps: float = 1e-5) -> torch.optim.Optimizer:
     if name == "rmsprop":
-        return torch.optim.RMSprop(params, lr=lr, alpha=0.95, eps=eps, centered=True, foreach=True)
+        return RMSprop(params, lr=lr, alpha=0.95, eps=eps, centered=True, foreach=True)
     return torch.optim.Adam(params, lr=lr, eps=eps, foreach=True)
 
 
@@ -28,18 +57,31 @@ def soft_update(target: torch.nn.Module, source: torch.nn.Module, tau: float):
         torch._foreach_lerp_(list(target.parameters()), list(source.parameters()), tau)
 
 
+def resolve_device(name: str) -> torch.device:
+    """`auto`: the GPU when torch sees one, else the CPU (the pinned torch is a CPU build)."""
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(name)
+
+
 class DQNLearner(SharedPolicy):
-    """Online and target Q networks, the update rule and the epsilon-greedy policy."""
+    """Online and target Q networks, the update rule and the epsilon-greedy policy.
+
+    Both networks' parameters are flat (networks.FlatParameters): the optimizer, the
+    gradient clipping and the soft target update are one kernel each over all weights."""
 
     discrete = True
 
     def __init__(self, cfg, obs_size: int, n_actions: int, double: bool = True):
         self.cfg, self.double = cfg, double
         self.obs_size, self.n_actions = obs_size, n_actions
-        self.q = QNetwork(obs_size, n_actions, cfg.hidden, cfg.encoder, cfg.occupancy_patch, head=cfg.q_head)
+        self.device = resolve_device(getattr(cfg, "device", "cpu"))
+        self.q = QNetwork(obs_size, n_actions, cfg.hidden, cfg.encoder, cfg.occupancy_patch,
+                          head=cfg.q_head).to(self.device)
         self.acting = self.q
         self.q_target = copy.deepcopy(self.q).requires_grad_(False)
-        self.optimizer = make_optimizer(cfg.optimizer, self.q.parameters(), cfg.lr, cfg.optimizer_eps)
+        self.online, self.target = FlatParameters(self.q), FlatParameters(self.q_target)
+        self.optimizer = make_optimizer(cfg.optimizer, [self.online.flat], cfg.lr, cfg.optimizer_eps)
         self.updates = 0
 
     # ------------------------------------------------------------------ acting
@@ -47,8 +89,8 @@ class DQNLearner(SharedPolicy):
         """Epsilon-greedy over the allowed actions; `explore` is epsilon."""
         mask = mask.astype(bool)
         mask[~mask.any(axis=1)] = True
-        with torch.no_grad():
-            q = self.q(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+        with torch.inference_mode():
+            q = self.q(torch.as_tensor(obs, dtype=torch.float32, device=self.device)).cpu().numpy()
         greedy = np.argmax(np.where(mask, q, -np.inf), axis=1)
         if explore <= 0:
             return greedy
@@ -57,44 +99,51 @@ class DQNLearner(SharedPolicy):
 
     def q_values(self, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
         """Q(s, a) of the online network (fig. 10's fit)."""
-        with torch.no_grad():
-            q = self.q(torch.as_tensor(obs, dtype=torch.float32))
-        return q.gather(1, torch.as_tensor(action, dtype=torch.int64)[:, None]).squeeze(1).numpy()
+        with torch.inference_mode():
+            q = self.q(torch.as_tensor(obs, dtype=torch.float32, device=self.device))
+            a = torch.as_tensor(action, dtype=torch.int64, device=self.device)
+            return q.gather(1, a[:, None]).squeeze(1).cpu().numpy()
 
     # ------------------------------------------------------------------ learning
     def update(self, batch: dict) -> dict:
-        obs = torch.as_tensor(batch["obs"])
-        action = torch.as_tensor(batch["action"], dtype=torch.int64)
-        reward = torch.as_tensor(batch["reward"])
-        next_obs = torch.as_tensor(batch["next_obs"])
-        next_mask = torch.as_tensor(batch["next_mask"], dtype=torch.bool)
-        done = torch.as_tensor(batch["done"])
-        discount = torch.as_tensor(batch["discount"])
-        weight = torch.as_tensor(batch["weight"])
+        """One gradient step on a replay batch; returns the loss, the mean Q(s, a) and the
+        TD errors for the priorities."""
+        dev = self.device
+        obs = torch.as_tensor(batch["obs"], device=dev)
+        action = torch.as_tensor(batch["action"], dtype=torch.int64, device=dev)
+        next_obs = torch.as_tensor(batch["next_obs"], device=dev)
+        next_mask = torch.as_tensor(batch["next_mask"], dtype=torch.bool, device=dev)
 
-        q_sa = self.q(obs).gather(1, action[:, None]).squeeze(1)
-        with torch.no_grad():  # (s' through the online net without autograd: cheaper than one joint pass)
-            target_q = self.q_target(next_obs).masked_fill(~next_mask, -torch.inf)
+        head = self.q.joint_head()  # built once, for Q(s) with autograd and for Q(s') without
+        q_sa = self.q(obs, head).gather(1, action[:, None]).squeeze(1)
+        masked = ~next_mask
+        with torch.inference_mode():  # (s' through the online net without autograd: cheaper than one joint pass)
+            target_q = self.q_target(next_obs)
             if self.double:
-                best = self.q(next_obs).masked_fill(~next_mask, -torch.inf).argmax(dim=1, keepdim=True)
-                next_v = target_q.gather(1, best).squeeze(1)
+                best = self.q(next_obs, head).masked_fill(masked, -torch.inf).argmax(dim=1, keepdim=True)
+                next_v = target_q.gather(1, best).squeeze(1).masked_fill(masked.all(dim=1), -torch.inf)
             else:
-                next_v = target_q.max(dim=1).values
-            next_v = torch.where(torch.isfinite(next_v), next_v, torch.zeros_like(next_v))
+                next_v = target_q.masked_fill(masked, -torch.inf).max(dim=1).values
+        with torch.no_grad():
+            reward = torch.as_tensor(batch["reward"], device=dev)
+            done = torch.as_tensor(batch["done"], device=dev)
+            discount = torch.as_tensor(batch["discount"], device=dev)
+            next_v = torch.nan_to_num(next_v, nan=0.0, posinf=0.0, neginf=0.0)  # no allowed action: no bootstrap
             y = reward + discount * (1.0 - done) * next_v
-        td = y - q_sa
+        weight = torch.as_tensor(batch["weight"], device=dev)
         loss = (weight * F.huber_loss(q_sa, y, reduction="none", delta=self.cfg.huber_delta)).mean()
-        self.optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        if self.cfg.grad_clip > 0:
-            torch.nn.utils.clip_grad_norm_(self.q.parameters(), self.cfg.grad_clip, foreach=True)
+        grads = torch.autograd.grad(loss, self.online.params)
+        self.online.set_grad(grads, clip=self.cfg.grad_clip)
         self.optimizer.step()
         self.updates += 1
-        if self.cfg.target_update == "soft":
-            soft_update(self.q_target, self.q, self.cfg.tau)
-        elif self.updates % self.cfg.target_period == 0:
-            self.q_target.load_state_dict(self.q.state_dict())
-        return {"loss": float(loss.detach()), "q": float(q_sa.detach().mean()), "td_error": td.detach().abs().numpy()}
+        with torch.no_grad():
+            if self.cfg.target_update == "soft":
+                self.target.flat.lerp_(self.online.flat, self.cfg.tau)
+            elif self.updates % self.cfg.target_period == 0:
+                self.target.flat.copy_(self.online.flat)
+            q_sa = q_sa.detach()
+            td = (y - q_sa).abs_()
+        return {"loss": loss.item(), "q": q_sa.mean().item(), "td_error": td.cpu().numpy()}
 
     # ------------------------------------------------------------------ parameters
     def state_dict(self) -> dict:
@@ -104,5 +153,20 @@ class DQNLearner(SharedPolicy):
     def load_state_dict(self, state: dict):
         self.q.load_state_dict(state["q"])
         self.q_target.load_state_dict(state["q_target"])
-        self.optimizer.load_state_dict(state["optimizer"])
+        self.optimizer.load_state_dict(self._flat_optimizer_state(state["optimizer"]))
         self.updates = state["updates"]
+
+    def _flat_optimizer_state(self, saved: dict) -> dict:
+        """A checkpoint written before the parameters were flat keeps one optimizer state per
+        parameter tensor: join them into the one state of the flat parameters."""
+        per_param = saved["state"]
+        if len(saved["param_groups"][0]["params"]) == 1:
+            return saved
+        order = saved["param_groups"][0]["params"]
+        if len(order) != len(self.online.params) or not per_param:
+            return saved  # the optimizer itself says what does not fit (or nothing was stepped yet)
+        first = per_param[order[0]]
+        joined = {key: first[key] if key == "step" else self.online.flatten_state([per_param[i][key] for i in order])
+                  for key in first}
+        group = {**saved["param_groups"][0], "params": [0]}
+        return {"state": {0: joined}, "param_groups": [group]}

@@ -78,15 +78,22 @@ class QNetwork(nn.Module):
         else:
             self.head = mlp([self.encoder.size, *hidden, n_actions])
 
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        x = self.encoder(obs)
+    def joint_head(self) -> tuple[torch.Tensor, torch.Tensor] | None:
+        """The factored head as the weight and bias of one linear layer onto the joint
+        values: V and the centred advantages are linear in the heads' outputs. A learner
+        update passes it to both passes of the online network instead of building it twice."""
         if self.kind != "factored":
-            return self.head(x)
-        # V and the centred advantages are linear in the heads' outputs, so the whole head is
-        # one linear layer whose weights are combined from theirs: one matrix product
+            return None
         heads = [self.value, *self.advantages]
         weight = self.combine.T @ torch.cat([m.weight for m in heads])
         bias = torch.cat([m.bias for m in heads]) @ self.combine
+        return weight, bias
+
+    def forward(self, obs: torch.Tensor, head: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
+        x = self.encoder(obs)
+        if self.kind != "factored":
+            return self.head(x)
+        weight, bias = head if head is not None else self.joint_head()
         return nn.functional.linear(self.trunk(x), weight, bias)  # index = speed * 12 + lane * 4 + route
 
 
@@ -129,6 +136,39 @@ class Critic(nn.Module):
         return self.head(torch.cat([self.encoder(obs), action], dim=1)).squeeze(1)
 
 
+class FlatParameters:
+    """The parameters of `module` turned into views of one contiguous tensor, `flat`.
+
+    An optimizer over `flat`, gradient clipping and the soft target update then run one
+    kernel over all weights instead of one per parameter tensor (13 in the factored Q
+    network), which at these sizes is mostly dispatch overhead. All three are elementwise,
+    so the numbers are those of the per-tensor versions. Move the module to its device
+    first: `.to()` would replace the views."""
+
+    def __init__(self, module: nn.Module):
+        self.params = list(module.parameters())
+        self.sizes = [p.numel() for p in self.params]
+        self.flat = nn.Parameter(torch.cat([p.detach().reshape(-1) for p in self.params]),
+                                 requires_grad=self.params[0].requires_grad)
+        for p, view in zip(self.params, self.flat.data.split(self.sizes)):
+            p.data = view.view_as(p)
+
+    def set_grad(self, grads, clip: float = 0.0):
+        """Hand the gradients of `params` (as torch.autograd.grad returns them) to `flat`,
+        scaled down to norm `clip` if above it (0: never), with clip_grad_norm_'s
+        arithmetic: the norm of the per-tensor norms."""
+        self.flat.grad = torch.cat([g.reshape(-1) for g in grads])
+        if clip > 0:
+            with torch.no_grad():
+                total = torch.linalg.vector_norm(torch.stack(torch._foreach_norm(grads)))
+                self.flat.grad.mul_(torch.clamp(clip / (total + 1e-6), max=1.0))
+
+    def flatten_state(self, per_param: list[torch.Tensor]) -> torch.Tensor:
+        """One optimizer state tensor per parameter (the layout of checkpoints written before
+        the parameters were flat) as the one tensor of `flat`."""
+        return torch.cat([t.reshape(-1) for t in per_param])
+
+
 class SharedPolicy:
     """What every learner has in common: all robots act with one network, `self.acting`
     (the Q network, or DDPG/TD3's actor); its weights are all a rollout worker needs."""
@@ -136,7 +176,7 @@ class SharedPolicy:
     acting: nn.Module
 
     def policy_state(self) -> dict:
-        return {k: v.detach().clone() for k, v in self.acting.state_dict().items()}
+        return {k: v.detach().to("cpu", copy=True) for k, v in self.acting.state_dict().items()}
 
     def load_policy_state(self, state: dict):
         self.acting.load_state_dict(state)
