@@ -85,3 +85,24 @@ def test_state_round_trip_restores_buffer_and_sampling():
     sa, sb = a.sample(8, 0.5), b.sample(8, 0.5)
     np.testing.assert_array_equal(sa["index"], sb["index"])
     np.testing.assert_allclose(sa["weight"], sb["weight"])
+
+
+def test_sum_tree_holds_exact_sums_after_unsorted_repeated_updates():
+    """Every inner node is exactly the sum of its two children (recomputed here level by
+    level), whatever order and repetitions the updates came in."""
+    rng = np.random.default_rng(5)
+    tree = SumTree(100)
+    expected = np.zeros(tree.size)
+    for _ in range(30):
+        index = rng.integers(0, 100, size=rng.integers(1, 40))
+        value = rng.random(len(index))
+        tree.update(index, value)
+        for i, v in zip(index, value):
+            expected[i] = v
+    np.testing.assert_array_equal(tree.tree[tree.size:], expected)
+    level = expected
+    node = tree.size
+    while node > 1:
+        level = level[0::2] + level[1::2]
+        node //= 2
+        np.testing.assert_array_equal(tree.tree[node:2 * node], level)

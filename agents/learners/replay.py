@@ -21,6 +21,7 @@ class SumTree:
         self.size = 1
         while self.size < self.capacity:
             self.size *= 2
+        self.depth = self.size.bit_length() - 1  # levels below the root
         self.tree = np.zeros(2 * self.size)
 
     @property
@@ -28,31 +29,33 @@ class SumTree:
         return float(self.tree[1])
 
     def update(self, index: np.ndarray, value: np.ndarray):
-        """Set leaves `index` to `value` and repair the sums above them."""
+        """Set leaves `index` to `value` and repair the sums above them, one level at a time
+        (every leaf is at the same depth; a parent listed twice just gets the same sum twice)."""
         index = np.asarray(index, dtype=np.int64)
         value = np.asarray(value, dtype=float)
-        # the last write wins for repeated indices, as in a loop
-        order = np.arange(len(index))
-        _, last = np.unique(index[::-1], return_index=True)
-        keep = order[::-1][last]
-        node = index[keep] + self.size
-        self.tree[node] = value[keep]
-        node = np.unique(node // 2)
-        while node[0] >= 1:
-            self.tree[node] = self.tree[2 * node] + self.tree[2 * node + 1]
-            if node[0] == 1:
-                break
-            node = np.unique(node // 2)
+        if len(index) > 1 and not (index[1:] > index[:-1]).all():
+            # the last write wins for repeated indices, as in a loop
+            _, last = np.unique(index[::-1], return_index=True)
+            keep = len(index) - 1 - last
+            index, value = index[keep], value[keep]
+        node = index + self.size
+        self.tree[node] = value
+        pairs = self.tree.reshape(-1, 2)  # pairs[k] = the children of node k
+        for _ in range(self.depth):
+            node >>= 1
+            self.tree[node] = pairs[node].sum(axis=1)
 
     def find(self, mass: np.ndarray) -> np.ndarray:
         """Leaf indices where the prefix sums reach `mass` (one descent per value)."""
-        mass = np.asarray(mass, dtype=float).copy()
+        mass = np.array(mass, dtype=float)
         node = np.ones(len(mass), dtype=np.int64)
-        while node[0] < self.size:
-            left = 2 * node
-            go_right = mass > self.tree[left]
-            mass = np.where(go_right, mass - self.tree[left], mass)
-            node = np.where(go_right, left + 1, left)
+        tree = self.tree
+        for _ in range(self.depth):
+            node <<= 1
+            left = tree[node]
+            go_right = mass > left
+            np.subtract(mass, left, out=mass, where=go_right)
+            node += go_right
         return np.minimum(node - self.size, self.capacity - 1)
 
     def leaves(self, index: np.ndarray) -> np.ndarray:
