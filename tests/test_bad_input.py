@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+import torch
 
 from agents.training import checkpoint
 from agents.learners import make_learner
@@ -82,6 +83,8 @@ CASES = [
     ("ray-address-without-workers", ["agents.train", "--layout", "tiny", "--ray-address", "127.0.0.1:1", "--out",
                                      "{out}"], "add --workers N", "{out}"),
     ("gamma-above-one", ["agents.train", "--set", "gamma=1.5", "--out", "{out}"], "gamma=1.5", "{out}"),
+    *([("device-cuda-without-gpu", ["agents.train", "--set", "device=cuda", "--out", "{out}"], "torch sees no GPU",
+        "{out}")] if not torch.cuda.is_available() else []),
     # config files
     ("config-missing", ["agents.train", "--config", "{tmp}/nowhere.yaml", "--out", "{out}"], "does not exist", "{out}"),
     ("config-malformed", ["agents.train", "--config", "{tmp}/broken.yaml", "--out", "{out}"], "not valid YAML", "{out}"),

@@ -261,3 +261,16 @@ def test_checkpoints_with_per_tensor_optimizer_state_still_resume():
     b = batch(seed=4)
     assert learner.update(b)["loss"] == other.update(b)["loss"]
     assert all(torch.equal(a, c) for a, c in zip(learner.q.parameters(), other.q.parameters()))
+
+
+@pytest.mark.parametrize("algo", ["ddqn", "td3"])
+def test_the_learner_lives_on_its_device_and_hands_out_cpu_weights(algo):
+    """`device: auto` is the GPU where torch sees one; rollout workers get CPU weights."""
+    from agents.learners.dqn import resolve_device
+    expected = "cuda" if torch.cuda.is_available() else "cpu"
+    assert resolve_device("auto").type == expected and resolve_device("cpu").type == "cpu"
+    learner = make_learner(make_config(overrides={"algo": algo}), OBS, device="auto")
+    assert learner.device.type == expected
+    assert all(p.device.type == expected for p in learner.acting.parameters())
+    assert np.isfinite(learner.update(batch(16, discrete=algo == "ddqn"))["loss"])
+    assert all(v.device.type == "cpu" for v in learner.policy_state().values())

@@ -18,20 +18,22 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from agents.learners.dqn import make_optimizer, soft_update
+from agents.learners.dqn import make_optimizer, resolve_device, soft_update
 from agents.learners.networks import Actor, Critic, SharedPolicy
 
 
 class ActorCriticLearner(SharedPolicy):
     discrete = False
 
-    def __init__(self, cfg, obs_size: int, action_size: int, twin: bool = False):
+    def __init__(self, cfg, obs_size: int, action_size: int, twin: bool = False, device: str = "cpu"):
         self.cfg, self.twin = cfg, twin
         self.obs_size, self.action_size = obs_size, action_size
+        self.device = dev = resolve_device(device)
         net = dict(hidden=cfg.hidden, encoder=cfg.encoder, patch=cfg.occupancy_patch)
-        self.actor = Actor(obs_size, action_size, **net)
+        self.actor = Actor(obs_size, action_size, **net).to(dev)
         self.acting = self.actor
-        self.critics = torch.nn.ModuleList([Critic(obs_size, action_size, **net) for _ in range(2 if twin else 1)])
+        self.critics = torch.nn.ModuleList([Critic(obs_size, action_size, **net)
+                                            for _ in range(2 if twin else 1)]).to(dev)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critics_target = copy.deepcopy(self.critics).requires_grad_(False)
         self.actor_optimizer = make_optimizer(cfg.optimizer, self.actor.parameters(), cfg.actor_lr)
@@ -43,26 +45,27 @@ class ActorCriticLearner(SharedPolicy):
     def act(self, obs: np.ndarray, mask: np.ndarray, explore: float, rng: np.random.Generator) -> np.ndarray:
         """mu(s) plus Gaussian noise of std `explore`, clipped to [-1, 1]."""
         with torch.no_grad():
-            a = self.actor(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+            a = self.actor(torch.as_tensor(obs, dtype=torch.float32, device=self.device)).cpu().numpy()
         if explore > 0:
             a = a + rng.normal(0.0, explore, size=a.shape)
         return np.clip(a, -1.0, 1.0).astype(np.float32)
 
     def q_values(self, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
         with torch.no_grad():
-            return self.critics[0](torch.as_tensor(obs, dtype=torch.float32),
-                                   torch.as_tensor(action, dtype=torch.float32)).numpy()
+            return self.critics[0](torch.as_tensor(obs, dtype=torch.float32, device=self.device),
+                                   torch.as_tensor(action, dtype=torch.float32, device=self.device)).cpu().numpy()
 
     # ------------------------------------------------------------------ learning
     def update(self, batch: dict) -> dict:
         cfg = self.cfg
-        obs = torch.as_tensor(batch["obs"])
-        action = torch.as_tensor(batch["action"], dtype=torch.float32)
-        reward = torch.as_tensor(batch["reward"])
-        next_obs = torch.as_tensor(batch["next_obs"])
-        done = torch.as_tensor(batch["done"])
-        discount = torch.as_tensor(batch["discount"])
-        weight = torch.as_tensor(batch["weight"])
+        dev = self.device
+        obs = torch.as_tensor(batch["obs"], device=dev)
+        action = torch.as_tensor(batch["action"], dtype=torch.float32, device=dev)
+        reward = torch.as_tensor(batch["reward"], device=dev)
+        next_obs = torch.as_tensor(batch["next_obs"], device=dev)
+        done = torch.as_tensor(batch["done"], device=dev)
+        discount = torch.as_tensor(batch["discount"], device=dev)
+        weight = torch.as_tensor(batch["weight"], device=dev)
 
         with torch.no_grad():
             next_a = self.actor_target(next_obs)
@@ -90,7 +93,7 @@ class ActorCriticLearner(SharedPolicy):
             self.last_actor_loss = float(actor_loss.detach())
             soft_update(self.actor_target, self.actor, cfg.tau)
             soft_update(self.critics_target, self.critics, cfg.tau)
-        td = (y - qs[0]).detach().abs().numpy()
+        td = (y - qs[0]).detach().abs().cpu().numpy()
         return {"loss": float(critic_loss.detach()), "q": float(qs[0].detach().mean()), "td_error": td,
                 "actor_loss": self.last_actor_loss}
 

@@ -72,10 +72,10 @@ class DQNLearner(SharedPolicy):
 
     discrete = True
 
-    def __init__(self, cfg, obs_size: int, n_actions: int, double: bool = True):
+    def __init__(self, cfg, obs_size: int, n_actions: int, double: bool = True, device: str = "cpu"):
         self.cfg, self.double = cfg, double
         self.obs_size, self.n_actions = obs_size, n_actions
-        self.device = resolve_device(getattr(cfg, "device", "cpu"))
+        self.device = resolve_device(device)
         self.q = QNetwork(obs_size, n_actions, cfg.hidden, cfg.encoder, cfg.occupancy_patch,
                           head=cfg.q_head).to(self.device)
         self.acting = self.q

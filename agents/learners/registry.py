@@ -17,9 +17,11 @@ def action_spec(algo: str) -> dict:
     return {"action_shape": (CONTINUOUS_SIZE,), "action_dtype": np.float32, "mask_size": len(ROUTES)}
 
 
-def make_learner(cfg, obs_size: int):
+def make_learner(cfg, obs_size: int, device: str = "cpu"):
+    """The learner of `cfg.algo`. `device` is where its networks live: the training run's
+    learner passes `cfg.device`; rollout workers and evaluation act on the CPU."""
     if cfg.algo in ("ddqn", "dqn"):
         from agents.learners.dqn import DQNLearner
-        return DQNLearner(cfg, obs_size, N_ACTIONS, double=cfg.algo == "ddqn")
+        return DQNLearner(cfg, obs_size, N_ACTIONS, double=cfg.algo == "ddqn", device=device)
     from agents.learners.actor_critic import ActorCriticLearner
-    return ActorCriticLearner(cfg, obs_size, CONTINUOUS_SIZE, twin=cfg.algo == "td3")
+    return ActorCriticLearner(cfg, obs_size, CONTINUOUS_SIZE, twin=cfg.algo == "td3", device=device)

@@ -84,6 +84,7 @@ class TrainConfig:
     checkpoint_every: int = 20        # episodes between checkpoints
     tensorboard: bool = False
     torch_threads: int = 1
+    device: str = "auto"              # the learner's torch device: auto (a GPU if torch sees one), cpu or cuda
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -94,6 +95,7 @@ CHOICES = {
     "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
     "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "q_head": ("factored", "joint"),
     "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
+    "device": ("auto", "cpu", "cuda"),
 }
 # (low, high) inclusive bounds; None = unbounded
 BOUNDS = {
@@ -155,9 +157,17 @@ def _check(cfg: TrainConfig) -> TrainConfig:
         raise ConfigError("encoder='conv' needs the occupancy grid; set occupancy_patch to an odd size such as 9")
     if cfg.occupancy_patch and cfg.occupancy_patch % 2 == 0:
         raise ConfigError(f"occupancy_patch={cfg.occupancy_patch} must be odd so the robot sits in the middle cell")
+    if cfg.device == "cuda" and not _cuda_available():
+        raise ConfigError("device='cuda' but torch sees no GPU (the pinned torch is a CPU build); "
+                          "use device=auto or cpu")
     if cfg.algo in DISCRETE_ALGOS and cfg.explore_final > cfg.explore_start:
         raise ConfigError("explore_final is above explore_start; exploration should decrease")
     return cfg
+
+
+def _cuda_available() -> bool:
+    import torch
+    return torch.cuda.is_available()
 
 
 def algo_defaults(algo: str) -> dict:

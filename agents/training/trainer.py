@@ -68,7 +68,7 @@ def _train(cfg, out: Path, progress, learner_state, tensorboard, quiet: bool) ->
     probe = make_env(cfg)
     obs_size = probe.observation_space(probe.possible_agents[0])["observation"].shape[0]
     probe.close()
-    learner = make_learner(cfg, obs_size)
+    learner = make_learner(cfg, obs_size, device=cfg.device)
     if learner_state is not None:
         learner.load_state_dict(learner_state)
     run = Run(cfg, out, progress, tensorboard)
