@@ -4,10 +4,11 @@ run so their ratios hold on a noisy machine.
 1. environment overhead: env.step against a bare libsumo loop over the same robots
    (agents.studies.env_bench), at 4, 20, 160 robots on `paper` and 1000 on `large`;
 2. scaling: env step time from 20 to 1000 robots on `large`, with the fitted exponent;
-3. learner: Double-DQN updates per second at batch 120; prioritized replay add and sample
+3. learner: Double-DQN updates per second at batch 120, every stage of an update and
+   torch's own floor (agents.studies.learner_bench); prioritized replay add and sample
    rates with 10^5 and 10^6 transitions stored;
 4. collection: transitions per second with --workers 0, 1 and 2, collecting only
-   (updates_per_step 0) and training as usual;
+   (updates_per_step 0) and training as usual with 8 robots, and training with 160;
 5. time to learn: wall time until the 8-robot `paper` policy first reaches greedy success
    0.8 on the validation seeds (skipped with --quick);
 6. memory: peak resident memory of a 1000-robot episode on `large`.
@@ -104,53 +105,34 @@ def environment(quick: bool) -> dict:
 
 # ---------------------------------------------------------------------------- 3 learner and replay
 def learner(quick: bool):
-    import torch
-
-    from agents.learners import action_spec, make_learner
-    from agents.training.config import make_config
+    from agents.learners import action_spec
     from agents.learners.replay import make_replay
+    from agents.studies import learner_bench
     from sumo_env import OBS_SIZE
-    torch.set_num_threads(1)
     print("3. learner and replay")
-    cfg = make_config({"algo": "ddqn"})
+    # every stage of an update, timed round-robin (median of the repeats): see learner_bench
+    r = learner_bench.profile(n=100 if quick else 300, repeats=5 if quick else 9)
+    cmd = "python -m agents.bench --only learner"
+    record("learner", "Double-DQN updates per second, batch 120", 1000 / r["learner update"], "updates/s",
+           ">= 1000", cmd, batch=120, threads=1)
+    step = "training step (sample, update, priorities)"
+    record("learner", "training steps per second with prioritized replay, batch 120", 1000 / r[step], "updates/s",
+           "", cmd, batch=120, threads=1, stored=50_000)
+    for name, ms in r.items():
+        record("learner profile", name, ms, "ms", "", "python -m agents.studies.learner_bench", batch=120)
+    floor = learner_bench.floor_ms(r)
+    record("learner", "torch's floor (network passes, optimizer): updates/s at most", 1000 / floor, "updates/s", "",
+           "python -m agents.studies.learner_bench", batch=120, floor_ms=round(floor, 4))
+    record("learner", "our share of an update (update - torch's floor)", r["learner update"] - floor, "ms", "",
+           "python -m agents.studies.learner_bench", batch=120)
     spec = action_spec("ddqn")
+    batch = learner_bench.synthetic(120, spec["mask_size"])
     rng = np.random.default_rng(0)
-    batch = {"obs": rng.normal(size=(120, OBS_SIZE)).astype(np.float32),
-             "action": rng.integers(0, spec["mask_size"], 120),
-             "reward": rng.normal(size=120).astype(np.float32),
-             "next_obs": rng.normal(size=(120, OBS_SIZE)).astype(np.float32),
-             "next_mask": rng.random((120, spec["mask_size"])) < 0.7, "done": np.zeros(120, np.float32),
-             "discount": np.full(120, 0.99 ** 3, np.float32), "weight": np.ones(120, np.float32)}
-    ddqn = make_learner(cfg, OBS_SIZE)
-    for _ in range(50):
-        ddqn.update(batch)
-    n = 300 if quick else 2000
-    t = time.perf_counter()
-    for _ in range(n):
-        ddqn.update(batch)
-    record("learner", "Double-DQN updates per second, batch 120", n / (time.perf_counter() - t), "updates/s",
-           ">= 1000", "python -m agents.bench", batch=120, threads=1, hidden=cfg.hidden)
-    # what bounds it: the network's own forward and backward pass, and the optimizer step
-    net, x = ddqn.q, torch.as_tensor(batch["obs"]).repeat(2, 1)
-
-    def forward_backward():
-        net.zero_grad(set_to_none=True)
-        net(x).sum().backward()
-    for label, fn in (("forward+backward of the Q network, 240 rows", forward_backward),
-                      ("optimizer step (RMSprop, centred)", ddqn.optimizer.step)):
-        for _ in range(20):
-            fn()
-        t = time.perf_counter()
-        for _ in range(n):
-            fn()
-        record("learner", label, 1000 * (time.perf_counter() - t) / n, "ms", "", "python -m agents.bench --only learner",
-               hidden=cfg.hidden)
     sizes = [10**5] if quick else [10**5, 10**6]
     for size in sizes:
         replay = make_replay(True, size, OBS_SIZE, spec["mask_size"], spec["action_shape"], spec["action_dtype"],
                              seed=0)
-        chunk = {k: np.repeat(v[:100], 10, axis=0) if k != "weight" else v for k, v in batch.items()}
-        chunk = {k: v for k, v in chunk.items() if k != "weight"}
+        chunk = {k: np.repeat(v[:100], 10, axis=0) for k, v in batch.items()}
         t = time.perf_counter()
         while len(replay) < size:
             replay.add(chunk)
@@ -182,6 +164,19 @@ def collection(quick: bool):
         one = table.set_index("workers")["transitions_per_s"]
         record("collection", f"{learning}: 2 workers / 1 worker", one[2] / one[1], "x",
                ">= 1.6" if ups == 0.0 else "", "python -m agents.throughput --workers 1 2")
+    # at scale: 160-robot episodes, the learner training as usual beside the collection
+    robots, episodes = 160, 3
+    print(f"4. collection ({robots} robots, training)")
+    table = throughput([0, 1, 2], episodes, 1, robots, "paper", "ddqn", {})
+    cmd = f"python -m agents.throughput --workers 0 1 2 --robots {robots} --episodes {episodes} --warmup 1"
+    rate = table.set_index("workers")["transitions_per_s"]
+    targets = {0: "", 1: "> workers 0", 2: "> workers 1"}
+    for row in table.itertuples():
+        record("collection", f"training, {robots} robots, workers {row.workers}", row.transitions_per_s,
+               "transitions/s", targets[row.workers], cmd, workers=row.workers, robots=robots, episodes=episodes,
+               updates=row.updates)
+    record("collection", f"training, {robots} robots: 2 workers / 1 worker", rate[2] / rate[1], "x", "> 1", cmd,
+           robots=robots, episodes=episodes)
 
 
 # ---------------------------------------------------------------------------- 5 time to learn
