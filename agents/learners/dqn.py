@@ -121,6 +121,7 @@ class DQNLearner(SharedPolicy):
             target_q = self.q_target(next_obs)
             if self.double:
                 best = self.q(next_obs, head).masked_fill(masked, -torch.inf).argmax(dim=1, keepdim=True)
+                # `best` is an allowed action, so the target needs masking only where none is
                 next_v = target_q.gather(1, best).squeeze(1).masked_fill(masked.all(dim=1), -torch.inf)
             else:
                 next_v = target_q.masked_fill(masked, -torch.inf).max(dim=1).values
