@@ -119,7 +119,7 @@ def learner(quick: bool):
     record("learner", "training steps per second with prioritized replay, batch 120", 1000 / r[step], "updates/s",
            "", cmd, batch=120, threads=1, stored=50_000)
     for name, ms in r.items():
-        record("learner profile", name, ms, "ms", "", "python -m agents.studies.learner_bench", batch=120)
+        record("learner", f"profile: {name}", ms, "ms", "", "python -m agents.studies.learner_bench", batch=120)
     floor = learner_bench.floor_ms(r)
     record("learner", "torch's floor (network passes, optimizer): updates/s at most", 1000 / floor, "updates/s", "",
            "python -m agents.studies.learner_bench", batch=120, floor_ms=round(floor, 4))
