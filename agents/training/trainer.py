@@ -74,7 +74,7 @@ def _train(cfg, out: Path, progress, learner_state, tensorboard, quiet: bool) ->
     probe.close()
     if cfg.robots_max:  # the largest fleet a training episode may draw must fit the floor too
         make_env(cfg, num_robots=cfg.robots_max).close()
-    learner = make_learner(cfg, obs_size)
+    learner = make_learner(cfg, obs_size, device=cfg.device)
     if learner_state is not None:
         learner.load_state_dict(learner_state)
     run = Run(cfg, out, progress, tensorboard)
