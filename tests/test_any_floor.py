@@ -57,15 +57,16 @@ def test_tracking_under_the_shield_delivers_everyone_without_collision(make_env,
     assert (records["outcome"] == "delivered").all(), records["outcome"].value_counts().to_dict()
 
 
-@pytest.mark.xfail(strict=True, reason="the planner's cells are not aligned with start places and "
-                   "stopped robots' rears on floors with arbitrary edge lengths (see docstring)")
-def test_planner_plans_never_share_a_segment_on_generated_floors(make_env, generated):
-    """Not yet: the planner cuts each edge into equal cells of about 4 m and puts a robot
-    in the cell its rear is in. On the generated floors two start places 4 m apart can put
-    one robot's rear in the cell another robot's front is leaving (spider), and a robot
-    stopped with its front just past a cell boundary leaves its rear in the cell that is
-    given to the next robot (random floor: a rear-end collision). Both are rules of the
-    planner, left to its rewrite; on the plant (test below) and on the grids they hold."""
+def test_planner_plans_never_share_a_segment_on_generated_floors(make_env, generated, request):
+    """The planner cuts each edge into equal cells of about 4 m and puts a robot in the cell
+    its rear is in. On the spider floor two start places 4 m apart can put one robot's rear
+    in the cell another robot's front is leaving: a rule of the planner, not yet fixed
+    (strict xfail there). On the random floor it holds since the incremental planner
+    (before it, a robot stopped with its front just past a cell boundary left its rear in
+    the cell given to the next robot); on the plant (test below) and on the grids too."""
+    if request.node.callspec.params["generated"] == "spider":
+        request.applymarker(pytest.mark.xfail(strict=True, reason="the planner's cells are not aligned with "
+                                              "start places 4 m apart on the spider floor (see docstring)"))
     env = make_env(layout=str(generated), num_robots=10, safety="none", seed=4)
     planner = ReservationPlanner(env)
     obs, _ = env.reset(seed=4)
