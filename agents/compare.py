@@ -15,19 +15,8 @@ from pathlib import Path
 
 from agents.studies.compare import BUNDLED, SIZES, check_floor, folder, run
 from agents.training import checkpoint
-from agents.studies.jobs import add_study_arguments, exit_code
+from agents.studies.jobs import add_study_arguments, exit_code, whole_number
 from networks.cli import ArgumentParser
-
-
-def fleet_size(text: str) -> int:
-    """The argparse type of --robots: a whole number of robots, at least 1."""
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--robots {text!r} must be a whole number") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"--robots {n} must be at least 1")
-    return n
 
 
 def main(argv=None) -> int:
@@ -35,7 +24,7 @@ def main(argv=None) -> int:
                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     add_study_arguments(p, quick_help="4, 20 and 40 robots, one episode per setting and 600 s shifts, in minutes")
     p.add_argument("--layout", default="paper", help="the floor: a bundled layout's name or a layout .yaml")
-    p.add_argument("--robots", type=fleet_size, nargs="+", default=None,
+    p.add_argument("--robots", type=whole_number("--robots"), nargs="+", default=None,
                    help="fleet sizes to run (default: 4 8 20 40 80 160; with --quick 4 20 40)")
     p.add_argument("--checkpoint", default=str(BUNDLED), help="the Double-DQN policy to compare")
     p.add_argument("--runs", default="runs", help="folder for the per-episode results")

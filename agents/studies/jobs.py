@@ -204,21 +204,23 @@ def _is_terminal(stream) -> bool:
         return False
 
 
-def parallel_jobs(text: str) -> int:
-    """The argparse type of a command's --jobs: how many jobs run at once, at least 1."""
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--jobs {text!r} must be a whole number") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"--jobs {n} must be at least 1")
-    return n
+def whole_number(flag: str):
+    """An argparse type for `flag`: a whole number, at least 1, refused in one line otherwise."""
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{flag} {text!r} must be a whole number") from None
+        if n < 1:
+            raise argparse.ArgumentTypeError(f"{flag} {n} must be at least 1")
+        return n
+    return parse
 
 
 def add_study_arguments(parser, quick_help: str):
     """The flags every resumable study takes: --quick (small, same code) and --jobs."""
     parser.add_argument("--quick", action="store_true", help=quick_help)
-    parser.add_argument("--jobs", type=parallel_jobs, default=2, help="jobs run at once, each in its own process")
+    parser.add_argument("--jobs", type=whole_number("--jobs"), default=2, help="jobs run at once, each in its own process")
 
 
 def exit_code(failed: list[str], what: str, log_dir: Path) -> int:
