@@ -127,7 +127,7 @@ class Zones:
         self.asked_at[new] = time
 
         waiting = idx[asking]
-        room = None
+        room, still, still_exits = None, waiting[:0], waiting[:0]
         # only the front robot of each lane can enter: one behind it waits for it anyway
         key = edge[idx] * LANES + st["lane"][idx]
         order = np.lexsort((-pos[idx], key))
@@ -149,28 +149,28 @@ class Zones:
                 self.grants[i] += 1
                 if f >= 0:
                     room[f] = False
-            still = waiting[self.asked[waiting] >= 0]
+            left = self.asked[waiting] >= 0
+            still, still_exits = waiting[left], exits[left]
             gap = fl.length[edge[still]] - pos[still] - STOP_MARGIN
             self.cap[still] = stopping_speed(gap, self.decel, self.dt)
             self.wait_time[still] += self.dt
             self.longest_wait[still] = np.maximum(self.longest_wait[still], time - self.asked_at[still] + self.dt)
             self._break_cycles(st, robots, live, present, view["docking"], still, time, set_route)
-        self._watch(st, live, on_floor, view, room, robots)
+        self._watch(st, live, on_floor, view, room, still, still_exits)
 
-    def _watch(self, st, live, on_floor, view, room, robots):
+    def _watch(self, st, live, on_floor, view, room, waiting, exits):
         """Who waits for whom at the junctions (the holder, or whoever fills the exit), and
-        with the robots ahead on the aisles, who is gridlocked (gridlock.py)."""
+        with the robots ahead on the aisles, who is gridlocked (gridlock.py). `waiting` are
+        the robots still waiting after this step's grants, `exits` the aisles they turn into."""
         n = len(self.held)
         zone_blocker = -np.ones(n, dtype=np.int64)
-        waiting = np.flatnonzero(self.asked >= 0)
         if len(waiting):
             holder = self.holder[self.asked[waiting]]
-            exits = np.array([self._exit_of(robots[i], st["edge"][i]) for i in waiting], dtype=np.int64)
             on_aisle = np.flatnonzero(on_floor & ~st["internal"])
             rear = rearmost(st["edge"], st["pos"], on_aisle, len(self.floor.length))
             granted = np.flatnonzero(self.exit >= 0)
             rear[self.exit[granted]] = granted
-            full = (exits >= 0) & (~room[np.maximum(exits, 0)] if room is not None else False)
+            full = (exits >= 0) & ~room[np.maximum(exits, 0)]
             zone_blocker[waiting] = np.where(holder >= 0, holder, np.where(full, rear[np.maximum(exits, 0)], -1))
         standing = np.zeros(n, dtype=bool)
         standing[live] = (st["speed"][live] < STATIONARY) & ~view["dwelling"] & on_floor[live]
