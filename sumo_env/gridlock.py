@@ -17,15 +17,16 @@ from __future__ import annotations
 
 import numpy as np
 
-STATIONARY = 0.05   # m/s; slower than this a robot stands (as in records.py)
+STATIONARY = 0.05   # m/s; slower than this a robot stands (records.py counts idle time by it too)
 FOLLOW_GAP = 0.5    # m beyond the min gap within which the robot ahead holds one up
 
 
 def blockers(st: dict, on_floor: np.ndarray, standing: np.ndarray, length: float, min_gap: float,
-             zone_blocker: np.ndarray, n_edges: int) -> np.ndarray:
+             zone_blocker: np.ndarray, rear: np.ndarray) -> np.ndarray:
     """Per robot, the robot it waits for (itself: it waits for nobody). `on_floor` and
     `standing` are masks over all robots; `zone_blocker[i]` is whom robot i waits for at
-    the junction ahead (-1 none), as Zones.blockers gives it."""
+    the junction ahead (-1 none), as Zones._watch gives it; `rear` the rearmost robot of
+    each aisle (rearmost() over the robots on aisles)."""
     n = len(on_floor)
     out = np.arange(n)
     idx = np.flatnonzero(on_floor)
@@ -41,7 +42,6 @@ def blockers(st: dict, on_floor: np.ndarray, standing: np.ndarray, length: float
     close = same & (p[1:] - length - p[:-1] <= min_gap + FOLLOW_GAP)
     behind, ahead = a[:-1][close], a[1:][close]
     # a robot inside a junction waits for the rearmost robot of the aisle it turns into
-    rear = rearmost(st["edge"], st["pos"], a, n_edges)
     crossing = idx[internal]
     rear_of_exit = rear[st["edge"][crossing]]
     out[crossing] = np.where(rear_of_exit >= 0, rear_of_exit, crossing)

@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 
 from sumo_env.fleet import WAITING
+from sumo_env.gridlock import STATIONARY  # slower than this counts as standing still (idle time)
 
-STATIONARY = 0.05   # m/s; slower than this counts as standing still (idle time)
 
 
 class Records:

@@ -27,10 +27,9 @@ on its exit aisle. Waits for room can close a cycle only when a ring of aisles i
 bumper to bumper, each front robot waiting for the next aisle (on our floors typically round
 a station: robots leaving it wait for an aisle full of robots coming round to enter it).
 Such a cycle is detected (gridlock.py follows every standing robot's chain of waits) and,
-once its robots have stood in it BREAK_AFTER
-seconds, broken: of its robots waiting at a free junction for room, the one that has waited
-longest (ties: the lower index) is sent through another exit that has room, and re-routed
-from there.
+once its robots have stood in it BREAK_AFTER seconds, broken: of its robots waiting at a
+free junction for room, the one that has waited longest (ties: the lower index) is sent
+through another exit that has room, and re-routed from there.
 
 SUMO's own right of way is left to the zones (speed mode 23 instead of 31); its safe
 car-following still keeps the distance on aisles, and lane changes stay SUMO's safe ones.
@@ -164,17 +163,18 @@ class Zones:
         the robots still waiting after this step's grants, `exits` the aisles they turn into."""
         n = len(self.held)
         zone_blocker = -np.ones(n, dtype=np.int64)
+        on_aisle = np.flatnonzero(on_floor & ~st["internal"])
+        rear = rearmost(st["edge"], st["pos"], on_aisle, len(self.floor.length))
         if len(waiting):
             holder = self.holder[self.asked[waiting]]
-            on_aisle = np.flatnonzero(on_floor & ~st["internal"])
-            rear = rearmost(st["edge"], st["pos"], on_aisle, len(self.floor.length))
+            filling = rear.copy()   # whoever fills an exit: a robot granted into it, else its rearmost
             granted = np.flatnonzero(self.exit >= 0)
-            rear[self.exit[granted]] = granted
+            filling[self.exit[granted]] = granted
             full = (exits >= 0) & ~room[np.maximum(exits, 0)]
-            zone_blocker[waiting] = np.where(holder >= 0, holder, np.where(full, rear[np.maximum(exits, 0)], -1))
+            zone_blocker[waiting] = np.where(holder >= 0, holder, np.where(full, filling[np.maximum(exits, 0)], -1))
         standing = np.zeros(n, dtype=bool)
         standing[live] = (st["speed"][live] < STATIONARY) & ~view["dwelling"] & on_floor[live]
-        self.blocker = blockers(st, on_floor, standing, self.length, self.gap, zone_blocker, len(self.floor.length))
+        self.blocker = blockers(st, on_floor, standing, self.length, self.gap, zone_blocker, rear)
         self.gridlock.update(gridlocked(self.blocker) & standing)
 
     def _exit_of(self, robot, edge: int) -> int:

@@ -9,7 +9,7 @@ import sumo_env
 from agents.controllers.episode import run_episode
 from agents.controllers.rules import TrackingController
 from sumo_env.actions import encode
-from sumo_env.gridlock import blockers, gridlocked
+from sumo_env.gridlock import blockers, gridlocked, rearmost
 from sumo_env.zones import stopping_speed
 
 
@@ -69,7 +69,8 @@ def test_a_chain_of_waits_ending_in_a_cycle_is_a_gridlock_and_one_ending_in_prog
           "pos": np.array([10.0, 10.0, 10.0, 10.0, 8.0, 3.0, 5.2]), "internal": np.zeros(n, dtype=bool)}
     standing = np.array([True] * 6 + [False])
     zone_blocker = np.array([1, 2, 3, 0, -1, -1, -1])
-    b = blockers(st, np.ones(n, dtype=bool), standing, 1.0, 1.0, zone_blocker, 6)
+    rear = rearmost(st["edge"], st["pos"], np.arange(n), 6)
+    b = blockers(st, np.ones(n, dtype=bool), standing, 1.0, 1.0, zone_blocker, rear)
     assert b.tolist() == [1, 2, 3, 0, 0, 6, 6]
     assert gridlocked(b).tolist() == [True] * 5 + [False, False]
 
