@@ -7,6 +7,8 @@ its unit, target and the command that reproduces it, to reports/bench/bench.csv,
 With --robots, only the step benchmark: env.step against the bare libsumo loop at each
 fleet size, printed as a table (--profile adds cProfile's hottest functions):
     python -m agents.bench --robots 4 20 160 --steps 200
+--repeats N alternates N env and bare runs in one process and shows the medians (on a noisy
+machine the ratio of one pair can be off by half).
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ from pathlib import Path
 import pandas as pd
 
 from agents.studies import bench, env_bench
+from agents.studies.jobs import whole_number
 from analysis.episodes import write_csv_atomic
 from networks.cli import ArgumentParser
 
@@ -24,9 +27,10 @@ from networks.cli import ArgumentParser
 def step_table(args) -> int:
     print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} {'ratio':>6} {'robots acting':>14} {'us/robot':>9}")
     for n in args.robots:
-        r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety, args.backend)
+        r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety, args.backend, args.repeats)
         print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
-              f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f} {r['mean_robots']:>14.1f} {r['us_per_robot_step']:>9.1f}")
+              f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f} {r['mean_robots']:>14.1f} {r['us_per_robot_step']:>9.1f}"
+              + (f"   ratios {r['ratios']}" if args.repeats > 1 else ""))
     if args.profile:
         for n in args.robots:
             env_bench.profile(args.layout, n, args.steps, args.seed, args.safety)
@@ -46,6 +50,8 @@ def main(argv=None) -> int:
     step.add_argument("--seed", type=int, default=0)
     step.add_argument("--safety", default="shield", choices=["none", "shield", "sumo"])
     step.add_argument("--backend", default="auto", choices=["auto", "libsumo", "traci"])
+    step.add_argument("--repeats", type=whole_number("--repeats"), default=1,
+                      help="env and bare runs, alternating in one process; the medians are shown")
     step.add_argument("--profile", action="store_true", help="also print cProfile's hottest functions of env.step")
     args = p.parse_args(argv)
     if args.robots:

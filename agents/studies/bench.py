@@ -47,10 +47,12 @@ def in_subprocess(code: str) -> dict:
 
 
 # ---------------------------------------------------------------------------- 1-2 environment
-def measured(layout: str, robots: int, steps: int, safety: str = "shield", backend: str = "auto") -> dict:
+def measured(layout: str, robots: int, steps: int, safety: str = "shield", backend: str = "auto",
+             repeats: int = 1) -> dict:
     """env_bench.measure in a fresh process, with that process's peak RSS."""
     return in_subprocess(f"import json, resource; from agents.studies.env_bench import measure; "
-                         f"r = measure({layout!r}, {robots}, {steps}, safety={safety!r}, backend={backend!r}); "
+                         f"r = measure({layout!r}, {robots}, {steps}, safety={safety!r}, backend={backend!r}, "
+                         f"repeats={repeats}); "
                          f"r['rss_mib'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024; "
                          f"print(json.dumps(r))")
 
@@ -63,19 +65,21 @@ def environment(quick: bool) -> dict:
     big = {}
     for layout, robots in cases:
         n = max(10, steps // 4) if robots >= 1000 else steps
-        r = measured(layout, robots, n)
+        # on `paper` the median of 5 alternating env/bare pairs in one process (the machine is noisy)
+        repeats = 1 if robots >= 1000 else 5
+        r = measured(layout, robots, n, repeats=repeats)
         if robots >= 1000:
             big = r
         if (layout, robots) == ("paper", 160):
             paper160 = r
-        cmd = f"python -m agents.bench --layout {layout} --robots {robots} --steps {n}"
-        target = {160: "<= 1.5", 1000: "<= 2.0"}.get(robots, "")
+        cmd = f"python -m agents.bench --layout {layout} --robots {robots} --steps {n} --repeats {repeats}"
+        target = {20: "<= 3.0", 160: "<= 1.5", 1000: "<= 2.0"}.get(robots, "")
         record("overhead", f"{layout} {robots} robots: env step", r["env_step_ms"], "ms", "", cmd,
-               layout=layout, robots=robots, steps=r["steps"])
+               layout=layout, robots=robots, steps=r["steps"], repeats=repeats)
         record("overhead", f"{layout} {robots} robots: bare libsumo step", r["bare_step_ms"], "ms", "", cmd,
-               layout=layout, robots=robots, steps=r["steps"])
+               layout=layout, robots=robots, steps=r["steps"], repeats=repeats)
         record("overhead", f"{layout} {robots} robots: ratio", r["overhead"], "x", target, cmd,
-               layout=layout, robots=robots, steps=r["steps"])
+               layout=layout, robots=robots, steps=r["steps"], repeats=repeats, ratios=r["ratios"])
     # what the shield's zone control costs: the same 160-robot episode under "none". There
     # robots that collide leave the floor, so the fair figure is the cost per acting robot;
     # shield and none alternate, and the median of the pairs' ratios is the figure.

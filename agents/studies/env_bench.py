@@ -80,19 +80,27 @@ def time_bare(env, steps: int, seed: int) -> float:
 
 
 def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "shield",
-            backend: str = "auto") -> dict:
+            backend: str = "auto", repeats: int = 1) -> dict:
+    """env and bare timed `repeats` times, alternating, in one environment (so one SUMO):
+    on a noisy machine the figures are the medians over the pairs, and the ratio is the
+    median of the pairs' own ratios (`ratios`)."""
     env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety, backend=backend)
+    pairs = []
     try:
         t = time.perf_counter()
         env.reset(seed=seed)
         reset_s = time.perf_counter() - t
-        env_s, done, acting = time_env(env, steps, seed)
-        bare_s = time_bare(env, done, seed)
+        for _ in range(repeats):
+            env_s, done, acting = time_env(env, steps, seed)
+            pairs.append((env_s, time_bare(env, done, seed)))
     finally:
         env.close()
+    env_s, bare_s = (float(np.median(x)) for x in zip(*pairs))
+    ratios = [e / b for e, b in pairs]
     return {"layout": layout, "robots": robots, "safety": safety, "steps": done, "reset_s": reset_s,
-            "env_step_ms": 1000 * env_s, "bare_step_ms": 1000 * bare_s, "overhead": env_s / bare_s,
-            "mean_robots": acting, "us_per_robot_step": 1e6 * env_s / max(acting, 1e-9)}
+            "env_step_ms": 1000 * env_s, "bare_step_ms": 1000 * bare_s, "overhead": float(np.median(ratios)),
+            "ratios": [round(r, 3) for r in ratios], "mean_robots": acting,
+            "us_per_robot_step": 1e6 * env_s / max(acting, 1e-9)}
 
 
 def scaling_exponent(robots, step_ms) -> float:
