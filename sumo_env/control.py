@@ -55,8 +55,7 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
     for k in np.flatnonzero(left | right):
         sim.vehicle.changeLane(robots[idx[k]].name, int(lane[k] + (1 if left[k] else -1)), step_length)
     edge = st["edge"][idx]
-    head = np.array([robots[i].route[0] for i in idx], dtype=np.int64)
-    after = np.array([robots[i].route[1] if len(robots[i].route) > 1 else -1 for i in idx], dtype=np.int64)
+    head, after = fleet.arrays.route_head[idx], fleet.arrays.route_next[idx]
     d = route_cmd.astype(np.int64)
     chosen_ok = route_ok[np.arange(len(idx)), d]
     turn = on_aisle & chosen_ok & (after >= 0) & (head == edge) & (after != fl.out[edge, d])

@@ -291,7 +291,7 @@ class AGVFleetEnv(ParallelEnv):
         live = np.array([self.agent_index[a] for a in self.agents], dtype=np.int64)
         zones = self._zones
         if zones is not None:
-            zones.update(st, robots, live, fleet.phases(live), self.time, self._detour)
+            zones.update(st, fleet.arrays, live, fleet.phases(live), self.time, self._detour)
         apply_actions(simulation, fleet, st, live, actions, self.action_type, zones)
         sim.simulationStep()
         self.time = sim.simulation.getTime() - self.t0
@@ -311,20 +311,23 @@ class AGVFleetEnv(ParallelEnv):
         observer = self._observer
         obs = observer.observe(st, fleet, self.obstacles, self.time, live, zones)
         rewards, infos = self._ledger.step(fleet, st, live, ev, observer.last_nearest, observer.last_target_distance)
-        terminations = {robots[i].name: i in ended for i in live}
-        truncations = {robots[i].name: bool(truncate and i not in ended) for i in live}
-        for i in live:
+        # the live robots are self.agents, in the same order
+        terminations = dict.fromkeys(self.agents, False)
+        truncations = dict.fromkeys(self.agents, truncate)
+        finished = live.tolist() if truncate else [i for i in live.tolist() if i in ended] if ended else []
+        for i in finished:
             r = robots[i]
-            if i in ended or truncate:
-                if i not in ended:
-                    r.outcome = "truncated"
-                r.phase = DONE
-                infos[r.name]["metrics"] = self.record(r)
-                # unsubscribe first: libsumo fails on the next step if a removed vehicle
-                # still has a subscription
-                sim.vehicle.unsubscribe(r.name)
-                sim.vehicle.remove(r.name)
-        self.agents = [a for a in self.agents if not (terminations[a] or truncations[a])]
+            if i in ended:
+                terminations[r.name], truncations[r.name] = True, False
+            else:
+                r.outcome = "truncated"
+            r.phase = DONE
+            infos[r.name]["metrics"] = self.record(r)
+            # unsubscribe first: libsumo fails on the next step if a removed vehicle
+            # still has a subscription
+            sim.vehicle.unsubscribe(r.name)
+            sim.vehicle.remove(r.name)
+        self.agents = [a for a in self.agents if not (terminations[a] or truncations[a])] if finished else list(self.agents)
         return obs, rewards, terminations, truncations, infos
 
     def _detour(self, i: int, direction: int) -> bool:

@@ -18,11 +18,13 @@ from sumo_env.tasks import allocate, make_tasks, random_task, task_stream
 # Phases of a robot's task
 TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING, DONE = "to_pickup", "loading", "to_dropoff", "unloading", "done"
 WAITING = "waiting"  # lifelong operation: parked beside the aisle, no order to carry
+PHASES = (TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING, DONE, WAITING)  # RobotArrays.phase codes them by position
 
 
 @dataclass
 class Robot:
-    """Book-keeping for one robot's task during an episode."""
+    """Book-keeping for one robot's task during an episode. Once the fleet has made its
+    RobotArrays (`arrays`), every change of phase, docked_for or route is copied there."""
     name: str
     index: int
     pickup: str
@@ -40,6 +42,46 @@ class Robot:
     path: list = field(default_factory=list)
     task_id: int = 0                            # lifelong: the order carried (index in task_records)
     deliveries: int = 0
+    arrays: "RobotArrays | None" = field(default=None, repr=False, compare=False)
+
+    def __setattr__(self, name, value):
+        object.__setattr__(self, name, value)
+        if name in RobotArrays.FOLLOWED and self.arrays is not None:
+            self.arrays.follow(self, name)
+
+
+class RobotArrays:
+    """What the per-step layers read of every robot, as arrays kept up to date by the robots
+    themselves (Robot.__setattr__): the phase (its index in PHASES), whether a station stop
+    is set, and the first two edges of the route (-1: none). Reading them is a few array
+    look-ups a step instead of a Python pass over the robots per layer."""
+    FOLLOWED = ("phase", "docked_for", "route")
+    LOADED = np.array([p in (TO_DROPOFF, UNLOADING) for p in PHASES])
+    DWELLING = np.array([p in (LOADING, UNLOADING, WAITING) for p in PHASES])
+    FINISHED = np.array([p in (DONE, WAITING) for p in PHASES])  # "done" in Fleet.phases: off the task
+    WAITING_CODE = PHASES.index(WAITING)
+
+    def __init__(self, robots: list[Robot]):
+        n = len(robots)
+        self.phase = np.zeros(n, dtype=np.int64)
+        self.docking = np.zeros(n, dtype=bool)
+        self.route_head = -np.ones(n, dtype=np.int64)
+        self.route_next = -np.ones(n, dtype=np.int64)
+        for r in robots:
+            r.arrays = self
+            for name in self.FOLLOWED:
+                self.follow(r, name)
+
+    def follow(self, r: Robot, name: str):
+        i = r.index
+        if name == "phase":
+            self.phase[i] = PHASES.index(r.phase)
+        elif name == "docked_for":
+            self.docking[i] = r.docked_for != ""
+        else:
+            route = r.route
+            self.route_head[i] = route[0] if route else -1
+            self.route_next[i] = route[1] if len(route) > 1 else -1
 
 
 @dataclass
@@ -97,6 +139,7 @@ class Fleet:
         self.saturated_rng = None   # lifelong, demand "saturated": draws each delivering robot's next order
         self.leg_distances = np.array([r.leg_distance for r in self.robots])
         self.station_edge = np.array([fl.stations[name].edge for name in fl.station_names], dtype=np.int64)
+        self.arrays = RobotArrays(self.robots)
 
     def open_stream(self, rng, arrival_rate: float, until: float, saturated: bool = False):
         """Lifelong operation: the seeded Poisson stream of orders arriving over [0, until),
@@ -118,16 +161,16 @@ class Fleet:
         return self.routes.path(self.target_index(robot), edge)
 
     def phases(self, idx) -> dict[str, np.ndarray]:
-        """What the per-step computations need to know of robots `idx`, read once: whether
-        each is loaded, dwelling at a station, being docked, done, and its target station."""
-        robots = self.robots
-        phase = [robots[i].phase for i in idx]
-        loaded = np.array([p in (TO_DROPOFF, UNLOADING) for p in phase], dtype=bool)
-        return {"loaded": loaded,
-                "dwelling": np.array([p in (LOADING, UNLOADING, WAITING) for p in phase], dtype=bool),
-                "docking": np.array([robots[i].docked_for != "" for i in idx], dtype=bool),
-                "done": np.array([p in (DONE, WAITING) for p in phase], dtype=bool),
-                "target": self.stations_of[idx, loaded.astype(np.int64)] if len(idx) else np.zeros(0, np.int64)}
+        """What the per-step computations need to know of robots `idx`: whether each is
+        loaded, dwelling at a station, being docked, done, parked waiting for an order
+        (lifelong), and its target station."""
+        a = self.arrays
+        idx = np.asarray(idx, dtype=np.int64)
+        phase = a.phase[idx]
+        loaded = a.LOADED[phase]
+        return {"loaded": loaded, "dwelling": a.DWELLING[phase], "docking": a.docking[idx],
+                "done": a.FINISHED[phase], "waiting": phase == a.WAITING_CODE,
+                "target": self.stations_of[idx, loaded.astype(np.int64)]}
 
     # ------------------------------------------------------------------ task events
     def advance(self, sim, st: dict, time: float, live: np.ndarray, agent_index: dict) -> StepEvents:

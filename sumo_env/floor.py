@@ -201,28 +201,40 @@ class Routes:
         self.blocked = set(blocked_edges)
         self.is_blocked = np.zeros(n, dtype=bool)
         self.is_blocked[list(self.blocked)] = True
+        self.station_edge = np.array(targets, dtype=np.int64)
+        self.station_end = ends
+        # best_direction of every station and edge, looked up by path() at each re-route
+        every = np.arange(n)
+        self.best = np.stack([np.argmin(self.via_directions(s, every, np.zeros(n)), axis=1)
+                              for s in range(len(targets))]).reshape(len(targets), n)
 
     def station_index(self, name: str) -> int:
         return self.floor.station_names.index(name)
 
-    def via_directions(self, s: int, edge: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    def via_directions(self, s, edge: np.ndarray, pos: np.ndarray) -> np.ndarray:
         """Distance to station s through each direction at the end of `edge`, shape (k, 4);
-        infinite where there is no aisle that way or it is blocked."""
+        infinite where there is no aisle that way or it is blocked. `s` is one station or
+        one per robot."""
         fl = self.floor
         nxt = fl.out[edge]                                   # (k, 4)
         ok = (nxt >= 0) & ~self.is_blocked[np.maximum(nxt, 0)]
         rest = (fl.length[edge] - pos)[:, None] + fl.via[edge]
-        return np.where(ok, rest + self.cost[s][np.maximum(nxt, 0)], UNREACHABLE)
+        to_go = self.cost[s][np.maximum(nxt, 0)] if np.ndim(s) == 0 else self.cost[s[:, None], np.maximum(nxt, 0)]
+        return np.where(ok, rest + to_go, UNREACHABLE)
 
-    def distance(self, s: int, edge: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    def distance(self, s, edge: np.ndarray, pos: np.ndarray) -> np.ndarray:
         """Distance from (edge, pos) to station s: straight on if it lies ahead on this edge."""
-        st = self.floor.stations[self.floor.station_names[s]]
-        ahead = (edge == st.edge) & (pos <= st.end + 0.5)
-        around = self.via_directions(s, edge, pos).min(axis=1)
-        return np.where(ahead, np.maximum(st.end - pos, 0.0), around)
+        return self.toward(s, edge, pos)[1]
+
+    def toward(self, s, edge: np.ndarray, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(via_directions, distance) to station s (one, or one per robot) in one pass."""
+        through = self.via_directions(s, edge, pos)
+        end = self.station_end[s]
+        ahead = (edge == self.station_edge[s]) & (pos <= end + 0.5)
+        return through, np.where(ahead, np.maximum(end - pos, 0.0), through.min(axis=1))
 
     def best_direction(self, s: int, edge: int) -> int:
-        return int(np.argmin(self.via_directions(s, np.array([edge]), np.array([0.0]))[0]))
+        return int(self.best[s, edge])
 
     def path(self, s: int, edge: int, first_direction: int | None = None, max_edges: int = 3) -> list[int]:
         """Edges from `edge` on (inclusive): the first turn as given (if there is an aisle that

@@ -48,25 +48,27 @@ def to_frame(vec, heading):
     return vec[..., 0] * hx + vec[..., 1] * hy, -vec[..., 0] * hy + vec[..., 1] * hx
 
 
-def neighbour_pairs(pos, other_pos, radius: float, same_set: bool):
+def neighbour_pairs(pos, other_pos, radius: float, same_set: bool, trees=None):
     """Index pairs (i, j) with other_pos[j] within `radius` of pos[i], from k-d trees;
-    `same_set` means the two sets are one (both orders of each pair, no self-pairs)."""
+    `same_set` means the two sets are one (both orders of each pair, no self-pairs).
+    `trees` are the k-d trees of pos and other_pos when the caller has them already."""
+    tree, other_tree = trees or (cKDTree(pos), None)
     if same_set:
-        pairs = cKDTree(pos).query_pairs(radius, output_type="ndarray")
+        pairs = tree.query_pairs(radius, output_type="ndarray")
         return np.concatenate([pairs[:, 0], pairs[:, 1]]), np.concatenate([pairs[:, 1], pairs[:, 0]])
-    sparse = cKDTree(pos).sparse_distance_matrix(cKDTree(other_pos), radius, output_type="ndarray")
+    sparse = tree.sparse_distance_matrix(other_tree or cKDTree(other_pos), radius, output_type="ndarray")
     return sparse["i"].astype(np.int64), sparse["j"].astype(np.int64)
 
 
 def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading, sensor_range,
-                         same_set: bool):
+                         same_set: bool, trees=None):
     """Nearest neighbour of each robot in each quadrant.
 
     Returns (dist, bearing, closing, rel_heading), each of shape (n, 4): distance in m
     (inf where none), bearing in the robot frame in rad, closing speed in m/s (positive
     when approaching), the neighbour's heading relative to the robot's in rad (0 for
     obstacles, which have none). `same_set` means others are the robots themselves, so a
-    robot is not its own neighbour.
+    robot is not its own neighbour. `trees`: see neighbour_pairs.
     """
     n = len(pos)
     dist = np.full((n, 4), np.inf)
@@ -75,7 +77,7 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
     rel_heading = np.zeros((n, 4))
     if n == 0 or len(other_pos) == 0:
         return dist, bearing, closing, rel_heading
-    i, j = neighbour_pairs(pos, other_pos, sensor_range, same_set)
+    i, j = neighbour_pairs(pos, other_pos, sensor_range, same_set, trees)
     if len(i) == 0:
         return dist, bearing, closing, rel_heading
     rel = other_pos[j] - pos[i]
@@ -88,7 +90,7 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
     # nearest first within each (robot, quadrant) cell
     order = np.lexsort((d, q, i))
     cell = i[order] * 4 + q[order]
-    first = order[np.unique(cell, return_index=True)[1]]
+    first = order[np.r_[True, cell[1:] != cell[:-1]]]
     ri, rq = i[first], q[first]
     dist[ri, rq] = d[first]
     bearing[ri, rq] = np.arctan2(y[first], x[first])
@@ -99,16 +101,17 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
     return dist, bearing, closing, rel_heading
 
 
-def occupancy_grid(pos, heading, other_pos, patch: int, cell: float, same_set: bool):
+def occupancy_grid(pos, heading, other_pos, patch: int, cell: float, same_set: bool, trees=None):
     """A patch x patch grid around each robot in its own frame (x ahead, y to the left):
     1 where a neighbour's centre lies in the cell. Row 0 is the far left, column 0 the
-    far rear; the robot sits in the middle cell. Shape (n, patch, patch), float32."""
+    far rear; the robot sits in the middle cell. Shape (n, patch, patch), float32.
+    `trees`: see neighbour_pairs."""
     n = len(pos)
     grid = np.zeros((n, patch, patch), dtype=np.float32)
     if n == 0 or len(other_pos) == 0:
         return grid
     reach = patch * cell * 0.5 * np.sqrt(2.0)
-    i, j = neighbour_pairs(pos, other_pos, reach, same_set)
+    i, j = neighbour_pairs(pos, other_pos, reach, same_set, trees)
     if len(i) == 0:
         return grid
     x, y = to_frame(other_pos[j] - pos[i], heading[i])
@@ -184,20 +187,28 @@ class Observer:
 
     def _neighbours(self, st, obstacles, idx):
         """Quadrant features of robots `idx` (every robot still on the floor) against each
-        other and against the obstacles."""
+        other and against the obstacles, and the k-d trees of both (one of the robots a step)."""
         head, front, centre, vel = self._geometry(st, idx)
-        rob = nearest_per_quadrant(centre, head, vel, centre, vel, head, self.sensor_range, same_set=True)
+        trees = (cKDTree(centre), self._obstacles(obstacles)[1])
+        rob = nearest_per_quadrant(centre, head, vel, centre, vel, head, self.sensor_range, same_set=True,
+                                   trees=trees)
         obs_xy = self.obstacle_xy(obstacles)
         obs = nearest_per_quadrant(centre, head, vel, obs_xy, np.zeros_like(obs_xy), None,
-                                   self.sensor_range, same_set=False)
-        return head, front, centre, vel, rob, obs
+                                   self.sensor_range, same_set=False, trees=trees)
+        return head, front, centre, vel, rob, obs, trees
 
     def obstacle_xy(self, obstacles):
         """Centres of the parked obstacles, computed once per obstacle placement."""
+        return self._obstacles(obstacles)[0]
+
+    def _obstacles(self, obstacles):
+        """(centres, k-d tree or None if there are none) of the parked obstacles, computed
+        once per obstacle placement."""
         if self._obstacle_cache is None or self._obstacle_cache[0] is not obstacles:
             fl = self.floor
             pts = [fl.lane_point(e, lane, pos - 0.5) for _, e, lane, pos in fl.obstacle_places(obstacles)]
-            self._obstacle_cache = (obstacles, np.array(pts).reshape(-1, 2))
+            xy = np.array(pts).reshape(-1, 2)
+            self._obstacle_cache = (obstacles, (xy, cKDTree(xy) if len(xy) else None))
         return self._obstacle_cache[1]
 
     def observe(self, st: dict, fleet, obstacles, time: float, idx, zones=None) -> dict:
@@ -206,7 +217,7 @@ class Observer:
         fl, rb = self.floor, self.layout.robot
         if len(idx) == 0:
             return {}
-        head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(st, obstacles, idx)
+        head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _), trees = self._neighbours(st, obstacles, idx)
         self.last_nearest = (rd.min(axis=1), od.min(axis=1))
         rng_ = self.sensor_range
         norm_d = lambda d: np.where(np.isfinite(d), d / rng_, FAR)
@@ -220,13 +231,7 @@ class Observer:
         tdist = np.hypot(tx, ty)
         self.last_target_distance = tdist
         edge, pos = st["edge"][idx], st["pos"][idx]
-        through = np.empty((len(idx), 4))
-        direct = np.empty(len(idx))
-        routes = fleet.routes
-        for s in np.unique(targets):
-            sel = targets == s
-            through[sel] = routes.via_directions(s, edge[sel], pos[sel])
-            direct[sel] = routes.distance(s, edge[sel], pos[sel])
+        through, direct = fleet.routes.toward(targets, edge, pos)
         scale = fl.scale
         norm_route = lambda d: np.where(np.isfinite(d), np.clip(d / scale, 0, FAR), FAR)
         # how much longer the way through each aisle is than the shortest, in aisle lengths:
@@ -265,8 +270,8 @@ class Observer:
         if self.occupancy_patch:
             # the local occupancy grid (robots, obstacles), flattened after the features
             p, c = self.occupancy_patch, self.patch_cell
-            grids = [occupancy_grid(centre, head, centre, p, c, same_set=True),
-                     occupancy_grid(centre, head, self.obstacle_xy(obstacles), p, c, same_set=False)]
+            grids = [occupancy_grid(centre, head, centre, p, c, same_set=True, trees=trees),
+                     occupancy_grid(centre, head, self.obstacle_xy(obstacles), p, c, same_set=False, trees=trees)]
             vec = np.concatenate([vec, np.stack(grids, axis=1).reshape(len(idx), -1)], axis=1)
 
         lane = st["lane"][idx]

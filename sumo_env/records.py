@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from sumo_env.fleet import WAITING
 from sumo_env.gridlock import STATIONARY  # slower than this counts as standing still (idle time)
 
 
@@ -30,7 +29,7 @@ class Records:
         self.steps[live] += 1
         self.idle[live] += np.where(still, dt, 0.0)
         if self.lifelong:
-            self.waiting[live] += np.where(np.array([robots[i].phase == WAITING for i in live], dtype=bool), dt, 0.0)
+            self.waiting[live] += np.where(view["waiting"], dt, 0.0)
         # watchdog: how long each robot has stood still without interruption while holding a
         # task (not counting its dwell at a station): openTCS's "stranded vehicles"
         self.still_for[live] = np.where(still, self.still_for[live] + dt, 0.0)

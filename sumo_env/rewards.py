@@ -114,9 +114,7 @@ class RewardLedger:
         idx, targets, to_load = idx[keep], view["target"][keep], ~view["loaded"][keep]
         if len(idx) == 0:
             return remaining
-        for s in np.unique(targets):
-            sel = idx[targets == s]
-            remaining[sel] = routes.distance(s, st["edge"][sel], st["pos"][sel])
+        remaining[idx] = routes.distance(targets, st["edge"][idx], st["pos"][idx])
         # robots still to load have the K -> M leg ahead as well
         remaining[idx[to_load]] += fleet.leg_distances[idx[to_load]]
         return np.minimum(remaining, 1e6) / (self.max_speed * self.step_length)

@@ -87,10 +87,11 @@ class Zones:
         self.gridlock = GridlockWatch(n, step_length)  # who stands in a cycle of waits, and how long
 
     # ------------------------------------------------------------------ one step
-    def update(self, st: dict, robots, live: np.ndarray, view: dict, time: float, set_route):
+    def update(self, st: dict, arrays, live: np.ndarray, view: dict, time: float, set_route):
         """Release, ask, grant and cap for the robots `live`, before their actions are
-        applied (`view`: their phases, as Fleet.phases gives them). `set_route(i, d)`
-        re-routes robot i through direction d at the junction ahead; True if it could."""
+        applied (`view`: their phases, as Fleet.phases gives them; `arrays`: the fleet's
+        RobotArrays, for the routes). `set_route(i, d)` re-routes robot i through direction
+        d at the junction ahead; True if it could."""
         fl, n_len = self.floor, self.length
         self.cap[:] = np.inf
         edge, pos, internal = st["edge"], st["pos"], st["internal"]
@@ -137,7 +138,7 @@ class Zones:
         front[idx[first]] = True
         if len(waiting):
             room = self._room(st, live, present, view["docking"])
-            exits = np.array([self._exit_of(robots[i], edge[i]) for i in waiting], dtype=np.int64)
+            exits = self._exit_of(arrays, waiting, edge[waiting])
             order = np.lexsort((waiting, self.asked_at[waiting]))
             for k in order:
                 i, j, f = waiting[k], self.asked[waiting[k]], exits[k]
@@ -154,7 +155,7 @@ class Zones:
             self.cap[still] = stopping_speed(gap, self.decel, self.dt)
             self.wait_time[still] += self.dt
             self.longest_wait[still] = np.maximum(self.longest_wait[still], time - self.asked_at[still] + self.dt)
-            self._break_cycles(st, robots, live, present, view["docking"], still, time, set_route)
+            self._break_cycles(st, arrays, live, present, view["docking"], still, time, set_route)
         self._watch(st, live, on_floor, view, room, still, still_exits)
 
     def _watch(self, st, live, on_floor, view, room, waiting, exits):
@@ -177,10 +178,10 @@ class Zones:
         self.blocker = blockers(st, on_floor, standing, self.length, self.gap, zone_blocker, rear)
         self.gridlock.update(gridlocked(self.blocker) & standing)
 
-    def _exit_of(self, robot, edge: int) -> int:
-        """The aisle a robot on `edge` turns into at the junction ahead (-1: none planned)."""
-        route = robot.route
-        return int(route[1]) if len(route) > 1 and route[0] == edge else -1
+    @staticmethod
+    def _exit_of(arrays, idx: np.ndarray, edge: np.ndarray) -> np.ndarray:
+        """The aisles robots `idx` on `edge` turn into at the junction ahead (-1: none planned)."""
+        return np.where(arrays.route_head[idx] == edge, arrays.route_next[idx], -1)
 
     def _room(self, st: dict, live: np.ndarray, present: np.ndarray, docking: np.ndarray) -> np.ndarray:
         """Per aisle: whether a robot granted now can clear the junction into it. Nobody may
@@ -207,7 +208,7 @@ class Zones:
         return room
 
     # ------------------------------------------------------------------ gridlock
-    def _break_cycles(self, st, robots, live, present, docking, waiting, time, set_route):
+    def _break_cycles(self, st, arrays, live, present, docking, waiting, time, set_route):
         """Robots that have stood BREAK_AFTER s in a cycle of waits (gridlock.py) and wait at
         a free junction for room on their exit: the longest waiter of them (ties: the lower
         index) is sent through another exit of its junction that has room, and re-routed
@@ -218,7 +219,8 @@ class Zones:
         room = self._room(st, live, present, docking)
         fl, edge = self.floor, st["edge"]
         for i in sorted(stuck, key=lambda i: (self.asked_at[i], i)):
-            e, f = int(edge[i]), self._exit_of(robots[i], int(edge[i]))
+            e = int(edge[i])
+            f = int(self._exit_of(arrays, i, e))
             for d in range(4):
                 g = fl.out[e, d]
                 if g >= 0 and g != f and room[g] and set_route(i, d):
