@@ -16,19 +16,21 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
     Robots dwelling at a station do nothing; those being docked keep SUMO's speed. Under
     the shield's `zones`, a speed is never above the robot's zone cap, and a robot whose
     turn is locked (it holds the junction ahead) keeps its route."""
-    sim, fl, robots = simulation.sumo, simulation.floor, fleet.robots
+    sim, fl, robots, names = simulation.sumo, simulation.floor, fleet.robots, fleet.names
     rb, step_length = fleet.layout.robot, simulation.step_length
-    idx = np.array([i for i in live if robots[i].name in actions], dtype=np.int64)
+    agents = [names[i] for i in live.tolist() if names[i] in actions]
+    idx = np.array([fleet.robot_index[a] for a in agents], dtype=np.int64)
     if len(idx) == 0:
         return
-    raw = [actions[robots[i].name] for i in idx]
+    raw = [actions[a] for a in agents]
     route_ok = fl.out[st["edge"][idx]] >= 0
     if action_type == "discrete":
         speed_cmd, lane_cmd, route_cmd = act.decode(np.array(raw))
         v = st["speed"][idx]
-        target = np.select([speed_cmd == 0, speed_cmd == 1, speed_cmd == 2],
-                           [v + rb.accel * step_length, v, v - rb.decel * step_length],
-                           v - 2 * rb.decel * step_length)
+        # 0 accelerate, 1 hold, 2 decelerate, otherwise stop (brake at full deceleration)
+        target = np.where(speed_cmd == 0, v + rb.accel * step_length,
+                          np.where(speed_cmd == 1, v, np.where(speed_cmd == 2, v - rb.decel * step_length,
+                                                               v - 2 * rb.decel * step_length)))
     else:
         frac, lane_cmd, route_cmd = act.decode_continuous(np.stack(raw), route_ok)
         v = st["speed"][idx]
@@ -40,10 +42,11 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
     if zones is not None:
         cap = zones.cap[idx]
         target = np.minimum(target, cap)
-        zones.cap_docking(set_speed, [robots[i].name for i in idx], idx, docking & acting, cap)
+        zones.cap_docking(set_speed, agents, idx, docking & acting, cap)
     # speed: every acting robot but those SUMO is docking (see Fleet.docking)
-    for k in np.flatnonzero(acting & ~docking):
-        set_speed(robots[idx[k]].name, float(target[k]))
+    speeds = target.tolist()
+    for k in np.flatnonzero(acting & ~docking).tolist():
+        set_speed(agents[k], speeds[k])
     # lanes and routes only on an aisle, not while crossing a junction
     on_aisle = acting & ~st["internal"][idx]
     lane, lanes = st["lane"][idx], fl.lanes[st["edge"][idx]]
@@ -53,7 +56,7 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
         keep = zones.locked(idx, st["edge"][idx])
         left, right = left & ~keep, right & ~keep
     for k in np.flatnonzero(left | right):
-        sim.vehicle.changeLane(robots[idx[k]].name, int(lane[k] + (1 if left[k] else -1)), step_length)
+        sim.vehicle.changeLane(agents[k], int(lane[k] + (1 if left[k] else -1)), step_length)
     edge = st["edge"][idx]
     head, after = fleet.arrays.route_head[idx], fleet.arrays.route_next[idx]
     d = route_cmd.astype(np.int64)

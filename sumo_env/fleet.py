@@ -140,6 +140,8 @@ class Fleet:
         self.leg_distances = np.array([r.leg_distance for r in self.robots])
         self.station_edge = np.array([fl.stations[name].edge for name in fl.station_names], dtype=np.int64)
         self.arrays = RobotArrays(self.robots)
+        self.names = [r.name for r in self.robots]  # by robot index, for the per-step dicts
+        self.robot_index = {name: i for i, name in enumerate(self.names)}
 
     def open_stream(self, rng, arrival_rate: float, until: float, saturated: bool = False):
         """Lifelong operation: the seeded Poisson stream of orders arriving over [0, until),

@@ -58,7 +58,7 @@ def rearmost(edge: np.ndarray, pos: np.ndarray, idx: np.ndarray, n_edges: int) -
     rear = np.full(n_edges, -1, dtype=np.int64)
     order = np.lexsort((pos[idx], edge[idx]))
     e = edge[idx][order]
-    first = np.r_[True, e[1:] != e[:-1]] if len(e) else np.zeros(0, dtype=bool)
+    first = np.concatenate(([True], e[1:] != e[:-1])) if len(e) else np.zeros(0, dtype=bool)
     rear[e[first]] = idx[order][first]
     return rear
 

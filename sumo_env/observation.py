@@ -90,7 +90,7 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
     # nearest first within each (robot, quadrant) cell
     order = np.lexsort((d, q, i))
     cell = i[order] * 4 + q[order]
-    first = order[np.r_[True, cell[1:] != cell[:-1]]]
+    first = order[np.concatenate(([True], cell[1:] != cell[:-1]))]
     ri, rq = i[first], q[first]
     dist[ri, rq] = d[first]
     bearing[ri, rq] = np.arctan2(y[first], x[first])
@@ -140,8 +140,8 @@ def junction_foes(junction, approach, direction, eta, distance):
         return gap, foe_d, side
     order = np.argsort(junction, kind="stable")
     sj = junction[order]
-    starts = np.flatnonzero(np.r_[True, sj[1:] != sj[:-1]])
-    sizes = np.diff(np.r_[starts, n])
+    starts = np.flatnonzero(np.concatenate(([True], sj[1:] != sj[:-1])))
+    sizes = np.diff(np.concatenate((starts, [n])))
     group = np.repeat(np.arange(len(starts)), sizes)
     reps = sizes[group]
     a = np.repeat(np.arange(n), reps)
@@ -153,7 +153,8 @@ def junction_foes(junction, approach, direction, eta, distance):
         return gap, foe_d, side
     g = eta[j] - eta[i]
     first = np.lexsort((np.abs(g), i))
-    first = first[np.unique(i[first], return_index=True)[1]]
+    by_robot = i[first]
+    first = first[np.concatenate(([True], by_robot[1:] != by_robot[:-1]))]  # each robot's closest arrival
     ri = i[first]
     gap[ri] = g[first]
     foe_d[ri] = distance[j[first]]
@@ -282,5 +283,5 @@ class Observer:
                              speed_free=(docking == 0) & (dwelling == 0))
         else:
             mask = route_ok.astype(np.int8)
-        robots, key = fleet.robots, self.mask_key
-        return {robots[i].name: {"observation": vec[k], key: mask[k]} for k, i in enumerate(idx)}
+        names, key = fleet.names, self.mask_key
+        return {names[i]: {"observation": v, key: m} for i, v, m in zip(idx.tolist(), vec, mask)}

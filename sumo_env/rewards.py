@@ -150,11 +150,12 @@ class RewardLedger:
             terms = shaped_terms(self.remaining[idx], after_idx, events[idx], d_robot, d_obst)
             self.remaining[idx] = after_idx
         names = list(terms)
-        matrix = np.stack([np.broadcast_to(np.asarray(terms[t], dtype=float), (len(idx),)) for t in names], axis=1)
+        matrix = np.stack([np.asarray(terms[t], dtype=float) for t in names], axis=1)  # every term is one per robot
         self.sums[idx] += matrix
         total = matrix.sum(axis=1).tolist()
         rows = matrix.tolist()
-        rewards = {robots[i].name: total[k] for k, i in enumerate(idx)}
-        infos = {robots[i].name: {"reward_terms": dict(zip(names, rows[k])), "phase": robots[i].phase}
-                 for k, i in enumerate(idx)}
+        agents = [fleet.names[i] for i in idx.tolist()]
+        rewards = dict(zip(agents, total))
+        infos = {a: {"reward_terms": dict(zip(names, row)), "phase": robots[i].phase}
+                 for a, i, row in zip(agents, idx.tolist(), rows)}
         return rewards, infos

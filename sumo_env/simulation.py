@@ -153,11 +153,13 @@ class Simulation:
         comprehension per variable (no per-robot Python loop over the fields)."""
         results = self.sumo.vehicle.getAllSubscriptionResults()
         fl = self.floor
-        got = [(i, results[robots[i].name]) for i in idx if robots[i].name in results]
-        if not got:
+        rows = np.asarray(idx, dtype=np.int64)
+        res = list(map(results.get, [robots[i].name for i in rows.tolist()]))
+        if None in res:  # robots SUMO does not report (not on the floor)
+            there = [k for k, r in enumerate(res) if r is not None]
+            rows, res = rows[there], [res[k] for k in there]
+        if not res:
             return
-        rows = np.fromiter((i for i, _ in got), dtype=np.int64, count=len(got))
-        res = [r for _, r in got]
         xy = np.array([r[tc.VAR_POSITION] for r in res], dtype=float)
         roads = [r[tc.VAR_ROAD_ID] for r in res]
         if "" in roads:  # parked beside the aisle (lifelong): keep the aisle place it parked at

@@ -120,7 +120,9 @@ class Zones:
         node = fl.to_node[edge[idx]]
         asking = self.held[idx] != node
         # a robot that is no longer near what it asked for has moved on (or turned back)
-        stale = (self.asked >= 0) & ~np.isin(np.arange(len(self.asked)), idx[asking])
+        still_near = np.zeros(len(self.asked), dtype=bool)
+        still_near[idx[asking]] = True
+        stale = (self.asked >= 0) & ~still_near
         self.asked[stale] = -1
         new = idx[asking][self.asked[idx[asking]] != node[asking]]
         self.asked[new] = fl.to_node[edge[new]]
@@ -133,7 +135,7 @@ class Zones:
         order = np.lexsort((-pos[idx], key))
         first = np.zeros(len(idx), dtype=bool)
         if len(idx):
-            first[order[np.r_[True, key[order][1:] != key[order][:-1]]]] = True
+            first[order[np.concatenate(([True], key[order][1:] != key[order][:-1]))]] = True
         front = np.zeros(len(self.held), dtype=bool)
         front[idx[first]] = True
         if len(waiting):
@@ -195,9 +197,9 @@ class Zones:
         edge, pos, speed = st["edge"][there], st["pos"][there], st["speed"][there]
         order = np.lexsort((pos, edge))
         edge, pos, speed, docking = edge[order], pos[order], speed[order], docking[order]
-        rear = np.r_[True, edge[1:] != edge[:-1]]                 # the rearmost robot of each aisle
-        nxt = np.r_[edge[1:] == edge[:-1], False]                 # it has another robot ahead on the aisle
-        ahead = np.where(nxt, np.r_[pos[1:], 0.0] - self.length - pos, np.inf)
+        rear = np.concatenate(([True], edge[1:] != edge[:-1]))   # the rearmost robot of each aisle
+        nxt = np.concatenate((edge[1:] == edge[:-1], [False]))   # it has another robot ahead on the aisle
+        ahead = np.where(nxt, np.concatenate((pos[1:], [0.0])) - self.length - pos, np.inf)
         advance = speed * self.crossing_time
         needed = self.length + self.gap + CLEAR
         free_now = pos - self.length >= needed
