@@ -8,19 +8,31 @@ definition: on greedy test episodes, every robot step t is one point, with
 R^2 = 1 - sum (Y - Y_hat)^2 / sum (Y - mean Y)^2 over all points of a run (pooled over
 its episodes and robots). A robot cut off by the episode's time limit has its return
 truncated there; its points are left out, since their Y is not what Q estimates.
+
+Run as a command it diagnoses one checkpoint: R^2, the mean bias of Q, and both by how
+many steps were left in the task, which tells a value that is off everywhere (the target)
+from one that is off where the task's future is hidden from the observation:
+    python -m agents.studies.value_fit --checkpoint agents/pretrained/ddqn-paper.pt --robots 8
 """
 from __future__ import annotations
 
+import argparse
+import sys
+
 import numpy as np
+import pandas as pd
 
 from agents.controllers.episode import run_episode
 from agents.controllers.policy import PolicyController, stack
-from analysis.metrics import discounted_returns
+from analysis.metrics import discounted_returns, r_squared
+
+# rows of the diagnosis: steps left in the task, (low, high]
+STEPS_LEFT_BINS = ((0, 5), (5, 20), (20, 60), (60, 150), (150, np.inf))
 
 
-def fit_statistics(env, learner, seed: int, gamma: float) -> dict:
-    """Run one greedy episode; return the sums R^2 is pooled from: n, sum Y, sum Y^2,
-    sum (Y - Y_hat)^2, sum Y_hat, and how many robots were left out (truncated)."""
+def fit_points(env, learner, seed: int, gamma: float) -> tuple[pd.DataFrame, int]:
+    """Run one greedy episode; return its points (robot, t, steps_left, y, q) and how many
+    robots were left out because the time limit cut their task."""
     values: dict[str, list] = {}
     rewards: dict[str, list] = {}
     cut: set = set()
@@ -35,14 +47,80 @@ def fit_statistics(env, learner, seed: int, gamma: float) -> dict:
                 cut.add(a)
 
     run_episode(env, PolicyController(learner, "policy", env.safety), seed, on_step=observe)
-    y, y_hat = [], []
+    parts = []
     for a in values:
         if a in cut:
             continue
-        y.append(discounted_returns(rewards[a], gamma))
-        y_hat.append(np.asarray(values[a]))
-    y = np.concatenate(y) if y else np.zeros(0)
-    y_hat = np.concatenate(y_hat) if y_hat else np.zeros(0)
+        y = discounted_returns(rewards[a], gamma)
+        parts.append(pd.DataFrame({"robot": a, "t": np.arange(len(y)), "steps_left": len(y) - np.arange(len(y)),
+                                   "y": y, "q": np.asarray(values[a])}))
+    columns = ["robot", "t", "steps_left", "y", "q"]
+    points = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
+    return points, len(cut)
+
+
+def fit_statistics(env, learner, seed: int, gamma: float) -> dict:
+    """Run one greedy episode; return the sums R^2 is pooled from: n, sum Y, sum Y^2,
+    sum (Y - Y_hat)^2, sum Y_hat, and how many robots were left out (truncated)."""
+    points, cut = fit_points(env, learner, seed, gamma)
+    y, y_hat = points["y"].to_numpy(float), points["q"].to_numpy(float)
     return {"points": int(len(y)), "sum_y": float(y.sum()), "sum_y2": float((y ** 2).sum()),
             "sum_sq_error": float(((y - y_hat) ** 2).sum()), "sum_y_hat": float(y_hat.sum()),
-            "truncated_robots": len(cut)}
+            "truncated_robots": cut}
+
+
+def diagnosis(points: pd.DataFrame) -> pd.DataFrame:
+    """R^2, mean Y, mean Q, bias (Q - Y) and RMSE, over all points and by steps left."""
+    def row(label, p):
+        err = p["q"] - p["y"]
+        return {"steps_left": label, "points": len(p), "mean_y": p["y"].mean(), "mean_q": p["q"].mean(),
+                "bias": err.mean(), "rmse": float(np.sqrt((err ** 2).mean())),
+                "r_squared": r_squared(p["y"], p["q"]) if len(p) > 1 else float("nan")}
+    rows = [row("all", points)]
+    for lo, hi in STEPS_LEFT_BINS:
+        p = points[(points["steps_left"] > lo) & (points["steps_left"] <= hi)]
+        if len(p):
+            rows.append(row(f"({lo}, {hi:g}]", p))
+    return pd.DataFrame(rows)
+
+
+def main(argv=None) -> int:
+    from agents.studies.jobs import whole_number
+    from agents.training.checkpoint import CheckpointError
+    from agents.training.config import ConfigError, make_env
+    from agents.training.evaluation import load_policy
+    from agents.training.seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
+    from networks.layout import LayoutError
+    parser = argparse.ArgumentParser(prog="python -m agents.studies.value_fit", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--checkpoint", required=True, help="policy or checkpoint file (.pt)")
+    parser.add_argument("--layout", default=None, help="floor to fit on (default: the one it was trained on)")
+    parser.add_argument("--robots", type=whole_number("--robots"), default=8)
+    parser.add_argument("--episodes", type=whole_number("--episodes"), default=3)
+    parser.add_argument("--seeds", choices=("test", "validation"), default="test",
+                        help="test seeds (fig. 10's) or validation seeds beyond those training evaluates on, "
+                             "for choosing a recipe without looking at the test set (default test)")
+    args = parser.parse_args(argv)
+    try:
+        learner, cfg, _ = load_policy(args.checkpoint, robots=args.robots, layout=args.layout)
+        env = make_env(cfg)
+    except (CheckpointError, ConfigError, LayoutError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    base = TEST_SEED_BASE if args.seeds == "test" else VALIDATION_SEED_BASE + 500_000
+    try:
+        points, cut = [], 0
+        for seed in range(base, base + args.episodes):
+            p, c = fit_points(env, learner, seed, cfg.gamma)
+            points.append(p)
+            cut += c
+    finally:
+        env.close()
+    table = diagnosis(pd.concat(points, ignore_index=True))
+    print(f"{args.checkpoint}: {cfg.layout}, {args.robots} robots, {args.episodes} {args.seeds} episodes, "
+          f"{cut} robots cut by the time limit left out")
+    print(table.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

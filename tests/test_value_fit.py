@@ -1,0 +1,68 @@
+"""Fig. 10's fit: the points it pools, the sums fig10 is built from, and the diagnosis
+command that tells where a learner's Q is off."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from agents.studies import value_fit
+from agents.training.config import make_env
+from agents.training.evaluation import load_policy
+from analysis.metrics import discounted_returns, r_squared, r_squared_from_sums
+
+
+def test_diagnosis_bias_and_bins_from_hand_made_points():
+    points = pd.DataFrame({"robot": "a", "t": range(8), "steps_left": [200, 100, 50, 30, 10, 6, 3, 1],
+                           "y": [10.0, 9, 8, 7, 6, 5, 4, 3], "q": [12.0, 11, 10, 9, 8, 7, 6, 5]})
+    table = value_fit.diagnosis(points).set_index("steps_left")
+    assert table.loc["all", "points"] == 8
+    assert table.loc["all", "bias"] == pytest.approx(2.0)     # Q is 2 above Y everywhere
+    assert table.loc["all", "rmse"] == pytest.approx(2.0)
+    assert table.loc["all", "r_squared"] == pytest.approx(r_squared(points["y"], points["q"]))
+    assert table.loc["(0, 5]", "points"] == 2 and table.loc["(5, 20]", "points"] == 2
+    assert table.loc["(20, 60]", "points"] == 2 and table.loc["(60, 150]", "points"] == 1
+    assert table.loc["(150, inf]", "points"] == 1
+
+
+def test_points_are_each_robots_discounted_return_and_the_sums_pool_them():
+    learner, cfg, _ = load_policy("agents/pretrained/ddqn-paper.pt", layout="tiny", robots=2)
+    env = make_env(cfg)
+    rewards: dict[str, list] = {}
+    try:
+        points, cut = value_fit.fit_points(env, learner, 5, cfg.gamma)
+        stats = value_fit.fit_statistics(env, learner, 5, cfg.gamma)   # the same greedy episode again
+        # the rewards of that episode, collected independently of fit_points
+        from agents.controllers.episode import run_episode
+        from agents.controllers.policy import PolicyController
+        run_episode(env, PolicyController(learner, "p", env.safety), 5,
+                    on_step=lambda o, a, r, te, tr: [rewards.setdefault(k, []).append(r[k]) for k in o])
+    finally:
+        env.close()
+    assert cut == 0 and set(points["robot"]) == set(rewards)
+    for robot, own in points.groupby("robot"):
+        np.testing.assert_allclose(own["y"].to_numpy(), discounted_returns(rewards[robot], cfg.gamma))
+        assert own["steps_left"].iloc[-1] == 1 and own["steps_left"].iloc[0] == len(rewards[robot])
+    assert stats["points"] == len(points)
+    assert stats["sum_y"] == pytest.approx(points["y"].sum())
+    assert r_squared_from_sums(stats["points"], stats["sum_y"], stats["sum_y2"], stats["sum_sq_error"]) \
+        == pytest.approx(r_squared(points["y"], points["q"]))
+
+
+def test_command_refuses_a_corrupt_checkpoint_in_one_line(tmp_path, capsys):
+    bad = tmp_path / "policy.pt"
+    bad.write_bytes(b"not a checkpoint")
+    assert value_fit.main(["--checkpoint", str(bad), "--episodes", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(bad) in err
+
+
+def test_command_diagnoses_the_bundled_policy(capsys):
+    assert value_fit.main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--layout", "tiny", "--robots", "2", "--episodes", "1",
+                           "--seeds", "validation"]) == 0
+    out = capsys.readouterr().out
+    assert "r_squared" in out and "all" in out and "bias" in out
+
+
+def test_command_refuses_an_unknown_floor_in_one_line(capsys):
+    assert value_fit.main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--layout", "nowhere"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "nowhere" in err
