@@ -175,3 +175,37 @@ def test_throughput_command_reports_a_rate(capsys):
         throughput.main(["--episodes", "2", "--warmup", "2"])
     assert exit_.value.code == 2
     assert capsys.readouterr().err.startswith("error: --episodes 2 must be at least --warmup + 2")
+
+
+BUNDLED = "agents/pretrained/ddqn-paper.pt"
+
+
+def test_init_policy_starts_from_a_trained_policy_and_fine_tunes_it(tmp_path):
+    """`init_policy`: the run starts with the bundled policy's weights (before its first
+    update the run's policy is that policy, greedy delivery included) and then learns on."""
+    start = checkpoint.load(BUNDLED)["learner"]
+    out = tmp_path / "warm"
+    code = run_train("--episodes", "1", "--out", str(out), "--set", f"init_policy={BUNDLED}",
+                     "--set", "learning_starts=100000", "--set", "eval_every=0")
+    assert code == 0
+    kept = checkpoint.load(out / "policy.pt")["learner"]
+    assert all(np.array_equal(start[k].numpy(), kept[k].numpy()) for k in start)   # no update yet: the same net
+    full = checkpoint.load(out / "checkpoint.pt")["learner"]
+    assert all(np.array_equal(full["q"][k].numpy(), full["q_target"][k].numpy()) for k in full["q"])
+    out2 = tmp_path / "tuned"
+    assert run_train("--episodes", "1", "--out", str(out2), "--set", f"init_policy={BUNDLED}",
+                     "--set", "learning_starts=50", "--set", "eval_every=0") == 0
+    tuned = checkpoint.load(out2 / "policy.pt")["learner"]
+    assert not all(np.array_equal(start[k].numpy(), tuned[k].numpy()) for k in start)   # and then it learns
+
+
+@pytest.mark.parametrize("algo, path, expected", [
+    ("ddqn", "missing.pt", "does not exist"),
+    ("td3", BUNDLED, "holds a ddqn learner"),
+])
+def test_init_policy_refuses_what_it_cannot_start_from(tmp_path, capsys, algo, path, expected):
+    out = tmp_path / "run"
+    code = run_train("--algo", algo, "--episodes", "1", "--out", str(out), "--set", f"init_policy={path}")
+    err = capsys.readouterr().err.strip()
+    assert code != 0 and expected in err and len(err.splitlines()) == 1
+    assert not out.exists()

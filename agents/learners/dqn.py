@@ -147,6 +147,13 @@ class DQNLearner(SharedPolicy):
         return {"loss": loss.item(), "q": q_sa.mean().item(), "td_error": td.cpu().numpy()}
 
     # ------------------------------------------------------------------ parameters
+    def start_from_policy(self, state: dict):
+        """Fine-tuning from a policy file (its Q network alone): the target network starts as
+        that network too; the optimizer starts fresh."""
+        self.load_policy_state(state)
+        with torch.no_grad():
+            self.target.flat.copy_(self.online.flat)
+
     def state_dict(self) -> dict:
         return {"q": self.q.state_dict(), "q_target": self.q_target.state_dict(),
                 "optimizer": self.optimizer.state_dict(), "updates": self.updates}

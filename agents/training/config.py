@@ -34,6 +34,8 @@ class TrainConfig:
                                       # fleet from robots..robots_max (log-uniform), validation keeps `robots`
     episodes: int = 200
     seed: int = 0
+    init_policy: str = ""             # start from this trained policy (.pt of the same learner) instead of random
+                                      # weights: fine-tuning, e.g. an 8-robot policy on dense fleets or another floor
     # environment (see sumo_env.env.AGVFleetEnv)
     safety: str = "none"
     reward: str = "shaped"

@@ -64,6 +64,19 @@ def _tensorboard(cfg, out: Path):
     return SummaryWriter(str(out / "tensorboard"))
 
 
+def _start_from(learner, cfg, obs_size: int):
+    """`init_policy`: the weights of a trained run (its checkpoint.pt: every network and the
+    optimizer) or of a policy file (DQN family: the Q network, which is all it has)."""
+    payload = checkpoint.load(cfg.init_policy, obs_size=obs_size, algo=cfg.algo)
+    if not payload.get("policy_only"):
+        learner.load_state_dict(payload["learner"])
+    elif hasattr(learner, "start_from_policy"):
+        learner.start_from_policy(payload["learner"])
+    else:
+        raise ConfigError(f"init_policy {cfg.init_policy} holds only the actor of a {cfg.algo} run; give that run's "
+                          "checkpoint.pt, which has its critics too")
+
+
 def _train(cfg, out: Path, progress, learner_state, tensorboard, quiet: bool) -> int:
     torch.manual_seed(cfg.seed)
     np.random.seed(cfg.seed)
@@ -77,6 +90,8 @@ def _train(cfg, out: Path, progress, learner_state, tensorboard, quiet: bool) ->
     learner = make_learner(cfg, obs_size, device=cfg.device)
     if learner_state is not None:
         learner.load_state_dict(learner_state)
+    elif cfg.init_policy:
+        _start_from(learner, cfg, obs_size)
     run = Run(cfg, out, progress, tensorboard)
     bar = tqdm(total=cfg.episodes, initial=run.progress.episodes, desc=f"{cfg.algo} {fleet_label(cfg)} robots",
                unit="ep", disable=quiet, dynamic_ncols=True)
