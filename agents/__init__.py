@@ -13,7 +13,7 @@ The pipeline reads left to right: layout -> network (`networks/`) -> environment
   studies/      experiments, the controller comparison, benchmarks, soak and throughput
 
 The modules at this level are the commands (`python -m agents.<name>`): train, evaluate,
-demo, animate, experiments, compare, bench, soak and throughput. Each parses its flags,
+demo, animate, experiments, compare, bench, soak, throughput and value_fit. Each parses its flags,
 calls into the packages and prints; none holds logic another module needs. Imports run
 one way: commands -> studies -> training -> controllers, learners -> sumo_env.
 """

@@ -4,6 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from agents import value_fit as command
 from agents.studies import value_fit
 from agents.training.config import make_env
 from agents.training.evaluation import load_policy
@@ -50,19 +51,19 @@ def test_points_are_each_robots_discounted_return_and_the_sums_pool_them():
 def test_command_refuses_a_corrupt_checkpoint_in_one_line(tmp_path, capsys):
     bad = tmp_path / "policy.pt"
     bad.write_bytes(b"not a checkpoint")
-    assert value_fit.main(["--checkpoint", str(bad), "--episodes", "1"]) == 2
+    assert command.main(["--checkpoint", str(bad), "--episodes", "1"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and str(bad) in err
 
 
 def test_command_diagnoses_the_bundled_policy(capsys):
-    assert value_fit.main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--layout", "tiny", "--robots", "2", "--episodes", "1",
+    assert command.main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--layout", "tiny", "--robots", "2", "--episodes", "1",
                            "--seeds", "validation"]) == 0
     out = capsys.readouterr().out
     assert "r_squared" in out and "all" in out and "bias" in out
 
 
 def test_command_refuses_an_unknown_floor_in_one_line(capsys):
-    assert value_fit.main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--layout", "nowhere"]) == 2
+    assert command.main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--layout", "nowhere"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "nowhere" in err

@@ -3,7 +3,7 @@
   jobs.py         resumable jobs in a pool of processes (one simulation each)
   experiments.py  the paper's figures 7-14 and Table 3: what is trained and evaluated
   compare.py      tracking, the reservation planner and Double-DQN, one task and lifelong
-  value_fit.py    fig. 10: R^2 of a learner's Q against the returns it then collects; diagnoses a checkpoint
+  value_fit.py    fig. 10: R^2 of a learner's Q against the returns it then collects, and by steps left
   bench.py        the performance suite (step, learner, replay, collection, memory)
   env_bench.py    env.step against a bare libsumo loop over the same robots
   throughput.py   transitions a second of the training runners per worker count

@@ -9,15 +9,11 @@ R^2 = 1 - sum (Y - Y_hat)^2 / sum (Y - mean Y)^2 over all points of a run (poole
 its episodes and robots). A robot cut off by the episode's time limit has its return
 truncated there; its points are left out, since their Y is not what Q estimates.
 
-Run as a command it diagnoses one checkpoint: R^2, the mean bias of Q, and both by how
-many steps were left in the task, which tells a value that is off everywhere (the target)
-from one that is off where the task's future is hidden from the observation:
-    python -m agents.studies.value_fit --checkpoint agents/pretrained/ddqn-paper.pt --robots 8
+`diagnosis` breaks the fit down by how many steps were left in the task, which tells a
+value that is off everywhere (the target) from one that is off near a task's end or far
+from it; `python -m agents.value_fit` prints it for one checkpoint.
 """
 from __future__ import annotations
-
-import argparse
-import sys
 
 import numpy as np
 import pandas as pd
@@ -82,45 +78,3 @@ def diagnosis(points: pd.DataFrame) -> pd.DataFrame:
         if len(p):
             rows.append(row(f"({lo}, {hi:g}]", p))
     return pd.DataFrame(rows)
-
-
-def main(argv=None) -> int:
-    from agents.studies.jobs import whole_number
-    from agents.training.checkpoint import CheckpointError
-    from agents.training.config import ConfigError, make_env
-    from agents.training.evaluation import load_policy
-    from agents.training.seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
-    from networks.layout import LayoutError
-    parser = argparse.ArgumentParser(prog="python -m agents.studies.value_fit", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--checkpoint", required=True, help="policy or checkpoint file (.pt)")
-    parser.add_argument("--layout", default=None, help="floor to fit on (default: the one it was trained on)")
-    parser.add_argument("--robots", type=whole_number("--robots"), default=8)
-    parser.add_argument("--episodes", type=whole_number("--episodes"), default=3)
-    parser.add_argument("--seeds", choices=("test", "validation"), default="test",
-                        help="test seeds (fig. 10's) or validation seeds beyond those training evaluates on, "
-                             "for choosing a recipe without looking at the test set (default test)")
-    args = parser.parse_args(argv)
-    try:
-        learner, cfg, _ = load_policy(args.checkpoint, robots=args.robots, layout=args.layout)
-        env = make_env(cfg)
-    except (CheckpointError, ConfigError, LayoutError, OSError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    base = TEST_SEED_BASE if args.seeds == "test" else VALIDATION_SEED_BASE + 500_000
-    try:
-        points, cut = [], 0
-        for seed in range(base, base + args.episodes):
-            p, c = fit_points(env, learner, seed, cfg.gamma)
-            points.append(p)
-            cut += c
-    finally:
-        env.close()
-    table = diagnosis(pd.concat(points, ignore_index=True))
-    print(f"{args.checkpoint}: {cfg.layout}, {args.robots} robots, {args.episodes} {args.seeds} episodes, "
-          f"{cut} robots cut by the time limit left out")
-    print(table.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
