@@ -148,3 +148,51 @@ def test_station_queues_are_first_in_first_out_and_bounded(tiny_graph):
     res.add("x", [Stay(station, 60, INF, open=True)])      # a robot holding its place, with no plan
     assert not res.fits(station, 62, 70, "c")              # nobody behind it gets out
     assert res.fits(station, 62, 70, "c", open_=True)      # but one may queue behind it to dock
+
+
+def _scan_fits(stays, t_in, t_out):
+    """A one-robot segment's rule read off every stay, as the table once checked it."""
+    return all(t_in > b + CLEAR or a > t_out + CLEAR for a, b in stays)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_safe_interval_lookups_answer_as_a_scan_of_every_stay(tiny_graph, seed):
+    """The busy intervals (agents.intervals) give the same answers as reading every stay:
+    whether a stay fits, and the exit times at which the search tries the next segment."""
+    import random
+
+    from agents.controllers.reservation import exit_times
+    rng = random.Random(seed)
+    g = tiny_graph
+    here, there = [n for n, k in enumerate(g.kind) if k == "cell"][:2]
+    for _ in range(60):
+        res = Reservations(g)
+        stays = {here: [], there: []}
+        for node in (here, there):
+            for k in range(rng.randrange(0, 8)):
+                a = rng.randrange(0, 150)
+                b = INF if rng.random() < 0.1 else a + rng.randrange(0, 12)
+                res.add(f"r{node}-{k}", [Stay(node, a, b)])
+                stays[node].append((a, b))
+        for _ in range(20):
+            a = rng.randrange(0, 160)
+            b = a + rng.randrange(0, 15)
+            assert res.fits(there, a, b, "me") == _scan_fits(stays[there], a, b)
+        t_in = rng.randrange(0, 120)
+        lo = t_in + rng.randrange(0, 5)
+        hi = lo + rng.randrange(0, 60)
+        nstay = rng.randrange(1, 8)
+        free_after = res.free_after(here)
+        expected, was_free = [], False
+        for t in range(lo, hi + 1):   # second by second
+            if t <= free_after and not _scan_fits(stays[here], t_in, t):
+                break
+            free = _scan_fits(stays[there], t, t + nstay)
+            if free and not was_free:
+                expected.append(t)
+            was_free = free
+        got = list(exit_times(res, "me", here, t_in, lo, hi, free_after, (), there, nstay, False))
+        assert got == expected
+        # the robot's own stays there: the lookups step aside for the scan
+        res.add("me", [Stay(there, 0, 3)])
+        assert res.busy(there, "me") is None and res.busy(there, "other") is not None

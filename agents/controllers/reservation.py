@@ -27,6 +27,8 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from agents.controllers.intervals import BusyIntervals
+
 CELL, JUNCTION, STATION = "cell", "junction", "station"
 CLEAR = 2        # s a segment stays reserved after the front has left it (the rear, from rest)
 HEADWAY = 1      # s between robots entering or leaving a station queue
@@ -137,6 +139,7 @@ class Reservations:
         self.table: dict[int, list] = {}
         self.latest: dict[int, int] = {}   # resource -> a time after which nothing is reserved
         self.held: dict = {}               # robot -> resources it has entries on
+        self._busy: dict[int, BusyIntervals] = {}   # one-robot resource -> its busy intervals, while unchanged
 
     def add(self, robot, stays: list[Stay]):
         for s in stays:
@@ -144,19 +147,36 @@ class Reservations:
             self.table.setdefault(r, []).append((s.t_in, s.t_out, robot, s.open))
             self.latest[r] = max(self.latest.get(r, -INF), s.t_in, s.t_out) + CLEAR + HEADWAY
             self.held.setdefault(robot, set()).add(r)
+            self._busy.pop(r, None)
 
     def remove(self, robot):
         for r in self.held.pop(robot, ()):
+            self._busy.pop(r, None)
             self.table[r] = [x for x in self.table[r] if x[2] != robot]
             self.latest[r] = max((max(x[0], x[1]) + CLEAR + HEADWAY for x in self.table[r]), default=-INF)
 
     def free_after(self, node: int) -> int:
         return self.latest.get(self.graph.resource[node], -INF)
 
+    def busy(self, node: int, robot) -> BusyIntervals | None:
+        """The busy intervals of node's resource if one robot at a time may be there and
+        `robot` has no stay of its own there (else None: ask `fits`)."""
+        res = self.graph.resource[node]
+        if self.graph.capacity[res] != 1 or res in self.held.get(robot, ()):
+            return None
+        busy = self._busy.get(res)
+        if busy is None:
+            busy = self._busy[res] = BusyIntervals([(x[0], x[1] + CLEAR) for x in self.table.get(res, ())])
+        return busy
+
     def fits(self, node: int, t_in: int, t_out: int, robot, sharing=(), open_: bool = False) -> bool:
         """Whether `robot` may occupy node's resource from t_in to t_out (+ CLEAR), beside
         the robots in `sharing` (robots that start in the same cell, side by side); `open_`
         for the stay that ends a plan."""
+        if not sharing:
+            busy = self.busy(node, robot)
+            if busy is not None:
+                return busy.fits(t_in, t_out + CLEAR)
         res = self.graph.resource[node]
         others = [x for x in self.table.get(res, ()) if x[2] != robot and x[2] not in sharing]
         if not others:
@@ -178,6 +198,32 @@ class Reservations:
             return True
         points = sorted({max(t_in, a) for a, _ in overlapping} | {t_in})
         return all(sum(a <= p <= b for a, b in overlapping) < cap for p in points)
+
+
+def exit_times(res: Reservations, robot, node: int, t_in: int, lo: int, hi: int, here_free_after: int,
+               hold_sharing, nxt: int, nstay: int, last: bool):
+    """The times in [lo, hi] at which `robot`, in `node` since t_in, may leave it for `nxt`
+    (staying there `nstay` s, `last`: the stay that ends its plan): the first second of
+    each window in which nxt is free, for as long as the robot can still hold node (checked
+    up to `here_free_after`, beside `hold_sharing`). On one-robot segments from the busy
+    intervals (`agents.intervals`), elsewhere second by second."""
+    here = res.busy(node, robot) if here_free_after < INF and not hold_sharing else None
+    there = res.busy(nxt, robot)
+    if here is not None and there is not None:
+        breaks = max(lo, here.earliest_start_ending_from(t_in) - CLEAR)   # first exit it cannot wait for
+        yield from there.window_starts(lo, breaks - 1 if breaks <= min(here_free_after, hi) else hi, nstay + CLEAR)
+        return
+    next_free_after = res.free_after(nxt)
+    was_free = False
+    for t_out in range(lo, hi + 1):
+        if t_out <= here_free_after and not res.fits(node, t_in, t_out, robot, hold_sharing):
+            return  # cannot hold this segment any longer
+        free = t_out > next_free_after or res.fits(nxt, t_out, t_out + nstay, robot, open_=last)
+        if free and not was_free:
+            yield t_out
+        was_free = free
+        if free and t_out > next_free_after and t_out > here_free_after:
+            return  # free from here on: no later window to try
 
 
 def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: int, goals: list[tuple[str, int]],
@@ -242,31 +288,25 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
             hn = h(nxt, nleg)
             if not math.isfinite(hn):
                 continue
-            was_free = False
-            # past these times nothing else is reserved (holding a station queue longer can
-            # still break the order of robots that came in after, so it is always checked)
+            # past this time nothing else is reserved (holding a station queue longer can still
+            # break the order of robots that came in after, so it is always checked)
             here_free_after = (res.free_after(node) if g.capacity[g.resource[node]] == 1 and node != start
                                else INF)
-            next_free_after = res.free_after(nxt)
-            for t_out in range(t_in + min_stay, min(t_in + min_stay + max_wait, limit) + 1):
-                if t_out <= here_free_after and not res.fits(node, t_in, t_out, robot,
-                                                             sharing if node == start and t_in == t_start else ()):
-                    break  # cannot hold this segment any longer
-                free = t_out > next_free_after or res.fits(nxt, t_out, t_out + nstay, robot,
-                                                           open_=nleg == len(goals))
-                if free and not was_free and (nxt, t_out, nleg) not in seen:
-                    if nleg == len(goals):  # arrived: the plan ends with the last dwell
-                        stays = [Stay(nxt, t_out, t_out + nstay, open=True)]
-                        t_next, k = t_out, me
-                        while k >= 0:
-                            nd, ti, k = parents[k]
-                            stays.append(Stay(nd, ti, t_next))
-                            t_next = ti
-                        return stays[::-1]
-                    heapq.heappush(frontier, (t_out + hn, counter * 1000 + len(frontier), t_out, nxt, nleg, nstay, me))
-                was_free = free
-                if free and t_out > next_free_after and t_out > here_free_after:
-                    break  # free from here on: no later window to try
+            hold_sharing = sharing if node == start and t_in == t_start else ()
+            lo = t_in + min_stay
+            for t_out in exit_times(res, robot, node, t_in, lo, min(lo + max_wait, limit), here_free_after,
+                                    hold_sharing, nxt, nstay, nleg == len(goals)):
+                if (nxt, t_out, nleg) in seen:
+                    continue
+                if nleg == len(goals):  # arrived: the plan ends with the last dwell
+                    stays = [Stay(nxt, t_out, t_out + nstay, open=True)]
+                    t_next, k = t_out, me
+                    while k >= 0:
+                        nd, ti, k = parents[k]
+                        stays.append(Stay(nd, ti, t_next))
+                        t_next = ti
+                    return stays[::-1]
+                heapq.heappush(frontier, (t_out + hn, counter * 1000 + len(frontier), t_out, nxt, nleg, nstay, me))
     if best_rest is None:
         return None
     stays, t_next, k = [], INF, best_rest[1]
