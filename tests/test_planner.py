@@ -196,3 +196,29 @@ def test_safe_interval_lookups_answer_as_a_scan_of_every_stay(tiny_graph, seed):
         # the robot's own stays there: the lookups step aside for the scan
         res.add("me", [Stay(there, 0, 3)])
         assert res.busy(there, "me") is None and res.busy(there, "other") is not None
+
+
+def test_a_goal_cut_off_by_robots_holding_their_places_is_refused_without_a_search(tiny_graph):
+    """Robots that hold a one-robot segment with no end from now on close it for good: a
+    goal behind such segments cannot be reached, and the search says so at once."""
+    from agents.controllers.reservation import plan_route
+    g = tiny_graph
+    goal = g.station_node["K1"]
+    before_goal = [n for n in range(len(g.kind)) if goal in g.succ[n]]
+    start = next(n for n, k in enumerate(g.kind) if k == "cell" and n not in before_goal
+                 and g.time_to["K1"][n] < float("inf") and g.resource[n] not in {g.resource[b] for b in before_goal})
+    res = Reservations(g)
+    for k, n in enumerate(before_goal):
+        res.add(f"x{k}", [Stay(n, 5, INF, open=True)])
+    closed = {g.resource[n] for n in before_goal}
+    assert res.closed_from(5, "me") == closed and res.closed_from(4, "me") == set()
+    assert res.closed_from(5, "x0") == {g.resource[n] for n in before_goal[1:]}   # its own hold is no wall
+    assert not g.reaches(start, [goal], closed) and g.reaches(start, [goal], set())
+    assert plan_route(res, "me", start, 10, 1, [("K1", 2)]) is None
+    # held from later on: not closed now, and a robot early enough gets through before
+    late = Reservations(g)
+    for k, n in enumerate(before_goal):
+        late.add(f"x{k}", [Stay(n, 500, INF, open=True)])
+    assert late.closed_from(10, "me") == set()
+    plan = plan_route(late, "me", start, 10, 1, [("K1", 2)])
+    assert plan is not None and plan[-1].node == goal

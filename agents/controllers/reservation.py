@@ -106,6 +106,7 @@ class SegmentGraph:
         targets = list(self.station_node)
         to = dijkstra(graph.T.tocsr(), directed=True, indices=[self.station_node[s] for s in targets])
         self.time_to = {s: to[k] for k, s in enumerate(targets)}
+        self.time_to_list = {s: to[k].tolist() for k, s in enumerate(targets)}   # fast to index
 
     def _new_resource(self, kind: str, capacity: int) -> int:
         self.capacity.append(capacity)
@@ -119,6 +120,21 @@ class SegmentGraph:
         self.travel.append(travel)
         self.resource.append(resource)
         return len(self.kind) - 1
+
+    def reaches(self, start: int, goals: list[int], closed: set[int]) -> bool:
+        """Whether a way leads from `start` through each of `goals` in turn that enters no
+        node of a `closed` resource (time left aside)."""
+        for goal in goals:
+            seen, todo = {start}, [start]
+            while todo and goal not in seen:
+                for m in self.succ[todo.pop()]:
+                    if m not in seen and self.resource[m] not in closed:
+                        seen.add(m)
+                        todo.append(m)
+            if goal not in seen:
+                return False
+            start = goal
+        return True
 
     def locate(self, edge: int, pos: float) -> int:
         """The node a robot's front is in on an aisle at `pos`, or -1 (a blocked aisle)."""
@@ -140,6 +156,7 @@ class Reservations:
         self.latest: dict[int, int] = {}   # resource -> a time after which nothing is reserved
         self.held: dict = {}               # robot -> resources it has entries on
         self._busy: dict[int, BusyIntervals] = {}   # one-robot resource -> its busy intervals, while unchanged
+        self.held_open: dict = {}          # robot -> {one-robot resource: entry} of its open-ended stays
 
     def add(self, robot, stays: list[Stay]):
         for s in stays:
@@ -148,12 +165,21 @@ class Reservations:
             self.latest[r] = max(self.latest.get(r, -INF), s.t_in, s.t_out) + CLEAR + HEADWAY
             self.held.setdefault(robot, set()).add(r)
             self._busy.pop(r, None)
+            if s.t_out >= INF and self.graph.capacity[r] == 1:
+                spots = self.held_open.setdefault(robot, {})
+                spots[r] = min(spots.get(r, INF), s.t_in)
 
     def remove(self, robot):
+        self.held_open.pop(robot, None)
         for r in self.held.pop(robot, ()):
             self._busy.pop(r, None)
             self.table[r] = [x for x in self.table[r] if x[2] != robot]
             self.latest[r] = max((max(x[0], x[1]) + CLEAR + HEADWAY for x in self.table[r]), default=-INF)
+
+    def closed_from(self, t: int, robot) -> set[int]:
+        """One-robot resources another robot holds from t or before with no end: nobody else
+        enters them at t or later."""
+        return {r for o, spots in self.held_open.items() if o != robot for r, t_in in spots.items() if t_in <= t}
 
     def free_after(self, node: int) -> int:
         return self.latest.get(self.graph.resource[node], -INF)
@@ -237,17 +263,18 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
     `partial`, the way to the place nearest the goal where the robot can then wait for as
     long as it takes (a cell nobody else has reserved from then on) instead, if any."""
     g = res.graph
-    time_to = [g.time_to[s] for s, _ in goals]
-    dwell = [d for _, d in goals]
     goal_node = [g.station_node[s] for s, _ in goals]
+    dwell = [d for _, d in goals]
+    time_to = [g.time_to_list[s] for s, _ in goals]
+    # free-floor time from reaching goal `leg` on: the legs after it and the last dwell
+    after = [sum(dwell[k - 1] + time_to[k][goal_node[k - 1]] for k in range(leg + 1, len(goals))) + dwell[-1]
+             for leg in range(len(goals))]
 
     def h(node, leg):  # free-floor time still needed, from entering `node` with `leg` goals reached
         if leg == len(goals):
             return 0
-        rest = time_to[leg][node]
-        for k in range(leg + 1, len(goals)):
-            rest += dwell[k - 1] + time_to[k][goal_node[k - 1]]
-        return rest + dwell[-1] if np.isfinite(rest) else math.inf
+        rest = time_to[leg][node] + after[leg]
+        return rest if rest < math.inf else math.inf
 
     leg0 = 0
     stay0 = first_stay
@@ -259,6 +286,8 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
     h0 = h(start, leg0)
     if not math.isfinite(h0):
         return None
+    if not partial and not g.reaches(start, goal_node[leg0:], res.closed_from(t_start, robot)):
+        return None   # robots holding their places for good cut it off: no search would get through
     counter = 0
     # state: (f, tie, t_in, node, leg, min_stay, parent index); parents kept in a list
     frontier = [(t_start + h0, 0, t_start, start, leg0, stay0, -1)]
