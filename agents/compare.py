@@ -1,6 +1,7 @@
 """Tracking, the reservation planner and Double-DQN on one floor, one task each and in
 lifelong shifts (demand-limited and saturated):
 python -m agents.compare [--quick] [--layout paper] [--robots 4 8 20 40 80 160] [--jobs 2] [--checkpoint F]
+    [--modes one-task lifelong saturated] [--controllers tracking planner ddqn]
 
 What runs, and how, is in agents/studies/compare.py. One row per episode goes to
 reports/compare/episodes.csv (reports/quick/compare/ with --quick; another layout
@@ -13,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.studies.compare import BUNDLED, SIZES, check_floor, folder, run
+from agents.studies.compare import BUNDLED, CONTROLLERS, MODES, SIZES, check_floor, folder, run
 from agents.training import checkpoint
 from agents.studies.jobs import add_study_arguments, exit_code, whole_number
 from networks.cli import ArgumentParser
@@ -26,6 +27,9 @@ def main(argv=None) -> int:
     p.add_argument("--layout", default="paper", help="the floor: a bundled layout's name or a layout .yaml")
     p.add_argument("--robots", type=whole_number("--robots"), nargs="+", default=None,
                    help="fleet sizes to run (default: 4 8 20 40 80 160; with --quick 4 20 40)")
+    p.add_argument("--modes", nargs="+", choices=MODES, default=list(MODES), help="settings to run")
+    p.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=list(CONTROLLERS),
+                   help="controllers to run")
     p.add_argument("--checkpoint", default=str(BUNDLED), help="the Double-DQN policy to compare")
     p.add_argument("--runs", default="runs", help="folder for the per-episode results")
     p.add_argument("--reports", default="reports", help="folder of the reports")
@@ -42,7 +46,8 @@ def main(argv=None) -> int:
         return 2
     root = Path(args.runs) / (folder(args.layout) + ("-quick" if args.quick else ""))
     reports = Path(args.reports) / "quick" if args.quick else Path(args.reports)
-    failed = run(size, root, reports, args.checkpoint, args.jobs, args.layout, args.robots)
+    failed = run(size, root, reports, args.checkpoint, args.jobs, args.layout, args.robots, args.modes,
+                 args.controllers)
     return exit_code(failed, "episodes", root / "logs")
 
 

@@ -26,3 +26,12 @@ def test_full_compare_covers_4_to_160_robots_and_five_shifts_per_setting(tmp_pat
         seeds = {dict(j.args)["seed"] for j in jobs if dict(j.args)["mode"] == mode}
         assert len(seeds) >= 5
     assert folder("paper") == "compare" and folder("large") == "compare-large"
+
+
+def test_compare_can_run_some_settings_and_controllers_on_the_full_runs_seeds(tmp_path):
+    some = plan(SIZES["full"], tmp_path, "policy.pt", "paper", (20, 160), ("saturated",), ("tracking", "planner"))
+    args = [dict(j.args) for j in some]
+    assert {a["mode"] for a in args} == {"saturated"} and {a["controller"] for a in args} == {"tracking", "planner"}
+    assert len(some) == 2 * 2 * SIZES["full"].lifelong_episodes
+    every = {j.output for j in plan(SIZES["full"], tmp_path, "policy.pt", "paper", (20, 160))}
+    assert {j.output for j in some} < every     # the same episodes (and files) as in the whole comparison

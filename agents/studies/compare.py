@@ -56,14 +56,15 @@ SIZES = {"full": Size(one_task_episodes=5, lifelong_episodes=5, shift=1800.0),
          "quick": Size(one_task_episodes=1, lifelong_episodes=1, shift=600.0, robots=(4, 20, 40))}
 
 
-def plan(size: Size, root: Path, checkpoint: str, layout: str = "paper", robots_run=None) -> list[Job]:
+def plan(size: Size, root: Path, checkpoint: str, layout: str = "paper", robots_run=None, modes=MODES,
+         controllers=CONTROLLERS) -> list[Job]:
     jobs = []
-    for mode in MODES:
+    for mode in modes:
         episodes = size.one_task_episodes if mode == "one-task" else size.lifelong_episodes
         for robots in robots_run or size.robots:
             for k in range(episodes):
                 seed = SEED_BASE + k
-                for controller in CONTROLLERS:
+                for controller in controllers:
                     name = f"compare {layout} {controller} {mode} {robots}r {seed}"
                     out = root / "episodes" / f"{controller}-{mode}-{robots}r-{seed}.csv"
                     cost = robots * (size.shift / 600 if mode != "one-task" else 1) * (2 if controller == "planner" else 1)
@@ -158,10 +159,10 @@ def gather(jobs: list[Job], reports: Path, name: str = "compare") -> Path | None
 
 
 def run(size: Size, root: Path, reports: Path, checkpoint: str, parallel: int, layout: str = "paper",
-        robots=None) -> list[str]:
+        robots=None, modes=MODES, controllers=CONTROLLERS) -> list[str]:
     """Every episode of the comparison (the ones not done yet), then the gathered table;
     the names of the episodes that failed."""
-    jobs = plan(size, root, checkpoint, layout, robots)
+    jobs = plan(size, root, checkpoint, layout, robots, modes, controllers)
     start = time.perf_counter()
     failed = run_all(jobs, parallel, root / "logs", "compare")
     out = gather(jobs, reports, folder(layout))

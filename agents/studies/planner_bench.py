@@ -1,6 +1,7 @@
 """What the reservation planner's computing costs against the simulated time it plans for.
 
     python -m agents.bench --only planner
+    python -m agents.studies.planner_bench --robots 40 160 --shift 600   # some sizes, one line each
 
 One saturated lifelong shift (an order always waiting, so orders are handed out as often
 as the floor allows) with the planner acting for the fleet: the seconds spent in
@@ -9,6 +10,8 @@ shift's deliveries, collisions and stranded robots beside it, so a faster planne
 plans worse shows."""
 from __future__ import annotations
 
+import json
+import sys
 import time
 
 import pandas as pd
@@ -16,7 +19,10 @@ import pandas as pd
 import sumo_env
 from agents.controllers.planner import ReservationPlanner
 from agents.training.seeds import TEST_SEED_BASE
+from agents.studies.compare import check_floor
+from agents.studies.jobs import whole_number
 from analysis.metrics import lifelong_summary
+from networks.cli import ArgumentParser
 
 SEED = TEST_SEED_BASE + 400_000   # a test seed of its own
 
@@ -41,3 +47,24 @@ def measure(layout: str, robots: int, shift: float, seed: int = SEED, incrementa
             "plannings": planner.replans, "whole_fleet_plannings": planner.full_replans,
             "robots_planned": planner.replanned_robots, **{k: summary[k] for k in
                                                            ("throughput_per_h", "collisions", "stranded")}}
+
+
+def main(argv=None) -> int:
+    p = ArgumentParser(prog="python -m agents.studies.planner_bench", description=__doc__.split("\n")[0])
+    p.add_argument("--robots", type=whole_number("--robots"), nargs="+", default=[40, 160], help="fleet sizes")
+    p.add_argument("--shift", type=whole_number("--shift"), default=1800, help="simulated seconds per shift")
+    p.add_argument("--layout", default="paper")
+    p.add_argument("--seed", type=int, default=SEED)
+    p.add_argument("--whole-fleet", action="store_true", help="replan the whole fleet at every event (incremental=False)")
+    args = p.parse_args(argv)
+    problem = check_floor(args.layout, args.robots)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
+    for robots in args.robots:
+        print(json.dumps(measure(args.layout, robots, float(args.shift), args.seed, not args.whole_fleet)), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
