@@ -27,6 +27,8 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from agents.controllers.intervals import BusyIntervals
+
 CELL, JUNCTION, STATION = "cell", "junction", "station"
 CLEAR = 2        # s a segment stays reserved after the front has left it (the rear, from rest)
 HEADWAY = 1      # s between robots entering or leaving a station queue
@@ -104,6 +106,7 @@ class SegmentGraph:
         targets = list(self.station_node)
         to = dijkstra(graph.T.tocsr(), directed=True, indices=[self.station_node[s] for s in targets])
         self.time_to = {s: to[k] for k, s in enumerate(targets)}
+        self.time_to_list = {s: to[k].tolist() for k, s in enumerate(targets)}   # fast to index
 
     def _new_resource(self, kind: str, capacity: int) -> int:
         self.capacity.append(capacity)
@@ -117,6 +120,21 @@ class SegmentGraph:
         self.travel.append(travel)
         self.resource.append(resource)
         return len(self.kind) - 1
+
+    def reaches(self, start: int, goals: list[int], closed: set[int]) -> bool:
+        """Whether a way leads from `start` through each of `goals` in turn that enters no
+        node of a `closed` resource (time left aside)."""
+        for goal in goals:
+            seen, todo = {start}, [start]
+            while todo and goal not in seen:
+                for m in self.succ[todo.pop()]:
+                    if m not in seen and self.resource[m] not in closed:
+                        seen.add(m)
+                        todo.append(m)
+            if goal not in seen:
+                return False
+            start = goal
+        return True
 
     def locate(self, edge: int, pos: float) -> int:
         """The node a robot's front is in on an aisle at `pos`, or -1 (a blocked aisle)."""
@@ -137,6 +155,8 @@ class Reservations:
         self.table: dict[int, list] = {}
         self.latest: dict[int, int] = {}   # resource -> a time after which nothing is reserved
         self.held: dict = {}               # robot -> resources it has entries on
+        self._busy: dict[int, BusyIntervals] = {}   # one-robot resource -> its busy intervals, while unchanged
+        self.held_open: dict = {}          # robot -> {one-robot resource: entry} of its open-ended stays
 
     def add(self, robot, stays: list[Stay]):
         for s in stays:
@@ -144,19 +164,45 @@ class Reservations:
             self.table.setdefault(r, []).append((s.t_in, s.t_out, robot, s.open))
             self.latest[r] = max(self.latest.get(r, -INF), s.t_in, s.t_out) + CLEAR + HEADWAY
             self.held.setdefault(robot, set()).add(r)
+            self._busy.pop(r, None)
+            if s.t_out >= INF and self.graph.capacity[r] == 1:
+                spots = self.held_open.setdefault(robot, {})
+                spots[r] = min(spots.get(r, INF), s.t_in)
 
     def remove(self, robot):
+        self.held_open.pop(robot, None)
         for r in self.held.pop(robot, ()):
+            self._busy.pop(r, None)
             self.table[r] = [x for x in self.table[r] if x[2] != robot]
             self.latest[r] = max((max(x[0], x[1]) + CLEAR + HEADWAY for x in self.table[r]), default=-INF)
 
+    def closed_from(self, t: int, robot) -> set[int]:
+        """One-robot resources another robot holds from t or before with no end: nobody else
+        enters them at t or later."""
+        return {r for o, spots in self.held_open.items() if o != robot for r, t_in in spots.items() if t_in <= t}
+
     def free_after(self, node: int) -> int:
         return self.latest.get(self.graph.resource[node], -INF)
+
+    def busy(self, node: int, robot) -> BusyIntervals | None:
+        """The busy intervals of node's resource if one robot at a time may be there and
+        `robot` has no stay of its own there (else None: ask `fits`)."""
+        res = self.graph.resource[node]
+        if self.graph.capacity[res] != 1 or res in self.held.get(robot, ()):
+            return None
+        busy = self._busy.get(res)
+        if busy is None:
+            busy = self._busy[res] = BusyIntervals([(x[0], x[1] + CLEAR) for x in self.table.get(res, ())])
+        return busy
 
     def fits(self, node: int, t_in: int, t_out: int, robot, sharing=(), open_: bool = False) -> bool:
         """Whether `robot` may occupy node's resource from t_in to t_out (+ CLEAR), beside
         the robots in `sharing` (robots that start in the same cell, side by side); `open_`
         for the stay that ends a plan."""
+        if not sharing:
+            busy = self.busy(node, robot)
+            if busy is not None:
+                return busy.fits(t_in, t_out + CLEAR)
         res = self.graph.resource[node]
         others = [x for x in self.table.get(res, ()) if x[2] != robot and x[2] not in sharing]
         if not others:
@@ -180,6 +226,32 @@ class Reservations:
         return all(sum(a <= p <= b for a, b in overlapping) < cap for p in points)
 
 
+def exit_times(res: Reservations, robot, node: int, t_in: int, lo: int, hi: int, here_free_after: int,
+               hold_sharing, nxt: int, nstay: int, last: bool):
+    """The times in [lo, hi] at which `robot`, in `node` since t_in, may leave it for `nxt`
+    (staying there `nstay` s, `last`: the stay that ends its plan): the first second of
+    each window in which nxt is free, for as long as the robot can still hold node (checked
+    up to `here_free_after`, beside `hold_sharing`). On one-robot segments from the busy
+    intervals (`agents.intervals`), elsewhere second by second."""
+    here = res.busy(node, robot) if here_free_after < INF and not hold_sharing else None
+    there = res.busy(nxt, robot)
+    if here is not None and there is not None:
+        breaks = max(lo, here.earliest_start_ending_from(t_in) - CLEAR)   # first exit it cannot wait for
+        yield from there.window_starts(lo, breaks - 1 if breaks <= min(here_free_after, hi) else hi, nstay + CLEAR)
+        return
+    next_free_after = res.free_after(nxt)
+    was_free = False
+    for t_out in range(lo, hi + 1):
+        if t_out <= here_free_after and not res.fits(node, t_in, t_out, robot, hold_sharing):
+            return  # cannot hold this segment any longer
+        free = t_out > next_free_after or res.fits(nxt, t_out, t_out + nstay, robot, open_=last)
+        if free and not was_free:
+            yield t_out
+        was_free = free
+        if free and t_out > next_free_after and t_out > here_free_after:
+            return  # free from here on: no later window to try
+
+
 def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: int, goals: list[tuple[str, int]],
                sharing=(), horizon: int = 2400, max_expansions: int = 4000, max_wait: int = 120,
                partial: bool = False) -> list[Stay] | None:
@@ -191,17 +263,18 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
     `partial`, the way to the place nearest the goal where the robot can then wait for as
     long as it takes (a cell nobody else has reserved from then on) instead, if any."""
     g = res.graph
-    time_to = [g.time_to[s] for s, _ in goals]
-    dwell = [d for _, d in goals]
     goal_node = [g.station_node[s] for s, _ in goals]
+    dwell = [d for _, d in goals]
+    time_to = [g.time_to_list[s] for s, _ in goals]
+    # free-floor time from reaching goal `leg` on: the legs after it and the last dwell
+    after = [sum(dwell[k - 1] + time_to[k][goal_node[k - 1]] for k in range(leg + 1, len(goals))) + dwell[-1]
+             for leg in range(len(goals))]
 
     def h(node, leg):  # free-floor time still needed, from entering `node` with `leg` goals reached
         if leg == len(goals):
             return 0
-        rest = time_to[leg][node]
-        for k in range(leg + 1, len(goals)):
-            rest += dwell[k - 1] + time_to[k][goal_node[k - 1]]
-        return rest + dwell[-1] if np.isfinite(rest) else math.inf
+        rest = time_to[leg][node] + after[leg]
+        return rest if rest < math.inf else math.inf
 
     leg0 = 0
     stay0 = first_stay
@@ -213,6 +286,8 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
     h0 = h(start, leg0)
     if not math.isfinite(h0):
         return None
+    if not partial and not g.reaches(start, goal_node[leg0:], res.closed_from(t_start, robot)):
+        return None   # robots holding their places for good cut it off: no search would get through
     counter = 0
     # state: (f, tie, t_in, node, leg, min_stay, parent index); parents kept in a list
     frontier = [(t_start + h0, 0, t_start, start, leg0, stay0, -1)]
@@ -242,31 +317,25 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
             hn = h(nxt, nleg)
             if not math.isfinite(hn):
                 continue
-            was_free = False
-            # past these times nothing else is reserved (holding a station queue longer can
-            # still break the order of robots that came in after, so it is always checked)
+            # past this time nothing else is reserved (holding a station queue longer can still
+            # break the order of robots that came in after, so it is always checked)
             here_free_after = (res.free_after(node) if g.capacity[g.resource[node]] == 1 and node != start
                                else INF)
-            next_free_after = res.free_after(nxt)
-            for t_out in range(t_in + min_stay, min(t_in + min_stay + max_wait, limit) + 1):
-                if t_out <= here_free_after and not res.fits(node, t_in, t_out, robot,
-                                                             sharing if node == start and t_in == t_start else ()):
-                    break  # cannot hold this segment any longer
-                free = t_out > next_free_after or res.fits(nxt, t_out, t_out + nstay, robot,
-                                                           open_=nleg == len(goals))
-                if free and not was_free and (nxt, t_out, nleg) not in seen:
-                    if nleg == len(goals):  # arrived: the plan ends with the last dwell
-                        stays = [Stay(nxt, t_out, t_out + nstay, open=True)]
-                        t_next, k = t_out, me
-                        while k >= 0:
-                            nd, ti, k = parents[k]
-                            stays.append(Stay(nd, ti, t_next))
-                            t_next = ti
-                        return stays[::-1]
-                    heapq.heappush(frontier, (t_out + hn, counter * 1000 + len(frontier), t_out, nxt, nleg, nstay, me))
-                was_free = free
-                if free and t_out > next_free_after and t_out > here_free_after:
-                    break  # free from here on: no later window to try
+            hold_sharing = sharing if node == start and t_in == t_start else ()
+            lo = t_in + min_stay
+            for t_out in exit_times(res, robot, node, t_in, lo, min(lo + max_wait, limit), here_free_after,
+                                    hold_sharing, nxt, nstay, nleg == len(goals)):
+                if (nxt, t_out, nleg) in seen:
+                    continue
+                if nleg == len(goals):  # arrived: the plan ends with the last dwell
+                    stays = [Stay(nxt, t_out, t_out + nstay, open=True)]
+                    t_next, k = t_out, me
+                    while k >= 0:
+                        nd, ti, k = parents[k]
+                        stays.append(Stay(nd, ti, t_next))
+                        t_next = ti
+                    return stays[::-1]
+                heapq.heappush(frontier, (t_out + hn, counter * 1000 + len(frontier), t_out, nxt, nleg, nstay, me))
     if best_rest is None:
         return None
     stays, t_next, k = [], INF, best_rest[1]
