@@ -16,7 +16,7 @@ from agents.studies.value_fit import diagnosis, fit_points
 from agents.training.checkpoint import CheckpointError
 from agents.training.config import ConfigError, make_env
 from agents.training.evaluation import load_policy
-from agents.training.seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
+from agents.training.seeds import SPARE_VALIDATION_SEED_BASE, TEST_SEED_BASE
 from networks.layout import LayoutError
 
 
@@ -36,7 +36,7 @@ def main(argv=None) -> int:
     except (CheckpointError, ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    base = TEST_SEED_BASE if args.seeds == "test" else VALIDATION_SEED_BASE + 500_000
+    base = TEST_SEED_BASE if args.seeds == "test" else SPARE_VALIDATION_SEED_BASE
     try:
         points, cut = [], 0
         for seed in range(base, base + args.episodes):

@@ -3,6 +3,7 @@ a figure measured on test seeds says how a policy does on episodes it never saw.
 
 TRAIN_SEED_STRIDE = 1_000_000         # training episode seeds: seed * 10^6 + worker * 10^5 + k
 VALIDATION_SEED_BASE = 1_500_000_000  # greedy evaluations during training (model selection)
+SPARE_VALIDATION_SEED_BASE = VALIDATION_SEED_BASE + 500_000  # validation seeds training never evaluates on
 TEST_SEED_BASE = 2_000_000_000        # `agents.evaluate` and every study: never seen in training
 
 
