@@ -1,5 +1,5 @@
 """Safe-interval lookups on a one-robot segment (a cell or a junction): the reservation
-table's answers in O(log n) instead of a scan of every stay (`agents.reservation`).
+table's answers in O(log n) instead of a scan of every stay (`reservation.py`).
 
 A stay [t_in, t_out] keeps a one-robot segment busy over [t_in, t_out + CLEAR]. Another
 stay [a, b] fits beside it when a > t_out + CLEAR or t_in > b + CLEAR, that is, when its

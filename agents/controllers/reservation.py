@@ -232,7 +232,7 @@ def exit_times(res: Reservations, robot, node: int, t_in: int, lo: int, hi: int,
     (staying there `nstay` s, `last`: the stay that ends its plan): the first second of
     each window in which nxt is free, for as long as the robot can still hold node (checked
     up to `here_free_after`, beside `hold_sharing`). On one-robot segments from the busy
-    intervals (`agents.intervals`), elsewhere second by second."""
+    intervals (`agents/controllers/intervals.py`), elsewhere second by second."""
     here = res.busy(node, robot) if here_free_after < INF and not hold_sharing else None
     there = res.busy(nxt, robot)
     if here is not None and there is not None:
@@ -273,8 +273,7 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
     def h(node, leg):  # free-floor time still needed, from entering `node` with `leg` goals reached
         if leg == len(goals):
             return 0
-        rest = time_to[leg][node] + after[leg]
-        return rest if rest < math.inf else math.inf
+        return time_to[leg][node] + after[leg]   # inf where no way leads on
 
     leg0 = 0
     stay0 = first_stay
