@@ -57,16 +57,14 @@ def test_tracking_under_the_shield_delivers_everyone_without_collision(make_env,
     assert (records["outcome"] == "delivered").all(), records["outcome"].value_counts().to_dict()
 
 
-def test_planner_plans_never_share_a_segment_on_generated_floors(make_env, generated, request):
+def test_planner_plans_never_share_a_segment_on_generated_floors(make_env, generated):
     """The planner cuts each edge into equal cells of about 4 m and puts a robot in the cell
-    its rear is in. On the spider floor two start places 4 m apart can put one robot's rear
-    in the cell another robot's front is leaving: a rule of the planner, not yet fixed
-    (strict xfail there). On the random floor it holds since the incremental planner
-    (before it, a robot stopped with its front just past a cell boundary left its rear in
-    the cell given to the next robot); on the plant (test below) and on the grids too."""
-    if request.node.callspec.params["generated"] == "spider":
-        request.applymarker(pytest.mark.xfail(strict=True, reason="the planner's cells are not aligned with "
-                                              "start places 4 m apart on the spider floor (see docstring)"))
+    its front is in, and in the one behind while its rear is still there. On the spider
+    floor start places 4 m apart put one robot's rear in the cell the next robot's front is
+    in: a start the two share, as robots side by side do (before that rule, the strict xfail
+    of this test). On the random floor it holds since the incremental planner (before it, a
+    robot stopped with its front just past a cell boundary left its rear in the cell given
+    to the next robot); on the plant (test below) and on the grids too."""
     env = make_env(layout=str(generated), num_robots=10, safety="none", seed=4)
     planner = ReservationPlanner(env)
     obs, _ = env.reset(seed=4)
@@ -172,3 +170,28 @@ def test_ejected_layout_is_the_same_floor(tmp_path):
     assert {k: (s.edge, s.start, s.end) for k, s in grid.stations.items()} == \
            {k: (s.edge, s.start, s.end) for k, s in ejected.stations.items()}
     assert [(s.edge, s.pos) for s in grid.named_starts] == [(s.edge, s.pos) for s in ejected.named_starts]
+
+
+@pytest.mark.parametrize("algo", ["ddqn", "dqn", "ddpg", "td3"])
+def test_every_learner_trains_evaluates_and_animates_on_the_plant(tmp_path, algo):
+    """Part 4: every learner runs on a floor that is not a grid (the plant's route slots by
+    heading): two training episodes with updates, then its policy evaluated on a test seed
+    and drawn as an animation."""
+    from PIL import Image
+
+    from agents import animate, train
+    from agents.training import evaluation
+    from agents.training.seeds import TEST_SEED_BASE
+    out = tmp_path / algo
+    assert train.main(["--algo", algo, "--layout", "plant", "--robots", "3", "--episodes", "2", "--quiet",
+                       "--out", str(out), "--set", "learning_starts=200"]) == 0
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert len(metrics) == 2 and metrics["updates"].iloc[-1] > 0
+    learner, cfg, payload = evaluation.load_policy(out / "policy.pt")
+    assert cfg.layout == "plant"
+    test = evaluation.evaluate(learner, cfg, [TEST_SEED_BASE], payload["obs_size"])
+    assert len(test) == 3
+    gif = tmp_path / f"{algo}.gif"
+    assert animate.main(["--checkpoint", str(out / "policy.pt"), "--robots", "3", "--every", "20",
+                         "--max-frames", "4", "--out", str(gif)]) == 0
+    assert Image.open(gif).n_frames >= 2

@@ -108,10 +108,11 @@ class ReservationPlanner:
         if node < 0:
             return None
         t_in, rear_in = now, now - 1
-        if g.capacity[g.resource[node]] > 1:  # inside a station queue: the front-most came first
+        queue = g.capacity[g.resource[node]] > 1
+        if queue:  # inside a station queue: the front-most came first, whatever the plans said
             t_in = now - 1 - 2 * int(fs["pos"][i])
         plan, cur = self.plans.get(i), self.cur.get(i, 0)
-        if keep_order and plan is not None and cur < len(plan) and plan[cur].node == node:
+        if keep_order and not queue and plan is not None and cur < len(plan) and plan[cur].node == node:
             t_in = min(t_in, plan[cur].t_in)
             if rear >= 0 and cur > 0 and plan[cur - 1].node == rear:
                 rear_in = min(rear_in, plan[cur - 1].t_in)
@@ -170,6 +171,11 @@ class ReservationPlanner:
         by_resource = {}
         for i, (node, *_) in placed.items():
             by_resource.setdefault(g.resource[node], []).append(i)
+        # a robot's rear still in the cell the next robot's front is in (start places closer
+        # than a cell and a robot length) is a start they share, too
+        for i, (_, rear, *_) in placed.items():
+            if rear >= 0:
+                by_resource.setdefault(g.resource[rear], []).append(i)
         self.sharing = ({grp for grp in self.sharing if not grp & chosen}
                         | {frozenset(group) for group in by_resource.values() if len(group) > 1})
         for i, (node, rear, t_in, rear_in) in placed.items():
@@ -216,6 +222,9 @@ class ReservationPlanner:
                     if inside and g.capacity[r] == 1:
                         self.sharing.add(frozenset((i, o)))
                         continue  # side by side in one cell, as in a whole replan
+                    if inside:  # in the same station queue: its order there is where they stand
+                        found.add(o)
+                        continue
                     if (not mine.fits(so.node, so.t_in, so.t_out, o, open_=so.open)
                             or (so.t_in < s.t_in and not inside)):
                         found.add(o)

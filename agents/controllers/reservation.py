@@ -204,11 +204,11 @@ class Reservations:
             if busy is not None:
                 return busy.fits(t_in, t_out + CLEAR)
         res = self.graph.resource[node]
+        cap = self.graph.capacity[res]
         others = [x for x in self.table.get(res, ()) if x[2] != robot and x[2] not in sharing]
         if not others:
             return True
         end = t_out + CLEAR
-        cap = self.graph.capacity[res]
         if cap == 1:
             return all(t_in > x[1] + CLEAR or x[0] > end for x in others)
         # a station queue: first in, first out (none leaves before one that came in earlier),
@@ -224,6 +224,19 @@ class Reservations:
             return True
         points = sorted({max(t_in, a) for a, _ in overlapping} | {t_in})
         return all(sum(a <= p <= b for a, b in overlapping) < cap for p in points)
+
+
+    def in_file(self, node: int, t_in: int, t_out: int, sharing) -> bool:
+        """Robots that start together in a station queue (`sharing`) stand in file there:
+        leaving at t_out, none leaves before one ahead of it (an earlier t_in) nor after one
+        behind it, whatever the queue's capacity allows (`fits` leaves them out)."""
+        if self.graph.capacity[self.graph.resource[node]] == 1:
+            return True
+        for o_in, o_out, o, o_open in self.table.get(self.graph.resource[node], ()):
+            if o in sharing and ((o_in < t_in and t_out < o_out + HEADWAY)
+                                 or (o_in > t_in and not o_open and o_out < t_out + HEADWAY)):
+                return False
+        return True
 
 
 def exit_times(res: Reservations, robot, node: int, t_in: int, lo: int, hi: int, here_free_after: int,
@@ -244,7 +257,8 @@ def exit_times(res: Reservations, robot, node: int, t_in: int, lo: int, hi: int,
     for t_out in range(lo, hi + 1):
         if t_out <= here_free_after and not res.fits(node, t_in, t_out, robot, hold_sharing):
             return  # cannot hold this segment any longer
-        free = t_out > next_free_after or res.fits(nxt, t_out, t_out + nstay, robot, open_=last)
+        free = ((t_out > next_free_after or res.fits(nxt, t_out, t_out + nstay, robot, open_=last))
+                and (not hold_sharing or res.in_file(node, t_in, t_out, hold_sharing)))
         if free and not was_free:
             yield t_out
         was_free = free
