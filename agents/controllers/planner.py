@@ -31,6 +31,7 @@ SUMO's safety: it runs with safety="none", its reservations alone keeping robots
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -301,8 +302,13 @@ class ReservationPlanner:
         plan = self.plans[i]
         node, rear = self._where(i, fs)
         cur = self.cur[i]
+        now = int(math.floor(fs["time"]))
         for j in range(cur, min(cur + 4, len(plan))):
             if plan[j].node == node:
+                if plan[j].t_in > now:
+                    # ahead of its plan (everyone before it there has left): it holds the
+                    # segment from now, so a robot planned later cannot be given it meanwhile
+                    plan[j] = replace(plan[j], t_in=now)
                 self.cur[i] = j
                 # stays behind the rear are left
                 keep_rear = rear >= 0 and j > 0 and plan[j - 1].node == rear
