@@ -48,7 +48,7 @@ class ReservationPlanner:
     safety = "none"
 
     def __init__(self, env, cell_length: float = 4.0, station_capacity: int = 4, replan_every: float = 10.0,
-                 incremental: bool = True):
+                 incremental: bool = True, retime_after: float | None = 20.0):
         self.env = env
         self.cell_length, self.station_capacity = cell_length, station_capacity
         self.replan_every = replan_every
@@ -59,6 +59,7 @@ class ReservationPlanner:
         self.full_replans = 0       # plannings of the whole fleet
         self.replanned_robots = 0   # robots planned, summed over the plannings
         self.incremental = incremental
+        self.retime_after, self.retimed = retime_after, {}
         self.dwell_started, self._dwell_phase = {}, {}
         self.plans, self.sharing = {}, set()
 
@@ -115,7 +116,7 @@ class ReservationPlanner:
         plan, cur = self.plans.get(i), self.cur.get(i, 0)
         if keep_order and not queue and plan is not None and cur < len(plan) and plan[cur].node == node:
             t_in = min(t_in, plan[cur].t_in)
-            if rear >= 0 and cur > 0 and plan[cur - 1].node == rear:
+            if rear >= 0 and cur > 0 and g.resource[plan[cur - 1].node] == g.resource[rear]:
                 rear_in = min(rear_in, plan[cur - 1].t_in)
         return node, rear, t_in, rear_in
 
@@ -299,7 +300,7 @@ class ReservationPlanner:
 
     def _track(self, i, fs) -> bool:
         """Move robot i's place in its plan on to where it is; False if it left its plan."""
-        plan = self.plans[i]
+        g, plan = self.graph, self.plans[i]
         node, rear = self._where(i, fs)
         cur = self.cur[i]
         now = int(math.floor(fs["time"]))
@@ -310,8 +311,9 @@ class ReservationPlanner:
                     # segment from now, so a robot planned later cannot be given it meanwhile
                     plan[j] = replace(plan[j], t_in=now)
                 self.cur[i] = j
-                # stays behind the rear are left
-                keep_rear = rear >= 0 and j > 0 and plan[j - 1].node == rear
+                # stays behind the rear are left (a junction's crossings are one resource:
+                # the rear is in the one the plan went through, whichever `_where` names)
+                keep_rear = rear >= 0 and j > 0 and g.resource[plan[j - 1].node] == g.resource[rear]
                 self.done_upto[i] = max(self.done_upto[i], j - 1 if keep_rear else j)
                 return True
         return False
@@ -409,7 +411,7 @@ class ReservationPlanner:
                     self.dwell_started[i] = fs["time"]
         if self._episode != episode:
             self._episode = episode
-            self.dwell_started, self._dwell_phase = {}, {}
+            self.dwell_started, self._dwell_phase, self.retimed = {}, {}, {}
             self.replan(fs, on_floor)
             for i in on_floor:
                 self._track(i, fs)
@@ -423,9 +425,10 @@ class ReservationPlanner:
             retry = self.unplanned and fs["time"] - self.last_retry >= self.replan_every
             if retry:
                 self.last_retry = fs["time"]
-            if strayed or new_task or retry:
+            late = self._late(fs, on_floor) if self.retime_after is not None else []
+            if strayed or new_task or retry or late:
                 # only the robots whose plans change (and those in their way), or everyone
-                only = set(strayed) | set(new_task) | (self.unplanned if retry else set())
+                only = set(strayed) | set(new_task) | set(late) | (self.unplanned if retry else set())
                 self.replan(fs, on_floor, only if self.incremental else None)
                 for i in on_floor:  # where everyone stands in the new plans
                     self._track(i, fs)
@@ -438,6 +441,20 @@ class ReservationPlanner:
             actions[agent] = encode(self._speed(i, fs), self._lane(i, fs, o["action_mask"]),
                                     self._direction(i, fs, o["observation"], o["action_mask"]))
         return actions
+
+    def _late(self, fs, on_floor) -> list[int]:
+        """Robots whose plans say they should have left the segment they are in more than
+        `retime_after` s ago (each at most every `replan_every` s): planned again, their stays
+        move to when they can really be there, and robots waiting for their turn behind
+        them may go first where there is room."""
+        now, late = fs["time"], []
+        for i in on_floor:
+            plan, cur = self.plans.get(i), self.cur.get(i, 0)
+            if (plan is not None and cur < len(plan) and plan[cur].t_out < now - self.retime_after
+                    and now - self.retimed.get(i, -INF) >= self.replan_every):
+                late.append(i)
+                self.retimed[i] = now
+        return late
 
     def reservation_conflicts(self) -> list[tuple]:
         """Pairs of robots the current plans put on one segment at once (should be none):

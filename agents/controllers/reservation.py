@@ -317,7 +317,9 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
         parents.append((node, t_in, parent))
         me = len(parents) - 1
         counter += 1
-        if partial and me > 0 and g.capacity[g.resource[node]] == 1 and res.fits(node, t_in, INF, robot):
+        # a place to wait: a one-robot cell (never a junction, where nobody may stand)
+        if (partial and me > 0 and g.capacity[g.resource[node]] == 1 and g.kind[node] != JUNCTION
+                and res.fits(node, t_in, INF, robot)):
             rest = f - t_in
             if best_rest is None or rest < best_rest[0]:
                 best_rest = (rest, me)
