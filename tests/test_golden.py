@@ -9,7 +9,9 @@ rewrites them, on purpose and in its own commit. So far: the route-offset fix ch
 observation of robots crossing a junction, and with it every digest but no record; zone
 control (issue 14) changed the shield, and with it the tracking episodes (the planner and
 the Double-DQN run with safety "none" and are still those of 08443e2); the gridlock watch
-added two columns to the tracking robot records and changed nothing else. To rewrite them:
+added two columns to the tracking robot records and changed nothing else; the planner's
+fixes of issues 16 and 18 (a rear in the junction it crossed, late robots planned again)
+changed its 20-robot episodes and nothing else. To rewrite them:
 
     .venv/bin/python tests/test_golden.py tests/golden
 """
