@@ -86,6 +86,20 @@ def test_planner_delivers_on_the_plant_without_collision(make_env):
     assert records["success"].all()
 
 
+@pytest.mark.parametrize("seed", [4, 5])
+def test_planner_keeps_40_robots_apart_on_the_plant(make_env, seed):
+    """At 40 robots robots meet at the plant's junctions, where a robot could enter while the
+    one before it still had its rear inside (it had come through another crossing node of
+    the same junction): 1 and 2 collisions on these seeds before that fix."""
+    env = make_env(layout="plant", num_robots=40, safety="none", seed=0)
+    planner = ReservationPlanner(env)
+    obs, _ = env.reset(seed=seed)
+    while env.agents:
+        obs, *_ = env.step(planner.act(obs))
+    records = pd.DataFrame(env.episode_records())
+    assert records["collision"].sum() == 0
+
+
 def test_lifelong_shift_on_the_plant(make_env):
     env = make_env(layout="plant", num_robots=6, safety="shield", lifelong=True, arrival_rate=60.0, max_time=500,
                    seed=2)

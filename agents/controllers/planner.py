@@ -59,7 +59,7 @@ class ReservationPlanner:
         self.full_replans = 0       # plannings of the whole fleet
         self.replanned_robots = 0   # robots planned, summed over the plannings
         self.incremental = incremental
-        self.retime_after, self.retimed = retime_after, {}
+        self.retime_after, self.retimed, self.retried = retime_after, {}, {}
         self.dwell_started, self._dwell_phase = {}, {}
         self.plans, self.sharing = {}, set()
 
@@ -411,7 +411,7 @@ class ReservationPlanner:
                     self.dwell_started[i] = fs["time"]
         if self._episode != episode:
             self._episode = episode
-            self.dwell_started, self._dwell_phase, self.retimed = {}, {}, {}
+            self.dwell_started, self._dwell_phase, self.retimed, self.retried = {}, {}, {}, {}
             self.replan(fs, on_floor)
             for i in on_floor:
                 self._track(i, fs)
@@ -422,13 +422,21 @@ class ReservationPlanner:
                 self.cur[i] = len(self.plans[i])
             strayed = [i for i in on_floor if i not in self.plans or not self._track(i, fs)]
             new_task = [i for i in on_floor if self.tasks_planned.get(i) != fs["task"][i]]
-            retry = self.unplanned and fs["time"] - self.last_retry >= self.replan_every
-            if retry:
+            # robots without a full plan are searched again every replan_every s once they
+            # stand where their partial plan ends, and every 6 x replan_every s on the way
+            # there (most of the planner's computing at 160 robots is these searches failing)
+            retrying = set()
+            if self.unplanned and fs["time"] - self.last_retry >= self.replan_every:
                 self.last_retry = fs["time"]
+                for i in self.unplanned:
+                    standing = self.cur.get(i, 0) >= len(self.plans[i]) - 1
+                    if standing or fs["time"] - self.retried.get(i, -INF) >= 6 * self.replan_every:
+                        retrying.add(i)
+                        self.retried[i] = fs["time"]
             late = self._late(fs, on_floor) if self.retime_after is not None else []
-            if strayed or new_task or retry or late:
+            if strayed or new_task or retrying or late:
                 # only the robots whose plans change (and those in their way), or everyone
-                only = set(strayed) | set(new_task) | set(late) | (self.unplanned if retry else set())
+                only = set(strayed) | set(new_task) | set(late) | retrying
                 self.replan(fs, on_floor, only if self.incremental else None)
                 for i in on_floor:  # where everyone stands in the new plans
                     self._track(i, fs)
