@@ -15,8 +15,10 @@ robot into a segment only when its turn there has come:
 Following the order, not the clock, keeps the fleet free of collisions and gridlock when
 robots run late (an action-dependency graph, Hönig et al. 2019). A robot is planned again
 from where it stands when it gets a new order (lifelong operation), when it has strayed
-from its plan, and every `replan_every` seconds while it has no plan (it then holds its
-place, reserved, until a plan fits). Planning is incremental: only those robots, and the
+from its plan, when it is more than `retime_after` seconds behind its plan, and every
+`replan_every` seconds while it stands without a full plan (every 6 x `replan_every` on its
+way to the place where its partial plan lets it wait, reserved, until a plan fits).
+Planning is incremental: only those robots, and the
 robots whose remaining plans they would run into where they stand, are planned again,
 against what is left of everyone else's plans; a robot keeps its plan's entry time for the
 segment it is in, so its place in that segment's order holds, and every other stay is
