@@ -323,6 +323,13 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
             rest = f - t_in
             if best_rest is None or rest < best_rest[0]:
                 best_rest = (rest, me)
+        # past this time nothing else is reserved (holding a station queue longer can still
+        # break the order of robots that came in after, so it is always checked)
+        here_free_after = (res.free_after(node) if g.capacity[g.resource[node]] == 1 and node != start
+                           else INF)
+        hold_sharing = sharing if node == start and t_in == t_start else ()
+        lo = t_in + min_stay
+        hi = min(lo + max_wait, limit)
         for nxt in g.succ[node]:
             nleg = leg + 1 if nxt == goal_node[leg] else leg
             if nleg == len(goals):
@@ -332,13 +339,7 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
             hn = h(nxt, nleg)
             if not math.isfinite(hn):
                 continue
-            # past this time nothing else is reserved (holding a station queue longer can still
-            # break the order of robots that came in after, so it is always checked)
-            here_free_after = (res.free_after(node) if g.capacity[g.resource[node]] == 1 and node != start
-                               else INF)
-            hold_sharing = sharing if node == start and t_in == t_start else ()
-            lo = t_in + min_stay
-            for t_out in exit_times(res, robot, node, t_in, lo, min(lo + max_wait, limit), here_free_after,
+            for t_out in exit_times(res, robot, node, t_in, lo, hi, here_free_after,
                                     hold_sharing, nxt, nstay, nleg == len(goals)):
                 if (nxt, t_out, nleg) in seen:
                     continue
