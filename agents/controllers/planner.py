@@ -50,7 +50,7 @@ class ReservationPlanner:
     safety = "none"
 
     def __init__(self, env, cell_length: float = 4.0, station_capacity: int = 4, replan_every: float = 10.0,
-                 incremental: bool = True, retime_after: float | None = 20.0):
+                 incremental: bool = True, retime_after: float | None = 5.0):
         self.env = env
         self.cell_length, self.station_capacity = cell_length, station_capacity
         self.replan_every = replan_every
