@@ -204,11 +204,11 @@ class Reservations:
             if busy is not None:
                 return busy.fits(t_in, t_out + CLEAR)
         res = self.graph.resource[node]
-        cap = self.graph.capacity[res]
         others = [x for x in self.table.get(res, ()) if x[2] != robot and x[2] not in sharing]
         if not others:
             return True
         end = t_out + CLEAR
+        cap = self.graph.capacity[res]
         if cap == 1:
             return all(t_in > x[1] + CLEAR or x[0] > end for x in others)
         # a station queue: first in, first out (none leaves before one that came in earlier),
@@ -224,7 +224,6 @@ class Reservations:
             return True
         points = sorted({max(t_in, a) for a, _ in overlapping} | {t_in})
         return all(sum(a <= p <= b for a, b in overlapping) < cap for p in points)
-
 
     def in_file(self, node: int, t_in: int, t_out: int, sharing) -> bool:
         """Robots that start together in a station queue (`sharing`) stand in file there:
