@@ -222,3 +222,34 @@ def test_a_goal_cut_off_by_robots_holding_their_places_is_refused_without_a_sear
     assert late.closed_from(10, "me") == set()
     plan = plan_route(late, "me", start, 10, 1, [("K1", 2)])
     assert plan is not None and plan[-1].node == goal
+
+
+def test_searches_left_out_when_nothing_changed_give_the_same_plans(make_env, monkeypatch):
+    """A robot whose full search failed is not searched again in the next pass while the
+    reservation table is unchanged (its version): the actions are those of a planner that
+    searches every time (a table whose version never repeats)."""
+    import itertools
+
+    from agents.controllers import planner as planner_module
+
+    class AlwaysChanged(Reservations):
+        counter = itertools.count()
+        version = property(lambda self: next(self.counter), lambda self, value: None)
+
+    def run():
+        env = make_env(layout="tiny", num_robots=20, safety="none", lifelong=True, demand="saturated", max_time=150.0)
+        planner = ReservationPlanner(env)
+        obs, _ = env.reset(seed=5)
+        actions = []
+        while env.agents:
+            act = planner.act(obs)
+            actions.append(sorted(act.items()))
+            obs, *_ = env.step(act)
+            obs = {a: obs[a] for a in env.agents}
+        return actions, planner.skipped_searches
+
+    actions, skipped = run()
+    monkeypatch.setattr(planner_module, "Reservations", AlwaysChanged)
+    every_time, none_skipped = run()
+    assert skipped > 0 and none_skipped == 0
+    assert actions == every_time

@@ -60,6 +60,7 @@ class ReservationPlanner:
         self.replans = 0            # plannings, of the whole fleet or of some robots
         self.full_replans = 0       # plannings of the whole fleet
         self.replanned_robots = 0   # robots planned, summed over the plannings
+        self.skipped_searches = 0   # searches left out: nothing had changed since the robot's last one failed
         self.incremental = incremental
         self.retime_after, self.retimed, self.retried = retime_after, {}, {}
         self.dwell_started, self._dwell_phase = {}, {}
@@ -188,17 +189,26 @@ class ReservationPlanner:
         order = sorted(placed, key=lambda i: (g.kind[placed[i][0]] not in (JUNCTION, STATION),
                                               -float(fs["pos"][i]), float(fs["deadline"][i])))
         pending = list(order)
+        failed_at = {}   # robot -> the table's version just after its full search failed
         # passes: a robot blocked by one not yet planned may fit next time; in the last, who
         # still has no plan gets the way to the best place to wait (the rest next time)
         for last in (False, False, True):
             left = []
             for i in pending:
+                if not last and failed_at.get(i) == self.res.version:
+                    left.append(i)   # nothing changed since its search failed: it would fail again
+                    self.skipped_searches += 1
+                    continue
                 node, rear, t_in, rear_in = placed[i]
                 # robots outside `chosen` with stays where it stands are checked after (_in_the_way)
                 outside = {x[2] for x in self.res.table.get(g.resource[node], ()) if x[2] not in chosen}
                 sharing = frozenset(j for j in by_resource[g.resource[node]] if j != i) | outside
+                version, held = self.res.version, self.plans[i]
                 if not self._plan_one(i, node, rear, t_in, now, fs, sharing, partial=last, rear_in=rear_in):
                     left.append(i)
+                    if self.plans[i] == held:   # it holds its place as before: the table is as it was
+                        self.res.version = version
+                    failed_at[i] = self.res.version
             pending = left
             if not pending:
                 break
