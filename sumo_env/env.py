@@ -201,6 +201,12 @@ class AGVFleetEnv(ParallelEnv):
     def episode_records(self) -> list[dict]:
         return [self.record(r) for r in self.robots]
 
+    def junction_records(self) -> list[dict]:
+        """Under safety="shield": per junction, its grants, the time it was held (and its
+        share of the episode so far), the robot-seconds spent waiting for it and the longest
+        wait (Zones.junction_records); empty under the other safety modes."""
+        return self._zones.junction_records(self.time) if self._zones is not None else []
+
     def paths(self) -> dict[str, list]:
         return {r.name: r.path for r in self.robots}
 

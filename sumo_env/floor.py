@@ -74,6 +74,7 @@ class Floor:
                 self.out[i, d], self.via[i, d] = j, crossing
         nodes = sorted({e.getToNode().getID() for e in edges} | {e.getFromNode().getID() for e in edges})
         node_index = {nid: k for k, nid in enumerate(nodes)}
+        self.node_ids = nodes   # SUMO's junction id of each node index
         self.from_node = np.array([node_index[e.getFromNode().getID()] for e in edges], dtype=np.int64)
         self.to_node = np.array([node_index[e.getToNode().getID()] for e in edges], dtype=np.int64)
         self.lane_shapes = {e.getID(): [np.array(l.getShape()) for l in e.getLanes()] for e in edges}

@@ -79,6 +79,10 @@ class Zones:
         self.wait_time = np.zeros(n)                  # s waited for junctions, in all
         self.longest_wait = np.zeros(n)
         self.grants = np.zeros(n, dtype=np.int64)
+        # per junction: grants, seconds held, robot-seconds waited, the longest single wait
+        nodes = len(self.holder)
+        self.junction_grants = np.zeros(nodes, dtype=np.int64)
+        self.junction_held, self.junction_wait, self.junction_longest = np.zeros(nodes), np.zeros(nodes), np.zeros(nodes)
         self.cap = np.full(n, np.inf)                 # this step's speed cap per robot
         self.capped_docking = np.zeros(n, dtype=bool)  # SUMO drives them; capped by setSpeed
         self.detour_edge = -np.ones(n, dtype=np.int64)  # sent through another exit from this aisle
@@ -149,6 +153,7 @@ class Zones:
                 self.holder[j], self.held[i], self.asked[i] = i, j, -1
                 self.approach[i], self.exit[i] = edge[i], f
                 self.grants[i] += 1
+                self.junction_grants[j] += 1
                 if f >= 0:
                     room[f] = False
             left = self.asked[waiting] >= 0
@@ -157,7 +162,10 @@ class Zones:
             self.cap[still] = stopping_speed(gap, self.decel, self.dt)
             self.wait_time[still] += self.dt
             self.longest_wait[still] = np.maximum(self.longest_wait[still], time - self.asked_at[still] + self.dt)
+            np.add.at(self.junction_wait, self.asked[still], self.dt)
+            np.maximum.at(self.junction_longest, self.asked[still], time - self.asked_at[still] + self.dt)
             self._break_cycles(st, arrays, live, present, view["docking"], still, time, set_route)
+        self.junction_held[self.holder >= 0] += self.dt
         self._watch(st, live, on_floor, view, room, still, still_exits)
 
     def _watch(self, st, live, on_floor, view, room, waiting, exits):
@@ -250,6 +258,16 @@ class Zones:
         claim = np.where(self.held[idx] >= 0, 1.0, np.where(self.asked[idx] >= 0, -1.0, 0.0))
         waited = np.where(self.asked[idx] >= 0, np.minimum((time - self.asked_at[idx]) / 60.0, 2.0), 0.0)
         return np.stack([claim, waited], axis=1)
+
+    def junction_records(self, duration: float) -> list[dict]:
+        """Per junction that granted or kept anyone waiting: grants, the seconds it was held
+        and their share of `duration` (the episode so far), the robot-seconds robots waited
+        for it and the longest single wait. The busiest junctions are a floor's bottlenecks."""
+        ids = self.floor.node_ids
+        return [{"junction": ids[j], "grants": int(self.junction_grants[j]), "held_s": float(self.junction_held[j]),
+                 "held_share": float(self.junction_held[j] / duration) if duration > 0 else 0.0,
+                 "robot_wait_s": float(self.junction_wait[j]), "longest_wait_s": float(self.junction_longest[j])}
+                for j in np.flatnonzero((self.junction_grants > 0) | (self.junction_wait > 0))]
 
     def record(self, i: int) -> dict:
         g = self.gridlock

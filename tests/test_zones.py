@@ -88,6 +88,8 @@ def test_four_robots_entering_one_junction_at_once(tmp_path):
         centre = int(env.floor.to_node[env.floor.index["x0y1-x1y1"]])
         z = env._zones
         firsts = [g for g in watch.grants if g[1] == centre][:4]
+        junctions = {j["junction"]: j for j in env.junction_records()}
+        centre_id, duration = env.floor.node_ids[centre], env.time
     finally:
         env.close()
     assert records["success"].all() and not records["collision"].any()
@@ -97,6 +99,15 @@ def test_four_robots_entering_one_junction_at_once(tmp_path):
     assert times == sorted(times) and len(set(times)) == 4   # one after another
     assert (records["zone_grants"] >= 1).all() and records["zone_wait_time"].sum() > 0
     assert z.grants.sum() == records["zone_grants"].sum()
+    # the junction records add up to the robots' own, and the centre was the busiest
+    assert sum(j["grants"] for j in junctions.values()) == records["zone_grants"].sum()
+    assert sum(j["robot_wait_s"] for j in junctions.values()) == pytest.approx(records["zone_wait_time"].sum())
+    centre_record = junctions[centre_id]
+    assert centre_record["grants"] >= 4 and centre_record["robot_wait_s"] > 0
+    assert centre_record["longest_wait_s"] == pytest.approx(records["longest_zone_wait"].max())
+    assert centre_record["held_s"] == max(j["held_s"] for j in junctions.values())
+    assert centre_record["held_share"] == pytest.approx(centre_record["held_s"] / duration)
+    assert 0 < centre_record["held_share"] <= 1
 
 
 class Circling:

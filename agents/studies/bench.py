@@ -238,8 +238,7 @@ def memory(quick: bool, big: dict | None = None):
 def planner(quick: bool):
     print("7. reservation planner (paper, saturated shift)")
     shift = 600.0 if quick else 1800.0   # the first orders take some 250 s: shorter shifts hand out few
-    # --quick leaves out 160 robots: the planner is far above its target there today, and
-    # that shift alone takes longer than the rest of the bench
+    # --quick leaves out 160 robots: that shift alone takes longer than the rest of the bench
     sizes = ((40, "<= 0.05"),) if quick else ((40, "<= 0.05"), (160, "<= 0.2"))
     for robots, target in sizes:
         r = in_subprocess(f"import json; from agents.studies.planner_bench import measure; "
@@ -248,6 +247,7 @@ def planner(quick: bool):
         record("planner", f"paper {robots} robots: planning per simulated second", r["planning_s_per_sim_s"],
                "s/s", target, cmd, robots=robots, shift_s=shift, plannings=r["plannings"],
                whole_fleet=r["whole_fleet_plannings"], robots_planned=r["robots_planned"],
+               searches_skipped=r["searches_skipped"],
                throughput_per_h=r["throughput_per_h"], collisions=r["collisions"], stranded=r["stranded"])
 
 

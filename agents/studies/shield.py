@@ -11,7 +11,9 @@ file, which must agree. A robot is "stranded" when it stood still a minute or mo
 holding a task (the watchdog); "stranded in a gridlock" when, for a minute or more, the
 chain of robots it waited for ran into a cycle (sumo_env/gridlock.py), so that queueing
 behind a busy station or junction is told apart from a gridlock. Every episode is a job of its own (agents.studies.jobs),
-written atomically and skipped when done.
+written atomically and skipped when done. Each row also names the episode's busiest
+junction (the one held the longest share of the episode), its grants and the robot-seconds
+spent waiting for it: where the floor's capacity ran out.
 """
 from __future__ import annotations
 
@@ -134,6 +136,7 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift) -> dict:
             records = run_episode(env, TrackingController(), seed)
             wall = time.perf_counter() - start
             tasks = pd.DataFrame(env.task_records())
+            junctions = pd.DataFrame(env.junction_records())
             zones, robots = env._zones, env.num_robots
         finally:
             env.close()
@@ -145,6 +148,10 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift) -> dict:
            "longest_zone_wait": float(records["longest_zone_wait"].max()),
            "zone_grants": int(records["zone_grants"].sum()), "detours": int(zones.detours),
            "idle_time": float(records["idle_time"].mean())}
+    if len(junctions):   # the bottleneck: the junction held the longest share of the episode
+        busiest = junctions.loc[junctions["held_s"].idxmax()]
+        row.update(busiest_junction=busiest["junction"], busiest_held_share=round(float(busiest["held_share"]), 4),
+                   busiest_grants=int(busiest["grants"]), busiest_robot_wait_s=float(busiest["robot_wait_s"]))
     if mode == "lifelong":
         summary = lifelong_summary(records, tasks, shift)
         row.update(deliveries_per_hour=summary["throughput_per_h"], success_rate=float("nan"))
@@ -168,6 +175,8 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
                 stranded=("stranded", "sum"), stranded_in_gridlock=("stranded_in_gridlock", "sum"),
                 longest_zone_wait=("longest_zone_wait", "max"),
                 detours=("detours", "sum"), idle_time=("idle_time", "mean"))
+    if "busiest_held_share" in table:
+        out["busiest_held_share"] = g["busiest_held_share"].mean()
     if "deliveries_per_hour" in table:
         out["deliveries_per_hour"] = g["deliveries_per_hour"].mean()
     return out.reset_index()
