@@ -46,8 +46,7 @@ def measure(layout: str, robots: int, shift: float, seed: int = SEED, incrementa
     return {"layout": layout, "robots": robots, "shift_s": shift, "planning_s_per_sim_s": planning / shift,
             "plannings": planner.replans, "whole_fleet_plannings": planner.full_replans,
             "robots_planned": planner.replanned_robots, "searches_skipped": planner.skipped_searches,
-            **{k: summary[k] for k in
-                                                           ("throughput_per_h", "collisions", "stranded")}}
+            **{k: summary[k] for k in ("throughput_per_h", "collisions", "stranded")}}
 
 
 def main(argv=None) -> int:

@@ -33,6 +33,9 @@ from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
 
 SEED_BASE = TEST_SEED_BASE + 400_000   # test seeds of their own
+# bump when episode_row's columns change: rows written in an older layout are run again
+# (in a folder of their own), not mixed with new ones
+ROWS_VERSION = 3
 
 
 @dataclass(frozen=True)
@@ -93,7 +96,7 @@ def plan(size: Size, root: Path) -> list[Job]:
     jobs = []
 
     def add(setting, layout, obstacles, robots, seed, mode="one-task", cost=1.0):
-        out = root / "episodes" / f"{setting}-{layout}-{obstacles}-{robots}r-{seed}.csv"
+        out = root / f"episodes-v{ROWS_VERSION}" / f"{setting}-{layout}-{obstacles}-{robots}r-{seed}.csv"
         jobs.append(Job(f"shield {setting} {layout} {obstacles} {robots}r {seed}", "agents.studies.shield:episode_job",
                         str(out), (("setting", setting), ("layout", layout), ("obstacles", obstacles),
                                    ("robots", robots), ("seed", seed), ("mode", mode), ("shift", size.shift)),
