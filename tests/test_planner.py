@@ -253,3 +253,21 @@ def test_searches_left_out_when_nothing_changed_give_the_same_plans(make_env, mo
     every_time, none_skipped = run()
     assert skipped > 0 and none_skipped == 0
     assert actions == every_time
+
+
+@pytest.mark.parametrize("cell_length", [2.0, 0.4])
+def test_cells_are_at_most_cell_length_and_never_shorter_than_a_robot(cell_length):
+    import sumo_env
+    from agents.controllers.reservation import CELL
+    env = sumo_env.parallel_env(layout="paper", num_robots=1)
+    graph = SegmentGraph(env.floor, set(), cell_length=cell_length)
+    robot = env.layout.robot.length
+    env.close()
+    cells = [(graph.end[k] - graph.start[k], graph.edge[k]) for k, kind in enumerate(graph.kind) if kind == CELL]
+    assert all(length >= robot - 1e-9 for length, _ in cells)
+    if cell_length >= robot:
+        assert all(length <= cell_length + 1e-9 for length, _ in cells)
+    # each aisle is cut into equal cells that cover it
+    for edge, nodes in graph.edge_nodes.items():
+        if graph.kind[nodes[0]] == CELL:
+            assert graph.start[nodes[0]] == 0 and abs(graph.end[nodes[-1]] - float(env.floor.length[edge])) < 1e-9

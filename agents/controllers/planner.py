@@ -43,16 +43,19 @@ from sumo_env.actions import encode
 
 TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING = "to_pickup", "loading", "to_dropoff", "unloading"
 STOP_MARGIN = 0.3   # m kept before a segment the robot has no turn on
+SEARCH_METRES = 16000.0   # a search expands at most this many metres of cells (4000 cells of 4 m)
 
 
 class ReservationPlanner:
     name = "planner"
     safety = "none"
 
-    def __init__(self, env, cell_length: float = 4.0, station_capacity: int = 4, replan_every: float = 10.0,
+    def __init__(self, env, cell_length: float = 2.0, station_capacity: int = 4, replan_every: float = 10.0,
                  incremental: bool = True, retime_after: float | None = 5.0):
         self.env = env
         self.cell_length, self.station_capacity = cell_length, station_capacity
+        # a search reaches about as far whatever the cells: SEARCH_METRES of cells expanded
+        self.max_expansions = max(1, round(SEARCH_METRES / cell_length))
         self.replan_every = replan_every
         self.graph = None
         self._graph_key = None
@@ -270,7 +273,8 @@ class ReservationPlanner:
                 math.ceil((g.end[node] - pos) / g.vmax) if phase == LOADING else 1)
         first_stay = (now - t_in) + remaining
         self.res.remove(i)
-        plan = plan_route(self.res, i, node, t_in, first_stay, goals, sharing=sharing, partial=partial)
+        plan = plan_route(self.res, i, node, t_in, first_stay, goals, sharing=sharing, partial=partial,
+                          max_expansions=self.max_expansions)
         rear_in = now - 1 if rear_in is None else rear_in
         if plan is None:
             self._hold_place(i, node, rear, t_in, now, rear_in)

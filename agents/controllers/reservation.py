@@ -2,8 +2,10 @@
 reservation planner (`agents.planner`).
 
 The floor is cut into *segments*, the pieces of aisle a robot reserves:
-  - cells: an aisle edge (one direction, all its lanes) cut into pieces of about
-    `cell_length` metres; one robot at a time;
+  - cells: an aisle edge (one direction, all its lanes) cut into equal pieces of at most
+    `cell_length` metres (2 by default, a robot's length and its gap, so that robots follow
+    one another on a plan about as closely as they do on the floor), never shorter than a
+    robot; one robot at a time;
   - junctions: the crossing at a node, one robot at a time whatever its turn;
   - stations: the whole edge of a pick-up or drop-off, a first-in first-out queue of up to
     `capacity` robots (SUMO docks them one behind the other; none can overtake).
@@ -51,7 +53,7 @@ class SegmentGraph:
     crossing of a junction *coming from* a given edge (the turns allowed depend on it);
     `resource[node]` is what is reserved: the segment, or the junction itself."""
 
-    def __init__(self, floor, blocked_edges: set[int], cell_length: float = 4.0, station_capacity: int = 4):
+    def __init__(self, floor, blocked_edges: set[int], cell_length: float = 2.0, station_capacity: int = 4):
         self.floor = floor
         rb = floor.layout.robot
         self.vmax, self.robot_length = rb.max_speed, rb.length
@@ -69,7 +71,9 @@ class SegmentGraph:
             if e in station_of_edge:
                 bounds = [(0.0, length)]
             else:
-                n = max(1, int(length // cell_length))
+                # at most cell_length long, and never shorter than a robot (whose body must
+                # span at most two cells: the one its front is in and its rear's)
+                n = max(1, min(math.ceil(length / cell_length - 1e-9), int(length // self.robot_length)))
                 bounds = [(length * k / n, length * (k + 1) / n) for k in range(n)]
             nodes = []
             for a, b in bounds:
