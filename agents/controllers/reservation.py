@@ -102,9 +102,6 @@ class SegmentGraph:
                     self.succ[self.junction_after[e]].append(self.edge_nodes[int(f)][0])
                     self.junction_into.setdefault(int(f), self.junction_after[e])
         travel = np.array(self.travel, dtype=np.int64)
-        # per node, for the search's inner loop: one robot at a time there, a junction crossing
-        self.one_robot = [self.capacity[r] == 1 for r in self.resource]
-        self.is_junction = [k == JUNCTION for k in self.kind]
         # free-floor time from entering a node to entering each station's segment
         n = len(self.kind)
         rows = [a for a in range(n) for _ in self.succ[a]]
@@ -249,17 +246,14 @@ class Reservations:
 
 
 def exit_times(res: Reservations, robot, node: int, t_in: int, lo: int, hi: int, here_free_after: int,
-               hold_sharing, nxt: int, nstay: int, last: bool, busy=None):
+               hold_sharing, nxt: int, nstay: int, last: bool):
     """The times in [lo, hi] at which `robot`, in `node` since t_in, may leave it for `nxt`
     (staying there `nstay` s, `last`: the stay that ends its plan): the first second of
     each window in which nxt is free, for as long as the robot can still hold node (checked
     up to `here_free_after`, beside `hold_sharing`). On one-robot segments from the busy
-    intervals (`agents/controllers/intervals.py`), elsewhere second by second. `busy(node)`
-    is `res.busy(node, robot)`, kept by the search that calls this."""
-    if busy is None:
-        busy = lambda nd: res.busy(nd, robot)
-    here = busy(node) if here_free_after < INF and not hold_sharing else None
-    there = busy(nxt)
+    intervals (`agents/controllers/intervals.py`), elsewhere second by second."""
+    here = res.busy(node, robot) if here_free_after < INF and not hold_sharing else None
+    there = res.busy(nxt, robot)
     if here is not None and there is not None:
         breaks = max(lo, here.earliest_start_ending_from(t_in) - CLEAR)   # first exit it cannot wait for
         yield from there.window_starts(lo, breaks - 1 if breaks <= min(here_free_after, hi) else hi, nstay + CLEAR)
@@ -320,21 +314,8 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
     seen = set()
     best_rest = None  # partial plans: (time still to go, index in parents) of the best place to wait
     limit = t_start + horizon
-    # what the loop looks up many times over, bound once (the reservations do not change
-    # during a search, so neither do a node's busy intervals)
-    heappop, heappush, succ, travel, one_robot, junction = (heapq.heappop, heapq.heappush, g.succ, g.travel,
-                                                           g.one_robot, g.is_junction)
-    n_goals, last_dwell, isfinite = len(goals), dwell[-1], math.isfinite
-    busy_of: dict = {}
-
-    def busy(nd):
-        b = busy_of.get(nd, busy_of)
-        if b is busy_of:
-            b = busy_of[nd] = res.busy(nd, robot)
-        return b
-
     while frontier and counter < max_expansions:
-        f, _, t_in, node, leg, min_stay, parent = heappop(frontier)
+        f, _, t_in, node, leg, min_stay, parent = heapq.heappop(frontier)
         key = (node, t_in, leg)
         if key in seen:
             continue
@@ -343,32 +324,32 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
         me = len(parents) - 1
         counter += 1
         # a place to wait: a one-robot cell (never a junction, where nobody may stand)
-        if (partial and me > 0 and one_robot[node] and not junction[node]
+        if (partial and me > 0 and g.capacity[g.resource[node]] == 1 and g.kind[node] != JUNCTION
                 and res.fits(node, t_in, INF, robot)):
             rest = f - t_in
             if best_rest is None or rest < best_rest[0]:
                 best_rest = (rest, me)
         # past this time nothing else is reserved (holding a station queue longer can still
         # break the order of robots that came in after, so it is always checked)
-        here_free_after = res.free_after(node) if one_robot[node] and node != start else INF
+        here_free_after = (res.free_after(node) if g.capacity[g.resource[node]] == 1 and node != start
+                           else INF)
         hold_sharing = sharing if node == start and t_in == t_start else ()
         lo = t_in + min_stay
         hi = min(lo + max_wait, limit)
-        goal = goal_node[leg]
-        for nxt in succ[node]:
-            nleg = leg + 1 if nxt == goal else leg
-            if nleg == n_goals:
-                nstay = travel[nxt] + last_dwell
+        for nxt in g.succ[node]:
+            nleg = leg + 1 if nxt == goal_node[leg] else leg
+            if nleg == len(goals):
+                nstay = g.travel[nxt] + dwell[-1]
             else:
-                nstay = travel[nxt] + (dwell[leg] if nleg > leg else 0)
+                nstay = g.travel[nxt] + (dwell[leg] if nleg > leg else 0)
             hn = h(nxt, nleg)
-            if not isfinite(hn):
+            if not math.isfinite(hn):
                 continue
             for t_out in exit_times(res, robot, node, t_in, lo, hi, here_free_after,
-                                    hold_sharing, nxt, nstay, nleg == n_goals, busy):
+                                    hold_sharing, nxt, nstay, nleg == len(goals)):
                 if (nxt, t_out, nleg) in seen:
                     continue
-                if nleg == n_goals:  # arrived: the plan ends with the last dwell
+                if nleg == len(goals):  # arrived: the plan ends with the last dwell
                     stays = [Stay(nxt, t_out, t_out + nstay, open=True)]
                     t_next, k = t_out, me
                     while k >= 0:
@@ -376,7 +357,7 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
                         stays.append(Stay(nd, ti, t_next))
                         t_next = ti
                     return stays[::-1]
-                heappush(frontier, (t_out + hn, counter * 1000 + len(frontier), t_out, nxt, nleg, nstay, me))
+                heapq.heappush(frontier, (t_out + hn, counter * 1000 + len(frontier), t_out, nxt, nleg, nstay, me))
     if best_rest is None:
         return None
     stays, t_next, k = [], INF, best_rest[1]
