@@ -215,3 +215,30 @@ def test_tracking_under_the_shield_never_collides_on_random_floors(tmp_path, k):
     assert watch.max_inside <= 1
     # (how many are delivered, and gridlocks on crowded small floors, are figures of
     # `python -m agents.shield`, not a promise this test makes)
+
+
+def test_the_gridlock_watch_sees_the_exit_a_detour_gave(tmp_path, monkeypatch):
+    """The robot the breaker sends another way waits, from that step on, for its new exit:
+    the wait graph the watch builds uses every waiting robot's exit as its route has it now
+    (an earlier version kept the exit from before the detour for that step)."""
+    import sumo_env.zones as zones
+    seen = {"steps": 0, "detoured": 0}
+    watch = zones.Zones._watch
+
+    def checked(self, st, live, on_floor, view, room, waiting, exits):
+        now = self._exit_of(self._arrays, waiting, st["edge"][waiting])
+        assert (exits == now).all()
+        seen["steps"] += 1
+        seen["detoured"] += int((self.detour_edge[waiting] >= 0).sum())
+        return watch(self, st, live, on_floor, view, room, waiting, exits)
+
+    update = zones.Zones.update
+
+    def keeping_arrays(self, st, arrays, *args):
+        self._arrays = arrays
+        return update(self, st, arrays, *args)
+
+    monkeypatch.setattr(zones.Zones, "_watch", checked)
+    monkeypatch.setattr(zones.Zones, "update", keeping_arrays)
+    _, _, detours = ring_episode(tmp_path, monkeypatch, break_after=10.0)
+    assert detours >= 1 and seen["steps"] > 0 and seen["detoured"] >= 1
