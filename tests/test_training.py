@@ -43,8 +43,11 @@ def test_double_dqn_learns_the_tiny_floor(tmp_path):
 
 
 def test_ray_runner_two_workers_two_shards(tmp_path):
+    """Both workers fill their shards. The run is long enough (30 one-robot episodes) that
+    neither worker can finish it alone while the other's actor is still starting: with 4
+    episodes one worker did so when the machine was busy."""
     out = tmp_path / "ray"
-    code = run_train("--episodes", "4", "--workers", "2", "--out", str(out),
+    code = run_train("--episodes", "30", "--workers", "2", "--out", str(out),
                      "--set", "replay_shards=2", "--set", "learning_starts=100", "--set", "eval_every=0",
                      "--set", "collect_steps=50")
     assert code == 0
@@ -55,8 +58,8 @@ def test_ray_runner_two_workers_two_shards(tmp_path):
     assert set(in_shards) == {"0", "1"} and min(in_shards.values()) > 0
     assert payload["progress"]["updates"] > 0
     metrics = pd.read_csv(out / "metrics.csv")
-    assert list(metrics["episode"]) == [1, 2, 3, 4]
-    # which worker finishes first is a race; whichever it is explored with its own epsilon
+    assert list(metrics["episode"]) == list(range(1, 31))
+    # which worker finishes which episode is a race; each explored with its own epsilon
     assert set(metrics["explore"].round(6)) <= {round(0.4 ** 8, 6), 0.4}
 
 
