@@ -164,9 +164,10 @@ class Zones:
             self.longest_wait[still] = np.maximum(self.longest_wait[still], time - self.asked_at[still] + self.dt)
             np.add.at(self.junction_wait, self.asked[still], self.dt)
             np.maximum.at(self.junction_longest, self.asked[still], time - self.asked_at[still] + self.dt)
+            detours = self.detours
             self._break_cycles(st, arrays, live, present, view["docking"], still, time, set_route)
-            # a robot the breaker just sent another way waits for that exit now
-            still_exits = self._exit_of(arrays, still, edge[still])
+            if self.detours != detours:   # the robot just sent another way waits for that exit now
+                still_exits = self._exit_of(arrays, still, edge[still])
         self.junction_held[self.holder >= 0] += self.dt
         self._watch(st, live, on_floor, view, room, still, still_exits)
 
