@@ -271,3 +271,8 @@ def test_cells_are_at_most_cell_length_and_never_shorter_than_a_robot(cell_lengt
     for edge, nodes in graph.edge_nodes.items():
         if graph.kind[nodes[0]] == CELL:
             assert graph.start[nodes[0]] == 0 and abs(graph.end[nodes[-1]] - float(env.floor.length[edge])) < 1e-9
+
+
+def test_a_cell_length_that_is_not_positive_is_refused_in_one_line():
+    with pytest.raises(ValueError, match="cell_length=0 must be a positive number of metres"):
+        ReservationPlanner(None, cell_length=0)
