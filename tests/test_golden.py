@@ -12,7 +12,9 @@ the Double-DQN run with safety "none" and are still those of 08443e2); the gridl
 added two columns to the tracking robot records and changed nothing else; the planner's
 fixes of issues 16 and 18 (a rear in the junction it crossed, late robots planned again)
 changed its 20-robot episodes and nothing else; the planner's 2-m cells (issue 16)
-changed its episodes, 8 and 20 robots, and nothing else. To rewrite them:
+changed its episodes, 8 and 20 robots, and nothing else, and its station queues as long as
+the robots that stand in file up to the stop (issue 16) changed its 20-robot episodes. To
+rewrite them:
 
     .venv/bin/python tests/test_golden.py tests/golden
 """

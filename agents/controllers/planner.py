@@ -50,7 +50,7 @@ class ReservationPlanner:
     name = "planner"
     safety = "none"
 
-    def __init__(self, env, cell_length: float = 2.0, station_capacity: int = 4, replan_every: float = 10.0,
+    def __init__(self, env, cell_length: float = 2.0, station_capacity: int | None = None, replan_every: float = 10.0,
                  incremental: bool = True, retime_after: float | None = 5.0):
         if not cell_length > 0:
             raise ValueError(f"cell_length={cell_length!r} must be a positive number of metres (2.0 by default)")

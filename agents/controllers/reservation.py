@@ -7,8 +7,9 @@ The floor is cut into *segments*, the pieces of aisle a robot reserves:
     one another on a plan about as closely as they do on the floor), never shorter than a
     robot; one robot at a time;
   - junctions: the crossing at a node, one robot at a time whatever its turn;
-  - stations: the whole edge of a pick-up or drop-off, a first-in first-out queue of up to
-    `capacity` robots (SUMO docks them one behind the other; none can overtake).
+  - stations: the whole edge of a pick-up or drop-off, a first-in first-out queue of as
+    many robots as stand in file on its lane up to the stop's far end (robot length and gap
+    each; or `station_capacity`): SUMO docks them one behind the other, none can overtake.
 A *plan* is the list of segments a robot enters, each with its entry and exit time (whole
 seconds). The reservation table holds every robot's plan and answers whether a new stay
 [t_in, t_out] fits: a segment is occupied from t_in to t_out + CLEAR (the robot's rear
@@ -48,12 +49,19 @@ class Stay:
     open: bool = False
 
 
+def queue_room(station, robot) -> int:
+    """How many robots stand in file on a station's lane from the aisle's start up to the
+    far end of its stop (robot length and min gap each): the station queue's capacity."""
+    return max(1, int(station.end // (robot.length + robot.min_gap)))
+
+
 class SegmentGraph:
     """The search graph. A search node is a cell or station segment of an edge, or the
     crossing of a junction *coming from* a given edge (the turns allowed depend on it);
     `resource[node]` is what is reserved: the segment, or the junction itself."""
 
-    def __init__(self, floor, blocked_edges: set[int], cell_length: float = 2.0, station_capacity: int = 4):
+    def __init__(self, floor, blocked_edges: set[int], cell_length: float = 2.0,
+                 station_capacity: int | None = None):
         self.floor = floor
         rb = floor.layout.robot
         self.vmax, self.robot_length = rb.max_speed, rb.length
@@ -78,8 +86,10 @@ class SegmentGraph:
             nodes = []
             for a, b in bounds:
                 kind = STATION if e in station_of_edge else CELL
+                capacity = (1 if kind == CELL else station_capacity if station_capacity is not None
+                            else queue_room(station_of_edge[e], rb))
                 nodes.append(self._add(kind, e, a, b, math.ceil((b - a) / self.vmax - 1e-9),
-                                       self._new_resource(kind, station_capacity if kind == STATION else 1)))
+                                       self._new_resource(kind, capacity)))
             self.edge_nodes[e] = nodes
             if e in station_of_edge:
                 self.station_node[station_of_edge[e].name] = nodes[0]
