@@ -281,6 +281,12 @@ def test_a_cell_length_that_is_not_positive_is_refused_in_one_line():
         ReservationPlanner(None, cell_length=0)
 
 
+@pytest.mark.parametrize("capacity", [0, -2, 2.5])
+def test_a_station_capacity_that_is_no_whole_number_of_robots_is_refused_in_one_line(capacity):
+    with pytest.raises(ValueError, match=f"station_capacity={capacity!r} must be a whole number of robots"):
+        ReservationPlanner(None, station_capacity=capacity)
+
+
 @pytest.mark.parametrize("layout", ["paper", "tiny", "plant"])
 def test_a_station_queue_holds_the_robots_that_stand_in_file_up_to_its_stop(layout):
     """A station's queue capacity: robots of length + min gap standing one behind the other

@@ -54,6 +54,9 @@ class ReservationPlanner:
                  incremental: bool = True, retime_after: float | None = 5.0):
         if not cell_length > 0:
             raise ValueError(f"cell_length={cell_length!r} must be a positive number of metres (2.0 by default)")
+        if station_capacity is not None and not (isinstance(station_capacity, int) and station_capacity >= 1):
+            raise ValueError(f"station_capacity={station_capacity!r} must be a whole number of robots, at least 1 "
+                             "(or None: as many as stand in file up to each stop)")
         self.env = env
         self.cell_length, self.station_capacity = cell_length, station_capacity
         # a search reaches about as far whatever the cells: SEARCH_METRES of cells expanded
