@@ -18,7 +18,8 @@ also leave. Under safety="shield" every junction is such a zone:
     (the largest speed from which, in SUMO's 1 s steps at the robot's deceleration, it can
     still stop short of the stop line), whatever its controller asks;
   - the holder keeps its turn and its lane (its controller cannot change either),
-    and releases the junction once its rear has left it.
+    and releases the junction in the first step its rear has left it (positions are read once a
+    1 s step, so a margin beyond that would often keep it held a whole step longer).
 
 Why no cycle of waits can form at a junction: a robot inside a junction never waits, since
 it entered only with room on its exit and only it is there; so every wait is a robot on an
@@ -41,7 +42,6 @@ import numpy as np
 from sumo_env.gridlock import STATIONARY, GridlockWatch, blockers, gridlocked, rearmost
 
 STOP_MARGIN = 0.2    # m short of the stop line where a robot without the grant stops
-CLEAR = 0.2          # m the holder's rear must be past the junction to release it
 BREAK_AFTER = 10.0   # s a cycle of full aisles stands before it is broken
 LANES = 16           # lanes an aisle may have at most (to index robots by aisle and lane)
 MOVING = 0.5         # m/s; a robot this fast with free aisle ahead makes room as the next one crosses
@@ -69,7 +69,7 @@ class Zones:
         self.length, self.gap, self.decel = robot_spec.length, robot_spec.min_gap, robot_spec.decel
         self.accel, self.max_speed = robot_spec.accel, robot_spec.max_speed
         # the longest a robot needs from the stop line until its rear has left a junction
-        self.crossing_time = (float(floor.via.max()) + self.length + CLEAR) / robot_spec.max_speed
+        self.crossing_time = (float(floor.via.max()) + self.length) / robot_spec.max_speed
         self.holder = -np.ones(int(floor.to_node.max()) + 1, dtype=np.int64)
         self.held = -np.ones(n, dtype=np.int64)
         self.approach = -np.ones(n, dtype=np.int64)   # the aisle a holder came from
@@ -105,7 +105,7 @@ class Zones:
 
         # release: the holder's rear has left the junction, or the holder left the floor
         for i in np.flatnonzero(self.held >= 0):
-            if not on_floor[i] or (not internal[i] and edge[i] != self.approach[i] and pos[i] - n_len >= CLEAR):
+            if not on_floor[i] or (not internal[i] and edge[i] != self.approach[i] and pos[i] >= n_len):
                 self.holder[self.held[i]] = -1
                 self.held[i] = self.approach[i] = self.exit[i] = -1
 
@@ -212,7 +212,7 @@ class Zones:
         nxt = np.concatenate((edge[1:] == edge[:-1], [False]))   # it has another robot ahead on the aisle
         ahead = np.where(nxt, np.concatenate((pos[1:], [0.0])) - self.length - pos, np.inf)
         advance = speed * self.crossing_time
-        needed = self.length + self.gap + CLEAR
+        needed = self.length + self.gap
         free_now = pos - self.length >= needed
         free_soon = ((speed >= MOVING) & ~docking & (ahead >= advance + self.gap)
                      & (pos - self.length + advance >= needed))
