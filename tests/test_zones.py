@@ -110,6 +110,40 @@ def test_four_robots_entering_one_junction_at_once(tmp_path):
     assert 0 < centre_record["held_share"] <= 1
 
 
+def test_a_junction_is_released_in_the_first_step_its_holders_rear_has_left_it(monkeypatch):
+    """At every zone update of a 40-robot episode on `paper`: a holder whose rear is still
+    in the junction, or who is still on its approach, keeps it; one whose rear has left it
+    (on an aisle past the junction, rear at or beyond the aisle's start) has let it go in
+    that very update, so the next robot can be granted it at once."""
+    from sumo_env.zones import Zones
+    checked = {"kept": 0, "released": 0}
+    update = Zones.update
+
+    def checking(self, st, arrays, live, view, time, set_route):
+        held = self.held.copy()
+        approach = self.approach.copy()
+        update(self, st, arrays, live, view, time, set_route)
+        on_floor = np.zeros(len(held), dtype=bool)
+        on_floor[live[~view["done"]]] = True
+        for i in np.flatnonzero((held >= 0) & on_floor):
+            out = not st["internal"][i] and st["edge"][i] != approach[i] and st["pos"][i] >= self.length
+            if out:
+                assert self.holder[held[i]] != i, f"robot {i} still holds a junction its rear has left"
+                checked["released"] += 1
+            else:
+                assert self.held[i] == held[i] and self.holder[held[i]] == i, f"robot {i} lost a junction it is in"
+                checked["kept"] += 1
+
+    monkeypatch.setattr(Zones, "update", checking)
+    env = sumo_env.parallel_env(layout="paper", num_robots=40, seed=0, safety="shield")
+    try:
+        records = run_episode(env, TrackingController(), 2_000_000_000)
+    finally:
+        env.close()
+    assert not records["collision"].any()
+    assert checked["released"] > 100 and checked["kept"] > 100
+
+
 class Circling:
     """Every robot turns left whenever it can (else straight, else right, else round):
     on a 2 x 2 floor the fleet drives round and round the block and jams it."""
