@@ -354,14 +354,16 @@ class Fleet:
         """What a fleet manager knows of every robot (indexed like possible_agents), for
         centralised controllers such as the reservation planner: where each robot is on the
         aisle graph (edge, pos, lane, internal: crossing the junction before `edge`), its
-        speed, task phase, stations and order; `parked` is off the lane."""
+        speed, task phase, stations and order; `parked`: off the lane, waiting for an order or,
+        with one, for a gap to drive on from its parking place (SUMO lets it on only where
+        the lane has room for it, so until then it holds no place in any queue)."""
         robots = self.robots
         return {"time": time, "edge": st["edge"].copy(), "pos": st["pos"].copy(), "lane": st["lane"].copy(),
                 "internal": st["internal"].copy(), "speed": st["speed"].copy(),
                 "phase": [r.phase for r in robots], "pickup": [r.pickup for r in robots],
                 "dropoff": [r.dropoff for r in robots], "task": [r.task_id for r in robots],
                 "deadline": self.deadlines.copy(), "blocked": frozenset(self.routes.blocked),
-                "parked": [r.phase == WAITING for r in robots]}
+                "parked": [r.phase == WAITING or bool(st["off_lane"][r.index]) for r in robots]}
 
     def task_records(self) -> list[dict]:
         """Every order of the episode: arrival, assignment, pick-up and delivery times (s)."""

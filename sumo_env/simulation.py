@@ -41,11 +41,12 @@ def simulation_error(when: str, exc: Exception) -> SimulationError:
 def empty_state(n: int) -> dict[str, np.ndarray]:
     """The per-step state of n robots as arrays, the one thing every layer reads:
     front position x, y (m), angle (deg), speed, accel, lane, edge and pos on it, whether
-    crossing a junction (`internal`), and the odometer."""
+    crossing a junction (`internal`), whether off the lane (`off_lane`: parked beside the
+    aisle, or waiting for a gap to drive on from there), and the odometer."""
     z = lambda: np.zeros(n)
     return {"x": z(), "y": z(), "angle": z(), "speed": z(), "accel": z(), "lane": np.zeros(n, dtype=np.int64),
             "edge": np.zeros(n, dtype=np.int64), "pos": z(), "internal": np.zeros(n, dtype=bool),
-            "odometer": z()}
+            "off_lane": np.zeros(n, dtype=bool), "odometer": z()}
 
 
 class Simulation:
@@ -162,6 +163,7 @@ class Simulation:
             return
         xy = np.array([r[tc.VAR_POSITION] for r in res], dtype=float)
         roads = [r[tc.VAR_ROAD_ID] for r in res]
+        st["off_lane"][rows] = [not road for road in roads]
         if "" in roads:  # parked beside the aisle (lifelong): keep the aisle place it parked at
             on_road = [k for k, road in enumerate(roads) if road]
             rows, res, roads, xy = rows[on_road], [res[k] for k in on_road], [roads[k] for k in on_road], xy[on_road]

@@ -113,6 +113,34 @@ def test_planner_runs_a_lifelong_shift(make_env):
     assert planner.replans > 1                     # replanned when new orders were handed out
 
 
+def test_robots_called_from_their_parking_place_hold_no_turn_until_they_are_back_on_the_lane(make_env):
+    """Robots park beside the station they served; called at about the same time, each must
+    wait for a gap to drive back onto the lane. Until SUMO lets it on, a robot holds no place
+    in any segment's order, so the robots on the lane never wait for one that cannot move.
+    On this shift (40 robots, a seed where it happened) the old planner ordered the robots
+    parked along M2 first; one that got on stood less than a minimum gap behind another,
+    which therefore could not get on, and the fleet locked up from about 600 s (64
+    deliveries in the shift, 30 robots stranded)."""
+    env = make_env(layout="paper", num_robots=40, seed=1_500_300_002, safety="none", lifelong=True, max_time=1800)
+    planner = ReservationPlanner(env)
+    obs, _ = env.reset(seed=1_500_300_002)
+    called_off_lane = 0
+    while env.agents:
+        fs = env.fleet_state()   # what the planner sees as it acts
+        actions = planner.act(obs)
+        for i, parked in enumerate(fs["parked"]):
+            if parked and i in planner.plans:
+                assert planner.cur[i] >= len(planner.plans[i]), f"robot {i} is off the lane but holds a turn"
+            called_off_lane += parked and fs["phase"][i] != "waiting"
+        obs, *_ = env.step(actions)
+    robots = pd.DataFrame(env.episode_records())
+    tasks = pd.DataFrame(env.task_records())
+    assert robots["collision"].sum() == 0
+    assert tasks["delivered"].notna().sum() >= 110
+    assert robots["stranded"].sum() <= 5
+    assert called_off_lane > 0                     # the case happened: robots with an order still off the lane
+
+
 @pytest.fixture(scope="module")
 def tiny_graph():
     import sumo_env
