@@ -13,9 +13,9 @@ added two columns to the tracking robot records and changed nothing else; the pl
 fixes of issues 16 and 18 (a rear in the junction it crossed, late robots planned again)
 changed its 20-robot episodes and nothing else; the planner's 2-m cells (issue 16)
 changed its episodes, 8 and 20 robots, and nothing else, and its station queues as long as
-the robots that stand in file up to the stop (issue 16) changed its 20-robot episodes; releasing a junction as soon as the holder's rear has left
-it (no 0.2-m margin; issue 14) changed the tracking episodes and nothing else. To
-rewrite them:
+the robots that stand in file up to the stop (issue 16) changed its 20-robot episodes;
+releasing a junction as soon as the holder's rear has left it (no 0.2-m margin; issue 14)
+changed the tracking episodes and nothing else. To rewrite them:
 
     .venv/bin/python tests/test_golden.py tests/golden
 """
