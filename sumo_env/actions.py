@@ -3,9 +3,13 @@
 Discrete index = speed * 12 + lane * 4 + route, with
   speed: 0 accelerate, 1 hold, 2 decelerate, 3 stop (brake at full deceleration)
   lane:  0 keep, 1 left, 2 right
-  route: the aisle to take at the coming junction, 0 north, 1 east, 2 south, 3 west: on
-         a grid the compass ways; on any floor the slot each exit took by its heading
-         (sumo_env/slots.py), so one policy acts on every floor.
+  route: the aisle to take at the coming junction. With route_actions="compass" (the
+         default) 0 north, 1 east, 2 south, 3 west: on a grid the compass ways; on any
+         floor the slot each exit took by its heading (sumo_env/slots.py), so one policy
+         acts on every floor. With route_actions="ranked" the exits ranked by the way on
+         to the target through them: 0 the shortest way, 1 the next, and so on (see
+         ranked_exits), so that "keep to the shortest way" is one action in every state
+         and a policy learns when to deviate from it, not the map's compass.
 Continuous vector in [-1, 1]^6 (for DDPG and TD3), the same controls:
   [0] acceleration: +1 full acceleration, -1 full deceleration
   [1] lane: above +1/3 left, below -1/3 right, otherwise keep
@@ -24,6 +28,11 @@ CONTINUOUS_SIZE = 6
 # What an action index means, stored in checkpoints: a policy trained on another layout of
 # actions would turn the wrong way, so loading it is refused (agents/training/checkpoint.py).
 ACTION_LAYOUT = "speed4-lane3-route4:compass-slots"
+ROUTE_ACTIONS = ("compass", "ranked")
+ACTION_LAYOUTS = {"compass": ACTION_LAYOUT, "ranked": "speed4-lane3-route4:ranked-by-way"}
+# tie order among exits with equally short ways, by the turn relative to the robot's aisle
+# (slot minus heading slot, mod 4: 0 straight, 1 right, 2 back, 3 left): straight, right, left, back
+_TURN_PREFERENCE = np.array([0, 1, 3, 2])
 
 
 def encode(speed: int, lane: int, route: int) -> int:
@@ -34,6 +43,19 @@ def decode(index: np.ndarray):
     """(speed, lane, route) arrays from Discrete indices."""
     index = np.asarray(index, dtype=np.int64)
     return index // 12, (index // 4) % 3, index % 4
+
+
+def ranked_exits(through: np.ndarray, exists: np.ndarray, heading_slot: np.ndarray) -> np.ndarray:
+    """(n, 4) route slots by rank for route_actions="ranked": the exits that exist, ordered
+    by the length of the way on to the target through them (to the centimetre; an exit
+    cut off by obstacles after those with a way), ties straight, right, left, back; the
+    slots without an aisle last. `through`: (n, 4) m through each slot (inf: no way),
+    `exists`: (n, 4) bool, `heading_slot`: (n,) the slot of the robot's own aisle."""
+    heading_slot = np.asarray(heading_slot, dtype=np.int64)
+    turn = (np.arange(4)[None, :] - heading_slot[:, None]) % 4
+    centimetres = np.where(np.isfinite(through), np.round(np.minimum(through, 1e9) * 100.0), 1e12)
+    key = np.where(exists, centimetres, 2e12) * 4 + _TURN_PREFERENCE[turn]
+    return np.argsort(key, axis=1, kind="stable")
 
 
 def decode_continuous(vec: np.ndarray, route_ok: np.ndarray):

@@ -11,11 +11,13 @@ import numpy as np
 from sumo_env import actions as act
 
 
-def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, action_type: str, zones=None):
+def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, action_type: str, zones=None,
+                  route_order=None):
     """Send `actions` (agent name -> action) of the live robots to SUMO, before the step.
     Robots dwelling at a station do nothing; those being docked keep SUMO's speed. Under
     the shield's `zones`, a speed is never above the robot's zone cap, and a robot whose
-    turn is locked (it holds the junction ahead) keeps its route."""
+    turn is locked (it holds the junction ahead) keeps its route. With ranked route
+    actions, `route_order` (robots, 4) gives the slot of each rank, as last observed."""
     sim, fl, robots, names = simulation.sumo, simulation.floor, fleet.robots, fleet.names
     rb, step_length = fleet.layout.robot, simulation.step_length
     agents = [names[i] for i in live.tolist() if names[i] in actions]
@@ -24,6 +26,7 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
         return
     raw = [actions[a] for a in agents]
     route_ok = fl.out[st["edge"][idx]] >= 0
+    order = route_order[idx] if route_order is not None else None
     if action_type == "discrete":
         speed_cmd, lane_cmd, route_cmd = act.decode(np.array(raw))
         v = st["speed"][idx]
@@ -32,7 +35,8 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
                           np.where(speed_cmd == 1, v, np.where(speed_cmd == 2, v - rb.decel * step_length,
                                                                v - 2 * rb.decel * step_length)))
     else:
-        frac, lane_cmd, route_cmd = act.decode_continuous(np.stack(raw), route_ok)
+        frac, lane_cmd, route_cmd = act.decode_continuous(
+            np.stack(raw), route_ok if order is None else np.take_along_axis(route_ok, order, axis=1))
         v = st["speed"][idx]
         target = v + np.where(frac >= 0, frac * rb.accel, frac * rb.decel) * step_length
     target = np.clip(target, 0.0, np.minimum(rb.max_speed, fl.speed[st["edge"][idx]]))
@@ -60,6 +64,8 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
     edge = st["edge"][idx]
     head, after = fleet.arrays.route_head[idx], fleet.arrays.route_next[idx]
     d = route_cmd.astype(np.int64)
+    if order is not None:  # rank -> slot
+        d = order[np.arange(len(idx)), d]
     chosen_ok = route_ok[np.arange(len(idx)), d]
     turn = on_aisle & chosen_ok & (after >= 0) & (head == edge) & (after != fl.out[edge, d])
     if zones is not None:

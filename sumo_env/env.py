@@ -78,13 +78,14 @@ class AGVFleetEnv(ParallelEnv):
                  sensor_range=10.0, deadline_factor=2.0, deadline_slack=60.0, max_time=None,
                  record_paths=False, collision_output=None, render_mode=None,
                  occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
-                 backend="auto", demand="stream"):
+                 backend="auto", demand="stream", route_actions="compass"):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
         self.allocator = _choice("allocator", allocator, ALLOCATORS)
         self.obstacle_mode = _choice("obstacles", obstacles, OBSTACLE_MODES)
         self.backend = _choice("backend", backend, BACKENDS)
+        self.route_actions = _choice("route_actions", route_actions, act.ROUTE_ACTIONS)
         if render_mode is not None:
             _choice("render_mode", render_mode, RENDER_MODES)
         if render_mode == "human" and not os.environ.get("DISPLAY"):
@@ -151,7 +152,7 @@ class AGVFleetEnv(ParallelEnv):
         # under the shield a robot also sees its claim on the junction ahead (zones.py)
         self.zone_features = ZONE_FEATURES if self.safety == "shield" else ()
         self._observer = Observer(self.floor, self.layout, self.sensor_range, self.occupancy_patch,
-                                  self.patch_cell, action_type, mask_key)
+                                  self.patch_cell, action_type, mask_key, self.route_actions)
         self._obs_space = spaces.Dict({
             "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE + len(self.zone_features)
                                                               + 2 * self.occupancy_patch ** 2,), dtype=np.float32),
@@ -298,7 +299,7 @@ class AGVFleetEnv(ParallelEnv):
         zones = self._zones
         if zones is not None:
             zones.update(st, fleet.arrays, live, fleet.phases(live), self.time, self._detour)
-        apply_actions(simulation, fleet, st, live, actions, self.action_type, zones)
+        apply_actions(simulation, fleet, st, live, actions, self.action_type, zones, self._observer.route_order)
         sim.simulationStep()
         self.time = sim.simulation.getTime() - self.t0
         simulation.read_state(st, robots, live)

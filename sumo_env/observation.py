@@ -170,10 +170,12 @@ class Observer:
     and the distance to the target, of the robots last observed."""
 
     def __init__(self, floor, layout, sensor_range: float, occupancy_patch: int, patch_cell: float,
-                 action_type: str, mask_key: str):
+                 action_type: str, mask_key: str, route_actions: str = "compass"):
         self.floor, self.layout, self.sensor_range = floor, layout, sensor_range
         self.occupancy_patch, self.patch_cell = occupancy_patch, patch_cell
         self.action_type, self.mask_key = action_type, mask_key
+        self.route_actions = route_actions
+        self.route_order = None  # ranked route actions: (robots, 4) slot of each rank, as last observed
         self.station_xy = np.array([floor.stations[name].xy for name in floor.station_names], dtype=float)
         self._obstacle_cache = None
         self.last_nearest = self.last_target_distance = None
@@ -278,6 +280,12 @@ class Observer:
         lane = st["lane"][idx]
         changeable = (~st["internal"][idx]) & (docking == 0) & (dwelling == 0)
         route_ok = fl.out[edge] >= 0
+        if self.route_actions == "ranked":  # the mask and the actions by rank (actions.ranked_exits)
+            if self.route_order is None or len(self.route_order) < len(fleet.names):
+                self.route_order = np.tile(np.arange(4), (len(fleet.names), 1))
+            order = act.ranked_exits(through, route_ok, fl.direction[edge])
+            self.route_order[idx] = order
+            route_ok = np.take_along_axis(route_ok, order, axis=1)
         if self.action_type == "discrete":
             mask = act.masks(changeable & (lane < lanes - 1), changeable & (lane > 0), route_ok,
                              speed_free=(docking == 0) & (dwelling == 0))

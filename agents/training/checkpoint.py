@@ -19,7 +19,7 @@ from pathlib import Path
 import torch
 
 from analysis.episodes import replace_atomic
-from sumo_env.actions import ACTION_LAYOUT
+from sumo_env.actions import ACTION_LAYOUT, ACTION_LAYOUTS
 
 FORMAT = 1
 # Checkpoints written before the action layout was recorded were trained on this one: the
@@ -38,13 +38,18 @@ def code_version() -> str:
         return "unknown"
 
 
+def action_layout(cfg: dict) -> str:
+    """The layout of the actions a config trains on (its route actions; compass before the key existed)."""
+    return ACTION_LAYOUTS.get(cfg.get("route_actions", "compass"), "unknown")
+
+
 def save(path, *, cfg: dict, obs_size: int, learner_state: dict, progress: dict, policy_only: bool = False):
     """Write a checkpoint atomically. `policy_only` keeps just the acting weights (small
     files for deployment and the bundled demo); a full one can resume training."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {"format": FORMAT, "code_version": code_version(), "algo": cfg["algo"], "config": cfg,
-               "obs_size": int(obs_size), "action_layout": ACTION_LAYOUT, "progress": progress, "policy_only": policy_only,
+               "obs_size": int(obs_size), "action_layout": action_layout(cfg), "progress": progress, "policy_only": policy_only,
                "learner": learner_state}
     buffer = io.BytesIO()
     torch.save(payload, buffer)
@@ -83,9 +88,10 @@ def load(path, *, obs_size: int | None = None, algo: str | None = None, need_ful
                               "retrain or use the code version that wrote it "
                               f"({payload.get('code_version', 'unknown')})")
     trained_on = payload.get("action_layout", LEGACY_ACTION_LAYOUT)
-    if trained_on != ACTION_LAYOUT:
+    expected = action_layout(payload.get("config") or {})
+    if trained_on != expected:
         raise CheckpointError(f"checkpoint {path} was trained on actions laid out as {trained_on!r}, but this "
-                              f"environment's actions are {ACTION_LAYOUT!r}, so its action indices would mean other "
+                              f"environment's actions are {expected!r}, so its action indices would mean other "
                               "turns; retrain on this code or use the code version that wrote it "
                               f"({payload.get('code_version', 'unknown')})")
     if algo is not None and payload["algo"] != algo:

@@ -42,6 +42,8 @@ class TrainConfig:
     obstacles: str = "fixed"
     allocator: str = "optimal"
     occupancy_patch: int = 0          # cells per side of the local occupancy grid; 0 = off
+    route_actions: str = "compass"    # compass: the route action names the exit's way (N, E, S, W); ranked: its
+                                      # rank by the way on to the target (0 the shortest; sumo_env/actions.py)
     # learner
     gamma: float = 0.99
     n_step: int = 3                   # n-step returns, as in Ape-X
@@ -97,7 +99,7 @@ class TrainConfig:
 CHOICES = {
     "algo": ALGOS, "safety": ("none", "shield", "sumo"), "reward": ("paper", "shaped"),
     "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
-    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "q_head": ("factored", "joint"),
+    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ("compass", "ranked"), "q_head": ("factored", "joint"),
     "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
     "device": ("auto", "cpu", "cuda"),
 }
@@ -242,6 +244,7 @@ def make_env(cfg, **overrides):
     """The environment a config trains in; `overrides` are environment options on top."""
     options = dict(layout=cfg.layout, num_robots=cfg.robots, safety=cfg.safety, reward=cfg.reward,
                    obstacles=cfg.obstacles, allocator=cfg.allocator,
-                   action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch)
+                   action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
+                   route_actions=cfg.route_actions)
     options.update(overrides)
     return sumo_env.parallel_env(**options)

@@ -1,0 +1,83 @@
+"""Ranked route actions (route_actions="ranked"): the route action is an exit's rank by the
+way on to the target, so rank 0 keeps a robot on its shortest way on any floor."""
+import numpy as np
+import pytest
+
+from agents.training.config import make_config
+from agents.training.evaluation import rule_env
+from sumo_env import OBS_FEATURES
+from sumo_env.actions import ACTION_LAYOUTS, encode, ranked_exits
+
+DETOURS = [OBS_FEATURES.index(f"route_detour_{d}") for d in ("north", "east", "south", "west")]
+NORTH, EAST, SOUTH, WEST = range(4)
+
+
+def test_exits_rank_by_their_way_then_straight_right_left_back():
+    inf = np.inf
+    through = np.array([[50.0, 30.0, inf, 30.0],    # heading north: east and west tie, east is right
+                        [40.0, 40.0, 40.0, 40.0],   # heading east: straight, right (south), left, back
+                        [10.0, inf, 99.0, 5.0]])    # west has no aisle; east is cut off by obstacles
+    exists = np.array([[True, True, False, True], [True] * 4, [True, True, True, False]])
+    heading = np.array([NORTH, EAST, SOUTH])
+    order = ranked_exits(through, exists, heading)
+    assert order[0].tolist() == [EAST, WEST, NORTH, SOUTH]
+    assert order[1].tolist() == [EAST, SOUTH, NORTH, WEST]
+    assert order[2].tolist() == [NORTH, SOUTH, EAST, WEST]
+    # ways equal to the centimetre tie, whatever float rounding gave them
+    near = ranked_exits(np.array([[30.0 + 1e-9, 30.0, inf, inf]]), np.array([[True, True, False, False]]),
+                        np.array([EAST]))
+    assert near[0].tolist() == [EAST, NORTH, SOUTH, WEST]
+
+
+def test_rank_zero_takes_the_shortest_way_and_the_mask_counts_the_exits(make_env):
+    env = make_env(layout="paper", num_robots=8, seed=0, route_actions="ranked", safety="shield")
+    obs, _ = env.reset(seed=1_500_700_000)
+    steps = 0
+    while env.agents:
+        order = env._observer.route_order
+        for agent, o in obs.items():
+            i = env.agent_index[agent]
+            mask = o["action_mask"].reshape(4, 3, 4)[0, 0]
+            compass = env.floor.out[env._state["edge"][i]] >= 0
+            assert mask.tolist() == sorted(compass.tolist(), reverse=True)  # ranks 0..k-1 for k exits
+            detour = o["observation"][DETOURS]
+            best = order[i, 0]
+            assert compass[best] and detour[best] <= detour[compass].min() + 1e-6  # ties within float rounding
+        obs, _, _, _, _ = env.step({a: encode(0, 0, 0) for a in env.agents})
+        steps += 1
+    # always accelerating on the shortest way, under the shield, delivers every task
+    records = env.episode_records()
+    assert steps > 100 and all(r["outcome"] == "delivered" for r in records)
+
+
+def test_ranked_and_compass_layouts_differ_and_rules_keep_compass_actions():
+    assert ACTION_LAYOUTS["ranked"] != ACTION_LAYOUTS["compass"]
+    cfg = make_config({"route_actions": "ranked", "robots": 2, "layout": "tiny"})
+    env = rule_env(cfg, "shield")
+    try:
+        assert env.route_actions == "compass"
+    finally:
+        env.close()
+
+
+def test_a_wrong_route_actions_value_is_named(make_env):
+    from sumo_env import ConfigError
+    with pytest.raises(ConfigError, match="route_actions='by-angle' is unknown"):
+        make_env(layout="tiny", num_robots=1, route_actions="by-angle")
+
+
+def test_a_checkpoint_is_read_with_the_route_actions_it_was_trained_on(tmp_path):
+    import torch
+
+    from agents.training import checkpoint
+    payload = torch.load("agents/pretrained/ddqn-paper.pt", map_location="cpu", weights_only=False)
+    payload["config"] = {**payload["config"], "route_actions": "ranked"}
+    torch.save(payload, tmp_path / "mislabelled.pt")  # compass actions, a ranked config
+    with pytest.raises(checkpoint.CheckpointError, match="ranked-by-way"):
+        checkpoint.load(tmp_path / "mislabelled.pt")
+    payload["action_layout"] = ACTION_LAYOUTS["ranked"]
+    torch.save(payload, tmp_path / "ranked.pt")
+    assert checkpoint.load(tmp_path / "ranked.pt")["config"]["route_actions"] == "ranked"
+    from agents.training.evaluation import load_policy
+    _, cfg, _ = load_policy(tmp_path / "ranked.pt")
+    assert cfg.route_actions == "ranked"
