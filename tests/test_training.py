@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 from agents import train
+from agents.evaluate import main as evaluate_main
 from agents.training import checkpoint, evaluation
 from agents.training.config import ConfigError, make_config, read_config_file
 from agents.training.run import exploration
@@ -75,6 +76,10 @@ def test_a_fleet_drawn_per_episode_from_a_range(tmp_path):
     metrics = pd.read_csv(out / "metrics.csv")
     assert metrics["robots"].between(1, 6).all() and metrics["robots"].nunique() > 1
     assert (pd.read_csv(out / "eval_episodes.csv")["robots"] == 1).all()
+    # the policy is evaluated on any fleet, also one beyond the range it trained on
+    assert evaluate_main(["--checkpoint", str(out / "policy.pt"), "--robots", "8", "--episodes", "1",
+                          "--out", str(tmp_path / "eval8.csv")]) == 0
+    assert pd.read_csv(tmp_path / "eval8.csv")["robot"].nunique() == 8
     cfg = make_config(overrides={"layout": "tiny", "robots": 4, "robots_max": 160})
     worker = RolloutWorker.__new__(RolloutWorker)
     worker.cfg = cfg

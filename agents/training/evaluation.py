@@ -19,6 +19,8 @@ def load_policy(path, **env_overrides):
     `env_overrides` such as layout or robots applied), and the checkpoint's payload."""
     payload = checkpoint.load(path)
     overrides = {k: v for k, v in env_overrides.items() if v is not None}
+    if "robots" in overrides:  # evaluated on a fixed fleet, whatever range it was trained on
+        overrides["robots_max"] = 0
     cfg = make_config(payload["config"], overrides)
     learner = make_learner(cfg, payload["obs_size"])
     state = payload["learner"]
