@@ -89,7 +89,8 @@ def main(argv=None) -> int:
         tracking = TrackingController()
         results = [episode_with_paths(learned, cfg, args.layout, args.robots, args.seed),
                    episode_with_paths(tracking, cfg, args.layout, args.robots, args.seed, action_type="discrete",
-                                      occupancy_patch=0, route_actions="compass")]
+                                      occupancy_patch=0, route_actions="compass",
+                                      junction_windows=False)]
     except (LayoutError, EnvConfigError, ConfigError, SimulationError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -37,7 +37,7 @@ from sumo_env.control import apply_actions
 from sumo_env.fleet import DONE, Fleet, Robot
 from sumo_env.floor import Floor, Routes
 from sumo_env.gui import PhaseColours
-from sumo_env.observation import OBS_FEATURES, OBS_SIZE, Observer
+from sumo_env.observation import JUNCTION_WINDOW_FEATURES, OBS_FEATURES, OBS_SIZE, Observer
 from sumo_env.records import Records
 from sumo_env.rewards import RewardLedger
 from sumo_env.simulation import BACKENDS, Simulation, SimulationError, empty_state, simulation_error
@@ -78,7 +78,8 @@ class AGVFleetEnv(ParallelEnv):
                  sensor_range=10.0, deadline_factor=2.0, deadline_slack=60.0, max_time=None,
                  record_paths=False, collision_output=None, render_mode=None,
                  occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
-                 backend="auto", demand="stream", route_actions="compass"):
+                 backend="auto", demand="stream", route_actions="compass",
+                 junction_windows=False):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -86,6 +87,9 @@ class AGVFleetEnv(ParallelEnv):
         self.obstacle_mode = _choice("obstacles", obstacles, OBSTACLE_MODES)
         self.backend = _choice("backend", backend, BACKENDS)
         self.route_actions = _choice("route_actions", route_actions, act.ROUTE_ACTIONS)
+        if not isinstance(junction_windows, bool):
+            raise ConfigError(f"junction_windows={junction_windows!r} must be true or false")
+        self.junction_windows = junction_windows
         if render_mode is not None:
             _choice("render_mode", render_mode, RENDER_MODES)
         if render_mode == "human" and not os.environ.get("DISPLAY"):
@@ -152,9 +156,10 @@ class AGVFleetEnv(ParallelEnv):
         # under the shield a robot also sees its claim on the junction ahead (zones.py)
         self.zone_features = ZONE_FEATURES if self.safety == "shield" else ()
         self._observer = Observer(self.floor, self.layout, self.sensor_range, self.occupancy_patch,
-                                  self.patch_cell, action_type, mask_key, self.route_actions)
+                                  self.patch_cell, action_type, mask_key, self.route_actions, junction_windows)
         self._obs_space = spaces.Dict({
             "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE + len(self.zone_features)
+                                                              + (len(JUNCTION_WINDOW_FEATURES) if junction_windows else 0)
                                                               + 2 * self.occupancy_patch ** 2,), dtype=np.float32),
             mask_key: spaces.Box(0, 1, shape=(mask_size,), dtype=np.int8),
         })

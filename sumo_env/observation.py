@@ -122,6 +122,45 @@ def occupancy_grid(pos, heading, other_pos, patch: int, cell: float, same_set: b
     return grid
 
 
+JUNCTION_WINDOW_FEATURES = ("junction_clear_wait", "junction_next_foe_slack")  # with junction_windows=True
+
+
+def junction_windows(junction, approach, arrive, leave):
+    """When each robot could cross the junction ahead without meeting a robot from another
+    aisle: every robot holds the junction from its arrival to when its rear has left it
+    (`arrive`, `leave`: (n,) s from now; 0 arrival while on it). Returns (wait, slack), each
+    (n,): how long after our arrival the junction stays held by robots from other aisles
+    that arrive no later than us (0: clear when we get there), and the time between our
+    leaving and the next such robot's arrival after us (inf if none; negative: it arrives
+    while we would still be on the junction). Pairs as in junction_foes."""
+    n = len(junction)
+    wait, slack = np.zeros(n), np.full(n, np.inf)
+    i, j = _foe_pairs(junction, approach)
+    if len(i) == 0:
+        return wait, slack
+    before = arrive[j] <= arrive[i]
+    np.maximum.at(wait, i, np.where(before, np.maximum(leave[j] - arrive[i], 0.0), 0.0))
+    np.minimum.at(slack, i, np.where(before, np.inf, arrive[j] - leave[i]))
+    return wait, slack
+
+
+def _foe_pairs(junction, approach):
+    """Index pairs (i, j) of robots heading for the same junction from different aisles,
+    formed within each junction's group only (the cost grows with the robots that meet)."""
+    n = len(junction)
+    order = np.argsort(junction, kind="stable")
+    sj = junction[order]
+    starts = np.flatnonzero(np.concatenate(([True], sj[1:] != sj[:-1])))
+    sizes = np.diff(np.concatenate((starts, [n])))
+    group = np.repeat(np.arange(len(starts)), sizes)
+    reps = sizes[group]
+    a = np.repeat(np.arange(n), reps)
+    b = starts[group[a]] + np.arange(len(a)) - np.repeat(np.cumsum(reps) - reps, reps)
+    i, j = order[a], order[b]
+    keep = approach[i] != approach[j]
+    return i[keep], j[keep]
+
+
 def junction_foes(junction, approach, direction, eta, distance):
     """For each robot, the most pressing other robot heading for the same junction from
     another aisle (or already on it): the one whose arrival time is closest to its own.
@@ -138,17 +177,7 @@ def junction_foes(junction, approach, direction, eta, distance):
     gap, foe_d, side = np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
     if n < 2:
         return gap, foe_d, side
-    order = np.argsort(junction, kind="stable")
-    sj = junction[order]
-    starts = np.flatnonzero(np.concatenate(([True], sj[1:] != sj[:-1])))
-    sizes = np.diff(np.concatenate((starts, [n])))
-    group = np.repeat(np.arange(len(starts)), sizes)
-    reps = sizes[group]
-    a = np.repeat(np.arange(n), reps)
-    b = starts[group[a]] + np.arange(len(a)) - np.repeat(np.cumsum(reps) - reps, reps)
-    i, j = order[a], order[b]
-    keep = approach[i] != approach[j]
-    i, j = i[keep], j[keep]
+    i, j = _foe_pairs(junction, approach)
     if len(i) == 0:
         return gap, foe_d, side
     g = eta[j] - eta[i]
@@ -170,12 +199,18 @@ class Observer:
     and the distance to the target, of the robots last observed."""
 
     def __init__(self, floor, layout, sensor_range: float, occupancy_patch: int, patch_cell: float,
-                 action_type: str, mask_key: str, route_actions: str = "compass"):
+                 action_type: str, mask_key: str, route_actions: str = "compass", junction_windows: bool = False):
         self.floor, self.layout, self.sensor_range = floor, layout, sensor_range
         self.occupancy_patch, self.patch_cell = occupancy_patch, patch_cell
         self.action_type, self.mask_key = action_type, mask_key
         self.route_actions = route_actions
         self.route_order = None  # ranked route actions: (robots, 4) slot of each rank, as last observed
+        self.junction_windows = junction_windows
+        # junction windows: the longest crossing of each junction, and each robot's odometer
+        # when it entered the junction it is on (to tell how much of the crossing is left)
+        self.junction_span = np.zeros(len(floor.node_ids))
+        np.maximum.at(self.junction_span, floor.to_node, floor.via.max(axis=1))
+        self._was_internal = self._entry_odometer = None
         self.station_xy = np.array([floor.stations[name].xy for name in floor.station_names], dtype=float)
         self._obstacle_cache = None
         self.last_nearest = self.last_target_distance = None
@@ -213,6 +248,23 @@ class Observer:
             xy = np.array(pts).reshape(-1, 2)
             self._obstacle_cache = (obstacles, (xy, cKDTree(xy) if len(xy) else None))
         return self._obstacle_cache[1]
+
+    def _windows(self, st, idx, node, approach, internal, eta):
+        """junction_windows for robots `idx`: each holds its junction from its arrival (at
+        its speed) until its rear has left (the junction's longest crossing plus a robot
+        length, less what it has crossed already, at its speed, at least 0.1 m/s; at most 60 s)."""
+        n_all = len(st["speed"])
+        if self._was_internal is None or len(self._was_internal) != n_all:
+            self._was_internal, self._entry_odometer = np.zeros(n_all, dtype=bool), np.zeros(n_all)
+        odometer = st["odometer"][idx]
+        entered = internal & ~self._was_internal[idx]
+        self._entry_odometer[idx[entered]] = odometer[entered]
+        self._was_internal[idx] = internal
+        crossed = np.where(internal, odometer - self._entry_odometer[idx], 0.0)
+        left = np.maximum(self.junction_span[node] + self.layout.robot.length - crossed, 0.0)
+        arrive = np.where(internal, 0.0, eta)
+        leave = arrive + np.minimum(left / np.maximum(st["speed"][idx], 0.1), 60.0)
+        return junction_windows(node, approach, arrive, leave)
 
     def observe(self, st: dict, fleet, obstacles, time: float, idx, zones=None) -> dict:
         """{agent: {"observation": vector, mask key: mask}} for robots `idx`; with the
@@ -257,12 +309,16 @@ class Observer:
         j_dist = np.where(internal, 0.0, fl.length[edge] - pos)
         approach = np.where(internal, -1 - idx, edge)
         eta = np.minimum(j_dist / np.maximum(st["speed"][idx], 0.1), 600.0)
-        gap, foe_d, side = junction_foes(np.where(internal, fl.from_node[edge], fl.to_node[edge]), approach,
-                                         fl.direction[edge], eta, j_dist)
         sp = self.layout.spacing
-        junction = np.stack([np.clip(j_dist / sp, 0, FAR),
-                             np.where(np.isfinite(gap), np.clip(gap / 10.0, -FAR, FAR), FAR),
-                             np.where(np.isfinite(foe_d), np.clip(foe_d / sp, 0, FAR), FAR), side], axis=1)
+        node = np.where(internal, fl.from_node[edge], fl.to_node[edge])
+        gap, foe_d, side = junction_foes(node, approach, fl.direction[edge], eta, j_dist)
+        junction = [np.clip(j_dist / sp, 0, FAR),
+                    np.where(np.isfinite(gap), np.clip(gap / 10.0, -FAR, FAR), FAR),
+                    np.where(np.isfinite(foe_d), np.clip(foe_d / sp, 0, FAR), FAR), side]
+        if self.junction_windows:
+            wait, slack = self._windows(st, idx, node, approach, internal, eta)
+            junction += [np.clip(wait / 10.0, 0, FAR), np.where(np.isfinite(slack), np.clip(slack / 10.0, -FAR, FAR), FAR)]
+        junction = np.stack(junction, axis=1)
         vec = np.concatenate([
             robot_f.reshape(len(idx), -1), obst_f.reshape(len(idx), -1),
             np.stack([np.where(tdist > 0, tx / np.maximum(tdist, 1e-9), 1.0),

@@ -200,7 +200,7 @@ def paths_job(policy: str, out: str, output: str) -> None:
     rows, records = [], []
     for controller, extra in ((PolicyController(learner, cfg.algo, cfg.safety), {}),
                               (TrackingController(), {"action_type": "discrete", "occupancy_patch": 0,
-                                                      "route_actions": "compass"})):
+                                                      "route_actions": "compass", "junction_windows": False})):
         rec, paths, starts, floor, obstacles = episode_with_paths(controller, cfg, cfg.layout, 4, 0, **extra)
         records.append(rec)
         for robot, path in paths.items():

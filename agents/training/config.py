@@ -44,6 +44,8 @@ class TrainConfig:
     occupancy_patch: int = 0          # cells per side of the local occupancy grid; 0 = off
     route_actions: str = "compass"    # compass: the route action names the exit's way (N, E, S, W); ranked: its
                                       # rank by the way on to the target (0 the shortest; sumo_env/actions.py)
+    junction_windows: bool = False    # two more observation features: when the junction ahead is clear of
+                                      # robots from other aisles, and the slack to the next (observation.py)
     # learner
     gamma: float = 0.99
     n_step: int = 3                   # n-step returns, as in Ape-X
@@ -245,6 +247,6 @@ def make_env(cfg, **overrides):
     options = dict(layout=cfg.layout, num_robots=cfg.robots, safety=cfg.safety, reward=cfg.reward,
                    obstacles=cfg.obstacles, allocator=cfg.allocator,
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
-                   route_actions=cfg.route_actions)
+                   route_actions=cfg.route_actions, junction_windows=cfg.junction_windows)
     options.update(overrides)
     return sumo_env.parallel_env(**options)

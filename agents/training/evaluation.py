@@ -53,7 +53,7 @@ def rule_env(cfg, controller_safety: str, **options):
     """The environment a non-learning controller runs in beside a policy: the policy's
     floor and robots, the controller's own safety, discrete compass actions, no occupancy grid."""
     return make_env(cfg, safety=controller_safety, action_type="discrete", occupancy_patch=0,
-                    route_actions="compass", **options)
+                    route_actions="compass", junction_windows=False, **options)
 
 
 def rule_controller(name: str, cfg, **env_options):
