@@ -97,6 +97,35 @@ def test_exploration_schedules():
     assert [exploration(cfg, i, 3, 99) for i in range(3)] == pytest.approx([0.4, 0.4 ** 4.5, 0.4 ** 8])
 
 
+def test_held_random_actions_last_their_drawn_duration_while_allowed():
+    from agents.learners import make_learner
+    from agents.training.worker import RepeatedExploration
+    learner = make_learner(make_config(), 8)
+    explore = RepeatedExploration(4.0, np.random.default_rng(0))
+    agents, obs = ["a", "b"], np.zeros((2, 8), dtype=np.float32)
+    mask = np.zeros((2, 48), dtype=np.int8)
+    mask[:, 10:20] = 1
+    greedy = learner.act(obs, mask, 0.0, np.random.default_rng(0))
+    first = explore.act(learner, agents, obs, mask, eps=1.0)
+    assert mask[[0, 1], first].all()
+    held = {a: explore.held[a][1] for a in agents}
+    for step in range(1, 6):
+        got = explore.act(learner, agents, obs, mask, eps=0.0)
+        for k, a in enumerate(agents):
+            if step <= held[a]:
+                assert got[k] == first[k]  # still held, though epsilon is now 0
+            else:
+                assert got[k] == greedy[k]
+    # an action the mask no longer allows is dropped at once
+    explore.act(learner, agents, obs, mask, eps=1.0)
+    other = np.zeros_like(mask)
+    other[:, 30] = 1
+    assert (explore.act(learner, agents, obs, other, eps=0.0) == 30).all()
+    # the durations have the asked-for mean (a zeta distribution, tail cut at 1000 steps)
+    durations = np.minimum(explore.rng.zipf(explore.exponent, 100_000), 1000)
+    assert 2.5 < durations.mean() < 4.0 and np.median(durations) == 1
+
+
 def test_resume_continues_without_duplicate_episodes(tmp_path):
     out = tmp_path / "resume"
     assert run_train("--episodes", "3", "--out", str(out), "--set", "checkpoint_every=1",
@@ -119,6 +148,7 @@ def test_resume_continues_without_duplicate_episodes(tmp_path):
     (["--robots", "0"], "robots=0 is out of range"),
     (["--robots", "500"], "has only"),
     (["--robots", "4", "--set", "robots_max=2"], "robots_max=2 is below robots=4"),
+    (["--algo", "td3", "--set", "explore_repeat=4"], "explore_repeat=4.0 holds random discrete actions"),
     (["--set", "robots_max=500"], "num_robots=500 but layout 'tiny' has only"),
     (["--layout", "nowhere"], "nowhere"),
     (["--set", "noequals"], "KEY=VALUE"),

@@ -74,6 +74,8 @@ class TrainConfig:
     explore_start: float = 1.0        # epsilon (DQN family) or action-noise std (DDPG/TD3)
     explore_final: float = 0.02
     explore_episodes: int = 20        # linear schedule length
+    explore_repeat: float = 1.0       # DQN family: a random action is held for about this many steps on average
+                                      # (temporally extended epsilon-greedy); 1 = plain epsilon-greedy
     apex_base: float = 0.4            # Ape-X: eps_i = base^(1 + 7 i / (N - 1))
     # DDPG / TD3
     actor_lr: float = 0.0003
@@ -112,7 +114,7 @@ BOUNDS = {
     "target_period": (1, None), "grad_clip": (0.0, None), "huber_delta": (1e-6, None),
     "replay_capacity": (1, None), "replay_shards": (0, 256), "alpha": (0.0, 1.0), "beta_start": (0.0, 1.0),
     "learning_starts": (0, None), "updates_per_step": (0.0, 64.0), "explore_start": (0.0, 1.0),
-    "explore_final": (0.0, 1.0), "explore_episodes": (1, None), "apex_base": (1e-6, 1.0),
+    "explore_final": (0.0, 1.0), "explore_episodes": (1, None), "explore_repeat": (1.0, 100.0), "apex_base": (1e-6, 1.0),
     "actor_lr": (1e-8, 1.0), "policy_delay": (1, None), "target_noise": (0.0, 2.0), "noise_clip": (0.0, 2.0),
     "workers": (0, 256), "sync_every": (1, None), "collect_steps": (1, None), "eval_every": (0, None),
     "eval_episodes": (1, None), "target_success": (0.0, 1.0), "checkpoint_every": (1, None), "torch_threads": (1, 256),
@@ -164,6 +166,9 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.robots_max and cfg.robots_max < cfg.robots:
         raise ConfigError(f"robots_max={cfg.robots_max} is below robots={cfg.robots}; give the largest fleet "
                           "to train with, or 0 for a fixed fleet")
+    if cfg.explore_repeat > 1 and cfg.algo not in DISCRETE_ALGOS:
+        raise ConfigError(f"explore_repeat={cfg.explore_repeat} holds random discrete actions, but {cfg.algo} "
+                          "explores with action noise; use explore_repeat=1 or algo ddqn/dqn")
     if cfg.encoder == "conv" and cfg.occupancy_patch == 0:
         raise ConfigError("encoder='conv' needs the occupancy grid; set occupancy_patch to an odd size such as 9")
     if cfg.occupancy_patch and cfg.occupancy_patch % 2 == 0:

@@ -23,6 +23,40 @@ from agents.training.evaluation import greedy_episodes
 from agents.training.seeds import train_seed
 from sumo_env import SimulationError
 
+class RepeatedExploration:
+    """Temporally extended epsilon-greedy ("ez-greedy", Dabney, Ostrovski and Barreto, ICLR
+    2021): with probability epsilon a robot draws a random allowed action and keeps it for a
+    duration drawn from a zeta distribution with mean about `mean_repeat` steps (while the
+    mask allows it), else it acts greedily. One-step random actions almost never string
+    together the few steps of braking that yielding at a junction takes; held ones do."""
+
+    def __init__(self, mean_repeat: float, rng: np.random.Generator):
+        # zeta(a) has mean zeta(a - 1) / zeta(a); solve for the exponent with that mean
+        from scipy.optimize import brentq
+        from scipy.special import zeta
+        self.exponent = brentq(lambda a: zeta(a - 1) / zeta(a) - mean_repeat, 2.0 + 1e-9, 50.0)
+        self.rng, self.held = rng, {}   # agent -> [action, steps left]
+
+    def act(self, policy, agents: list, obs: np.ndarray, mask: np.ndarray, eps: float) -> np.ndarray:
+        actions = policy.act(obs, mask, 0.0, self.rng)
+        allowed = mask.astype(bool)
+        start = self.rng.random(len(agents)) < eps
+        for k, agent in enumerate(agents):
+            held = self.held.get(agent)
+            if held is not None and held[1] > 0 and allowed[k, held[0]]:
+                actions[k] = held[0]
+                held[1] -= 1
+            elif start[k] and allowed[k].any():
+                actions[k] = self.rng.choice(np.flatnonzero(allowed[k]))
+                self.held[agent] = [int(actions[k]), min(int(self.rng.zipf(self.exponent)), 1000) - 1]
+            else:
+                self.held.pop(agent, None)
+        return actions
+
+    def clear(self):
+        self.held.clear()
+
+
 def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int) -> dict:
     """One row of the metrics CSV from the environment's per-robot episode records."""
     delivered = records[records["success"]]
@@ -89,6 +123,7 @@ class RolloutWorker:
         self.observations = None
         self.weights_version = -1
         self.nstep = NStepAccumulator(cfg.n_step, cfg.gamma)
+        self.repeated = RepeatedExploration(cfg.explore_repeat, self.rng) if cfg.explore_repeat > 1 else None
 
     # ------------------------------------------------------------------ parameters
     def set_weights(self, state: dict, version: int):
@@ -116,6 +151,8 @@ class RolloutWorker:
         self.seed = train_seed(self.cfg.seed, self.index, self.episodes_started)
         self.episodes_started += 1
         self.nstep.clear()
+        if self.repeated is not None:
+            self.repeated.clear()
         self._use_fleet(self.fleet_size(self.seed))
         self.reward_sum, self.robot_steps, self.sim_steps = 0.0, 0, 0
         self.observations, _ = self.env.reset(seed=self.seed)
@@ -154,7 +191,9 @@ class RolloutWorker:
             taken += 1
             agents = list(self.observations)
             obs = stack(self.observations, agents, "observation")
-            actions = self.policy.act(obs, stack(self.observations, agents, self.mask_key), eps, self.rng)
+            mask = stack(self.observations, agents, self.mask_key)
+            actions = (self.policy.act(obs, mask, eps, self.rng) if self.repeated is None
+                       else self.repeated.act(self.policy, agents, obs, mask, eps))
             try:
                 next_obs, rewards, terms, truncs, _ = self.env.step(dict(zip(agents, actions)))
             except SimulationError as exc:
