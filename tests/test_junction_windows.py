@@ -40,3 +40,11 @@ def test_every_junction_collision_was_seen_coming(make_env):
                 assert any(w.get(r, False) for w in recent for r in (c.collider, c.victim)), (c.collider, c.victim, c.lane)
         obs = {a: obs[a] for a in env.agents}
     assert junction_collisions >= 3  # the case is tested, not avoided
+
+
+def test_a_wrong_junction_windows_value_is_named(make_env):
+    import pytest
+
+    from sumo_env import ConfigError
+    with pytest.raises(ConfigError, match="junction_windows='yes' must be true or false"):
+        make_env(layout="tiny", num_robots=1, junction_windows="yes")
