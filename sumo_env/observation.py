@@ -125,17 +125,18 @@ def occupancy_grid(pos, heading, other_pos, patch: int, cell: float, same_set: b
 JUNCTION_WINDOW_FEATURES = ("junction_clear_wait", "junction_next_foe_slack")  # with junction_windows=True
 
 
-def junction_windows(junction, approach, arrive, leave):
+def junction_windows(junction, approach, arrive, leave, pairs=None):
     """When each robot could cross the junction ahead without meeting a robot from another
     aisle: every robot holds the junction from its arrival to when its rear has left it
     (`arrive`, `leave`: (n,) s from now; 0 arrival while on it). Returns (wait, slack), each
     (n,): how long after our arrival the junction stays held by robots from other aisles
     that arrive no later than us (0: clear when we get there), and the time between our
     leaving and the next such robot's arrival after us (inf if none; negative: it arrives
-    while we would still be on the junction). Pairs as in junction_foes."""
+    while we would still be on the junction). `pairs`: foe_pairs(junction, approach), if
+    the caller has them already."""
     n = len(junction)
     wait, slack = np.zeros(n), np.full(n, np.inf)
-    i, j = _foe_pairs(junction, approach)
+    i, j = pairs if pairs is not None else foe_pairs(junction, approach)
     if len(i) == 0:
         return wait, slack
     before = arrive[j] <= arrive[i]
@@ -144,7 +145,7 @@ def junction_windows(junction, approach, arrive, leave):
     return wait, slack
 
 
-def _foe_pairs(junction, approach):
+def foe_pairs(junction, approach):
     """Index pairs (i, j) of robots heading for the same junction from different aisles,
     formed within each junction's group only (the cost grows with the robots that meet)."""
     n = len(junction)
@@ -161,7 +162,7 @@ def _foe_pairs(junction, approach):
     return i[keep], j[keep]
 
 
-def junction_foes(junction, approach, direction, eta, distance):
+def junction_foes(junction, approach, direction, eta, distance, pairs=None):
     """For each robot, the most pressing other robot heading for the same junction from
     another aisle (or already on it): the one whose arrival time is closest to its own.
 
@@ -177,7 +178,7 @@ def junction_foes(junction, approach, direction, eta, distance):
     gap, foe_d, side = np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
     if n < 2:
         return gap, foe_d, side
-    i, j = _foe_pairs(junction, approach)
+    i, j = pairs if pairs is not None else foe_pairs(junction, approach)
     if len(i) == 0:
         return gap, foe_d, side
     g = eta[j] - eta[i]
@@ -249,7 +250,7 @@ class Observer:
             self._obstacle_cache = (obstacles, (xy, cKDTree(xy) if len(xy) else None))
         return self._obstacle_cache[1]
 
-    def _windows(self, st, idx, node, approach, internal, eta):
+    def _windows(self, st, idx, node, approach, internal, eta, pairs):
         """junction_windows for robots `idx`: each holds its junction from its arrival (at
         its speed) until its rear has left (the junction's longest crossing plus a robot
         length, less what it has crossed already, at its speed, at least 0.1 m/s; at most 60 s)."""
@@ -264,7 +265,7 @@ class Observer:
         left = np.maximum(self.junction_span[node] + self.layout.robot.length - crossed, 0.0)
         arrive = np.where(internal, 0.0, eta)
         leave = arrive + np.minimum(left / np.maximum(st["speed"][idx], 0.1), 60.0)
-        return junction_windows(node, approach, arrive, leave)
+        return junction_windows(node, approach, arrive, leave, pairs)
 
     def observe(self, st: dict, fleet, obstacles, time: float, idx, zones=None) -> dict:
         """{agent: {"observation": vector, mask key: mask}} for robots `idx`; with the
@@ -311,12 +312,13 @@ class Observer:
         eta = np.minimum(j_dist / np.maximum(st["speed"][idx], 0.1), 600.0)
         sp = self.layout.spacing
         node = np.where(internal, fl.from_node[edge], fl.to_node[edge])
-        gap, foe_d, side = junction_foes(node, approach, fl.direction[edge], eta, j_dist)
+        pairs = foe_pairs(node, approach)
+        gap, foe_d, side = junction_foes(node, approach, fl.direction[edge], eta, j_dist, pairs)
         junction = [np.clip(j_dist / sp, 0, FAR),
                     np.where(np.isfinite(gap), np.clip(gap / 10.0, -FAR, FAR), FAR),
                     np.where(np.isfinite(foe_d), np.clip(foe_d / sp, 0, FAR), FAR), side]
         if self.junction_windows:
-            wait, slack = self._windows(st, idx, node, approach, internal, eta)
+            wait, slack = self._windows(st, idx, node, approach, internal, eta, pairs)
             junction += [np.clip(wait / 10.0, 0, FAR), np.where(np.isfinite(slack), np.clip(slack / 10.0, -FAR, FAR), FAR)]
         junction = np.stack(junction, axis=1)
         vec = np.concatenate([
