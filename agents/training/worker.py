@@ -23,6 +23,7 @@ from agents.training.evaluation import greedy_episodes
 from agents.training.seeds import train_seed
 from sumo_env import SimulationError
 
+
 class RepeatedExploration:
     """Temporally extended epsilon-greedy ("ez-greedy", Dabney, Ostrovski and Barreto, ICLR
     2021): with probability epsilon a robot draws a random allowed action and keeps it for a
