@@ -27,7 +27,7 @@ from agents.controllers.policy import PolicyController  # noqa: E402
 from agents.controllers.rules import TrackingController  # noqa: E402
 from agents.training import checkpoint  # noqa: E402
 from agents.training.config import ConfigError  # noqa: E402
-from agents.training.evaluation import episode_with_paths, load_policy  # noqa: E402
+from agents.training.evaluation import RULE_ENV_OPTIONS, episode_with_paths, load_policy  # noqa: E402
 from analysis.episodes import replace_atomic, summary_table, write_csv_atomic  # noqa: E402
 from networks.cli import ArgumentParser  # noqa: E402
 from networks.layout import LayoutError  # noqa: E402
@@ -88,9 +88,7 @@ def main(argv=None) -> int:
         learned = PolicyController(learner, f"{cfg.algo} (trained)", safety=cfg.safety)
         tracking = TrackingController()
         results = [episode_with_paths(learned, cfg, args.layout, args.robots, args.seed),
-                   episode_with_paths(tracking, cfg, args.layout, args.robots, args.seed, action_type="discrete",
-                                      occupancy_patch=0, route_actions="compass",
-                                      junction_windows=False)]
+                   episode_with_paths(tracking, cfg, args.layout, args.robots, args.seed, **RULE_ENV_OPTIONS)]
     except (LayoutError, EnvConfigError, ConfigError, SimulationError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -194,13 +194,12 @@ def paths_job(policy: str, out: str, output: str) -> None:
     the demo, driven by the Double-DQN and by the tracking controller."""
     from agents.controllers.policy import PolicyController
     from agents.controllers.rules import TrackingController
-    from agents.training.evaluation import episode_with_paths
+    from agents.training.evaluation import RULE_ENV_OPTIONS, episode_with_paths
     learner, cfg, _ = _policy(policy, 4)
     out = Path(out)
     rows, records = [], []
     for controller, extra in ((PolicyController(learner, cfg.algo, cfg.safety), {}),
-                              (TrackingController(), {"action_type": "discrete", "occupancy_patch": 0,
-                                                      "route_actions": "compass", "junction_windows": False})):
+                              (TrackingController(), RULE_ENV_OPTIONS)):
         rec, paths, starts, floor, obstacles = episode_with_paths(controller, cfg, cfg.layout, 4, 0, **extra)
         records.append(rec)
         for robot, path in paths.items():

@@ -49,11 +49,16 @@ def evaluate(learner, cfg, seeds, obs_size: int) -> pd.DataFrame:
         env.close()
 
 
+# What a non-learning controller reads and sends, whatever a policy beside it was trained
+# with: discrete compass actions and the plain observation (no occupancy grid, no windows).
+RULE_ENV_OPTIONS = {"action_type": "discrete", "occupancy_patch": 0, "route_actions": "compass",
+                    "junction_windows": False}
+
+
 def rule_env(cfg, controller_safety: str, **options):
     """The environment a non-learning controller runs in beside a policy: the policy's
-    floor and robots, the controller's own safety, discrete compass actions, no occupancy grid."""
-    return make_env(cfg, safety=controller_safety, action_type="discrete", occupancy_patch=0,
-                    route_actions="compass", junction_windows=False, **options)
+    floor and robots, the controller's own safety and RULE_ENV_OPTIONS."""
+    return make_env(cfg, safety=controller_safety, **RULE_ENV_OPTIONS, **options)
 
 
 def rule_controller(name: str, cfg, **env_options):
