@@ -68,7 +68,8 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
     (inf where none), bearing in the robot frame in rad, closing speed in m/s (positive
     when approaching), the neighbour's heading relative to the robot's in rad (0 for
     obstacles, which have none). `same_set` means others are the robots themselves, so a
-    robot is not its own neighbour. `trees`: see neighbour_pairs.
+    robot is not its own neighbour. Of equally near neighbours the one with the lowest
+    index counts (not the one the k-d tree happens to list first). `trees`: see neighbour_pairs.
     """
     n = len(pos)
     dist = np.full((n, 4), np.inf)
@@ -87,8 +88,8 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
     dv = other_vel[j] - vel[i]
     with np.errstate(invalid="ignore", divide="ignore"):
         cl = np.where(d > 0, -(rel[:, 0] * dv[:, 0] + rel[:, 1] * dv[:, 1]) / d, 0.0)
-    # nearest first within each (robot, quadrant) cell
-    order = np.lexsort((d, q, i))
+    # nearest first within each (robot, quadrant) cell; of equally near ones the lowest index
+    order = np.lexsort((j, d, q, i))
     cell = i[order] * 4 + q[order]
     first = order[np.concatenate(([True], cell[1:] != cell[:-1]))]
     ri, rq = i[first], q[first]
