@@ -5,8 +5,10 @@ and action mask from the state arrays.
 Each robot's frame has its origin at the robot and its x axis along its heading, y to its
 left. Quadrant q1 is front-left (x >= 0, y >= 0), q2 rear-left, q3 rear-right, q4
 front-right. For every quadrant we keep the nearest robot and the nearest obstacle within
-sensor range. Neighbours are found with a k-d tree (scipy's cKDTree), so the cost grows
-with the number of nearby pairs, not with the square of the fleet.
+sensor range. The nearest neighbours and the junction foes are searched by the compiled
+loops of kernels.py, in a sweep along x and within each junction's group, so the cost grows
+with the robots near each other, not with the square of the fleet; the occupancy patch
+finds its pairs with a k-d tree (scipy's cKDTree).
 """
 from __future__ import annotations
 
@@ -14,6 +16,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from sumo_env import actions as act
+from sumo_env import kernels
 
 OBS_FEATURES = (
     [f"robot_{q}_{f}" for q in ("q1", "q2", "q3", "q4") for f in ("distance", "bearing", "closing_speed", "heading")]
@@ -61,7 +64,7 @@ def neighbour_pairs(pos, other_pos, radius: float, same_set: bool, trees=None):
 
 
 def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading, sensor_range,
-                         same_set: bool, trees=None):
+                         same_set: bool):
     """Nearest neighbour of each robot in each quadrant.
 
     Returns (dist, bearing, closing, rel_heading), each of shape (n, 4): distance in m
@@ -69,36 +72,17 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
     when approaching), the neighbour's heading relative to the robot's in rad (0 for
     obstacles, which have none). `same_set` means others are the robots themselves, so a
     robot is not its own neighbour. Of equally near neighbours the one with the lowest
-    index counts (not the one the k-d tree happens to list first). `trees`: see neighbour_pairs.
+    index counts. The search is kernels.quadrant_nearest; the angles are taken here.
     """
-    n = len(pos)
-    dist = np.full((n, 4), np.inf)
-    bearing = np.zeros((n, 4))
-    closing = np.zeros((n, 4))
-    rel_heading = np.zeros((n, 4))
-    if n == 0 or len(other_pos) == 0:
-        return dist, bearing, closing, rel_heading
-    i, j = neighbour_pairs(pos, other_pos, sensor_range, same_set, trees)
-    if len(i) == 0:
-        return dist, bearing, closing, rel_heading
-    rel = other_pos[j] - pos[i]
-    d = np.hypot(rel[:, 0], rel[:, 1])
-    x, y = to_frame(rel, heading[i])
-    q = quadrant_of(x, y)
-    dv = other_vel[j] - vel[i]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cl = np.where(d > 0, -(rel[:, 0] * dv[:, 0] + rel[:, 1] * dv[:, 1]) / d, 0.0)
-    # nearest first within each (robot, quadrant) cell; of equally near ones the lowest index
-    order = np.lexsort((j, d, q, i))
-    cell = i[order] * 4 + q[order]
-    first = order[np.concatenate(([True], cell[1:] != cell[:-1]))]
-    ri, rq = i[first], q[first]
-    dist[ri, rq] = d[first]
-    bearing[ri, rq] = np.arctan2(y[first], x[first])
-    closing[ri, rq] = cl[first]
-    if other_heading is not None:
-        hx, hy = to_frame(other_heading[j[first]], heading[ri])
-        rel_heading[ri, rq] = np.arctan2(hy, hx)
+    none = np.zeros((0, 2))
+    dist, x, y, closing, hx, hy, found = kernels.quadrant_nearest(
+        np.ascontiguousarray(pos, dtype=float), np.ascontiguousarray(heading, dtype=float),
+        np.ascontiguousarray(vel, dtype=float), np.ascontiguousarray(other_pos, dtype=float).reshape(-1, 2),
+        np.ascontiguousarray(other_vel, dtype=float).reshape(-1, 2),
+        none if other_heading is None else np.ascontiguousarray(other_heading, dtype=float),
+        float(sensor_range), bool(same_set))
+    bearing = np.where(found, np.arctan2(y, x), 0.0)
+    rel_heading = np.zeros_like(dist) if other_heading is None else np.where(found, np.arctan2(hy, hx), 0.0)
     return dist, bearing, closing, rel_heading
 
 
@@ -126,46 +110,23 @@ def occupancy_grid(pos, heading, other_pos, patch: int, cell: float, same_set: b
 JUNCTION_WINDOW_FEATURES = ("junction_clear_wait", "junction_next_foe_slack")  # with junction_windows=True
 
 
-def junction_windows(junction, approach, arrive, leave, pairs=None):
+def junction_windows(junction, approach, arrive, leave):
     """When each robot could cross the junction ahead without meeting a robot from another
     aisle: every robot holds the junction from its arrival to when its rear has left it
     (`arrive`, `leave`: (n,) s from now; 0 arrival while on it). Returns (wait, slack), each
     (n,): how long after our arrival the junction stays held by robots from other aisles
     that arrive no later than us (0: clear when we get there), and the time between our
     leaving and the next such robot's arrival after us (inf if none; negative: it arrives
-    while we would still be on the junction). `pairs`: foe_pairs(junction, approach), if
-    the caller has them already."""
-    n = len(junction)
-    wait, slack = np.zeros(n), np.full(n, np.inf)
-    i, j = pairs if pairs is not None else foe_pairs(junction, approach)
-    if len(i) == 0:
-        return wait, slack
-    before = arrive[j] <= arrive[i]
-    np.maximum.at(wait, i, np.where(before, np.maximum(leave[j] - arrive[i], 0.0), 0.0))
-    np.minimum.at(slack, i, np.where(before, np.inf, arrive[j] - leave[i]))
-    return wait, slack
+    while we would still be on the junction). Pairs are formed within each junction's
+    group only (kernels.junction_windows), so the cost grows with the robots that meet."""
+    return kernels.junction_windows(np.asarray(junction, dtype=np.int64), np.asarray(approach, dtype=np.int64),
+                                    np.asarray(arrive, dtype=float), np.asarray(leave, dtype=float))
 
 
-def foe_pairs(junction, approach):
-    """Index pairs (i, j) of robots heading for the same junction from different aisles,
-    formed within each junction's group only (the cost grows with the robots that meet)."""
-    n = len(junction)
-    order = np.argsort(junction, kind="stable")
-    sj = junction[order]
-    starts = np.flatnonzero(np.concatenate(([True], sj[1:] != sj[:-1])))
-    sizes = np.diff(np.concatenate((starts, [n])))
-    group = np.repeat(np.arange(len(starts)), sizes)
-    reps = sizes[group]
-    a = np.repeat(np.arange(n), reps)
-    b = starts[group[a]] + np.arange(len(a)) - np.repeat(np.cumsum(reps) - reps, reps)
-    i, j = order[a], order[b]
-    keep = approach[i] != approach[j]
-    return i[keep], j[keep]
-
-
-def junction_foes(junction, approach, direction, eta, distance, pairs=None):
+def junction_foes(junction, approach, direction, eta, distance):
     """For each robot, the most pressing other robot heading for the same junction from
-    another aisle (or already on it): the one whose arrival time is closest to its own.
+    another aisle (or already on it): the one whose arrival time is closest to its own
+    (of equally close ones the lowest index).
 
     junction, approach, direction: (n,) int arrays: the next junction, the edge a robot
     arrives by (unique per robot when it is on the junction already) and its compass
@@ -173,25 +134,12 @@ def junction_foes(junction, approach, direction, eta, distance, pairs=None):
     Returns (eta_gap, foe_distance, side), each (n,): the foe's arrival minus our own in s
     (inf if no foe), its distance to the junction in m (inf if none), and +1 if it comes from
     our right, -1 from our left, 0 from ahead or none. Pairs are formed within each
-    junction's group only, so the cost grows with the robots that meet, not with n^2.
+    junction's group only (kernels.junction_foes), so the cost grows with the robots that
+    meet, not with n^2.
     """
-    n = len(junction)
-    gap, foe_d, side = np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
-    if n < 2:
-        return gap, foe_d, side
-    i, j = pairs if pairs is not None else foe_pairs(junction, approach)
-    if len(i) == 0:
-        return gap, foe_d, side
-    g = eta[j] - eta[i]
-    first = np.lexsort((np.abs(g), i))
-    by_robot = i[first]
-    first = first[np.concatenate(([True], by_robot[1:] != by_robot[:-1]))]  # each robot's closest arrival
-    ri = i[first]
-    gap[ri] = g[first]
-    foe_d[ri] = distance[j[first]]
-    rel = (direction[j[first]] - direction[ri]) % 4
-    side[ri] = np.where(rel == 3, 1.0, np.where(rel == 1, -1.0, 0.0))
-    return gap, foe_d, side
+    return kernels.junction_foes(np.asarray(junction, dtype=np.int64), np.asarray(approach, dtype=np.int64),
+                                 np.asarray(direction, dtype=np.int64), np.asarray(eta, dtype=float),
+                                 np.asarray(distance, dtype=float))
 
 
 class Observer:
@@ -227,15 +175,13 @@ class Observer:
 
     def _neighbours(self, st, obstacles, idx):
         """Quadrant features of robots `idx` (every robot still on the floor) against each
-        other and against the obstacles, and the k-d trees of both (one of the robots a step)."""
+        other and against the obstacles."""
         head, front, centre, vel = self._geometry(st, idx)
-        trees = (cKDTree(centre), self._obstacles(obstacles)[1])
-        rob = nearest_per_quadrant(centre, head, vel, centre, vel, head, self.sensor_range, same_set=True,
-                                   trees=trees)
+        rob = nearest_per_quadrant(centre, head, vel, centre, vel, head, self.sensor_range, same_set=True)
         obs_xy = self.obstacle_xy(obstacles)
         obs = nearest_per_quadrant(centre, head, vel, obs_xy, np.zeros_like(obs_xy), None,
-                                   self.sensor_range, same_set=False, trees=trees)
-        return head, front, centre, vel, rob, obs, trees
+                                   self.sensor_range, same_set=False)
+        return head, front, centre, vel, rob, obs
 
     def obstacle_xy(self, obstacles):
         """Centres of the parked obstacles, computed once per obstacle placement."""
@@ -251,7 +197,7 @@ class Observer:
             self._obstacle_cache = (obstacles, (xy, cKDTree(xy) if len(xy) else None))
         return self._obstacle_cache[1]
 
-    def _windows(self, st, idx, node, approach, internal, eta, pairs):
+    def _windows(self, st, idx, node, approach, internal, eta):
         """junction_windows for robots `idx`: each holds its junction from its arrival (at
         its speed) until its rear has left (the junction's longest crossing plus a robot
         length, less what it has crossed already, at its speed, at least 0.1 m/s; at most 60 s)."""
@@ -266,7 +212,7 @@ class Observer:
         left = np.maximum(self.junction_span[node] + self.layout.robot.length - crossed, 0.0)
         arrive = np.where(internal, 0.0, eta)
         leave = arrive + np.minimum(left / np.maximum(st["speed"][idx], 0.1), 60.0)
-        return junction_windows(node, approach, arrive, leave, pairs)
+        return junction_windows(node, approach, arrive, leave)
 
     def observe(self, st: dict, fleet, obstacles, time: float, idx, zones=None) -> dict:
         """{agent: {"observation": vector, mask key: mask}} for robots `idx`; with the
@@ -274,7 +220,7 @@ class Observer:
         fl, rb = self.floor, self.layout.robot
         if len(idx) == 0:
             return {}
-        head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _), trees = self._neighbours(st, obstacles, idx)
+        head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(st, obstacles, idx)
         self.last_nearest = (rd.min(axis=1), od.min(axis=1))
         rng_ = self.sensor_range
         norm_d = lambda d: np.where(np.isfinite(d), d / rng_, FAR)
@@ -313,13 +259,12 @@ class Observer:
         eta = np.minimum(j_dist / np.maximum(st["speed"][idx], 0.1), 600.0)
         sp = self.layout.spacing
         node = np.where(internal, fl.from_node[edge], fl.to_node[edge])
-        pairs = foe_pairs(node, approach)
-        gap, foe_d, side = junction_foes(node, approach, fl.direction[edge], eta, j_dist, pairs)
+        gap, foe_d, side = junction_foes(node, approach, fl.direction[edge], eta, j_dist)
         junction = [np.clip(j_dist / sp, 0, FAR),
                     np.where(np.isfinite(gap), np.clip(gap / 10.0, -FAR, FAR), FAR),
                     np.where(np.isfinite(foe_d), np.clip(foe_d / sp, 0, FAR), FAR), side]
         if self.junction_windows:
-            wait, slack = self._windows(st, idx, node, approach, internal, eta, pairs)
+            wait, slack = self._windows(st, idx, node, approach, internal, eta)
             junction += [np.clip(wait / 10.0, 0, FAR), np.where(np.isfinite(slack), np.clip(slack / 10.0, -FAR, FAR), FAR)]
         junction = np.stack(junction, axis=1)
         vec = np.concatenate([
@@ -332,8 +277,10 @@ class Observer:
         if self.occupancy_patch:
             # the local occupancy grid (robots, obstacles), flattened after the features
             p, c = self.occupancy_patch, self.patch_cell
+            xy, obstacle_tree = self._obstacles(obstacles)
+            trees = (cKDTree(centre), obstacle_tree)
             grids = [occupancy_grid(centre, head, centre, p, c, same_set=True, trees=trees),
-                     occupancy_grid(centre, head, self.obstacle_xy(obstacles), p, c, same_set=False, trees=trees)]
+                     occupancy_grid(centre, head, xy, p, c, same_set=False, trees=trees)]
             vec = np.concatenate([vec, np.stack(grids, axis=1).reshape(len(idx), -1)], axis=1)
 
         lane = st["lane"][idx]

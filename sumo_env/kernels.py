@@ -1,0 +1,140 @@
+"""The observation's loops over pairs of robots, compiled with numba.
+
+Every step each robot looks for its nearest neighbour in each quadrant and for the robots
+heading for its junction from other aisles. In numpy each of these is a dozen array
+passes (pairs, sorts, scatters), whose fixed cost of microseconds a call is most of a
+step at small fleets; compiled, one loop over the pairs does it.
+
+They compute what observation.py's numpy formulas computed, bit for bit: the same basic
+arithmetic in the same order (numba does not reassociate or fuse without fastmath), and
+the same choice among equals (the lowest index). Functions whose vectorised numpy
+versions round differently from the C library's (sin, cos, arctan2 run as SIMD code on
+this CPU) stay in numpy, in the callers. Each kernel is compiled on its first call and
+cached beside this file (numba's cache=True), so later processes load it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def quadrant_nearest(pos, heading, vel, other_pos, other_vel, other_heading, radius, same_set):
+    """For each robot (pos, heading, vel: (n, 2)) and each quadrant of its frame, the
+    nearest of `other_pos` (m, 2) within `radius` (as a k-d tree counts it: squared
+    distance at most radius^2); of equally near ones the lowest index. `same_set`: the
+    others are the robots themselves (a robot is not its own neighbour). `other_heading`
+    is (m, 2), or (0, 2) for others without one.
+
+    Returns (dist, x, y, closing, hx, hy, found), each (n, 4): the distance (inf where
+    none), the neighbour's place in the robot's frame (x ahead, y to the left), the
+    closing speed (positive when approaching), the neighbour's heading in the robot's
+    frame, and whether there is one. Others are swept in order of x, so only those
+    within radius in x are looked at."""
+    n, m = pos.shape[0], other_pos.shape[0]
+    dist = np.full((n, 4), np.inf)
+    fx, fy = np.zeros((n, 4)), np.zeros((n, 4))
+    closing, hx, hy = np.zeros((n, 4)), np.zeros((n, 4)), np.zeros((n, 4))
+    best = np.full((n, 4), -1, dtype=np.int64)
+    if n == 0 or m == 0:
+        return dist, fx, fy, closing, hx, hy, best >= 0
+    order = np.argsort(other_pos[:, 0])
+    xs = other_pos[order, 0]
+    r2 = radius * radius
+    with_heading = other_heading.shape[0] == m
+    for i in range(n):
+        px, py = pos[i, 0], pos[i, 1]
+        h0, h1 = heading[i, 0], heading[i, 1]
+        for k in range(np.searchsorted(xs, px - radius), m):
+            if xs[k] > px + radius:
+                break
+            j = order[k]
+            if same_set and j == i:
+                continue
+            rx, ry = other_pos[j, 0] - px, other_pos[j, 1] - py
+            if rx * rx + ry * ry > r2:
+                continue
+            d = math.hypot(rx, ry)
+            x = rx * h0 + ry * h1
+            y = -rx * h1 + ry * h0
+            q = (0 if x >= 0 else 1) if y >= 0 else (2 if x < 0 else 3)
+            if not (d < dist[i, q] or (d == dist[i, q] and j < best[i, q])):
+                continue
+            dist[i, q], best[i, q], fx[i, q], fy[i, q] = d, j, x, y
+            if d > 0:
+                dvx, dvy = other_vel[j, 0] - vel[i, 0], other_vel[j, 1] - vel[i, 1]
+                closing[i, q] = -(rx * dvx + ry * dvy) / d
+            else:
+                closing[i, q] = 0.0
+            if with_heading:
+                o0, o1 = other_heading[j, 0], other_heading[j, 1]
+                hx[i, q] = o0 * h0 + o1 * h1
+                hy[i, q] = -o0 * h1 + o1 * h0
+    return dist, fx, fy, closing, hx, hy, best >= 0
+
+
+@njit(cache=True)
+def _groups(junction):
+    """Robots ordered by junction, lowest index first within each, and where each
+    junction's group starts in that order (with len(junction) after the last)."""
+    n = junction.shape[0]
+    order = np.argsort(junction * n + np.arange(n))
+    starts = [0]
+    for k in range(1, n):
+        if junction[order[k]] != junction[order[k - 1]]:
+            starts.append(k)
+    starts.append(n)
+    return order, starts
+
+
+@njit(cache=True)
+def junction_foes(junction, approach, direction, eta, distance):
+    """For each robot, the robot heading for the same junction from another aisle whose
+    arrival is closest to its own (of equally close ones the lowest index): the gap
+    eta[foe] - eta[me] (inf if none), the foe's distance (inf if none) and its side
+    (+1 from our right, -1 from our left, 0 ahead or none). See observation.junction_foes."""
+    n = junction.shape[0]
+    gap, foe_d, side = np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
+    order, starts = _groups(junction)
+    for g in range(len(starts) - 1):
+        for a in range(starts[g], starts[g + 1]):
+            i = order[a]
+            best, foe = np.inf, -1
+            for b in range(starts[g], starts[g + 1]):
+                j = order[b]
+                if approach[j] == approach[i]:
+                    continue
+                d = abs(eta[j] - eta[i])
+                if d < best or foe < 0:
+                    best, foe = d, j
+            if foe >= 0:
+                gap[i] = eta[foe] - eta[i]
+                foe_d[i] = distance[foe]
+                rel = (direction[foe] - direction[i]) % 4
+                side[i] = 1.0 if rel == 3 else (-1.0 if rel == 1 else 0.0)
+    return gap, foe_d, side
+
+
+@njit(cache=True)
+def junction_windows(junction, approach, arrive, leave):
+    """For each robot, over the robots heading for the same junction from other aisles:
+    how long after its arrival the junction stays held by those arriving no later (0 if
+    none), and the time from its leaving to the next later arrival (inf if none). See
+    observation.junction_windows."""
+    n = junction.shape[0]
+    wait, slack = np.zeros(n), np.full(n, np.inf)
+    order, starts = _groups(junction)
+    for g in range(len(starts) - 1):
+        for a in range(starts[g], starts[g + 1]):
+            i = order[a]
+            for b in range(starts[g], starts[g + 1]):
+                j = order[b]
+                if approach[j] == approach[i]:
+                    continue
+                if arrive[j] <= arrive[i]:
+                    wait[i] = max(wait[i], max(leave[j] - arrive[i], 0.0))
+                else:
+                    slack[i] = min(slack[i], arrive[j] - leave[i])
+    return wait, slack

@@ -1,0 +1,110 @@
+"""The compiled loops of sumo_env/kernels.py against plain reference formulas, pair by pair:
+the same neighbour, bit for bit, on random fleets and on lattices (where equal distances and
+neighbours exactly at sensor range are common)."""
+import numpy as np
+import pytest
+
+from sumo_env import kernels
+
+
+def reference_nearest(pos, heading, vel, other, other_vel, other_heading, radius, same_set):
+    """Every pair looked at: within radius by squared distance (as a k-d tree counts it),
+    nearest per quadrant, the lowest index among equals."""
+    n = len(pos)
+    dist, fx, fy = np.full((n, 4), np.inf), np.zeros((n, 4)), np.zeros((n, 4))
+    closing, hx, hy = np.zeros((n, 4)), np.zeros((n, 4)), np.zeros((n, 4))
+    best = -np.ones((n, 4), dtype=int)
+    for i in range(n):
+        for j in range(len(other)):
+            if same_set and i == j:
+                continue
+            rx, ry = other[j, 0] - pos[i, 0], other[j, 1] - pos[i, 1]
+            if rx * rx + ry * ry > radius * radius:
+                continue
+            d = np.hypot(rx, ry)
+            h0, h1 = heading[i]
+            x, y = rx * h0 + ry * h1, -rx * h1 + ry * h0
+            q = (0 if x >= 0 else 1) if y >= 0 else (2 if x < 0 else 3)
+            if best[i, q] >= 0 and not d < dist[i, q]:
+                continue  # j rises, so an equal distance keeps the lower index
+            dist[i, q], best[i, q], fx[i, q], fy[i, q] = d, j, x, y
+            dv = other_vel[j] - vel[i]
+            closing[i, q] = -(rx * dv[0] + ry * dv[1]) / d if d > 0 else 0.0
+            if other_heading is not None:
+                o0, o1 = other_heading[j]
+                hx[i, q], hy[i, q] = o0 * h0 + o1 * h1, -o0 * h1 + o1 * h0
+    return dist, fx, fy, closing, hx, hy, best >= 0
+
+
+def fleet(rng, n, lattice):
+    if lattice:  # robots on a 2-m lattice, heading along the axes: many equal distances
+        pos = rng.integers(0, 12, size=(n, 2)).astype(float) * 2.0
+        angle = rng.integers(0, 4, size=n) * np.pi / 2
+    else:
+        pos = rng.uniform(0, 40, size=(n, 2))
+        angle = rng.uniform(0, 2 * np.pi, size=n)
+    heading = np.stack([np.sin(angle), np.cos(angle)], axis=1)
+    return pos, heading, heading * rng.uniform(0, 1, size=(n, 1))
+
+
+@pytest.mark.parametrize("lattice", [False, True])
+@pytest.mark.parametrize("seed", range(4))
+def test_quadrant_nearest_is_the_reference(seed, lattice):
+    rng = np.random.default_rng(seed)
+    pos, heading, vel = fleet(rng, 60, lattice)
+    other = rng.integers(0, 12, size=(15, 2)).astype(float) * 2.0
+    for args in ((pos, heading, vel, pos, vel, heading, 10.0, True),
+                 (pos, heading, vel, other, np.zeros_like(other), None, 10.0, False)):
+        got = kernels.quadrant_nearest(*args[:5], np.zeros((0, 2)) if args[5] is None else args[5], *args[6:])
+        want = reference_nearest(*args)
+        for g, w in zip(got, want):
+            np.testing.assert_array_equal(g, w)
+    if lattice:  # the lattice puts neighbours exactly at sensor range: they count
+        dist = kernels.quadrant_nearest(pos, heading, vel, pos, vel, heading, 4.0, True)[0]
+        assert (dist == 4.0).any()
+
+
+def reference_foes(junction, approach, direction, eta, distance):
+    n = len(junction)
+    gap, foe_d, side = np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
+    for i in range(n):
+        foes = [j for j in range(n) if junction[j] == junction[i] and approach[j] != approach[i]]
+        if foes:
+            j = min(foes, key=lambda j: (abs(eta[j] - eta[i]), j))
+            gap[i], foe_d[i] = eta[j] - eta[i], distance[j]
+            rel = (direction[j] - direction[i]) % 4
+            side[i] = 1.0 if rel == 3 else -1.0 if rel == 1 else 0.0
+    return gap, foe_d, side
+
+
+def reference_windows(junction, approach, arrive, leave):
+    n = len(junction)
+    wait, slack = np.zeros(n), np.full(n, np.inf)
+    for i in range(n):
+        for j in range(n):
+            if junction[j] == junction[i] and approach[j] != approach[i]:
+                if arrive[j] <= arrive[i]:
+                    wait[i] = max(wait[i], leave[j] - arrive[i])
+                else:
+                    slack[i] = min(slack[i], arrive[j] - leave[i])
+    return wait, slack
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_junction_kernels_are_the_reference(seed):
+    rng = np.random.default_rng(seed)
+    n = 50
+    junction = rng.integers(0, 6, size=n)
+    approach = rng.integers(0, 14, size=n)
+    on_it = np.flatnonzero(rng.random(n) < 0.2)
+    approach[on_it] = -1 - on_it   # robots on the junction: an approach of their own
+    direction = rng.integers(0, 4, size=n)
+    eta = rng.integers(0, 8, size=n).astype(float)   # whole seconds: many equal gaps
+    distance = rng.uniform(0, 20, size=n)
+    for g, w in zip(kernels.junction_foes(junction, approach, direction, eta, distance),
+                    reference_foes(junction, approach, direction, eta, distance)):
+        np.testing.assert_array_equal(g, w)
+    leave = eta + rng.uniform(0, 5, size=n)
+    for g, w in zip(kernels.junction_windows(junction, approach, eta, leave),
+                    reference_windows(junction, approach, eta, leave)):
+        np.testing.assert_array_equal(g, w)
