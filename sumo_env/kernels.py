@@ -138,3 +138,67 @@ def junction_windows(junction, approach, arrive, leave):
                 else:
                     slack[i] = min(slack[i], arrive[j] - leave[i])
     return wait, slack
+
+
+@njit(cache=True, inline="always")
+def _clip(x, lo, hi):
+    return lo if x < lo else (hi if x > hi else x)
+
+
+@njit(cache=True, error_model="numpy")
+def observation_features(out, rd, rbear, rcl, rhd, od, obear, ocl, txy, front, head, through, direct,
+                         speed, accel, lane, lanes, loaded, docking, dwelling, edge_left, deadline, task_start,
+                         j_dist, gap, foe_d, side, time, sensor_range, max_speed, max_accel, scale, spacing, far):
+    """Write observation.OBS_FEATURES of n robots into out[:, :len(OBS_FEATURES)] (float32)
+    from the quantities Observer.observe gathers, scaled as observation.py documents them;
+    returns each robot's distance to its target (m). One pass instead of a few hundred
+    array calls."""
+    n = out.shape[0]
+    tdist = np.empty(n)
+    for k in range(n):
+        c = 0
+        for q in range(4):   # the nearest robot per quadrant: distance, bearing, closing, heading
+            out[k, c] = rd[k, q] / sensor_range if np.isfinite(rd[k, q]) else far
+            out[k, c + 1] = rbear[k, q] / np.pi
+            out[k, c + 2] = _clip(rcl[k, q] / max_speed, -far, far)
+            out[k, c + 3] = rhd[k, q] / np.pi
+            c += 4
+        for q in range(4):   # the nearest obstacle per quadrant: distance, bearing, closing
+            out[k, c] = od[k, q] / sensor_range if np.isfinite(od[k, q]) else far
+            out[k, c + 1] = obear[k, q] / np.pi
+            out[k, c + 2] = _clip(ocl[k, q] / max_speed, -far, far)
+            c += 3
+        # the target in the robot's frame
+        vx, vy = txy[k, 0] - front[k, 0], txy[k, 1] - front[k, 1]
+        h0, h1 = head[k, 0], head[k, 1]
+        tx, ty = vx * h0 + vy * h1, -vx * h1 + vy * h0
+        d = math.hypot(tx, ty)
+        tdist[k] = d
+        out[k, c] = tx / max(d, 1e-9) if d > 0 else 1.0
+        out[k, c + 1] = ty / max(d, 1e-9) if d > 0 else 0.0
+        out[k, c + 2] = _clip(d / scale, 0.0, far)
+        c += 3
+        for e in range(4):   # detour through each exit, in aisle lengths
+            t = through[k, e]
+            out[k, c + e] = _clip((t - direct[k]) / spacing, 0.0, far) if np.isfinite(t) else far
+        c += 4
+        out[k, c] = _clip(direct[k] / scale, 0.0, far) if np.isfinite(direct[k]) else far
+        c += 1
+        # the robot itself
+        out[k, c] = h0
+        out[k, c + 1] = h1
+        out[k, c + 2] = speed[k] / max_speed
+        out[k, c + 3] = _clip(accel[k] / max_accel, -2 * far, 2 * far)
+        out[k, c + 4] = lane[k] / max(lanes[k] - 1, 1) if lanes[k] > 1 else 0.0
+        out[k, c + 5] = 1.0 if loaded[k] else 0.0
+        out[k, c + 6] = 1.0 if docking[k] else 0.0
+        out[k, c + 7] = 1.0 if dwelling[k] else 0.0
+        out[k, c + 8] = _clip(edge_left[k] / spacing, 0.0, far)
+        out[k, c + 9] = _clip((deadline[k] - time) / (deadline[k] - task_start[k]), -1.0, 1.0)
+        c += 10
+        # the junction ahead and its most pressing foe
+        out[k, c] = _clip(j_dist[k] / spacing, 0.0, far)
+        out[k, c + 1] = _clip(gap[k] / 10.0, -far, far) if np.isfinite(gap[k]) else far
+        out[k, c + 2] = _clip(foe_d[k] / spacing, 0.0, far) if np.isfinite(foe_d[k]) else far
+        out[k, c + 3] = side[k]
+    return tdist

@@ -222,69 +222,52 @@ class Observer:
             return {}
         head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(st, obstacles, idx)
         self.last_nearest = (rd.min(axis=1), od.min(axis=1))
-        rng_ = self.sensor_range
-        norm_d = lambda d: np.where(np.isfinite(d), d / rng_, FAR)
-        robot_f = np.stack([norm_d(rd), rbear / np.pi, np.clip(rcl / rb.max_speed, -FAR, FAR), rhd / np.pi], axis=2)
-        obst_f = np.stack([norm_d(od), obear / np.pi, np.clip(ocl / rb.max_speed, -FAR, FAR)], axis=2)
-
         view = fleet.phases(idx)
         targets = view["target"]
-        txy = self.station_xy[targets]
-        tx, ty = to_frame(txy - front, head)
-        tdist = np.hypot(tx, ty)
-        self.last_target_distance = tdist
         edge, pos = st["edge"][idx], st["pos"][idx]
         through, direct = fleet.routes.toward(targets, edge, pos)
-        scale = fl.scale
-        norm_route = lambda d: np.where(np.isfinite(d), np.clip(d / scale, 0, FAR), FAR)
-        # how much longer the way through each aisle is than the shortest, in aisle lengths:
-        # 0 for the best turn(s), 2 for turning back one aisle; FAR if no way through
-        with np.errstate(invalid="ignore"):
-            detour = np.where(np.isfinite(through), np.clip((through - direct[:, None]) / self.layout.spacing, 0, FAR), FAR)
-        loaded, dwelling, docking = (view[k].astype(float) for k in ("loaded", "dwelling", "docking"))
-        lanes = fl.lanes[edge]
-        deadline = fleet.deadlines[idx]
-        own = np.stack([
-            head[:, 0], head[:, 1], st["speed"][idx] / rb.max_speed,
-            np.clip(st["accel"][idx] / rb.accel, -FAR * 2, FAR * 2),
-            np.where(lanes > 1, st["lane"][idx] / np.maximum(lanes - 1, 1), 0.0),
-            loaded, docking, dwelling,
-            np.clip((fl.length[edge] - pos) / self.layout.spacing, 0, FAR),
-            np.clip((deadline - time) / (deadline - fleet.task_start[idx]), -1, 1),
-        ], axis=1)
         # who else is heading for the junction ahead, from another aisle (or is on it)
         internal = st["internal"][idx]
-        j_dist = np.where(internal, 0.0, fl.length[edge] - pos)
+        edge_left = fl.length[edge] - pos
+        j_dist = np.where(internal, 0.0, edge_left)
         approach = np.where(internal, -1 - idx, edge)
         eta = np.minimum(j_dist / np.maximum(st["speed"][idx], 0.1), 600.0)
-        sp = self.layout.spacing
         node = np.where(internal, fl.from_node[edge], fl.to_node[edge])
         gap, foe_d, side = junction_foes(node, approach, fl.direction[edge], eta, j_dist)
-        junction = [np.clip(j_dist / sp, 0, FAR),
-                    np.where(np.isfinite(gap), np.clip(gap / 10.0, -FAR, FAR), FAR),
-                    np.where(np.isfinite(foe_d), np.clip(foe_d / sp, 0, FAR), FAR), side]
+        p = self.occupancy_patch
+        extra = (len(JUNCTION_WINDOW_FEATURES) if self.junction_windows else 0) + (2 if zones is not None else 0)
+        vec = np.empty((len(idx), OBS_SIZE + extra + 2 * p * p), dtype=np.float32)
+        # OBS_FEATURES in one compiled pass: distances in sensor ranges, bearings and headings
+        # in half-turns, speeds in max speeds, the target and the detour through each exit in
+        # floor scales and aisle lengths (FAR where there is nothing or no way), the robot's
+        # own state, and the junction ahead with its most pressing foe
+        dwelling, docking = view["dwelling"], view["docking"]
+        sp = self.layout.spacing
+        self.last_target_distance = kernels.observation_features(
+            vec, rd, rbear, rcl, rhd, od, obear, ocl, self.station_xy[targets], front, head, through, direct,
+            st["speed"][idx], st["accel"][idx], st["lane"][idx], fl.lanes[edge], view["loaded"], docking, dwelling,
+            edge_left, fleet.deadlines[idx], fleet.task_start[idx], j_dist, gap, foe_d, side, float(time),
+            self.sensor_range, float(rb.max_speed), float(rb.accel), float(fl.scale), float(sp), FAR)
+        col = OBS_SIZE
         if self.junction_windows:
             wait, slack = self._windows(st, idx, node, approach, internal, eta)
-            junction += [np.clip(wait / 10.0, 0, FAR), np.where(np.isfinite(slack), np.clip(slack / 10.0, -FAR, FAR), FAR)]
-        junction = np.stack(junction, axis=1)
-        vec = np.concatenate([
-            robot_f.reshape(len(idx), -1), obst_f.reshape(len(idx), -1),
-            np.stack([np.where(tdist > 0, tx / np.maximum(tdist, 1e-9), 1.0),
-                      np.where(tdist > 0, ty / np.maximum(tdist, 1e-9), 0.0),
-                      np.clip(tdist / scale, 0, FAR)], axis=1),
-            detour, norm_route(direct)[:, None], own, junction,
-        ] + ([zones.features(idx, time)] if zones is not None else []), axis=1).astype(np.float32)
-        if self.occupancy_patch:
+            vec[:, col] = np.clip(wait / 10.0, 0, FAR)
+            vec[:, col + 1] = np.where(np.isfinite(slack), np.clip(slack / 10.0, -FAR, FAR), FAR)
+            col += 2
+        if zones is not None:
+            vec[:, col:col + 2] = zones.features(idx, time)
+            col += 2
+        if p:
             # the local occupancy grid (robots, obstacles), flattened after the features
-            p, c = self.occupancy_patch, self.patch_cell
+            c = self.patch_cell
             xy, obstacle_tree = self._obstacles(obstacles)
             trees = (cKDTree(centre), obstacle_tree)
             grids = [occupancy_grid(centre, head, centre, p, c, same_set=True, trees=trees),
                      occupancy_grid(centre, head, xy, p, c, same_set=False, trees=trees)]
-            vec = np.concatenate([vec, np.stack(grids, axis=1).reshape(len(idx), -1)], axis=1)
+            vec[:, col:] = np.stack(grids, axis=1).reshape(len(idx), -1)
 
-        lane = st["lane"][idx]
-        changeable = (~st["internal"][idx]) & (docking == 0) & (dwelling == 0)
+        lane, lanes = st["lane"][idx], fl.lanes[edge]
+        changeable = ~internal & ~docking & ~dwelling
         route_ok = fl.out[edge] >= 0
         if self.route_actions == "ranked":  # the mask and the actions by rank (actions.ranked_exits)
             if self.route_order is None or len(self.route_order) < len(fleet.names):
@@ -294,7 +277,7 @@ class Observer:
             route_ok = np.take_along_axis(route_ok, order, axis=1)
         if self.action_type == "discrete":
             mask = act.masks(changeable & (lane < lanes - 1), changeable & (lane > 0), route_ok,
-                             speed_free=(docking == 0) & (dwelling == 0))
+                             speed_free=~docking & ~dwelling)
         else:
             mask = route_ok.astype(np.int8)
         names, key = fleet.names, self.mask_key
