@@ -1,11 +1,13 @@
-"""The observation's loops over pairs of robots, compiled with numba.
+"""The step's loops compiled with numba: the observation's searches over pairs of robots
+and its feature vector, and the commands control.py sends.
 
 Every step each robot looks for its nearest neighbour in each quadrant and for the robots
-heading for its junction from other aisles. In numpy each of these is a dozen array
-passes (pairs, sorts, scatters), whose fixed cost of microseconds a call is most of a
-step at small fleets; compiled, one loop over the pairs does it.
+heading for its junction from other aisles, and its observation and command are formed
+from a few dozen per-robot quantities. In numpy each of these is one array pass or a
+dozen (pairs, sorts, scatters), whose fixed cost of microseconds a call is most of a step
+at small fleets; compiled, one loop over the robots or pairs does it.
 
-They compute what observation.py's numpy formulas computed, bit for bit: the same basic
+They compute what the callers' numpy formulas computed, bit for bit: the same basic
 arithmetic in the same order (numba does not reassociate or fuse without fastmath), and
 the same choice among equals (the lowest index). Functions whose vectorised numpy
 versions round differently from the C library's (sin, cos, arctan2 run as SIMD code on
@@ -202,3 +204,44 @@ def observation_features(out, rd, rbear, rcl, rhd, od, obear, ocl, txy, front, h
         out[k, c + 2] = _clip(foe_d[k] / spacing, 0.0, far) if np.isfinite(foe_d[k]) else far
         out[k, c + 3] = side[k]
     return tdist
+
+
+@njit(cache=True)
+def drive_commands(target, lane_cmd, route_cmd, speed_limit, max_speed, cap, edge, internal, lane, lanes,
+                   exits, route_head, route_next, docking, acting, locked, order):
+    """What control.apply_actions sends SUMO for n acting robots: the speed (the command's
+    `target` within 0 and the aisle's limit, under the zone `cap`), whether to send it (not
+    while SUMO docks the robot or it dwells), the lane to change to (-1: none; only on an
+    aisle, not docking, not `locked`), whether to re-route, and through which slot first
+    (-1: the shortest way). `exits`: (n, 4) the aisles out of each robot's junction ahead;
+    `order`: (n, 4) slot of each rank for ranked route actions, or (0, 4) for compass ones.
+    A robot re-routes when it is on the next aisle of its route already (it moved on), or
+    chose a turn that exists and differs from its route's (unless `locked`)."""
+    n = target.shape[0]
+    speed = np.empty(n)
+    send_speed = np.zeros(n, dtype=np.bool_)
+    lane_to = np.full(n, -1, dtype=np.int64)
+    reroute = np.zeros(n, dtype=np.bool_)
+    first = np.full(n, -1, dtype=np.int64)
+    ranked = order.shape[0] == n
+    for k in range(n):
+        t = target[k]
+        hi = min(max_speed, speed_limit[k])
+        t = 0.0 if t < 0.0 else (hi if t > hi else t)
+        speed[k] = min(t, cap[k])
+        send_speed[k] = acting[k] and not docking[k]
+        on_aisle = acting[k] and not internal[k]
+        if on_aisle and not docking[k] and not locked[k]:
+            if lane_cmd[k] == 1 and lane[k] < lanes[k] - 1:
+                lane_to[k] = lane[k] + 1
+            elif lane_cmd[k] == 2 and lane[k] > 0:
+                lane_to[k] = lane[k] - 1
+        d = order[k, route_cmd[k]] if ranked else route_cmd[k]
+        chosen_ok = exits[k, d] >= 0
+        turn = (on_aisle and chosen_ok and route_next[k] >= 0 and route_head[k] == edge[k]
+                and route_next[k] != exits[k, d] and not locked[k])
+        moved_on = on_aisle and route_head[k] != edge[k]
+        if turn or moved_on:
+            reroute[k] = True
+            first[k] = d if (turn or chosen_ok) else -1
+    return speed, send_speed, lane_to, reroute, first

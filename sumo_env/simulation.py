@@ -11,6 +11,8 @@ from __future__ import annotations
 import contextlib
 import io
 import subprocess
+from itertools import repeat
+from operator import itemgetter
 
 import numpy as np
 from libsumo import constants as tc
@@ -22,6 +24,9 @@ from sumo_env.zones import SPEED_MODE as ZONE_SPEED_MODE
 # What every robot reports each step, read in one call through a libsumo subscription
 SUBSCRIBED = [tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION, tc.VAR_LANE_INDEX,
               tc.VAR_ROAD_ID, tc.VAR_LANEPOSITION, tc.VAR_ROUTE_INDEX, tc.VAR_DISTANCE]
+# the order read_state takes them out of a robot's subscription result in
+FIELDS = itemgetter(tc.VAR_ROAD_ID, tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION,
+                    tc.VAR_DISTANCE, tc.VAR_LANEPOSITION, tc.VAR_LANE_INDEX, tc.VAR_ROUTE_INDEX)
 
 BACKENDS = ("auto", "libsumo", "traci")
 _libsumo_owner = None  # the Simulation that holds this process's libsumo (it runs one at a time)
@@ -150,8 +155,9 @@ class Simulation:
 
     # ------------------------------------------------------------------ state from SUMO
     def read_state(self, st: dict, robots, idx: np.ndarray):
-        """Copy the subscribed state of robots `idx` into the state arrays `st`, one list
-        comprehension per variable (no per-robot Python loop over the fields)."""
+        """Copy the subscribed state of robots `idx` into the state arrays `st`: one C-level
+        pass picks every variable of every robot (FIELDS) and transposes them, no per-robot
+        Python loop over the fields."""
         results = self.sumo.vehicle.getAllSubscriptionResults()
         fl = self.floor
         rows = np.asarray(idx, dtype=np.int64)
@@ -161,22 +167,23 @@ class Simulation:
             rows, res = rows[there], [res[k] for k in there]
         if not res:
             return
-        xy = np.array([r[tc.VAR_POSITION] for r in res], dtype=float)
-        roads = [r[tc.VAR_ROAD_ID] for r in res]
+        roads, xy, *numbers = zip(*map(FIELDS, res))
         st["off_lane"][rows] = [not road for road in roads]
         if "" in roads:  # parked beside the aisle (lifelong): keep the aisle place it parked at
             on_road = [k for k, road in enumerate(roads) if road]
-            rows, res, roads, xy = rows[on_road], [res[k] for k in on_road], [roads[k] for k in on_road], xy[on_road]
+            rows, roads, xy = rows[on_road], [roads[k] for k in on_road], [xy[k] for k in on_road]
+            numbers = [[v[k] for k in on_road] for v in numbers]
+            if not on_road:
+                return
+        angle, speed, accel, odometer, pos, lane, route_index = numbers
+        xy = np.array(xy, dtype=float)
         st["x"][rows], st["y"][rows] = xy[:, 0], xy[:, 1]
-        for key, var in (("angle", tc.VAR_ANGLE), ("speed", tc.VAR_SPEED), ("accel", tc.VAR_ACCELERATION),
-                         ("odometer", tc.VAR_DISTANCE), ("pos", tc.VAR_LANEPOSITION)):
-            st[key][rows] = [r[var] for r in res]
-        st["lane"][rows] = [r[tc.VAR_LANE_INDEX] for r in res]
+        st["angle"][rows], st["speed"][rows], st["accel"][rows] = angle, speed, accel
+        st["odometer"][rows], st["pos"][rows], st["lane"][rows] = odometer, pos, lane
         internal = np.array([road.startswith(":") for road in roads], dtype=bool)
         st["internal"][rows] = internal
-        index = fl.index
-        st["edge"][rows] = [index.get(road, -1) for road in roads]
-        for k in np.flatnonzero(internal):  # crossing a junction: plan for the aisle ahead
+        st["edge"][rows] = list(map(fl.index.get, roads, repeat(-1)))
+        for k in np.flatnonzero(internal).tolist():  # crossing a junction: plan for the aisle ahead
             i, r = rows[k], robots[rows[k]]
-            st["edge"][i] = r.route[min(res[k][tc.VAR_ROUTE_INDEX] - r.route_offset + 1, len(r.route) - 1)]
+            st["edge"][i] = r.route[min(route_index[k] - r.route_offset + 1, len(r.route) - 1)]
             st["pos"][i] = 0.0
