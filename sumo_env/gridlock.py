@@ -11,11 +11,14 @@ granted, or SUMO holds it for a lane change) ends its chain. Following blockers 
 standing robot either ends at such a robot, and the robot is queueing behind progress, or
 runs into a cycle, and it is gridlocked: nobody on that cycle can move until one of them
 is sent another way. The blockers form a function on the robots, so one pass of pointer
-doubling (log2 n array look-ups) finds where every chain ends.
+doubling (log2 n array look-ups) finds where every chain ends. The passes are compiled with
+numba (one loop instead of a dozen array calls a step; see kernels.py on why the results
+are the same bit for bit).
 """
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 STATIONARY = 0.05   # m/s; slower than this a robot stands (records.py counts idle time by it too)
 FOLLOW_GAP = 0.5    # m beyond the min gap within which the robot ahead holds one up
@@ -27,46 +30,55 @@ def blockers(st: dict, on_floor: np.ndarray, standing: np.ndarray, length: float
     `standing` are masks over all robots; `zone_blocker[i]` is whom robot i waits for at
     the junction ahead (-1 none), as Zones._watch gives it; `rear` the rearmost robot of
     each aisle (rearmost() over the robots on aisles)."""
-    n = len(on_floor)
+    return _blockers(st["edge"], st["lane"], st["pos"], st["internal"], on_floor, standing, float(length),
+                     float(min_gap), zone_blocker, rear)
+
+
+@njit(cache=True)
+def _blockers(edge, lane, pos, internal, on_floor, standing, length, min_gap, zone_blocker, rear):
+    n = on_floor.shape[0]
     out = np.arange(n)
     idx = np.flatnonzero(on_floor)
-    if not len(idx):
-        return out
-    edge, lane, pos, internal = st["edge"][idx], st["lane"][idx], st["pos"][idx], st["internal"][idx]
-    # the robot ahead on the same aisle and lane (robots inside a junction are not on one)
-    on_aisle = ~internal
-    a = idx[on_aisle]
-    order = np.lexsort((pos[on_aisle], lane[on_aisle], edge[on_aisle]))
-    a, e, l, p = a[order], edge[on_aisle][order], lane[on_aisle][order], pos[on_aisle][order]
-    same = (e[1:] == e[:-1]) & (l[1:] == l[:-1])
-    close = same & (p[1:] - length - p[:-1] <= min_gap + FOLLOW_GAP)
-    behind, ahead = a[:-1][close], a[1:][close]
+    # the robot ahead on the same aisle and lane (robots inside a junction are not on one):
+    # robots on aisles in order of aisle, lane and position (ties by index), each held up by
+    # the next one in that order when it is within a car-following gap
+    a = idx[~internal[idx]]
+    a = a[np.argsort(pos[a], kind="mergesort")]
+    a = a[np.argsort(lane[a], kind="mergesort")]
+    a = a[np.argsort(edge[a], kind="mergesort")]
+    for k in range(len(a) - 1):
+        b, c = a[k], a[k + 1]
+        if edge[b] == edge[c] and lane[b] == lane[c] and pos[c] - length - pos[b] <= min_gap + FOLLOW_GAP:
+            out[b] = c
     # a robot inside a junction waits for the rearmost robot of the aisle it turns into
-    crossing = idx[internal]
-    rear_of_exit = rear[st["edge"][crossing]]
-    out[crossing] = np.where(rear_of_exit >= 0, rear_of_exit, crossing)
-    out[behind] = ahead
-    zoned = (zone_blocker >= 0) & (out == np.arange(n))
-    out[zoned] = zone_blocker[zoned]
-    moving = ~standing
-    out[moving] = np.flatnonzero(moving)
+    for i in idx:
+        if internal[i] and rear[edge[i]] >= 0:
+            out[i] = rear[edge[i]]
+    for i in range(n):
+        if zone_blocker[i] >= 0 and out[i] == i:
+            out[i] = zone_blocker[i]
+        if not standing[i]:
+            out[i] = i
     return out
 
 
+@njit(cache=True)
 def rearmost(edge: np.ndarray, pos: np.ndarray, idx: np.ndarray, n_edges: int) -> np.ndarray:
-    """Per aisle, the rearmost of robots `idx` on it, on any lane (-1: none)."""
+    """Per aisle, the rearmost of robots `idx` on it, on any lane (-1: none; of robots at
+    the same place the first in `idx`)."""
     rear = np.full(n_edges, -1, dtype=np.int64)
-    order = np.lexsort((pos[idx], edge[idx]))
-    e = edge[idx][order]
-    first = np.concatenate(([True], e[1:] != e[:-1])) if len(e) else np.zeros(0, dtype=bool)
-    rear[e[first]] = idx[order][first]
+    for i in idx:
+        e = edge[i]
+        if rear[e] < 0 or pos[i] < pos[rear[e]]:
+            rear[e] = i
     return rear
 
 
+@njit(cache=True)
 def gridlocked(blocker: np.ndarray) -> np.ndarray:
     """Which robots' chains of waits run into a cycle (robots waiting for nobody map to
     themselves). After 2^k >= n doublings every chain has reached its end or its cycle."""
-    n = len(blocker)
+    n = blocker.shape[0]
     end = blocker.copy()
     for _ in range(max(1, int(np.ceil(np.log2(max(n, 2)))) + 1)):
         end = end[end]
@@ -74,13 +86,9 @@ def gridlocked(blocker: np.ndarray) -> np.ndarray:
 
 
 class GridlockWatch:
-    """Per robot: seconds spent gridlocked, and the longest uninterrupted stretch."""
+    """Per robot: seconds spent gridlocked now (`now`), in all (`total`), and the longest
+    uninterrupted stretch (`longest`); advanced in place each step by the zones (zones._waits)."""
 
     def __init__(self, n: int, step_length: float):
         self.dt = step_length
         self.now, self.total, self.longest = np.zeros(n), np.zeros(n), np.zeros(n)
-
-    def update(self, locked: np.ndarray):
-        self.now = np.where(locked, self.now + self.dt, 0.0)
-        self.total += np.where(locked, self.dt, 0.0)
-        self.longest = np.maximum(self.longest, self.now)

@@ -38,8 +38,9 @@ car-following still keeps the distance on aisles, and lane changes stay SUMO's s
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
-from sumo_env.gridlock import STATIONARY, GridlockWatch, blockers, gridlocked, rearmost
+from sumo_env.gridlock import STATIONARY, GridlockWatch, _blockers, gridlocked, rearmost
 
 STOP_MARGIN = 0.2    # m short of the stop line where a robot without the grant stops
 BREAK_AFTER = 10.0   # s a cycle of full aisles stands before it is broken
@@ -49,7 +50,8 @@ SPEED_MODE = 23      # SUMO speed mode under the zones: safe speed, accel and de
 ZONE_FEATURES = ("junction_claim", "junction_wait")  # appended to the observation under the shield
 
 
-def stopping_speed(gap: np.ndarray, decel: float, dt: float) -> np.ndarray:
+@njit(cache=True)
+def stopping_speed(gap, decel: float, dt: float):
     """The largest speed v for the next step after which a robot can still stop within
     `gap` metres: v * dt + v^2 / (2 decel) <= gap (SUMO moves v * dt in the step, then
     brakes at `decel`)."""
@@ -96,100 +98,36 @@ class Zones:
         applied (`view`: their phases, as Fleet.phases gives them; `arrays`: the fleet's
         RobotArrays, for the routes). `set_route(i, d)` re-routes robot i through direction
         d at the junction ahead; True if it could."""
-        fl, n_len = self.floor, self.length
-        self.cap[:] = np.inf
-        edge, pos, internal = st["edge"], st["pos"], st["internal"]
-        present, moving = ~view["done"], ~view["dwelling"]   # done: parked (lifelong)
+        fl = self.floor
+        present = ~view["done"]   # done: parked (lifelong)
         on_floor = np.zeros(len(self.held), dtype=bool)
         on_floor[live[present]] = True
-
-        # release: the holder's rear has left the junction, or the holder left the floor
-        for i in np.flatnonzero(self.held >= 0):
-            if not on_floor[i] or (not internal[i] and edge[i] != self.approach[i] and pos[i] >= n_len):
-                self.holder[self.held[i]] = -1
-                self.held[i] = self.approach[i] = self.exit[i] = -1
-
-        # a detour's lock holds only on the aisle it was given on
-        self.detour_edge[(self.detour_edge >= 0) & (edge != self.detour_edge)] = -1
-
-        # who is near the junction ahead of it, on an aisle
-        idx = live[moving & ~internal[live]]
-        dist = fl.length[edge[idx]] - pos[idx]
-        # the fastest it may drive next step, and one step of look-ahead beyond its braking
-        # distance from there; a robot that asked keeps its claim until it has crossed
-        v = np.minimum(st["speed"][idx] + self.accel * self.dt, self.max_speed)
-        near = ((dist <= 2 * v * self.dt + v * v / (2 * self.decel) + STOP_MARGIN + 0.05)
-                | (self.asked[idx] == fl.to_node[edge[idx]]))
-        idx, dist = idx[near], dist[near]
-        node = fl.to_node[edge[idx]]
-        asking = self.held[idx] != node
-        # a robot that is no longer near what it asked for has moved on (or turned back)
-        still_near = np.zeros(len(self.asked), dtype=bool)
-        still_near[idx[asking]] = True
-        stale = (self.asked >= 0) & ~still_near
-        self.asked[stale] = -1
-        new = idx[asking][self.asked[idx[asking]] != node[asking]]
-        self.asked[new] = fl.to_node[edge[new]]
-        self.asked_at[new] = time
-
-        waiting = idx[asking]
-        room, still, still_exits = None, waiting[:0], waiting[:0]
-        # only the front robot of each lane can enter: one behind it waits for it anyway
-        key = edge[idx] * LANES + st["lane"][idx]
-        order = np.lexsort((-pos[idx], key))
-        first = np.zeros(len(idx), dtype=bool)
-        if len(idx):
-            first[order[np.concatenate(([True], key[order][1:] != key[order][:-1]))]] = True
-        front = np.zeros(len(self.held), dtype=bool)
-        front[idx[first]] = True
-        if len(waiting):
-            room = self._room(st, live, present, view["docking"])
-            exits = self._exit_of(arrays, waiting, edge[waiting])
-            order = np.lexsort((waiting, self.asked_at[waiting]))
-            for k in order:
-                i, j, f = waiting[k], self.asked[waiting[k]], exits[k]
-                if self.holder[j] >= 0 or not front[i] or (f >= 0 and not room[f]):
-                    continue
-                self.holder[j], self.held[i], self.asked[i] = i, j, -1
-                self.approach[i], self.exit[i] = edge[i], f
-                self.grants[i] += 1
-                self.junction_grants[j] += 1
-                if f >= 0:
-                    room[f] = False
-            left = self.asked[waiting] >= 0
-            still, still_exits = waiting[left], exits[left]
-            gap = fl.length[edge[still]] - pos[still] - STOP_MARGIN
-            self.cap[still] = stopping_speed(gap, self.decel, self.dt)
-            self.wait_time[still] += self.dt
-            self.longest_wait[still] = np.maximum(self.longest_wait[still], time - self.asked_at[still] + self.dt)
-            np.add.at(self.junction_wait, self.asked[still], self.dt)
-            np.maximum.at(self.junction_longest, self.asked[still], time - self.asked_at[still] + self.dt)
+        edge = st["edge"]
+        keep = present & ~st["internal"][live]   # the robots that can fill an aisle (for _room)
+        still, still_exits, room = _grant(
+            edge, st["pos"], st["internal"], st["speed"], st["lane"], live, ~view["dwelling"], on_floor,
+            live[keep], view["docking"][keep], arrays.route_head, arrays.route_next, fl.length, fl.to_node,
+            self.holder, self.held, self.approach, self.exit, self.asked, self.asked_at, self.cap, self.detour_edge,
+            self.wait_time, self.longest_wait, self.grants, self.junction_grants, self.junction_wait,
+            self.junction_longest, float(time), self.dt, self.length, self.gap, self.decel, self.accel,
+            self.max_speed, self.crossing_time)
+        if len(still):
             detours = self.detours
             self._break_cycles(st, arrays, live, present, view["docking"], still, time, set_route)
             if self.detours != detours:   # the robot just sent another way waits for that exit now
                 still_exits = self._exit_of(arrays, still, edge[still])
         self.junction_held[self.holder >= 0] += self.dt
-        self._watch(st, live, on_floor, view, room, still, still_exits)
+        self._watch(st, live, on_floor, view, room if len(room) else None, still, still_exits)
 
     def _watch(self, st, live, on_floor, view, room, waiting, exits):
         """Who waits for whom at the junctions (the holder, or whoever fills the exit), and
         with the robots ahead on the aisles, who is gridlocked (gridlock.py). `waiting` are
         the robots still waiting after this step's grants, `exits` the aisles they turn into."""
-        n = len(self.held)
-        zone_blocker = -np.ones(n, dtype=np.int64)
-        on_aisle = np.flatnonzero(on_floor & ~st["internal"])
-        rear = rearmost(st["edge"], st["pos"], on_aisle, len(self.floor.length))
-        if len(waiting):
-            holder = self.holder[self.asked[waiting]]
-            filling = rear.copy()   # whoever fills an exit: a robot granted into it, else its rearmost
-            granted = np.flatnonzero(self.exit >= 0)
-            filling[self.exit[granted]] = granted
-            full = (exits >= 0) & ~room[np.maximum(exits, 0)]
-            zone_blocker[waiting] = np.where(holder >= 0, holder, np.where(full, filling[np.maximum(exits, 0)], -1))
-        standing = np.zeros(n, dtype=bool)
-        standing[live] = (st["speed"][live] < STATIONARY) & ~view["dwelling"] & on_floor[live]
-        self.blocker = blockers(st, on_floor, standing, self.length, self.gap, zone_blocker, rear)
-        self.gridlock.update(gridlocked(self.blocker) & standing)
+        g = self.gridlock
+        self.blocker = _waits(st["edge"], st["lane"], st["pos"], st["internal"], st["speed"], on_floor, live,
+                              view["dwelling"], waiting, exits, room if room is not None else _NO_ROOM, self.holder,
+                              self.asked, self.exit, len(self.floor.length), self.length, self.gap,
+                              g.now, g.total, g.longest, g.dt)
 
     @staticmethod
     def _exit_of(arrays, idx: np.ndarray, edge: np.ndarray) -> np.ndarray:
@@ -202,23 +140,9 @@ class Zones:
         lanes, docking ones into the station's) must leave room for one more (rear beyond
         robot length + min gap), now or by the time the new one is across: when it drives
         at least MOVING m/s, is not about to stop at a station, and has free aisle ahead."""
-        room = np.ones(len(self.floor.length), dtype=bool)
         keep = present & ~st["internal"][live]
-        there, docking = live[keep], docking[keep]
-        edge, pos, speed = st["edge"][there], st["pos"][there], st["speed"][there]
-        order = np.lexsort((pos, edge))
-        edge, pos, speed, docking = edge[order], pos[order], speed[order], docking[order]
-        rear = np.concatenate(([True], edge[1:] != edge[:-1]))   # the rearmost robot of each aisle
-        nxt = np.concatenate((edge[1:] == edge[:-1], [False]))   # it has another robot ahead on the aisle
-        ahead = np.where(nxt, np.concatenate((pos[1:], [0.0])) - self.length - pos, np.inf)
-        advance = speed * self.crossing_time
-        needed = self.length + self.gap
-        free_now = pos - self.length >= needed
-        free_soon = ((speed >= MOVING) & ~docking & (ahead >= advance + self.gap)
-                     & (pos - self.length + advance >= needed))
-        room[edge[rear & ~(free_now | free_soon)]] = False
-        room[self.exit[self.exit >= 0]] = False
-        return room
+        return _room(st["edge"], st["pos"], st["speed"], live[keep], docking[keep], self.exit,
+                     len(self.floor.length), self.length, self.gap, self.crossing_time)
 
     # ------------------------------------------------------------------ gridlock
     def _break_cycles(self, st, arrays, live, present, docking, waiting, time, set_route):
@@ -277,3 +201,160 @@ class Zones:
         return {"zone_wait_time": float(self.wait_time[i]), "longest_zone_wait": float(self.longest_wait[i]),
                 "zone_grants": int(self.grants[i]), "gridlock_time": float(g.total[i]),
                 "stranded_in_gridlock": bool(self.stranded_after > 0 and g.longest[i] >= self.stranded_after)}
+
+
+@njit(cache=True)
+def _room(edge, pos, speed, there, docking, exits, n_edges, length, gap, crossing_time):
+    """Zones._room over robots `there` (on aisles; `docking` theirs): per aisle the rearmost
+    robot and the one after it (by position, ties by their order in `there`) decide."""
+    rear, second = np.full(n_edges, -1, dtype=np.int64), np.full(n_edges, -1, dtype=np.int64)
+    rear_k = np.full(n_edges, -1, dtype=np.int64)   # where the rearmost stands in `there`
+    for k in range(there.shape[0]):
+        i = there[k]
+        e = edge[i]
+        if rear[e] < 0 or pos[i] < pos[rear[e]]:
+            second[e], rear[e], rear_k[e] = rear[e], i, k
+        elif second[e] < 0 or pos[i] < pos[second[e]]:
+            second[e] = i
+    room = np.ones(n_edges, dtype=np.bool_)
+    needed = length + gap
+    for e in range(n_edges):
+        i = rear[e]
+        if i < 0:
+            continue
+        ahead = pos[second[e]] - length - pos[i] if second[e] >= 0 else np.inf
+        advance = speed[i] * crossing_time
+        free_now = pos[i] - length >= needed
+        free_soon = (speed[i] >= MOVING and not docking[rear_k[e]] and ahead >= advance + gap
+                     and pos[i] - length + advance >= needed)
+        if not (free_now or free_soon):
+            room[e] = False
+    for f in exits:
+        if f >= 0:
+            room[f] = False
+    return room
+
+
+_NO_ROOM = np.zeros(0, dtype=np.bool_)   # no robot waits: room was not needed this step
+
+
+@njit(cache=True)
+def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, exits, room, holder, asked,
+           exit_of, n_edges, length, gap, now, total, longest, dt):
+    """Zones._watch in one pass: whom each waiting robot waits for at its junction (the
+    holder; or, when its exit is full, whoever fills it: a robot granted into it, else its
+    rearmost), who stands (slower than STATIONARY, not dwelling), the blockers of
+    gridlock.py, and the gridlock clocks `now`, `total` and `longest` advanced in place.
+    Returns the blockers."""
+    n = on_floor.shape[0]
+    rear = rearmost(edge, pos, np.flatnonzero(on_floor & ~internal), n_edges)
+    zone_blocker = np.full(n, -1, dtype=np.int64)
+    if waiting.shape[0]:
+        filling = rear.copy()
+        for i in range(n):
+            if exit_of[i] >= 0:
+                filling[exit_of[i]] = i
+        for k in range(waiting.shape[0]):
+            i, f = waiting[k], exits[k]
+            if holder[asked[i]] >= 0:
+                zone_blocker[i] = holder[asked[i]]
+            elif f >= 0 and not room[f]:
+                zone_blocker[i] = filling[f]
+    standing = np.zeros(n, dtype=np.bool_)
+    for k in range(live.shape[0]):
+        i = live[k]
+        standing[i] = speed[i] < STATIONARY and not dwelling[k] and on_floor[i]
+    blocker = _blockers(edge, lane, pos, internal, on_floor, standing, length, gap, zone_blocker, rear)
+    locked = gridlocked(blocker)
+    for i in range(n):
+        if locked[i] and standing[i]:
+            now[i] += dt
+            total[i] += dt
+        else:
+            now[i] = 0.0
+        longest[i] = max(longest[i], now[i])
+    return blocker
+
+
+@njit(cache=True)
+def _grant(edge, pos, internal, speed, lane, live, moving, on_floor, there, there_docking, route_head, route_next,
+           length, to_node, holder, held, approach, exit_of, asked, asked_at, cap, detour_edge, wait_time,
+           longest_wait, grants, junction_grants, junction_wait, junction_longest, time, dt, robot_length, gap,
+           decel, accel, max_speed, crossing_time):
+    """Zones.update's release, asks, grants, caps and wait records in one pass, as the
+    module docstring gives the rules (the zone state arrays are updated in place; `moving`
+    is per robot of `live`; `there` are the robots that can fill an aisle, for _room).
+    Returns the robots still waiting after the grants, the aisles they turn into, and the
+    room per aisle (empty when nobody waited)."""
+    n = held.shape[0]
+    cap[:] = np.inf
+    # release: the holder's rear has left the junction, or the holder left the floor
+    for i in range(n):
+        if held[i] >= 0 and (not on_floor[i] or (not internal[i] and edge[i] != approach[i]
+                                                  and pos[i] >= robot_length)):
+            holder[held[i]] = -1
+            held[i] = approach[i] = exit_of[i] = -1
+    # a detour's lock holds only on the aisle it was given on
+    for i in range(n):
+        if detour_edge[i] >= 0 and edge[i] != detour_edge[i]:
+            detour_edge[i] = -1
+    # who is near the junction ahead of it, on an aisle: within one step of look-ahead beyond
+    # its braking distance at the fastest it may drive next step; a robot that asked keeps
+    # its claim until it has crossed
+    near = np.zeros(live.shape[0], dtype=np.bool_)
+    for k in range(live.shape[0]):
+        i = live[k]
+        if moving[k] and not internal[i]:
+            dist = length[edge[i]] - pos[i]
+            v = min(speed[i] + accel * dt, max_speed)
+            near[k] = (dist <= 2 * v * dt + v * v / (2 * decel) + STOP_MARGIN + 0.05) or asked[i] == to_node[edge[i]]
+    idx = live[near]
+    # a robot that is no longer near what it asked for has moved on (or turned back)
+    asking = np.zeros(n, dtype=np.bool_)
+    for i in idx:
+        asking[i] = held[i] != to_node[edge[i]]
+    for i in range(n):
+        if asked[i] >= 0 and not asking[i]:
+            asked[i] = -1
+    for i in idx:
+        if asking[i] and asked[i] != to_node[edge[i]]:
+            asked[i], asked_at[i] = to_node[edge[i]], time
+    waiting = idx[asking[idx]]
+    # only the front robot of each lane can enter: one behind it waits for it anyway
+    lead = np.full(length.shape[0] * LANES, -1, dtype=np.int64)
+    for i in idx:
+        key = edge[i] * LANES + lane[i]
+        if lead[key] < 0 or pos[i] > pos[lead[key]]:
+            lead[key] = i
+    front = np.zeros(n, dtype=np.bool_)
+    for key in lead:
+        if key >= 0:
+            front[key] = True
+    if waiting.shape[0] == 0:
+        return waiting, waiting, np.zeros(0, dtype=np.bool_)
+    room = _room(edge, pos, speed, there, there_docking, exit_of, length.shape[0], robot_length, gap, crossing_time)
+    exits = np.where(route_head[waiting] == edge[waiting], route_next[waiting], -1)
+    # first come, first served; ties by the lower index
+    order = np.argsort(waiting, kind="mergesort")
+    order = order[np.argsort(asked_at[waiting[order]], kind="mergesort")]
+    for k in order:
+        i, f = waiting[k], exits[k]
+        j = asked[i]
+        if holder[j] >= 0 or not front[i] or (f >= 0 and not room[f]):
+            continue
+        holder[j], held[i], asked[i] = i, j, -1
+        approach[i], exit_of[i] = edge[i], f
+        grants[i] += 1
+        junction_grants[j] += 1
+        if f >= 0:
+            room[f] = False
+    left = asked[waiting] >= 0
+    still, still_exits = waiting[left], exits[left]
+    for i in still:   # capped to stop short of the junction; the wait booked
+        cap[i] = stopping_speed(length[edge[i]] - pos[i] - STOP_MARGIN, decel, dt)
+        wait_time[i] += dt
+        waited = time - asked_at[i] + dt
+        longest_wait[i] = max(longest_wait[i], waited)
+        junction_wait[asked[i]] += dt
+        junction_longest[asked[i]] = max(junction_longest[asked[i]], waited)
+    return still, still_exits, room
