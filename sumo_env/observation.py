@@ -63,6 +63,9 @@ def neighbour_pairs(pos, other_pos, radius: float, same_set: bool, trees=None):
     return sparse["i"].astype(np.int64), sparse["j"].astype(np.int64)
 
 
+_NO_HEADING = np.zeros((0, 2))  # others without a heading (obstacles)
+
+
 def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading, sensor_range,
                          same_set: bool):
     """Nearest neighbour of each robot in each quadrant.
@@ -72,14 +75,11 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
     when approaching), the neighbour's heading relative to the robot's in rad (0 for
     obstacles, which have none). `same_set` means others are the robots themselves, so a
     robot is not its own neighbour. Of equally near neighbours the one with the lowest
-    index counts. The search is kernels.quadrant_nearest; the angles are taken here.
+    index counts. All are (n, 2) or (m, 2) float arrays. The search is
+    kernels.quadrant_nearest; the angles are taken here.
     """
-    none = np.zeros((0, 2))
     dist, x, y, closing, hx, hy, found = kernels.quadrant_nearest(
-        np.ascontiguousarray(pos, dtype=float), np.ascontiguousarray(heading, dtype=float),
-        np.ascontiguousarray(vel, dtype=float), np.ascontiguousarray(other_pos, dtype=float).reshape(-1, 2),
-        np.ascontiguousarray(other_vel, dtype=float).reshape(-1, 2),
-        none if other_heading is None else np.ascontiguousarray(other_heading, dtype=float),
+        pos, heading, vel, other_pos, other_vel, _NO_HEADING if other_heading is None else other_heading,
         float(sensor_range), bool(same_set))
     bearing = np.where(found, np.arctan2(y, x), 0.0)
     rel_heading = np.zeros_like(dist) if other_heading is None else np.where(found, np.arctan2(hy, hx), 0.0)

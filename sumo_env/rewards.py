@@ -8,38 +8,41 @@ Distances are in metres, speeds in m/s, accelerations in m/s^2. A distance of +i
 from __future__ import annotations
 
 import numpy as np
+from numba import vectorize
 
 TERMS = ("robot_robot", "robot_target", "robot_obstacle", "speed", "acceleration")
 
 
+# Each term is a numba ufunc: one compiled pass over the robots' values instead of a chain of
+# numpy where() calls (the same comparisons and arithmetic; values as floats, scalars too).
+@vectorize(["float64(float64)"], cache=True)
 def robot_robot(d):
     """Eq. (3): -1 closer than 1 m, 2d - 3 from 1 to 2 m, +1 beyond 2 m."""
-    d = np.asarray(d, dtype=float)
-    return np.where(d < 1, -1.0, np.where(d <= 2, 2 * d - 3, 1.0))
+    return -1.0 if d < 1 else (2 * d - 3 if d <= 2 else 1.0)
 
 
+@vectorize(["float64(float64)"], cache=True)
 def robot_target(d):
     """Eq. (4): +1 within 0.5 m, 2d - 2 from 0.5 to 1 m, -1 beyond 1 m (as in the paper)."""
-    d = np.asarray(d, dtype=float)
-    return np.where(d < 0.5, 1.0, np.where(d <= 1, 2 * d - 2, -1.0))
+    return 1.0 if d < 0.5 else (2 * d - 2 if d <= 1 else -1.0)
 
 
+@vectorize(["float64(float64)"], cache=True)
 def robot_obstacle(d):
     """Eq. (5): -1 closer than 1 m, 2d - 2 from 1 to 1.5 m, +1 beyond 1.5 m."""
-    d = np.asarray(d, dtype=float)
-    return np.where(d < 1, -1.0, np.where(d <= 1.5, 2 * d - 2, 1.0))
+    return -1.0 if d < 1 else (2 * d - 2 if d <= 1.5 else 1.0)
 
 
+@vectorize(["float64(float64)"], cache=True)
 def speed(v):
     """Eq. (6): 5v - 4 for 0.2 <= v <= 1 m/s, otherwise -1."""
-    v = np.asarray(v, dtype=float)
-    return np.where((v >= 0.2) & (v <= 1), 5 * v - 4, -1.0)
+    return 5 * v - 4 if (v >= 0.2 and v <= 1) else -1.0
 
 
+@vectorize(["float64(float64)"], cache=True)
 def acceleration(a):
     """Eq. (7): a / 0.2 for a >= 0.2 m/s^2, otherwise -1."""
-    a = np.asarray(a, dtype=float)
-    return np.where(a >= 0.2, a / 0.2, -1.0)
+    return a / 0.2 if a >= 0.2 else -1.0
 
 
 def paper_terms(d_robot, d_target, d_obstacle, v, a) -> dict[str, np.ndarray]:
