@@ -19,7 +19,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, vectorize
+
+
+@vectorize(["int64(float64, float64)"], cache=True)
+def quadrant_of(x, y):
+    """Quadrant index 0..3 (q1..q4) of a point (x, y) in a robot frame: q1 front-left
+    (x >= 0, y >= 0), q2 rear-left, q3 rear-right, q4 front-right."""
+    return (0 if x >= 0 else 1) if y >= 0 else (2 if x < 0 else 3)
 
 
 @njit(cache=True)
@@ -61,7 +68,7 @@ def quadrant_nearest(pos, heading, vel, other_pos, other_vel, other_heading, rad
             d = math.hypot(rx, ry)
             x = rx * h0 + ry * h1
             y = -rx * h1 + ry * h0
-            q = (0 if x >= 0 else 1) if y >= 0 else (2 if x < 0 else 3)
+            q = quadrant_of(x, y)
             if not (d < dist[i, q] or (d == dist[i, q] and j < best[i, q])):
                 continue
             dist[i, q], best[i, q], fx[i, q], fy[i, q] = d, j, x, y

@@ -33,10 +33,7 @@ FAR = 2.0           # normalised value for "nothing there" / "no way through"
 QUADRANTS = ("q1_front_left", "q2_rear_left", "q3_rear_right", "q4_front_right")
 
 
-def quadrant_of(x, y):
-    """Quadrant index 0..3 (q1..q4) of points (x, y) in a robot frame."""
-    x, y = np.asarray(x), np.asarray(y)
-    return np.where(y >= 0, np.where(x >= 0, 0, 1), np.where(x < 0, 2, 3))
+quadrant_of = kernels.quadrant_of   # quadrant index 0..3 (q1..q4) of points (x, y) in a robot frame
 
 
 def headings(angle_deg):
