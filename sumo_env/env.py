@@ -39,7 +39,7 @@ from sumo_env.floor import Floor, Routes
 from sumo_env.gui import PhaseColours
 from sumo_env.observation import JUNCTION_WINDOW_FEATURES, OBS_FEATURES, OBS_SIZE, Observer
 from sumo_env.records import Records
-from sumo_env.rewards import RewardLedger
+from sumo_env.rewards import FAILURE_PENALTY, RewardLedger
 from sumo_env.simulation import BACKENDS, Simulation, SimulationError, empty_state, simulation_error
 from sumo_env.tasks import ALLOCATORS
 from sumo_env.zones import ZONE_FEATURES, Zones
@@ -79,7 +79,7 @@ class AGVFleetEnv(ParallelEnv):
                  record_paths=False, collision_output=None, render_mode=None,
                  occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
                  backend="auto", demand="stream", route_actions="compass",
-                 junction_windows=False):
+                 junction_windows=False, collision_penalty=FAILURE_PENALTY):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -90,6 +90,13 @@ class AGVFleetEnv(ParallelEnv):
         if not isinstance(junction_windows, bool):
             raise ConfigError(f"junction_windows={junction_windows!r} must be true or false")
         self.junction_windows = junction_windows
+        if isinstance(collision_penalty, bool) or not isinstance(collision_penalty, (int, float)) or collision_penalty > 0:
+            raise ConfigError(f"collision_penalty={collision_penalty!r} must be a number of at most 0 "
+                              f"(the shaped reward's event for a collision; default {FAILURE_PENALTY})")
+        if reward == "paper" and collision_penalty != FAILURE_PENALTY:
+            raise ConfigError(f"collision_penalty={collision_penalty!r} is a term of the shaped reward; "
+                              "use reward='shaped' or drop collision_penalty")
+        self.collision_penalty = float(collision_penalty)
         if render_mode is not None:
             _choice("render_mode", render_mode, RENDER_MODES)
         if render_mode == "human" and not os.environ.get("DISPLAY"):
@@ -263,7 +270,8 @@ class AGVFleetEnv(ParallelEnv):
                          else LIFELONG_TIME if self.lifelong else max(r.deadline for r in fleet.robots))
         if self.lifelong:
             fleet.open_stream(rng, self.arrival_rate, self.max_time, saturated=self.demand == "saturated")
-        self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed)
+        self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed,
+                                    self.collision_penalty)
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
         self._zones = Zones(fl, lay.robot, self.step_length, n, self.stranded_after) if self.safety == "shield" else None
         self._colours = PhaseColours() if self.render_mode == "human" else None

@@ -69,7 +69,8 @@ def paper_terms(d_robot, d_target, d_obstacle, v, a) -> dict[str, np.ndarray]:
 #                   so loops earn nothing (potential-based with gamma = 1; the gamma < 1 form
 #                   would pay (1 - gamma) * phi for standing still, which is large far away).
 #   events        = +PICKUP_BONUS when loading ends, +DELIVERY_BONUS when unloading ends,
-#                   FAILURE_PENALTY on a collision or a missed deadline.
+#                   FAILURE_PENALTY on a missed deadline, and on a collision unless the
+#                   environment's collision_penalty sets another.
 #   near_robot    = min(0, eq. 3) and near_obstacle = min(0, eq. 5): the paper's near-miss
 #                   penalties without the +1 for being far.
 #   time          = -TIME_COST a step, so standing still is never free.
@@ -101,8 +102,10 @@ class RewardLedger:
     episode (`sums`, one column per term of `names`), and the shaped reward's potential
     (`remaining`, in steps at full speed) that the progress term differences."""
 
-    def __init__(self, mode: str, num_robots: int, step_length: float, max_speed: float):
+    def __init__(self, mode: str, num_robots: int, step_length: float, max_speed: float,
+                 collision_penalty: float = FAILURE_PENALTY):
         self.mode, self.step_length, self.max_speed = mode, step_length, max_speed
+        self.collision_penalty = collision_penalty
         self.names = list(TERMS if mode == "paper" else SHAPED_TERMS)
         self.sums = np.zeros((num_robots, len(self.names)))
         self.remaining = np.zeros(num_robots)
@@ -140,7 +143,9 @@ class RewardLedger:
         for i in ev.delivered:
             events[i] += DELIVERY_BONUS
         for i, why in ev.ended.items():
-            if why != "delivered":
+            if why == "collision":
+                events[i] += self.collision_penalty
+            elif why != "delivered":
                 events[i] += FAILURE_PENALTY
         d_robot, d_obst = nearest
         if self.mode == "paper":

@@ -56,6 +56,22 @@ def test_collision_with_parked_obstacle_fails_the_task(make_env):
     assert infos["A"]["metrics"]["collision"]
 
 
+@pytest.mark.parametrize("penalty", [-20.0, -100.0])
+def test_collision_penalty_is_the_collision_event(make_env, penalty):
+    env = make_env(layout="tiny", num_robots=1, seed=0, safety="none", reward="shaped", collision_penalty=penalty)
+    infos = drive_east_into_obstacle(env)
+    assert infos["A"]["metrics"]["outcome"] == "collision"
+    assert infos["A"]["reward_terms"]["events"] == penalty
+    assert env.episode_records()[0]["reward_events"] == penalty
+
+
+@pytest.mark.parametrize("bad", [{"collision_penalty": 5.0}, {"collision_penalty": True},
+                                 {"collision_penalty": -50.0, "reward": "paper"}])
+def test_collision_penalty_bad_values(make_env, bad):
+    with pytest.raises(ConfigError, match="collision_penalty"):
+        make_env(layout="tiny", num_robots=1, seed=0, **bad)
+
+
 def test_shield_stops_short_of_the_obstacle(make_env):
     env = make_env(layout="tiny", num_robots=1, seed=0, safety="shield")
     drive_east_into_obstacle(env)

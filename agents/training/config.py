@@ -46,6 +46,7 @@ class TrainConfig:
                                       # rank by the way on to the target (0 the shortest; sumo_env/actions.py)
     junction_windows: bool = False    # two more observation features: when the junction ahead is clear of
                                       # robots from other aisles, and the slack to the next (observation.py)
+    collision_penalty: float = -20.0  # the shaped reward's event for a collision (sumo_env/rewards.py)
     # learner
     gamma: float = 0.99
     n_step: int = 3                   # n-step returns, as in Ape-X
@@ -115,6 +116,7 @@ BOUNDS = {
     "replay_capacity": (1, None), "replay_shards": (0, 256), "alpha": (0.0, 1.0), "beta_start": (0.0, 1.0),
     "learning_starts": (0, None), "updates_per_step": (0.0, 64.0), "explore_start": (0.0, 1.0),
     "explore_final": (0.0, 1.0), "explore_episodes": (1, None), "explore_repeat": (1.0, 100.0), "apex_base": (1e-6, 1.0),
+    "collision_penalty": (None, 0.0),
     "actor_lr": (1e-8, 1.0), "policy_delay": (1, None), "target_noise": (0.0, 2.0), "noise_clip": (0.0, 2.0),
     "workers": (0, 256), "sync_every": (1, None), "collect_steps": (1, None), "eval_every": (0, None),
     "eval_episodes": (1, None), "target_success": (0.0, 1.0), "checkpoint_every": (1, None), "torch_threads": (1, 256),
@@ -161,7 +163,8 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     for key, (low, high) in BOUNDS.items():
         v = getattr(cfg, key)
         if (low is not None and v < low) or (high is not None and v > high):
-            span = f"at least {low}" if high is None else f"between {low} and {high}"
+            span = (f"at least {low}" if high is None else f"at most {high}" if low is None
+                    else f"between {low} and {high}")
             raise ConfigError(f"{key}={v!r} is out of range; use a value {span}")
     if cfg.robots_max and cfg.robots_max < cfg.robots:
         raise ConfigError(f"robots_max={cfg.robots_max} is below robots={cfg.robots}; give the largest fleet "
@@ -252,6 +255,7 @@ def make_env(cfg, **overrides):
     options = dict(layout=cfg.layout, num_robots=cfg.robots, safety=cfg.safety, reward=cfg.reward,
                    obstacles=cfg.obstacles, allocator=cfg.allocator,
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
-                   route_actions=cfg.route_actions, junction_windows=cfg.junction_windows)
+                   route_actions=cfg.route_actions, junction_windows=cfg.junction_windows,
+                   collision_penalty=cfg.collision_penalty)
     options.update(overrides)
     return sumo_env.parallel_env(**options)
