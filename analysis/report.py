@@ -123,7 +123,8 @@ def training_curve(raw: pd.DataFrame, series: str, folder: Path, title: str, exp
     below = [str(i) for i in table.index if round(tail.loc[i, "mean"], 3) < 0.8]
     if series == "robots":
         lines.append("Over the last three evaluations all groups are above the paper's 0.8." if not below else
-                     f"Below the paper's 0.8 over the last three evaluations: {', '.join(below)} robots; "
+                     f"Below the paper's 0.8 over the last three evaluations: {', '.join(below)} "
+                     f"robot{'' if below == ['1'] else 's'}; "
                      "training is not monotone (see the figure), so the policies evaluated elsewhere are each "
                      "run's best on the validation seeds.")
     else:
