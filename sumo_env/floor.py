@@ -208,6 +208,7 @@ class Routes:
         every = np.arange(n)
         self.best = np.stack([np.argmin(self.via_directions(s, every, np.zeros(n)), axis=1)
                               for s in range(len(targets))]).reshape(len(targets), n)
+        self._paths: dict = {}   # path()'s answers by its arguments: the tables above never change
 
     def station_index(self, name: str) -> int:
         return self.floor.station_names.index(name)
@@ -241,6 +242,12 @@ class Routes:
         """Edges from `edge` on (inclusive): the first turn as given (if there is an aisle that
         way), then the shortest way to station s, and one edge past the station so that a
         SUMO route never ends at a stop."""
+        key = (s, edge, first_direction, max_edges)
+        if key not in self._paths:
+            self._paths[key] = self._path(s, edge, first_direction, max_edges)
+        return list(self._paths[key])
+
+    def _path(self, s: int, edge: int, first_direction: int | None, max_edges: int) -> list[int]:
         fl, st = self.floor, self.floor.stations[self.floor.station_names[s]]
         d = first_direction
         if d is None or fl.out[edge, d] < 0:
