@@ -5,7 +5,8 @@ its unit, target and the command that reproduces it, to reports/bench/bench.csv,
 --quick to reports/quick/bench/bench.csv, leaving the committed full results alone.
 
 With --robots, only the step benchmark: env.step against the bare libsumo loop at each
-fleet size, printed as a table (--profile adds cProfile's hottest functions):
+fleet size, printed as a table (--profile adds cProfile's hottest functions, --split the
+step's CPU time split into SUMO's own step, the subscription read and ours):
     python -m agents.bench --robots 4 20 160 --steps 200
 --repeats N alternates N env and bare runs in one process and shows the medians (on a noisy
 machine the ratio of one pair can be off by half).
@@ -31,6 +32,15 @@ def step_table(args) -> int:
         print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
               f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f} {r['mean_robots']:>14.1f} {r['us_per_robot_step']:>9.1f}"
               + (f"   ratios {r['ratios']}" if args.repeats > 1 else ""))
+    if args.split:
+        runs = max(3, args.repeats)
+        print(f"\nwhere a step goes (CPU ms, medians of {runs}): SUMO's step and the subscription read inside "
+              "env.step, the rest (ours); the bare loop's step")
+        for n in args.robots:
+            r = env_bench.split(args.layout, n, args.steps, args.seed, args.safety, runs)
+            print(f"{args.layout:>8} {n:>5} robots: env {r['env_ms']:.3f} = SUMO step {r['sumo_step_ms']:.3f} "
+                  f"+ read {r['read_ms']:.3f} + ours {r['ours_ms']:.3f}; bare {r['bare_ms']:.3f} "
+                  f"(SUMO step {r['bare_step_ms']:.3f}); ratio {r['ratio']:.2f}, with nothing of ours {r['floor']:.2f}")
     if args.profile:
         for n in args.robots:
             env_bench.profile(args.layout, n, args.steps, args.seed, args.safety)
@@ -53,6 +63,8 @@ def main(argv=None) -> int:
     step.add_argument("--repeats", type=whole_number("--repeats"), default=1,
                       help="env and bare runs, alternating in one process; the medians are shown")
     step.add_argument("--profile", action="store_true", help="also print cProfile's hottest functions of env.step")
+    step.add_argument("--split", action="store_true",
+                      help="also split env.step's CPU time into SUMO's step, the subscription read and ours")
     args = p.parse_args(argv)
     if args.robots:
         return step_table(args)

@@ -218,3 +218,16 @@ def test_bench_writes_its_figures_and_rerunning_a_part_keeps_the_others(tmp_path
     learner = table[table["section"] == "learner"]
     assert learner["figure"].str.contains("updates per second").any() and (learner["value"] > 0).all()
     assert table["command"].notna().all()
+
+
+def test_step_split_adds_up_and_counts_sumo_in_both_loops(capsys):
+    """`python -m agents.bench --robots N --split`: env.step's CPU time split into SUMO's
+    step, the subscription read and the rest; SUMO's step is counted inside both loops."""
+    from agents import bench
+    from agents.studies.env_bench import split
+    r = split("tiny", 3, 20, repeats=1)
+    assert r["sumo_step_ms"] > 0 and r["read_ms"] > 0 and 0 < r["bare_step_ms"] <= r["bare_ms"]
+    assert abs(r["sumo_step_ms"] + r["read_ms"] + r["ours_ms"] - r["env_ms"]) < 1e-9
+    assert r["floor"] == pytest.approx((r["sumo_step_ms"] + r["read_ms"]) / r["bare_ms"])
+    assert bench.main(["--robots", "3", "--layout", "tiny", "--steps", "10", "--split"]) == 0
+    assert "with nothing of ours" in capsys.readouterr().out

@@ -128,3 +128,71 @@ def profile(layout: str, robots: int, steps: int, seed: int, safety: str, top: i
         env.close()
     print(f"\nprofile of env.step, {layout}, {robots} robots, {steps} steps (cumulative seconds):")
     pstats.Stats(prof).sort_stats("cumulative").print_stats(top)
+
+
+def split(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "shield", repeats: int = 3) -> dict:
+    """Where an env.step's time goes, in CPU time of this process (less sensitive than wall
+    time to other jobs): SUMO's own step and the subscription read inside env.step, the
+    rest (ours), and the bare loop's SUMO step; medians of `repeats` alternating runs, in ms.
+    `floor` is the ratio env / bare that would be left with nothing of ours."""
+    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety)
+    runs = []
+    try:
+        env.reset(seed=seed)
+        sim = env._sumo
+        for _ in range(repeats):
+            spent = {"step": 0.0, "read": 0.0}
+            step, read = sim.simulationStep, sim.vehicle.getAllSubscriptionResults
+
+            def timed(fn, key):
+                def call(*args):
+                    t = time.process_time()
+                    out = fn(*args)
+                    spent[key] += time.process_time() - t
+                    return out
+                return call
+            obs, _ = env.reset(seed=seed)
+            rng = np.random.default_rng(seed)
+            sim.simulationStep, sim.vehicle.getAllSubscriptionResults = timed(step, "step"), timed(read, "read")
+            total, done = 0.0, 0
+            try:
+                for _ in range(steps):
+                    if not env.agents:
+                        break
+                    acts = _drive_actions(env, obs, rng)
+                    t = time.process_time()
+                    obs, *_ = env.step(acts)
+                    total += time.process_time() - t
+                    done += 1
+            finally:
+                sim.simulationStep, sim.vehicle.getAllSubscriptionResults = step, read
+            bare_total, bare_step = _bare_cpu(env, done, seed)
+            runs.append((total / done, spent["step"] / done, spent["read"] / done, bare_total, bare_step))
+    finally:
+        env.close()
+    env_ms, sumo_ms, read_ms, bare_ms, bare_step_ms = (1000 * float(np.median(x)) for x in zip(*runs))
+    return {"layout": layout, "robots": robots, "env_ms": env_ms, "sumo_step_ms": sumo_ms, "read_ms": read_ms,
+            "ours_ms": env_ms - sumo_ms - read_ms, "bare_ms": bare_ms, "bare_step_ms": bare_step_ms,
+            "ratio": env_ms / bare_ms, "floor": (sumo_ms + read_ms) / bare_ms}
+
+
+def _bare_cpu(env, steps: int, seed: int) -> tuple[float, float]:
+    """CPU seconds per step of the bare loop (as time_bare runs it), and of its simulationStep alone."""
+    env.reset(seed=seed)
+    sim = env._sumo
+    names = [r.name for r in env.robots]
+    speed = float(env.layout.robot.max_speed)
+    for r, s in zip(env.robots, env.starts):
+        sim.vehicle.setRoute(r.name, _round_trip(env, r, s.edge, speed * env.step_length * steps + 100.0))
+    total = in_step = 0.0
+    for _ in range(steps):
+        t0 = time.process_time()
+        for name in names:
+            sim.vehicle.setSpeed(name, speed)
+        t1 = time.process_time()
+        sim.simulationStep()
+        t2 = time.process_time()
+        sim.vehicle.getAllSubscriptionResults()
+        total += time.process_time() - t0
+        in_step += t2 - t1
+    return total / steps, in_step / steps
