@@ -18,7 +18,10 @@ still in it), and on a station queue robots must also leave in the order they ca
 `plan_route` is a safe-interval A* over (segment, entry time): from each segment it may
 wait before moving on, and it enters the next segment at the earliest time of each window
 in which that fits. The heuristic is the free-floor travel time, so plans are shortest in
-time given the reservations of the robots planned before (prioritized planning).
+time given the reservations of the robots planned before (prioritized planning). Its loop
+runs compiled (`agents/controllers/compiled_search.py`, over the table's rows that
+`Reservations` keeps in flat arrays beside its dictionaries); `plan_route_python` is the
+same search in Python, the reference the compiled one is tested against.
 """
 from __future__ import annotations
 
@@ -30,6 +33,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from agents.controllers import compiled_search
 from agents.controllers.intervals import BusyIntervals
 
 CELL, JUNCTION, STATION = "cell", "junction", "station"
@@ -122,6 +126,12 @@ class SegmentGraph:
         self.time_to = {s: to[k] for k, s in enumerate(targets)}
         self.time_to_list = {s: to[k].tolist() for k, s in enumerate(targets)}   # fast to index
 
+    def arrays(self) -> compiled_search.GraphArrays:
+        """The graph as the compiled search reads it (built on first use)."""
+        if getattr(self, "_arrays", None) is None:
+            self._arrays = compiled_search.GraphArrays(self)
+        return self._arrays
+
     def _new_resource(self, kind: str, capacity: int) -> int:
         self.capacity.append(capacity)
         return len(self.capacity) - 1
@@ -172,13 +182,18 @@ class Reservations:
         self._busy: dict[int, BusyIntervals] = {}   # one-robot resource -> its busy intervals, while unchanged
         self.held_open: dict = {}          # robot -> {one-robot resource: entry} of its open-ended stays
         self.version = 0                   # counts changes: an unchanged table gives a search the same answer
+        self.rows = compiled_search.StayArrays(len(graph.capacity))   # the same stays, for the compiled search
+        self.codes: dict = {}              # robot -> its number in `rows`
 
     def add(self, robot, stays: list[Stay]):
         self.version += 1
+        code = self.codes.setdefault(robot, len(self.codes))
+        resource, latest = self.graph.resource, self.rows.latest
+        self.rows.add(code, [(resource[s.node], s.t_in, s.t_out, code, s.open) for s in stays])
         for s in stays:
-            r = self.graph.resource[s.node]
+            r = resource[s.node]
             self.table.setdefault(r, []).append((s.t_in, s.t_out, robot, s.open))
-            self.latest[r] = max(self.latest.get(r, -INF), s.t_in, s.t_out) + CLEAR + HEADWAY
+            latest[r] = self.latest[r] = max(self.latest.get(r, -INF), s.t_in, s.t_out) + CLEAR + HEADWAY
             self.held.setdefault(robot, set()).add(r)
             self._busy.pop(r, None)
             if s.t_out >= INF and self.graph.capacity[r] == 1:
@@ -188,10 +203,13 @@ class Reservations:
     def remove(self, robot):
         self.version += 1
         self.held_open.pop(robot, None)
+        if robot in self.codes:
+            self.rows.remove(self.codes[robot])
         for r in self.held.pop(robot, ()):
             self._busy.pop(r, None)
             self.table[r] = [x for x in self.table[r] if x[2] != robot]
             self.latest[r] = max((max(x[0], x[1]) + CLEAR + HEADWAY for x in self.table[r]), default=-INF)
+            self.rows.latest[r] = self.latest[r]
 
     def closed_from(self, t: int, robot) -> set[int]:
         """One-robot resources another robot holds from t or before with no end: nobody else
@@ -291,7 +309,58 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
     goal the robot leaves the floor (delivered and removed, or parked). None if no plan
     fits the reservations within `horizon` s or `max_expansions` search steps; with
     `partial`, the way to the place nearest the goal where the robot can then wait for as
-    long as it takes (a cell nobody else has reserved from then on) instead, if any."""
+    long as it takes (a cell nobody else has reserved from then on) instead, if any.
+    The search of `plan_route_python`, compiled (`compiled_search.search`): the same plans."""
+    g = res.graph
+    goal_node = [g.station_node[s] for s, _ in goals]
+    dwell = [d for _, d in goals]
+    time_to = [g.time_to_list[s] for s, _ in goals]
+    after = [sum(dwell[k - 1] + time_to[k][goal_node[k - 1]] for k in range(leg + 1, len(goals))) + dwell[-1]
+             for leg in range(len(goals))]
+    leg0 = 0
+    while leg0 < len(goals) and start == goal_node[leg0]:   # starting in (or at) a goal
+        leg0 += 1
+    if leg0 == len(goals):  # already at the last goal: stay until done
+        stay = Stay(start, t_start, t_start + first_stay, open=True)
+        return [stay] if res.fits(start, stay.t_in, stay.t_out, robot, sharing, open_=True) else None
+    h0 = time_to[leg0][start] + after[leg0]
+    if not math.isfinite(h0):
+        return None
+    arrays = g.arrays()
+    if not partial:
+        closed = np.zeros(len(g.capacity), np.bool_)
+        closed[list(res.closed_from(t_start, robot))] = True
+        if not compiled_search.reaches(arrays.succ_ptr, arrays.succ, arrays.resource, start,
+                                       np.array(goal_node[leg0:], np.int64), closed):
+            return None   # robots holding their places for good cut it off: no search would get through
+    shared = np.zeros(len(res.codes) + 1, np.bool_)
+    for o in sharing:
+        if o in res.codes:
+            shared[res.codes[o]] = True
+    outcome, nodes, t_ins, parents, k, last_node, last_in, last_stay = compiled_search.search(
+        arrays.succ_ptr, arrays.succ, arrays.resource, arrays.travel, arrays.junction, arrays.capacity,
+        res.rows.rows, res.rows.n, res.rows.latest, res.codes.get(robot, -2), shared, bool(sharing),
+        start, t_start, first_stay, leg0, float(h0), np.array(goal_node, np.int64), np.array(dwell, np.int64),
+        arrays.time_to_of(tuple(s for s, _ in goals)), np.array(after, np.float64),
+        horizon, max_expansions, max_wait, partial)
+    if outcome == compiled_search.NOT_FOUND:
+        return None
+    if outcome == compiled_search.FOUND:
+        stays, t_next = [Stay(int(last_node), int(last_in), int(last_in + last_stay), open=True)], int(last_in)
+    else:
+        stays, t_next = [], INF
+    while k >= 0:
+        ti = int(t_ins[k])
+        stays.append(Stay(int(nodes[k]), ti, t_next, open=t_next == INF))
+        t_next, k = ti, parents[k]
+    return stays[::-1]
+
+
+def plan_route_python(res: Reservations, robot, start: int, t_start: int, first_stay: int,
+                      goals: list[tuple[str, int]], sharing=(), horizon: int = 2400, max_expansions: int = 4000,
+                      max_wait: int = 120, partial: bool = False) -> list[Stay] | None:
+    """`plan_route` in Python, as the search was first written: the reference the compiled
+    search is tested against (the same arguments, the same plans)."""
     g = res.graph
     goal_node = [g.station_node[s] for s, _ in goals]
     dwell = [d for _, d in goals]
