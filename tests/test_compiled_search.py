@@ -75,6 +75,7 @@ def test_compiled_search_plans_as_the_python_search_on_a_table_changed_many_time
     and the searching robot's own stays left in the table (they are no obstacle to it)."""
     rng = random.Random(7)
     res, walks = random_table(graph, rng, 60)
+    res.add("nobody", [])   # a robot with no stays at all
     for step in range(400):
         k = rng.randrange(60)
         res.remove(k)

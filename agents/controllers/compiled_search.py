@@ -86,6 +86,8 @@ class StayArrays:
 
     def add(self, code: int, rows: list[tuple]):
         k = len(rows)
+        if k == 0:
+            return
         if self.n + k > len(self.rows):
             grown = np.empty((max(2 * len(self.rows), self.n + k), 5), np.int64)
             grown[:self.n] = self.rows[:self.n]
