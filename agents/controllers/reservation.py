@@ -187,18 +187,26 @@ class Reservations:
 
     def add(self, robot, stays: list[Stay]):
         self.version += 1
+        if not stays:
+            return
         code = self.codes.setdefault(robot, len(self.codes))
-        resource, latest = self.graph.resource, self.rows.latest
-        self.rows.add(code, [(resource[s.node], s.t_in, s.t_out, code, s.open) for s in stays])
+        resource, latest, table = self.graph.resource, self.latest, self.table
+        held = self.held.setdefault(robot, set())
+        rows = []
         for s in stays:
             r = resource[s.node]
-            self.table.setdefault(r, []).append((s.t_in, s.t_out, robot, s.open))
-            latest[r] = self.latest[r] = max(self.latest.get(r, -INF), s.t_in, s.t_out) + CLEAR + HEADWAY
-            self.held.setdefault(robot, set()).add(r)
+            rows.append((r, s.t_in, s.t_out, code, s.open))
+            table.setdefault(r, []).append((s.t_in, s.t_out, robot, s.open))
+            latest[r] = max(latest.get(r, -INF), s.t_in, s.t_out) + CLEAR + HEADWAY
+            held.add(r)
             self._busy.pop(r, None)
             if s.t_out >= INF and self.graph.capacity[r] == 1:
                 spots = self.held_open.setdefault(robot, {})
                 spots[r] = min(spots.get(r, INF), s.t_in)
+        # the same stays and `latest` for the compiled search, in one numpy call each
+        self.rows.add(code, rows)
+        touched = [x[0] for x in rows]
+        self.rows.latest[touched] = [latest[r] for r in touched]
 
     def remove(self, robot):
         self.version += 1
