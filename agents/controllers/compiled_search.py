@@ -194,6 +194,12 @@ def _earliest_start_ending_from(r, t, ptr, ends, min_start_from):
     return min_start_from[k] if k < ptr[r + 1] else NONE_YET
 
 
+@njit(cache=True, inline="always")
+def _foreign(robot, me, use_sharing, sharing):
+    """Whether a stay of `robot` counts against `me`: another robot's, and not one it shares its start with."""
+    return robot != me and not (use_sharing and sharing[robot])
+
+
 @njit(cache=True)
 def _fits_scan(r, t_in, t_out, open_, use_sharing, ptr, order, rows, capacity, me, sharing):
     """Reservations.fits read off every stay on r but the robot's own (and, with
@@ -204,8 +210,7 @@ def _fits_scan(r, t_in, t_out, open_, use_sharing, ptr, order, rows, capacity, m
     if cap == 1:
         for k in range(a, b):
             row = order[k]
-            o = rows[row, 3]
-            if o == me or (use_sharing and sharing[o]):
+            if not _foreign(rows[row, 3], me, use_sharing, sharing):
                 continue
             if not (t_in > rows[row, 2] + CLEAR or rows[row, 1] > end):
                 return False
@@ -214,8 +219,7 @@ def _fits_scan(r, t_in, t_out, open_, use_sharing, ptr, order, rows, capacity, m
     n_overlapping = 0
     for k in range(a, b):
         row = order[k]
-        o = rows[row, 3]
-        if o == me or (use_sharing and sharing[o]):
+        if not _foreign(rows[row, 3], me, use_sharing, sharing):
             continue
         o_in, o_out, o_open = rows[row, 1], rows[row, 2], rows[row, 4]
         if o_in <= t_in:
@@ -233,8 +237,7 @@ def _fits_scan(r, t_in, t_out, open_, use_sharing, ptr, order, rows, capacity, m
             p = t_in
         else:
             row = order[j]
-            o = rows[row, 3]
-            if o == me or (use_sharing and sharing[o]):
+            if not _foreign(rows[row, 3], me, use_sharing, sharing):
                 continue
             if not (rows[row, 1] <= end and rows[row, 2] + CLEAR >= t_in):
                 continue
@@ -242,8 +245,7 @@ def _fits_scan(r, t_in, t_out, open_, use_sharing, ptr, order, rows, capacity, m
         inside = 0
         for k in range(a, b):
             row = order[k]
-            o = rows[row, 3]
-            if o == me or (use_sharing and sharing[o]):
+            if not _foreign(rows[row, 3], me, use_sharing, sharing):
                 continue
             lo_, hi_ = rows[row, 1], rows[row, 2] + CLEAR
             if lo_ <= end and hi_ >= t_in and lo_ <= p <= hi_:

@@ -308,6 +308,17 @@ def exit_times(res: Reservations, robot, node: int, t_in: int, lo: int, hi: int,
             return  # free from here on: no later window to try
 
 
+def _legs(g, goals: list[tuple[str, int]]):
+    """Per goal of a plan: its station node, its dwell, the free-floor times to it from every
+    node, and the free-floor time from reaching it on (the legs after it and the last dwell)."""
+    goal_node = [g.station_node[s] for s, _ in goals]
+    dwell = [d for _, d in goals]
+    time_to = [g.time_to_list[s] for s, _ in goals]
+    after = [sum(dwell[k - 1] + time_to[k][goal_node[k - 1]] for k in range(leg + 1, len(goals))) + dwell[-1]
+             for leg in range(len(goals))]
+    return goal_node, dwell, time_to, after
+
+
 def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: int, goals: list[tuple[str, int]],
                sharing=(), horizon: int = 2400, max_expansions: int = 4000, max_wait: int = 120,
                partial: bool = False) -> list[Stay] | None:
@@ -320,11 +331,7 @@ def plan_route(res: Reservations, robot, start: int, t_start: int, first_stay: i
     long as it takes (a cell nobody else has reserved from then on) instead, if any.
     The search of `plan_route_python`, compiled (`compiled_search.search`): the same plans."""
     g = res.graph
-    goal_node = [g.station_node[s] for s, _ in goals]
-    dwell = [d for _, d in goals]
-    time_to = [g.time_to_list[s] for s, _ in goals]
-    after = [sum(dwell[k - 1] + time_to[k][goal_node[k - 1]] for k in range(leg + 1, len(goals))) + dwell[-1]
-             for leg in range(len(goals))]
+    goal_node, dwell, time_to, after = _legs(g, goals)
     leg0 = 0
     while leg0 < len(goals) and start == goal_node[leg0]:   # starting in (or at) a goal
         leg0 += 1
@@ -370,12 +377,7 @@ def plan_route_python(res: Reservations, robot, start: int, t_start: int, first_
     """`plan_route` in Python, as the search was first written: the reference the compiled
     search is tested against (the same arguments, the same plans)."""
     g = res.graph
-    goal_node = [g.station_node[s] for s, _ in goals]
-    dwell = [d for _, d in goals]
-    time_to = [g.time_to_list[s] for s, _ in goals]
-    # free-floor time from reaching goal `leg` on: the legs after it and the last dwell
-    after = [sum(dwell[k - 1] + time_to[k][goal_node[k - 1]] for k in range(leg + 1, len(goals))) + dwell[-1]
-             for leg in range(len(goals))]
+    goal_node, dwell, time_to, after = _legs(g, goals)
 
     def h(node, leg):  # free-floor time still needed, from entering `node` with `leg` goals reached
         if leg == len(goals):
