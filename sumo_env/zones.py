@@ -34,6 +34,11 @@ through another exit that has room, and re-routed from there.
 
 SUMO's own right of way is left to the zones (speed mode 23 instead of 31); its safe
 car-following still keeps the distance on aisles, and lane changes stay SUMO's safe ones.
+
+Each step's release, asks, grants and caps (`_grant`), the room per aisle (`_room`) and the
+chain of waits (`_waits`) are compiled with numba, over the zone state's arrays in place; only
+breaking a gridlock, which re-routes a robot, stays in Python (see kernels.py on why the
+compiled passes give the same results bit for bit).
 """
 from __future__ import annotations
 
