@@ -61,15 +61,21 @@ def _round_trip(env, robot, edge: int, length: float) -> list[str]:
     return [fl.edge_ids[e] for e in edges]
 
 
-def time_bare(env, steps: int, seed: int) -> float:
-    """Seconds per step of the bare libsumo loop over the same robots from the same start."""
+def _start_bare(env, steps: int, seed: int):
+    """The bare loop's start: the episode's robots from the same start, each on a round trip
+    long enough for `steps` steps. Returns (the SUMO module, the robots' names, their speed)."""
     env.reset(seed=seed)
     sim = env._sumo
-    names = [r.name for r in env.robots]
     speed = float(env.layout.robot.max_speed)
     distance = speed * env.step_length * steps + 100.0
     for r, s in zip(env.robots, env.starts):
         sim.vehicle.setRoute(r.name, _round_trip(env, r, s.edge, distance))
+    return sim, [r.name for r in env.robots], speed
+
+
+def time_bare(env, steps: int, seed: int) -> float:
+    """Seconds per step of the bare libsumo loop over the same robots from the same start."""
+    sim, names, speed = _start_bare(env, steps, seed)
     t = time.perf_counter()
     for _ in range(steps):
         for name in names:
@@ -178,12 +184,7 @@ def split(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "sh
 
 def _bare_cpu(env, steps: int, seed: int) -> tuple[float, float]:
     """CPU seconds per step of the bare loop (as time_bare runs it), and of its simulationStep alone."""
-    env.reset(seed=seed)
-    sim = env._sumo
-    names = [r.name for r in env.robots]
-    speed = float(env.layout.robot.max_speed)
-    for r, s in zip(env.robots, env.starts):
-        sim.vehicle.setRoute(r.name, _round_trip(env, r, s.edge, speed * env.step_length * steps + 100.0))
+    sim, names, speed = _start_bare(env, steps, seed)
     total = in_step = 0.0
     for _ in range(steps):
         t0 = time.process_time()
