@@ -16,45 +16,50 @@ _NO_ORDER = np.zeros((0, 4), dtype=np.int64)  # compass route actions: no rank o
 
 
 def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, action_type: str, zones=None,
-                  route_order=None):
+                  route_order=None, view=None):
     """Send `actions` (agent name -> action) of the live robots to SUMO, before the step.
     Robots dwelling at a station do nothing; those being docked keep SUMO's speed. Under
     the shield's `zones`, a speed is never above the robot's zone cap, and a robot whose
     turn is locked (it holds the junction ahead) keeps its route. With ranked route
-    actions, `route_order` (robots, 4) gives the slot of each rank, as last observed."""
+    actions, `route_order` (robots, 4) gives the slot of each rank, as last observed.
+    `view`: Fleet.phases(live), when the caller has it."""
     sim, fl, robots, names = simulation.sumo, simulation.floor, fleet.robots, fleet.names
     rb, step_length = fleet.layout.robot, simulation.step_length
     agents = [names[i] for i in live.tolist() if names[i] in actions]
-    idx = np.array([fleet.robot_index[a] for a in agents], dtype=np.int64)
-    if len(idx) == 0:
+    if not agents:
         return
     raw = [actions[a] for a in agents]
-    order = route_order[idx] if route_order is not None else None
-    if action_type == "discrete":
-        speed_cmd, lane_cmd, route_cmd = act.decode(np.array(raw))
-        v = st["speed"][idx]
-        # 0 accelerate, 1 hold, 2 decelerate, otherwise stop (brake at full deceleration)
-        target = np.where(speed_cmd == 0, v + rb.accel * step_length,
-                          np.where(speed_cmd == 1, v, np.where(speed_cmd == 2, v - rb.decel * step_length,
-                                                               v - 2 * rb.decel * step_length)))
+    if len(agents) == len(live):   # every live robot acts: idx is live
+        idx = live
+        view = fleet.phases(idx) if view is None else view
     else:
-        route_ok = fl.out[st["edge"][idx]] >= 0
+        idx = np.array([fleet.robot_index[a] for a in agents], dtype=np.int64)
+        view = fleet.phases(idx)
+    order = route_order[idx] if route_order is not None else None
+    edge = st["edge"][idx]
+    if action_type == "discrete":
+        target, lane_cmd, route_cmd = kernels.discrete_targets(
+            np.array(raw, dtype=np.int64), st["speed"], idx, rb.accel * step_length, rb.decel * step_length,
+            2 * rb.decel * step_length)
+    else:
+        route_ok = fl.out[edge] >= 0
         frac, lane_cmd, route_cmd = act.decode_continuous(
             np.stack(raw), route_ok if order is None else np.take_along_axis(route_ok, order, axis=1))
         v = st["speed"][idx]
         target = v + np.where(frac >= 0, frac * rb.accel, frac * rb.decel) * step_length
-    edge = st["edge"][idx]
-    view = fleet.phases(idx)
+        route_cmd = route_cmd.astype(np.int64)
     docking, acting = view["docking"], ~view["dwelling"]
-    cap = zones.cap[idx] if zones is not None else np.full(len(idx), np.inf)
-    locked = zones.locked(idx, edge) if zones is not None else np.zeros(len(idx), dtype=bool)
+    if zones is not None:
+        cap, locked = zones.cap, zones.locked(idx, edge)
+    else:
+        cap, locked = np.full(len(names), np.inf), np.zeros(len(idx), dtype=bool)
     speed, send_speed, lane_to, reroute, first = kernels.drive_commands(
-        target, lane_cmd, route_cmd.astype(np.int64), fl.speed[edge], float(rb.max_speed), cap, edge,
-        st["internal"][idx], st["lane"][idx], fl.lanes[edge], fl.out[edge], fleet.arrays.route_head[idx],
-        fleet.arrays.route_next[idx], docking, acting, locked, order if order is not None else _NO_ORDER)
+        target, lane_cmd, route_cmd, idx, edge, fl.speed, float(rb.max_speed), cap, st["internal"], st["lane"],
+        fl.lanes, fl.out, fleet.arrays.route_head, fleet.arrays.route_next, docking, acting, locked,
+        order if order is not None else _NO_ORDER)
     set_speed = sim.vehicle.setSpeed
     if zones is not None:   # robots SUMO docks get the cap through setSpeed
-        zones.cap_docking(set_speed, agents, idx, docking & acting, cap)
+        zones.cap_docking(set_speed, agents, idx, docking & acting, cap[idx])
     # speed: every acting robot but those SUMO is docking (see Fleet.docking)
     speeds = speed.tolist()
     for k in np.flatnonzero(send_speed).tolist():

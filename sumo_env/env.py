@@ -310,9 +310,11 @@ class AGVFleetEnv(ParallelEnv):
         sim, robots = simulation.sumo, fleet.robots
         live = np.array([self.agent_index[a] for a in self.agents], dtype=np.int64)
         zones = self._zones
+        before = fleet.phases(live)   # the phases as the actions were chosen
         if zones is not None:
-            zones.update(st, fleet.arrays, live, fleet.phases(live), self.time, self._detour)
-        apply_actions(simulation, fleet, st, live, actions, self.action_type, zones, self._observer.route_order)
+            zones.update(st, fleet.arrays, live, before, self.time, self._detour)
+        apply_actions(simulation, fleet, st, live, actions, self.action_type, zones, self._observer.route_order,
+                      before)
         sim.simulationStep()
         self.time = sim.simulation.getTime() - self.t0
         simulation.read_state(st, robots, live)

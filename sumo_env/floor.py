@@ -17,7 +17,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from networks.build import ROBOT_VCLASS, BuiltNetwork, read_net, station_span
 from networks.layout import Aisle, Spot, edge_id
-from sumo_env import slots
+from sumo_env import kernels, slots
 
 # Compass directions of the route action: the aisle to take at the coming junction.
 DIRECTIONS = slots.SLOT_NAMES
@@ -229,11 +229,12 @@ class Routes:
         return self.toward(s, edge, pos)[1]
 
     def toward(self, s, edge: np.ndarray, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(via_directions, distance) to station s (one, or one per robot) in one pass."""
-        through = self.via_directions(s, edge, pos)
-        end = self.station_end[s]
-        ahead = (edge == self.station_edge[s]) & (pos <= end + 0.5)
-        return through, np.where(ahead, np.maximum(end - pos, 0.0), through.min(axis=1))
+        """(via_directions, distance) to station s (one, or one per robot) in one compiled pass."""
+        edge = np.asarray(edge, dtype=np.int64)
+        station = np.full(len(edge), s, dtype=np.int64) if np.ndim(s) == 0 else np.asarray(s, dtype=np.int64)
+        fl = self.floor
+        return kernels.toward(self.cost, station, edge, np.asarray(pos, dtype=float), fl.out, self.is_blocked,
+                              fl.length, fl.via, self.station_edge, self.station_end)
 
     def best_direction(self, s: int, edge: int) -> int:
         return int(self.best[s, edge])

@@ -155,16 +155,22 @@ def _clip(x, lo, hi):
 
 
 @njit(cache=True, error_model="numpy")
-def observation_features(out, rd, rbear, rcl, rhd, od, obear, ocl, txy, front, head, through, direct,
-                         speed, accel, lane, lanes, loaded, docking, dwelling, edge_left, deadline, task_start,
-                         j_dist, gap, foe_d, side, time, sensor_range, max_speed, max_accel, scale, spacing, far):
-    """Write observation.OBS_FEATURES of n robots into out[:, :len(OBS_FEATURES)] (float32)
-    from the quantities Observer.observe gathers, scaled as observation.py documents them;
-    returns each robot's distance to its target (m). One pass instead of a few hundred
-    array calls."""
+def observation_features(out, idx, rd, rbear, rcl, rhd, od, obear, ocl, station_xy, targets, front, head,
+                         through, direct, speed, accel, lane, lanes, edge, loaded, docking, dwelling, edge_left,
+                         deadline, task_start, j_dist, gap, foe_d, side, time, sensor_range, max_speed, max_accel,
+                         scale, spacing, far):
+    """Write observation.OBS_FEATURES of robots `idx` into out[:, :len(OBS_FEATURES)]
+    (float32) from the quantities Observer.observe gathers, scaled as observation.py
+    documents them (`speed`, `accel`, `lane`, `deadline` and `task_start` are per robot of
+    the fleet, `lanes` per aisle, `station_xy` per station; the rest per robot of `idx`).
+    Returns each robot's distance to its target (m) and to its nearest robot and nearest
+    obstacle (inf: none in range). One pass instead of a few hundred array calls."""
     n = out.shape[0]
-    tdist = np.empty(n)
+    tdist, near_robot, near_obstacle = np.empty(n), np.empty(n), np.empty(n)
     for k in range(n):
+        i = idx[k]
+        near_robot[k] = min(min(rd[k, 0], rd[k, 1]), min(rd[k, 2], rd[k, 3]))
+        near_obstacle[k] = min(min(od[k, 0], od[k, 1]), min(od[k, 2], od[k, 3]))
         c = 0
         for q in range(4):   # the nearest robot per quadrant: distance, bearing, closing, heading
             out[k, c] = rd[k, q] / sensor_range if np.isfinite(rd[k, q]) else far
@@ -178,7 +184,7 @@ def observation_features(out, rd, rbear, rcl, rhd, od, obear, ocl, txy, front, h
             out[k, c + 2] = _clip(ocl[k, q] / max_speed, -far, far)
             c += 3
         # the target in the robot's frame
-        vx, vy = txy[k, 0] - front[k, 0], txy[k, 1] - front[k, 1]
+        vx, vy = station_xy[targets[k], 0] - front[k, 0], station_xy[targets[k], 1] - front[k, 1]
         h0, h1 = head[k, 0], head[k, 1]
         tx, ty = vx * h0 + vy * h1, -vx * h1 + vy * h0
         d = math.hypot(tx, ty)
@@ -196,34 +202,53 @@ def observation_features(out, rd, rbear, rcl, rhd, od, obear, ocl, txy, front, h
         # the robot itself
         out[k, c] = h0
         out[k, c + 1] = h1
-        out[k, c + 2] = speed[k] / max_speed
-        out[k, c + 3] = _clip(accel[k] / max_accel, -2 * far, 2 * far)
-        out[k, c + 4] = lane[k] / max(lanes[k] - 1, 1) if lanes[k] > 1 else 0.0
+        out[k, c + 2] = speed[i] / max_speed
+        out[k, c + 3] = _clip(accel[i] / max_accel, -2 * far, 2 * far)
+        nl = lanes[edge[k]]
+        out[k, c + 4] = lane[i] / max(nl - 1, 1) if nl > 1 else 0.0
         out[k, c + 5] = 1.0 if loaded[k] else 0.0
         out[k, c + 6] = 1.0 if docking[k] else 0.0
         out[k, c + 7] = 1.0 if dwelling[k] else 0.0
         out[k, c + 8] = _clip(edge_left[k] / spacing, 0.0, far)
-        out[k, c + 9] = _clip((deadline[k] - time) / (deadline[k] - task_start[k]), -1.0, 1.0)
+        out[k, c + 9] = _clip((deadline[i] - time) / (deadline[i] - task_start[i]), -1.0, 1.0)
         c += 10
         # the junction ahead and its most pressing foe
         out[k, c] = _clip(j_dist[k] / spacing, 0.0, far)
         out[k, c + 1] = _clip(gap[k] / 10.0, -far, far) if np.isfinite(gap[k]) else far
         out[k, c + 2] = _clip(foe_d[k] / spacing, 0.0, far) if np.isfinite(foe_d[k]) else far
         out[k, c + 3] = side[k]
-    return tdist
+    return tdist, near_robot, near_obstacle
 
 
 @njit(cache=True)
-def drive_commands(target, lane_cmd, route_cmd, speed_limit, max_speed, cap, edge, internal, lane, lanes,
+def discrete_targets(command, speed, idx, up, down, stop):
+    """The speed each discrete `command` of robots `idx` asks for (0 accelerate: + `up`,
+    1 hold, 2 decelerate: - `down`, 3 stop: - `stop`, all m/s in one step), with its lane
+    and route parts (actions.decode)."""
+    n = idx.shape[0]
+    target = np.empty(n)
+    lane_cmd, route_cmd = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    for k in range(n):
+        c, v = command[k], speed[idx[k]]
+        s = c // 12
+        lane_cmd[k], route_cmd[k] = (c // 4) % 3, c % 4
+        target[k] = v + up if s == 0 else (v if s == 1 else (v - down if s == 2 else v - stop))
+    return target, lane_cmd, route_cmd
+
+
+@njit(cache=True)
+def drive_commands(target, lane_cmd, route_cmd, idx, edge, speed_limit, max_speed, cap, internal, lane, lanes,
                    exits, route_head, route_next, docking, acting, locked, order):
-    """What control.apply_actions sends SUMO for n acting robots: the speed (the command's
-    `target` within 0 and the aisle's limit, under the zone `cap`), whether to send it (not
-    while SUMO docks the robot or it dwells), the lane to change to (-1: none; only on an
-    aisle, not docking, not `locked`), whether to re-route, and through which slot first
-    (-1: the shortest way). `exits`: (n, 4) the aisles out of each robot's junction ahead;
-    `order`: (n, 4) slot of each rank for ranked route actions, or (0, 4) for compass ones.
-    A robot re-routes when it is on the next aisle of its route already (it moved on), or
-    chose a turn that exists and differs from its route's (unless `locked`)."""
+    """What control.apply_actions sends SUMO for robots `idx` (on aisles `edge`): the speed
+    (the command's `target` within 0 and the aisle's limit, under the zone `cap`), whether
+    to send it (not while SUMO docks the robot or it dwells), the lane to change to (-1:
+    none; only on an aisle, not docking, not `locked`), whether to re-route, and through
+    which slot first (-1: the shortest way). `cap`, `internal`, `lane`, `route_head` and
+    `route_next` are per robot of the fleet; `speed_limit`, `lanes` and `exits` (the four
+    aisles out of its junction ahead) per aisle; the rest per robot of `idx`. `order`:
+    (n, 4) slot of each rank for ranked route actions, or (0, 4) for compass ones. A robot
+    re-routes when it is on the next aisle of its route already (it moved on), or chose a
+    turn that exists and differs from its route's (unless `locked`)."""
     n = target.shape[0]
     speed = np.empty(n)
     send_speed = np.zeros(n, dtype=np.bool_)
@@ -232,23 +257,111 @@ def drive_commands(target, lane_cmd, route_cmd, speed_limit, max_speed, cap, edg
     first = np.full(n, -1, dtype=np.int64)
     ranked = order.shape[0] == n
     for k in range(n):
+        i, e = idx[k], edge[k]
         t = target[k]
-        hi = min(max_speed, speed_limit[k])
+        hi = min(max_speed, speed_limit[e])
         t = 0.0 if t < 0.0 else (hi if t > hi else t)
-        speed[k] = min(t, cap[k])
+        speed[k] = min(t, cap[i])
         send_speed[k] = acting[k] and not docking[k]
-        on_aisle = acting[k] and not internal[k]
+        on_aisle = acting[k] and not internal[i]
         if on_aisle and not docking[k] and not locked[k]:
-            if lane_cmd[k] == 1 and lane[k] < lanes[k] - 1:
-                lane_to[k] = lane[k] + 1
-            elif lane_cmd[k] == 2 and lane[k] > 0:
-                lane_to[k] = lane[k] - 1
+            if lane_cmd[k] == 1 and lane[i] < lanes[e] - 1:
+                lane_to[k] = lane[i] + 1
+            elif lane_cmd[k] == 2 and lane[i] > 0:
+                lane_to[k] = lane[i] - 1
         d = order[k, route_cmd[k]] if ranked else route_cmd[k]
-        chosen_ok = exits[k, d] >= 0
-        turn = (on_aisle and chosen_ok and route_next[k] >= 0 and route_head[k] == edge[k]
-                and route_next[k] != exits[k, d] and not locked[k])
-        moved_on = on_aisle and route_head[k] != edge[k]
+        chosen_ok = exits[e, d] >= 0
+        head, nxt = route_head[i], route_next[i]
+        turn = on_aisle and chosen_ok and nxt >= 0 and head == e and nxt != exits[e, d] and not locked[k]
+        moved_on = on_aisle and head != e
         if turn or moved_on:
             reroute[k] = True
             first[k] = d if (turn or chosen_ok) else -1
     return speed, send_speed, lane_to, reroute, first
+
+
+@njit(cache=True)
+def body_frames(x, y, speed, idx, head, length):
+    """Front (SUMO's position), body centre and velocity, each (n, 2), of robots `idx`
+    with headings `head` (n, 2); the centre lies half a robot `length` behind the front."""
+    n = idx.shape[0]
+    front, centre, vel = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+    for k in range(n):
+        i = idx[k]
+        front[k, 0], front[k, 1] = x[i], y[i]
+        for c in range(2):
+            centre[k, c] = front[k, c] - head[k, c] * length / 2
+            vel[k, c] = head[k, c] * speed[i]
+    return front, centre, vel
+
+
+@njit(cache=True)
+def toward(cost, station, edge, pos, out, blocked, length, via, station_edge, station_end):
+    """floor.Routes.toward for n robots: the way to station[k] through each exit at the end
+    of edge[k] ((n, 4) m; inf where no aisle or blocked), and the distance to it
+    (straight on if it lies ahead on this aisle)."""
+    n = edge.shape[0]
+    through, direct = np.empty((n, 4)), np.empty(n)
+    for k in range(n):
+        s, e, p = station[k], edge[k], pos[k]
+        best = np.inf
+        for d in range(4):
+            g = out[e, d]
+            t = np.inf
+            if g >= 0 and not blocked[g]:
+                t = ((length[e] - p) + via[e, d]) + cost[s, g]
+            through[k, d] = t
+            best = min(best, t)
+        end = station_end[s]
+        direct[k] = max(end - p, 0.0) if (e == station_edge[s] and p <= end + 0.5) else best
+    return through, direct
+
+
+@njit(cache=True)
+def junction_ahead(idx, edge, pos, internal, speed, length, from_node, to_node):
+    """The junction ahead of robots `idx` (on aisle edge[k] at pos[k]; `internal`, `speed`
+    per robot of the fleet): the aisle left to it (m), the distance to it (0 when on it),
+    the aisle it is approached by (-1 - i when robot i is on it already, so unique), the
+    time to reach it at the present speed (at least 0.1 m/s, at most 600 s) and the junction."""
+    n = idx.shape[0]
+    edge_left, j_dist, eta = np.empty(n), np.empty(n), np.empty(n)
+    approach, node = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    for k in range(n):
+        i, e = idx[k], edge[k]
+        edge_left[k] = length[e] - pos[k]
+        on = internal[i]
+        j_dist[k] = 0.0 if on else edge_left[k]
+        approach[k] = -1 - i if on else e
+        eta[k] = min(j_dist[k] / max(speed[i], 0.1), 600.0)
+        node[k] = from_node[e] if on else to_node[e]
+    return edge_left, j_dist, approach, eta, node
+
+
+@njit(cache=True)
+def discrete_masks(left_ok, right_ok, route_ok, speed_free):
+    """actions.masks compiled: (n, 48) int8, 1 where the speed command, the lane move and
+    the route are allowed (speed index * 12 + lane * 4 + route)."""
+    n = route_ok.shape[0]
+    m = np.zeros((n, 48), dtype=np.int8)
+    for k in range(n):
+        for s in range(4):
+            if s > 0 and not speed_free[k]:
+                break
+            for ln in range(3):
+                if (ln == 1 and not left_ok[k]) or (ln == 2 and not right_ok[k]):
+                    continue
+                for r in range(4):
+                    if route_ok[k, r]:
+                        m[k, s * 12 + ln * 4 + r] = 1
+    return m
+
+
+@njit(cache=True)
+def store_state(rows, xy, numbers, x, y, angle, speed, accel, odometer, pos, lane):
+    """Simulation.read_state's copy into the state arrays: robot rows[k] gets its position
+    xy[k] and numbers[:, k] = (angle, speed, accel, odometer, lane position, lane index)."""
+    for k in range(rows.shape[0]):
+        i = rows[k]
+        x[i], y[i] = xy[k, 0], xy[k, 1]
+        angle[i], speed[i], accel[i] = numbers[0, k], numbers[1, k], numbers[2, k]
+        odometer[i], pos[i], lane[i] = numbers[3, k], numbers[4, k], np.int64(numbers[5, k])

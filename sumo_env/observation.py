@@ -163,11 +163,9 @@ class Observer:
         self.last_nearest = self.last_target_distance = None
 
     def _geometry(self, st, idx):
-        rb = self.layout.robot
         head = headings(st["angle"][idx])
-        front = np.stack([st["x"][idx], st["y"][idx]], axis=1)
-        centre = front - head * rb.length / 2
-        vel = head * st["speed"][idx][:, None]
+        front, centre, vel = kernels.body_frames(st["x"], st["y"], st["speed"], idx, head,
+                                                 float(self.layout.robot.length))
         return head, front, centre, vel
 
     def _neighbours(self, st, obstacles, idx):
@@ -218,19 +216,15 @@ class Observer:
         if len(idx) == 0:
             return {}
         head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(st, obstacles, idx)
-        self.last_nearest = (rd.min(axis=1), od.min(axis=1))
         view = fleet.phases(idx)
         targets = view["target"]
         edge, pos = st["edge"][idx], st["pos"][idx]
         through, direct = fleet.routes.toward(targets, edge, pos)
         # who else is heading for the junction ahead, from another aisle (or is on it)
         internal = st["internal"][idx]
-        edge_left = fl.length[edge] - pos
-        j_dist = np.where(internal, 0.0, edge_left)
-        approach = np.where(internal, -1 - idx, edge)
-        eta = np.minimum(j_dist / np.maximum(st["speed"][idx], 0.1), 600.0)
-        node = np.where(internal, fl.from_node[edge], fl.to_node[edge])
-        gap, foe_d, side = junction_foes(node, approach, fl.direction[edge], eta, j_dist)
+        edge_left, j_dist, approach, eta, node = kernels.junction_ahead(
+            idx, edge, pos, st["internal"], st["speed"], fl.length, fl.from_node, fl.to_node)
+        gap, foe_d, side = kernels.junction_foes(node, approach, fl.direction[edge], eta, j_dist)
         p = self.occupancy_patch
         extra = (len(JUNCTION_WINDOW_FEATURES) if self.junction_windows else 0) + (2 if zones is not None else 0)
         vec = np.empty((len(idx), OBS_SIZE + extra + 2 * p * p), dtype=np.float32)
@@ -240,11 +234,12 @@ class Observer:
         # own state, and the junction ahead with its most pressing foe
         dwelling, docking = view["dwelling"], view["docking"]
         sp = self.layout.spacing
-        self.last_target_distance = kernels.observation_features(
-            vec, rd, rbear, rcl, rhd, od, obear, ocl, self.station_xy[targets], front, head, through, direct,
-            st["speed"][idx], st["accel"][idx], st["lane"][idx], fl.lanes[edge], view["loaded"], docking, dwelling,
-            edge_left, fleet.deadlines[idx], fleet.task_start[idx], j_dist, gap, foe_d, side, float(time),
-            self.sensor_range, float(rb.max_speed), float(rb.accel), float(fl.scale), float(sp), FAR)
+        self.last_target_distance, near_robot, near_obstacle = kernels.observation_features(
+            vec, idx, rd, rbear, rcl, rhd, od, obear, ocl, self.station_xy, targets, front, head, through, direct,
+            st["speed"], st["accel"], st["lane"], fl.lanes, edge, view["loaded"], docking, dwelling, edge_left,
+            fleet.deadlines, fleet.task_start, j_dist, gap, foe_d, side, float(time), self.sensor_range,
+            float(rb.max_speed), float(rb.accel), float(fl.scale), float(sp), FAR)
+        self.last_nearest = (near_robot, near_obstacle)
         col = OBS_SIZE
         if self.junction_windows:
             wait, slack = self._windows(st, idx, node, approach, internal, eta)
@@ -272,9 +267,9 @@ class Observer:
             order = act.ranked_exits(through, route_ok, fl.direction[edge])
             self.route_order[idx] = order
             route_ok = np.take_along_axis(route_ok, order, axis=1)
-        if self.action_type == "discrete":
-            mask = act.masks(changeable & (lane < lanes - 1), changeable & (lane > 0), route_ok,
-                             speed_free=~docking & ~dwelling)
+        if self.action_type == "discrete":   # actions.masks, compiled
+            mask = kernels.discrete_masks(changeable & (lane < lanes - 1), changeable & (lane > 0), route_ok,
+                                          ~docking & ~dwelling)
         else:
             mask = route_ok.astype(np.int8)
         names, key = fleet.names, self.mask_key

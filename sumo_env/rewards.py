@@ -158,7 +158,9 @@ class RewardLedger:
             terms = shaped_terms(self.remaining[idx], after_idx, events[idx], d_robot, d_obst)
             self.remaining[idx] = after_idx
         names = list(terms)
-        matrix = np.stack([np.asarray(terms[t], dtype=float) for t in names], axis=1)  # every term is one per robot
+        matrix = np.empty((len(idx), len(names)))   # every term is one per robot
+        for c, t in enumerate(names):
+            matrix[:, c] = terms[t]
         self.sums[idx] += matrix
         total = matrix.sum(axis=1).tolist()
         rows = matrix.tolist()

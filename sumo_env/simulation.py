@@ -18,6 +18,7 @@ import numpy as np
 from libsumo import constants as tc
 
 from networks.build import sumo_binary
+from sumo_env import kernels
 from sumo_env.gui import OBSTACLE_COLOUR, gui_args
 from sumo_env.zones import SPEED_MODE as ZONE_SPEED_MODE
 
@@ -175,11 +176,9 @@ class Simulation:
             numbers = [[v[k] for k in on_road] for v in numbers]
             if not on_road:
                 return
-        angle, speed, accel, odometer, pos, lane, route_index = numbers
-        xy = np.array(xy, dtype=float)
-        st["x"][rows], st["y"][rows] = xy[:, 0], xy[:, 1]
-        st["angle"][rows], st["speed"][rows], st["accel"][rows] = angle, speed, accel
-        st["odometer"][rows], st["pos"][rows], st["lane"][rows] = odometer, pos, lane
+        route_index = numbers[-1]
+        kernels.store_state(rows, np.array(xy, dtype=float), np.array(numbers[:-1], dtype=float), st["x"], st["y"],
+                            st["angle"], st["speed"], st["accel"], st["odometer"], st["pos"], st["lane"])
         internal = np.array([road.startswith(":") for road in roads], dtype=bool)
         st["internal"][rows] = internal
         st["edge"][rows] = list(map(fl.index.get, roads, repeat(-1)))

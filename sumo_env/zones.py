@@ -187,9 +187,11 @@ class Zones:
     def features(self, idx: np.ndarray, time: float) -> np.ndarray:
         """ZONE_FEATURES of robots `idx`: +1 holds its next junction, -1 waits for it, 0 no
         claim; and how long it has waited, in minutes (clipped at 2)."""
-        claim = np.where(self.held[idx] >= 0, 1.0, np.where(self.asked[idx] >= 0, -1.0, 0.0))
-        waited = np.where(self.asked[idx] >= 0, np.minimum((time - self.asked_at[idx]) / 60.0, 2.0), 0.0)
-        return np.stack([claim, waited], axis=1)
+        out = np.empty((len(idx), 2))
+        asked = self.asked[idx] >= 0
+        out[:, 0] = np.where(self.held[idx] >= 0, 1.0, np.where(asked, -1.0, 0.0))
+        out[:, 1] = np.where(asked, np.minimum((time - self.asked_at[idx]) / 60.0, 2.0), 0.0)
+        return out
 
     def junction_records(self, duration: float) -> list[dict]:
         """Per junction that granted or kept anyone waiting: grants, the seconds it was held

@@ -108,3 +108,64 @@ def test_junction_kernels_are_the_reference(seed):
     for g, w in zip(kernels.junction_windows(junction, approach, eta, leave),
                     reference_windows(junction, approach, eta, leave)):
         np.testing.assert_array_equal(g, w)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_step_kernels_are_their_numpy_formulas(seed):
+    """The per-robot passes of the observation and the commands, against the numpy formulas
+    they replaced, bit for bit, on random robots (a subset `idx` of a larger fleet)."""
+    from sumo_env import actions as act
+    rng = np.random.default_rng(seed)
+    n_all, edges = 40, 30
+    idx = np.sort(rng.choice(n_all, size=25, replace=False))
+    x, y, speed = rng.uniform(0, 50, n_all), rng.uniform(0, 50, n_all), rng.uniform(0, 1.5, n_all)
+    speed[rng.random(n_all) < 0.3] = 0.0
+    angle = rng.uniform(0, 2 * np.pi, len(idx))
+    head = np.stack([np.sin(angle), np.cos(angle)], axis=1)
+    front, centre, vel = kernels.body_frames(x, y, speed, idx, head, 0.7)
+    want_front = np.stack([x[idx], y[idx]], axis=1)
+    np.testing.assert_array_equal(front, want_front)
+    np.testing.assert_array_equal(centre, want_front - head * 0.7 / 2)
+    np.testing.assert_array_equal(vel, head * speed[idx][:, None])
+
+    length, from_node, to_node = rng.uniform(2, 12, edges), rng.integers(0, 9, edges), rng.integers(0, 9, edges)
+    edge = rng.integers(0, edges, len(idx))
+    pos = rng.uniform(0, 1, len(idx)) * length[edge]
+    internal = rng.random(n_all) < 0.25
+    got = kernels.junction_ahead(idx, edge, pos, internal, speed, length, from_node, to_node)
+    on = internal[idx]
+    edge_left = length[edge] - pos
+    j_dist = np.where(on, 0.0, edge_left)
+    want = (edge_left, j_dist, np.where(on, -1 - idx, edge), np.minimum(j_dist / np.maximum(speed[idx], 0.1), 600.0),
+            np.where(on, from_node[edge], to_node[edge]))
+    for g, w in zip(got, want):
+        np.testing.assert_array_equal(g, w)
+
+    command = rng.integers(0, act.N_ACTIONS, len(idx))
+    target, lane_cmd, route_cmd = kernels.discrete_targets(command, speed, idx, 0.5 * 1.0, 0.9 * 1.0, 2 * 0.9 * 1.0)
+    s, ln, r = act.decode(command)
+    v = speed[idx]
+    want_target = np.where(s == 0, v + 0.5, np.where(s == 1, v, np.where(s == 2, v - 0.9, v - 2 * 0.9)))
+    for g, w in zip((target, lane_cmd, route_cmd), (want_target, ln, r)):
+        np.testing.assert_array_equal(g, w)
+
+    left, right = rng.random(len(idx)) < 0.5, rng.random(len(idx)) < 0.5
+    route_ok, free = rng.random((len(idx), 4)) < 0.6, rng.random(len(idx)) < 0.7
+    np.testing.assert_array_equal(kernels.discrete_masks(left, right, route_ok, free),
+                                  act.masks(left, right, route_ok, speed_free=free))
+
+
+def test_store_state_puts_each_robot_in_its_row():
+    from sumo_env.simulation import empty_state
+    st = empty_state(6)
+    rows = np.array([4, 1, 3])
+    xy = np.array([[1.5, 2.5], [3.0, 4.0], [5.0, 6.0]])
+    numbers = np.array([[90.0, 180.0, 270.0], [1.0, 0.5, 0.0], [0.1, -0.2, 0.0], [10.0, 20.0, 30.0],
+                        [2.0, 3.0, 4.0], [0.0, 2.0, 1.0]])
+    kernels.store_state(rows, xy, numbers, st["x"], st["y"], st["angle"], st["speed"], st["accel"],
+                        st["odometer"], st["pos"], st["lane"])
+    for k, i in enumerate(rows):
+        assert (st["x"][i], st["y"][i]) == tuple(xy[k])
+        assert (st["angle"][i], st["speed"][i], st["accel"][i], st["odometer"][i], st["pos"][i]) == tuple(numbers[:5, k])
+        assert st["lane"][i] == int(numbers[5, k])
+    assert not st["x"][[0, 2, 5]].any()
