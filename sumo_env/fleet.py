@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from libsumo import constants as tc
 
+from sumo_env import kernels
 from sumo_env.tasks import allocate, make_tasks, random_task, task_stream
 
 # Phases of a robot's task
@@ -167,12 +168,11 @@ class Fleet:
         loaded, dwelling at a station, being docked, done, parked waiting for an order
         (lifelong), and its target station."""
         a = self.arrays
-        idx = np.asarray(idx, dtype=np.int64)
-        phase = a.phase[idx]
-        loaded = a.LOADED[phase]
-        return {"loaded": loaded, "dwelling": a.DWELLING[phase], "docking": a.docking[idx],
-                "done": a.FINISHED[phase], "waiting": phase == a.WAITING_CODE,
-                "target": self.stations_of[idx, loaded.astype(np.int64)]}
+        loaded, dwelling, docking, done, waiting, target = kernels.phase_view(
+            np.asarray(idx, dtype=np.int64), a.phase, a.docking, self.stations_of, a.LOADED, a.DWELLING, a.FINISHED,
+            a.WAITING_CODE)
+        return {"loaded": loaded, "dwelling": dwelling, "docking": docking, "done": done, "waiting": waiting,
+                "target": target}
 
     # ------------------------------------------------------------------ task events
     def advance(self, sim, st: dict, time: float, live: np.ndarray, agent_index: dict) -> StepEvents:

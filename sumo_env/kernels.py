@@ -365,3 +365,20 @@ def store_state(rows, xy, numbers, x, y, angle, speed, accel, odometer, pos, lan
         x[i], y[i] = xy[k, 0], xy[k, 1]
         angle[i], speed[i], accel[i] = numbers[0, k], numbers[1, k], numbers[2, k]
         odometer[i], pos[i], lane[i] = numbers[3, k], numbers[4, k], np.int64(numbers[5, k])
+
+
+@njit(cache=True)
+def phase_view(idx, phase, docking, stations_of, loaded_of, dwelling_of, finished_of, waiting_code):
+    """Fleet.phases in one pass: per robot of `idx`, whether it is loaded, dwelling, being
+    docked, done (off its task), waiting for an order, and its target station (the pick-up
+    until it is loaded, then the drop-off); `*_of` are per phase code."""
+    n = idx.shape[0]
+    loaded, dwelling, docked = np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.bool_)
+    done, waiting, target = np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.int64)
+    for k in range(n):
+        i = idx[k]
+        p = phase[i]
+        loaded[k], dwelling[k], docked[k] = loaded_of[p], dwelling_of[p], docking[i]
+        done[k], waiting[k] = finished_of[p], p == waiting_code
+        target[k] = stations_of[i, 1 if loaded[k] else 0]
+    return loaded, dwelling, docked, done, waiting, target

@@ -39,7 +39,9 @@ quadrant_of = kernels.quadrant_of   # quadrant index 0..3 (q1..q4) of points (x,
 def headings(angle_deg):
     """Unit heading vectors from SUMO angles (degrees, clockwise from north)."""
     rad = np.radians(angle_deg)
-    return np.stack([np.sin(rad), np.cos(rad)], axis=-1)
+    out = np.empty(np.shape(rad) + (2,))
+    out[..., 0], out[..., 1] = np.sin(rad), np.cos(rad)   # numpy's sin and cos, on the whole array
+    return out
 
 
 def to_frame(vec, heading):

@@ -5,6 +5,7 @@ out in `infos[agent]["metrics"]` and `episode_records()`.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from sumo_env.gridlock import STATIONARY  # slower than this counts as standing still (idle time)
 
@@ -24,17 +25,8 @@ class Records:
 
     def update(self, st: dict, robots, live: np.ndarray, view: dict, time: float):
         """Book-keeping for everyone who acted this step; `view` is Fleet.phases(live)."""
-        dt = self.step_length
-        still = (st["speed"][live] < STATIONARY) & ~view["dwelling"]
-        self.steps[live] += 1
-        self.idle[live] += np.where(still, dt, 0.0)
-        if self.lifelong:
-            self.waiting[live] += np.where(view["waiting"], dt, 0.0)
-        # watchdog: how long each robot has stood still without interruption while holding a
-        # task (not counting its dwell at a station): openTCS's "stranded vehicles"
-        self.still_for[live] = np.where(still, self.still_for[live] + dt, 0.0)
-        self.longest_still[live] = np.maximum(self.longest_still[live], self.still_for[live])
-        self.distance[live] = st["odometer"][live]
+        _book(live, st["speed"], st["odometer"], view["dwelling"], view["waiting"], self.lifelong, self.step_length,
+              self.steps, self.idle, self.waiting, self.still_for, self.longest_still, self.distance)
         if self.record_paths:
             for i in live:
                 r = robots[i]
@@ -61,3 +53,23 @@ class Records:
         rec.update({f"reward_{k}": v for k, v in zip(ledger.names, sums)})
         rec["reward_total"] = sum(sums)
         return rec
+
+
+@njit(cache=True)
+def _book(live, speed, odometer, dwelling, waiting, lifelong, dt, steps, idle, waiting_time, still_for,
+          longest_still, distance):
+    """Records.update's counters for robots `live` (`dwelling`, `waiting` theirs), in place:
+    steps, idle time (standing, not dwelling at a station), time parked waiting for an order
+    (lifelong), the watchdog's uninterrupted standstill and its longest, distance driven.
+    The watchdog is openTCS's "stranded vehicles": how long a robot has stood still while
+    holding a task, not counting its dwell at a station."""
+    for k in range(live.shape[0]):
+        i = live[k]
+        still = speed[i] < STATIONARY and not dwelling[k]
+        steps[i] += 1
+        idle[i] += dt if still else 0.0
+        if lifelong:
+            waiting_time[i] += dt if waiting[k] else 0.0
+        still_for[i] = still_for[i] + dt if still else 0.0
+        longest_still[i] = max(longest_still[i], still_for[i])
+        distance[i] = odometer[i]

@@ -105,13 +105,12 @@ class Zones:
         d at the junction ahead; True if it could."""
         fl = self.floor
         present = ~view["done"]   # done: parked (lifelong)
-        on_floor = np.zeros(len(self.held), dtype=bool)
-        on_floor[live[present]] = True
         edge = st["edge"]
-        keep = present & ~st["internal"][live]   # the robots that can fill an aisle (for _room)
+        # who is on the floor, and who can fill an aisle (for _room: not crossing a junction)
+        on_floor, there, there_docking = _presence(live, present, st["internal"], view["docking"], len(self.held))
         still, still_exits, room = _grant(
             edge, st["pos"], st["internal"], st["speed"], st["lane"], live, ~view["dwelling"], on_floor,
-            live[keep], view["docking"][keep], arrays.route_head, arrays.route_next, fl.length, fl.to_node,
+            there, there_docking, arrays.route_head, arrays.route_next, fl.length, fl.to_node,
             self.holder, self.held, self.approach, self.exit, self.asked, self.asked_at, self.cap, self.detour_edge,
             self.wait_time, self.longest_wait, self.grants, self.junction_grants, self.junction_wait,
             self.junction_longest, float(time), self.dt, self.length, self.gap, self.decel, self.accel,
@@ -187,11 +186,7 @@ class Zones:
     def features(self, idx: np.ndarray, time: float) -> np.ndarray:
         """ZONE_FEATURES of robots `idx`: +1 holds its next junction, -1 waits for it, 0 no
         claim; and how long it has waited, in minutes (clipped at 2)."""
-        out = np.empty((len(idx), 2))
-        asked = self.asked[idx] >= 0
-        out[:, 0] = np.where(self.held[idx] >= 0, 1.0, np.where(asked, -1.0, 0.0))
-        out[:, 1] = np.where(asked, np.minimum((time - self.asked_at[idx]) / 60.0, 2.0), 0.0)
-        return out
+        return _features(idx, self.held, self.asked, self.asked_at, float(time))
 
     def junction_records(self, duration: float) -> list[dict]:
         """Per junction that granted or kept anyone waiting: grants, the seconds it was held
@@ -208,6 +203,29 @@ class Zones:
         return {"zone_wait_time": float(self.wait_time[i]), "longest_zone_wait": float(self.longest_wait[i]),
                 "zone_grants": int(self.grants[i]), "gridlock_time": float(g.total[i]),
                 "stranded_in_gridlock": bool(self.stranded_after > 0 and g.longest[i] >= self.stranded_after)}
+
+
+@njit(cache=True)
+def _presence(live, present, internal, docking, n):
+    """Which of n robots are on the floor (robots `live` that are `present`), and those of
+    them on an aisle (not crossing a junction) with whether each is being docked."""
+    on_floor = np.zeros(n, dtype=np.bool_)
+    keep = np.zeros(live.shape[0], dtype=np.bool_)
+    for k in range(live.shape[0]):
+        on_floor[live[k]] = present[k]
+        keep[k] = present[k] and not internal[live[k]]
+    return on_floor, live[keep], docking[keep]
+
+
+@njit(cache=True)
+def _features(idx, held, asked, asked_at, time):
+    """Zones.features in one pass."""
+    out = np.empty((idx.shape[0], 2))
+    for k in range(idx.shape[0]):
+        i = idx[k]
+        out[k, 0] = 1.0 if held[i] >= 0 else (-1.0 if asked[i] >= 0 else 0.0)
+        out[k, 1] = min((time - asked_at[i]) / 60.0, 2.0) if asked[i] >= 0 else 0.0
+    return out
 
 
 @njit(cache=True)
