@@ -338,17 +338,25 @@ def junction_ahead(idx, edge, pos, internal, speed, length, from_node, to_node):
 
 
 @njit(cache=True)
-def discrete_masks(left_ok, right_ok, route_ok, speed_free):
-    """actions.masks compiled: (n, 48) int8, 1 where the speed command, the lane move and
-    the route are allowed (speed index * 12 + lane * 4 + route)."""
-    n = route_ok.shape[0]
+def discrete_masks(idx, edge, lane, internal, lanes, docking, dwelling, route_ok):
+    """actions.masks of robots `idx` (on aisles `edge`), compiled: (n, 48) int8, 1 where the
+    speed command, the lane move and the route are allowed (speed index * 12 + lane * 4 +
+    route). A lane move needs the robot on an aisle, not docking or dwelling, and a lane
+    that way; only "accelerate" is allowed while docking or dwelling (SUMO brakes then).
+    `lane` and `internal` are per robot of the fleet, `lanes` per aisle."""
+    n = idx.shape[0]
     m = np.zeros((n, 48), dtype=np.int8)
     for k in range(n):
+        i = idx[k]
+        free = not docking[k] and not dwelling[k]
+        changeable = free and not internal[i]
+        left_ok = changeable and lane[i] < lanes[edge[k]] - 1
+        right_ok = changeable and lane[i] > 0
         for s in range(4):
-            if s > 0 and not speed_free[k]:
+            if s > 0 and not free:
                 break
             for ln in range(3):
-                if (ln == 1 and not left_ok[k]) or (ln == 2 and not right_ok[k]):
+                if (ln == 1 and not left_ok) or (ln == 2 and not right_ok):
                     continue
                 for r in range(4):
                     if route_ok[k, r]:

@@ -80,8 +80,9 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
     dist, x, y, closing, hx, hy, found = kernels.quadrant_nearest(
         pos, heading, vel, other_pos, other_vel, _NO_HEADING if other_heading is None else other_heading,
         float(sensor_range), bool(same_set))
-    bearing = np.where(found, np.arctan2(y, x), 0.0)
-    rel_heading = np.zeros_like(dist) if other_heading is None else np.where(found, np.arctan2(hy, hx), 0.0)
+    # where none was found the kernel leaves x = y = hx = hy = +0, and arctan2(+0, +0) = +0
+    bearing = np.arctan2(y, x)
+    rel_heading = np.zeros_like(dist) if other_heading is None else np.arctan2(hy, hx)
     return dist, bearing, closing, rel_heading
 
 
@@ -260,8 +261,6 @@ class Observer:
                      occupancy_grid(centre, head, xy, p, c, same_set=False, trees=trees)]
             vec[:, col:] = np.stack(grids, axis=1).reshape(len(idx), -1)
 
-        lane, lanes = st["lane"][idx], fl.lanes[edge]
-        changeable = ~internal & ~docking & ~dwelling
         route_ok = fl.out[edge] >= 0
         if self.route_actions == "ranked":  # the mask and the actions by rank (actions.ranked_exits)
             if self.route_order is None or len(self.route_order) < len(fleet.names):
@@ -270,8 +269,7 @@ class Observer:
             self.route_order[idx] = order
             route_ok = np.take_along_axis(route_ok, order, axis=1)
         if self.action_type == "discrete":   # actions.masks, compiled
-            mask = kernels.discrete_masks(changeable & (lane < lanes - 1), changeable & (lane > 0), route_ok,
-                                          ~docking & ~dwelling)
+            mask = kernels.discrete_masks(idx, edge, st["lane"], st["internal"], fl.lanes, docking, dwelling, route_ok)
         else:
             mask = route_ok.astype(np.int8)
         names, key = fleet.names, self.mask_key

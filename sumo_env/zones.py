@@ -104,23 +104,19 @@ class Zones:
         RobotArrays, for the routes). `set_route(i, d)` re-routes robot i through direction
         d at the junction ahead; True if it could."""
         fl = self.floor
-        present = ~view["done"]   # done: parked (lifelong)
         edge = st["edge"]
-        # who is on the floor, and who can fill an aisle (for _room: not crossing a junction)
-        on_floor, there, there_docking = _presence(live, present, st["internal"], view["docking"], len(self.held))
-        still, still_exits, room = _grant(
-            edge, st["pos"], st["internal"], st["speed"], st["lane"], live, ~view["dwelling"], on_floor,
-            there, there_docking, arrays.route_head, arrays.route_next, fl.length, fl.to_node,
+        still, still_exits, room, on_floor = _grant(
+            edge, st["pos"], st["internal"], st["speed"], st["lane"], live, view["done"], view["dwelling"],
+            view["docking"], arrays.route_head, arrays.route_next, fl.length, fl.to_node,
             self.holder, self.held, self.approach, self.exit, self.asked, self.asked_at, self.cap, self.detour_edge,
             self.wait_time, self.longest_wait, self.grants, self.junction_grants, self.junction_wait,
-            self.junction_longest, float(time), self.dt, self.length, self.gap, self.decel, self.accel,
-            self.max_speed, self.crossing_time)
+            self.junction_longest, self.junction_held, float(time), self.dt, self.length, self.gap, self.decel,
+            self.accel, self.max_speed, self.crossing_time)
         if len(still):
             detours = self.detours
-            self._break_cycles(st, arrays, live, present, view["docking"], still, time, set_route)
+            self._break_cycles(st, arrays, live, ~view["done"], view["docking"], still, time, set_route)
             if self.detours != detours:   # the robot just sent another way waits for that exit now
                 still_exits = self._exit_of(arrays, still, edge[still])
-        self.junction_held[self.holder >= 0] += self.dt
         self._watch(st, live, on_floor, view, room if len(room) else None, still, still_exits)
 
     def _watch(self, st, live, on_floor, view, room, waiting, exits):
@@ -203,18 +199,6 @@ class Zones:
         return {"zone_wait_time": float(self.wait_time[i]), "longest_zone_wait": float(self.longest_wait[i]),
                 "zone_grants": int(self.grants[i]), "gridlock_time": float(g.total[i]),
                 "stranded_in_gridlock": bool(self.stranded_after > 0 and g.longest[i] >= self.stranded_after)}
-
-
-@njit(cache=True)
-def _presence(live, present, internal, docking, n):
-    """Which of n robots are on the floor (robots `live` that are `present`), and those of
-    them on an aisle (not crossing a junction) with whether each is being docked."""
-    on_floor = np.zeros(n, dtype=np.bool_)
-    keep = np.zeros(live.shape[0], dtype=np.bool_)
-    for k in range(live.shape[0]):
-        on_floor[live[k]] = present[k]
-        keep[k] = present[k] and not internal[live[k]]
-    return on_floor, live[keep], docking[keep]
 
 
 @njit(cache=True)
@@ -302,17 +286,24 @@ def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, 
 
 
 @njit(cache=True)
-def _grant(edge, pos, internal, speed, lane, live, moving, on_floor, there, there_docking, route_head, route_next,
+def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, route_head, route_next,
            length, to_node, holder, held, approach, exit_of, asked, asked_at, cap, detour_edge, wait_time,
-           longest_wait, grants, junction_grants, junction_wait, junction_longest, time, dt, robot_length, gap,
-           decel, accel, max_speed, crossing_time):
+           longest_wait, grants, junction_grants, junction_wait, junction_longest, junction_held, time, dt,
+           robot_length, gap, decel, accel, max_speed, crossing_time):
     """Zones.update's release, asks, grants, caps and wait records in one pass, as the
-    module docstring gives the rules (the zone state arrays are updated in place; `moving`
-    is per robot of `live`; `there` are the robots that can fill an aisle, for _room).
-    Returns the robots still waiting after the grants, the aisles they turn into, and the
-    room per aisle (empty when nobody waited)."""
+    module docstring gives the rules (the zone state arrays are updated in place; `done`,
+    `dwelling` and `docking` are per robot of `live`, as Fleet.phases gives them).
+    Returns the robots still waiting after the grants, the aisles they turn into, the
+    room per aisle (empty when nobody waited) and which robots are on the floor."""
     n = held.shape[0]
     cap[:] = np.inf
+    # on the floor: live and not done (parked, lifelong); those on an aisle can fill it (_room)
+    on_floor = np.zeros(n, dtype=np.bool_)
+    keep = np.zeros(live.shape[0], dtype=np.bool_)
+    for k in range(live.shape[0]):
+        on_floor[live[k]] = not done[k]
+        keep[k] = not done[k] and not internal[live[k]]
+    there, there_docking = live[keep], docking[keep]
     # release: the holder's rear has left the junction, or the holder left the floor
     for i in range(n):
         if held[i] >= 0 and (not on_floor[i] or (not internal[i] and edge[i] != approach[i]
@@ -329,7 +320,7 @@ def _grant(edge, pos, internal, speed, lane, live, moving, on_floor, there, ther
     near = np.zeros(live.shape[0], dtype=np.bool_)
     for k in range(live.shape[0]):
         i = live[k]
-        if moving[k] and not internal[i]:
+        if not dwelling[k] and not internal[i]:
             dist = length[edge[i]] - pos[i]
             v = min(speed[i] + accel * dt, max_speed)
             near[k] = (dist <= 2 * v * dt + v * v / (2 * decel) + STOP_MARGIN + 0.05) or asked[i] == to_node[edge[i]]
@@ -356,7 +347,8 @@ def _grant(edge, pos, internal, speed, lane, live, moving, on_floor, there, ther
         if key >= 0:
             front[key] = True
     if waiting.shape[0] == 0:
-        return waiting, waiting, np.zeros(0, dtype=np.bool_)
+        _book_held(holder, junction_held, dt)
+        return waiting, waiting, np.zeros(0, dtype=np.bool_), on_floor
     room = _room(edge, pos, speed, there, there_docking, exit_of, length.shape[0], robot_length, gap, crossing_time)
     exits = np.where(route_head[waiting] == edge[waiting], route_next[waiting], -1)
     # first come, first served; ties by the lower index
@@ -382,4 +374,13 @@ def _grant(edge, pos, internal, speed, lane, live, moving, on_floor, there, ther
         longest_wait[i] = max(longest_wait[i], waited)
         junction_wait[asked[i]] += dt
         junction_longest[asked[i]] = max(junction_longest[asked[i]], waited)
-    return still, still_exits, room
+    _book_held(holder, junction_held, dt)
+    return still, still_exits, room, on_floor
+
+
+@njit(cache=True)
+def _book_held(holder, junction_held, dt):
+    """Another step of holding for every junction held after this step's grants."""
+    for j in range(holder.shape[0]):
+        if holder[j] >= 0:
+            junction_held[j] += dt

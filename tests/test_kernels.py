@@ -59,6 +59,10 @@ def test_quadrant_nearest_is_the_reference(seed, lattice):
         want = reference_nearest(*args)
         for g, w in zip(got, want):
             np.testing.assert_array_equal(g, w)
+        # where none was found the place and heading are +0, so that arctan2 gives the 0 of "none"
+        found = got[-1]
+        for g in got[1:3] + got[4:6]:
+            assert not np.signbit(g[~found]).any() and not g[~found].any()
     if lattice:  # the lattice puts neighbours exactly at sensor range: they count
         dist = kernels.quadrant_nearest(pos, heading, vel, pos, vel, heading, 4.0, True)[0]
         assert (dist == 4.0).any()
@@ -149,10 +153,15 @@ def test_step_kernels_are_their_numpy_formulas(seed):
     for g, w in zip((target, lane_cmd, route_cmd), (want_target, ln, r)):
         np.testing.assert_array_equal(g, w)
 
-    left, right = rng.random(len(idx)) < 0.5, rng.random(len(idx)) < 0.5
-    route_ok, free = rng.random((len(idx), 4)) < 0.6, rng.random(len(idx)) < 0.7
-    np.testing.assert_array_equal(kernels.discrete_masks(left, right, route_ok, free),
-                                  act.masks(left, right, route_ok, speed_free=free))
+    lane, lanes = rng.integers(0, 3, n_all), rng.integers(1, 4, edges)
+    lane[idx] = np.minimum(lane[idx], lanes[edge] - 1)
+    docking, dwelling = rng.random(len(idx)) < 0.2, rng.random(len(idx)) < 0.2
+    route_ok = rng.random((len(idx), 4)) < 0.6
+    changeable = ~internal[idx] & ~docking & ~dwelling
+    np.testing.assert_array_equal(
+        kernels.discrete_masks(idx, edge, lane, internal, lanes, docking, dwelling, route_ok),
+        act.masks(changeable & (lane[idx] < lanes[edge] - 1), changeable & (lane[idx] > 0), route_ok,
+                  speed_free=~docking & ~dwelling))
 
 
 def test_store_state_puts_each_robot_in_its_row():
