@@ -11,7 +11,6 @@ from __future__ import annotations
 import contextlib
 import io
 import subprocess
-from itertools import repeat
 from operator import itemgetter
 
 import numpy as np
@@ -29,6 +28,7 @@ SUBSCRIBED = [tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION, 
 FIELDS = itemgetter(tc.VAR_ROAD_ID, tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION,
                     tc.VAR_DISTANCE, tc.VAR_LANEPOSITION, tc.VAR_LANE_INDEX, tc.VAR_ROUTE_INDEX)
 
+INTERNAL = -2   # the road code of a junction's internal lane (RoadCodes)
 BACKENDS = ("auto", "libsumo", "traci")
 _libsumo_owner = None  # the Simulation that holds this process's libsumo (it runs one at a time)
 
@@ -55,6 +55,19 @@ def empty_state(n: int) -> dict[str, np.ndarray]:
             "off_lane": np.zeros(n, dtype=bool), "odometer": z()}
 
 
+class RoadCodes(dict):
+    """SUMO road id -> the floor's edge index, INTERNAL for a junction's internal lane
+    (":..."), -1 for any other road; each id is worked out once, when first seen."""
+
+    def __init__(self, index: dict[str, int]):
+        super().__init__()
+        self.index = index
+
+    def __missing__(self, road: str) -> int:
+        code = self[road] = INTERNAL if road.startswith(":") else self.index.get(road, -1)
+        return code
+
+
 class Simulation:
     """One environment's SUMO: `sumo` is the libsumo (or traci) module once started.
 
@@ -74,6 +87,8 @@ class Simulation:
         self.speed_mode = {"none": 0, "sumo": 31}.get(safety, ZONE_SPEED_MODE)
         self.lane_mode = 0 if safety == "none" else 2 << 8
         self.sumo = None
+        self._road_codes = RoadCodes(floor.index)
+        self._names = []   # the robots' names by index, as add_vehicles added them (read_state)
 
     def args(self, seed: int) -> list[str]:
         b = self.floor.built
@@ -127,6 +142,7 @@ class Simulation:
         """The parked obstacles, then each robot at its start on `first_path(robot, edge)`,
         subscribed to SUBSCRIBED."""
         sim, fl = self.sumo, self.floor
+        self._names = [r.name for r in robots]
         for vid, e, lane, pos in fl.obstacle_places(obstacles):
             rid = self.route_id(e)
             sim.vehicle.add(vid, rid, typeID="obstacle", departLane=str(lane), departPos=f"{pos:.2f}", departSpeed="0")
@@ -160,9 +176,9 @@ class Simulation:
         pass picks every variable of every robot (FIELDS) and transposes them, no per-robot
         Python loop over the fields."""
         results = self.sumo.vehicle.getAllSubscriptionResults()
-        fl = self.floor
         rows = np.asarray(idx, dtype=np.int64)
-        res = list(map(results.get, [robots[i].name for i in rows.tolist()]))
+        names = self._names
+        res = list(map(results.get, [names[i] for i in rows.tolist()]))
         if None in res:  # robots SUMO does not report (not on the floor)
             there = [k for k, r in enumerate(res) if r is not None]
             rows, res = rows[there], [res[k] for k in there]
@@ -179,9 +195,10 @@ class Simulation:
         route_index = numbers[-1]
         kernels.store_state(rows, np.array(xy, dtype=float), np.array(numbers[:-1], dtype=float), st["x"], st["y"],
                             st["angle"], st["speed"], st["accel"], st["odometer"], st["pos"], st["lane"])
-        internal = np.array([road.startswith(":") for road in roads], dtype=bool)
+        code = np.array(list(map(self._road_codes.__getitem__, roads)), dtype=np.int64)
+        internal = code == INTERNAL
         st["internal"][rows] = internal
-        st["edge"][rows] = list(map(fl.index.get, roads, repeat(-1)))
+        st["edge"][rows] = np.maximum(code, -1)
         for k in np.flatnonzero(internal).tolist():  # crossing a junction: plan for the aisle ahead
             i, r = rows[k], robots[rows[k]]
             st["edge"][i] = r.route[min(route_index[k] - r.route_offset + 1, len(r.route) - 1)]
