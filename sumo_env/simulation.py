@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import io
 import subprocess
+from itertools import chain
 from operator import itemgetter
 
 import numpy as np
@@ -192,8 +193,10 @@ class Simulation:
             numbers = [[v[k] for k in on_road] for v in numbers]
             if not on_road:
                 return
-        route_index = numbers[-1]
-        kernels.store_state(rows, np.array(xy, dtype=float), np.array(numbers[:-1], dtype=float), st["x"], st["y"],
+        route_index, n = numbers[-1], len(rows)
+        # positions, then angle, speed, accel, odometer, lane position and lane, as one float array
+        flat = np.fromiter(chain(chain.from_iterable(xy), chain.from_iterable(numbers[:-1])), float, 8 * n)
+        kernels.store_state(rows, flat[:2 * n].reshape(n, 2), flat[2 * n:].reshape(6, n), st["x"], st["y"],
                             st["angle"], st["speed"], st["accel"], st["odometer"], st["pos"], st["lane"])
         code = np.array(list(map(self._road_codes.__getitem__, roads)), dtype=np.int64)
         internal = code == INTERNAL
