@@ -157,7 +157,7 @@ class RewardLedger:
             after_idx = np.where(failed, self.remaining[idx], after[idx])
             terms = shaped_terms(self.remaining[idx], after_idx, events[idx], d_robot, d_obst)
             self.remaining[idx] = after_idx
-        names = list(terms)
+        names = tuple(terms)   # (a tuple zips faster than a list into the per-agent dicts)
         matrix = np.empty((len(idx), len(names)))   # every term is one per robot
         for c, t in enumerate(names):
             matrix[:, c] = terms[t]
