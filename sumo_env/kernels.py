@@ -1,11 +1,15 @@
 """The step's loops compiled with numba: the observation's searches over pairs of robots
-and its feature vector, and the commands control.py sends.
+and its feature vector, the commands control.py sends, and the per-robot passes between
+them (each robot's frame, its way to the target, the junction ahead, the action masks, the
+phase view the layers read, and the copy of SUMO's state into the state arrays).
 
 Every step each robot looks for its nearest neighbour in each quadrant and for the robots
 heading for its junction from other aisles, and its observation and command are formed
 from a few dozen per-robot quantities. In numpy each of these is one array pass or a
-dozen (pairs, sorts, scatters), whose fixed cost of microseconds a call is most of a step
-at small fleets; compiled, one loop over the robots or pairs does it.
+dozen (pairs, sorts, scatters, fancy indexing), whose fixed cost of microseconds a call is
+most of a step at small fleets; compiled, one loop over the robots or pairs does it. The
+kernels take the fleet-wide state arrays with the robots' indices, so that nothing is
+gathered for them first.
 
 They compute what the callers' numpy formulas computed, bit for bit: the same basic
 arithmetic in the same order (numba does not reassociate or fuse without fastmath), and
