@@ -35,3 +35,26 @@ def test_compare_can_run_some_settings_and_controllers_on_the_full_runs_seeds(tm
     assert len(some) == 2 * 2 * SIZES["full"].lifelong_episodes
     every = {j.output for j in plan(SIZES["full"], tmp_path, "policy.pt", "paper", (20, 160))}
     assert {j.output for j in some} < every     # the same episodes (and files) as in the whole comparison
+
+
+def test_a_run_of_some_settings_updates_their_rows_and_keeps_the_rest(tmp_path):
+    """gather: rerunning one controller replaces its rows and leaves the others' rows."""
+    from agents.studies.compare import gather
+    from agents.studies.jobs import Job
+
+    def episodes(controller, value):
+        jobs = []
+        for seed in (1, 2):
+            out = tmp_path / "runs" / f"{controller}-{seed}-{value}.csv"
+            out.parent.mkdir(parents=True, exist_ok=True)
+            pd.DataFrame([{"mode": "saturated", "robots": 20, "controller": controller, "seed": seed,
+                           "throughput_per_h": value}]).to_csv(out, index=False)
+            jobs.append(Job(f"{controller} {seed}", "x:y", str(out), (), 1.0))
+        return jobs
+
+    reports = tmp_path / "reports"
+    gather(episodes("tracking", 100.0) + episodes("planner", 90.0), reports)
+    table = pd.read_csv(gather(episodes("planner", 95.0), reports))
+    assert len(table) == 4
+    by = table.set_index(["controller", "seed"])["throughput_per_h"]
+    assert by["tracking"].tolist() == [100.0, 100.0] and by["planner"].tolist() == [95.0, 95.0]

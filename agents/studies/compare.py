@@ -146,13 +146,23 @@ def folder(layout: str) -> str:
     return "compare" if layout == "paper" else f"compare-{Path(layout).stem}"
 
 
+EPISODE_KEY = ["mode", "robots", "controller", "seed"]   # what names one episode of a comparison
+
+
 def gather(jobs: list[Job], reports: Path, name: str = "compare") -> Path | None:
+    """The episodes of `jobs` into reports/<name>/episodes.csv. Rows already there for
+    other episodes are kept, so a run of some settings only (--robots, --modes,
+    --controllers) updates those rows and leaves the rest of the table as it was."""
     files = [Path(j.output) for j in jobs if Path(j.output).exists()]
     if not files:
         return None
     table = pd.concat([pd.read_csv(f) for f in sorted(files)], ignore_index=True)
-    table = table.sort_values(["mode", "robots", "controller", "seed"], kind="stable").reset_index(drop=True)
     out = reports / name / "episodes.csv"
+    if out.exists():
+        kept = pd.read_csv(out)
+        new = pd.MultiIndex.from_frame(table[EPISODE_KEY])
+        table = pd.concat([kept[~pd.MultiIndex.from_frame(kept[EPISODE_KEY]).isin(new)], table], ignore_index=True)
+    table = table.sort_values(EPISODE_KEY, kind="stable").reset_index(drop=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(table, out)
     return out
