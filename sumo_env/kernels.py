@@ -54,7 +54,7 @@ def quadrant_nearest(pos, heading, vel, other_pos, other_vel, other_heading, rad
     if n == 0 or m == 0:
         return dist, fx, fy, closing, hx, hy, best >= 0
     order = np.argsort(other_pos[:, 0])
-    xs = other_pos[order, 0]
+    xs, ys = other_pos[order, 0], other_pos[order, 1]   # the others' places in sweep order, contiguous
     r2 = radius * radius
     with_heading = other_heading.shape[0] == m
     for i in range(n):
@@ -63,11 +63,11 @@ def quadrant_nearest(pos, heading, vel, other_pos, other_vel, other_heading, rad
         for k in range(np.searchsorted(xs, px - radius), m):
             if xs[k] > px + radius:
                 break
+            rx, ry = xs[k] - px, ys[k] - py
+            if rx * rx + ry * ry > r2:
+                continue
             j = order[k]
             if same_set and j == i:
-                continue
-            rx, ry = other_pos[j, 0] - px, other_pos[j, 1] - py
-            if rx * rx + ry * ry > r2:
                 continue
             d = math.hypot(rx, ry)
             x = rx * h0 + ry * h1

@@ -336,16 +336,20 @@ def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, rout
         if asking[i] and asked[i] != to_node[edge[i]]:
             asked[i], asked_at[i] = to_node[edge[i]], time
     waiting = idx[asking[idx]]
-    # only the front robot of each lane can enter: one behind it waits for it anyway
-    lead = np.full(length.shape[0] * LANES, -1, dtype=np.int64)
-    for i in idx:
-        key = edge[i] * LANES + lane[i]
-        if lead[key] < 0 or pos[i] > pos[lead[key]]:
-            lead[key] = i
+    # only the front robot of each lane can enter: one behind it waits for it anyway (of
+    # robots at the same place the first in idx); the robots near junctions grouped by lane
+    key = edge[idx] * LANES + lane[idx]
+    by_lane = np.argsort(key, kind="mergesort")
     front = np.zeros(n, dtype=np.bool_)
-    for key in lead:
-        if key >= 0:
-            front[key] = True
+    g = 0
+    while g < by_lane.shape[0]:
+        lead, h = idx[by_lane[g]], g + 1
+        while h < by_lane.shape[0] and key[by_lane[h]] == key[by_lane[g]]:
+            if pos[idx[by_lane[h]]] > pos[lead]:
+                lead = idx[by_lane[h]]
+            h += 1
+        front[lead] = True
+        g = h
     if waiting.shape[0] == 0:
         _book_held(holder, junction_held, dt)
         return waiting, waiting, np.zeros(0, dtype=np.bool_), on_floor
