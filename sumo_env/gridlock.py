@@ -43,9 +43,21 @@ def _blockers(edge, lane, pos, internal, on_floor, standing, length, min_gap, zo
     # robots on aisles in order of aisle, lane and position (ties by index), each held up by
     # the next one in that order when it is within a car-following gap
     a = idx[~internal[idx]]
-    a = a[np.argsort(pos[a], kind="mergesort")]
-    a = a[np.argsort(lane[a], kind="mergesort")]
-    a = a[np.argsort(edge[a], kind="mergesort")]
+    m = a.shape[0]
+    if m:   # by aisle and lane (and index: the keys are unique), then by position within each lane
+        lanes = lane[a].max() + 1
+        a = a[np.argsort((edge[a] * lanes + lane[a]) * n + a)]
+        start = 0
+        for k in range(1, m + 1):
+            if k < m and edge[a[k]] == edge[a[start]] and lane[a[k]] == lane[a[start]]:
+                continue
+            for u in range(start + 1, k):   # insertion sort by position: stable, so ties keep the index order
+                v, w = a[u], u - 1
+                while w >= start and pos[a[w]] > pos[v]:
+                    a[w + 1] = a[w]
+                    w -= 1
+                a[w + 1] = v
+            start = k
     for k in range(len(a) - 1):
         b, c = a[k], a[k + 1]
         if edge[b] == edge[c] and lane[b] == lane[c] and pos[c] - length - pos[b] <= min_gap + FOLLOW_GAP:

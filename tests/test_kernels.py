@@ -178,3 +178,26 @@ def test_store_state_puts_each_robot_in_its_row():
         assert (st["angle"][i], st["speed"][i], st["accel"][i], st["odometer"][i], st["pos"][i]) == tuple(numbers[:5, k])
         assert st["lane"][i] == int(numbers[5, k])
     assert not st["x"][[0, 2, 5]].any()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_blockers_follow_the_robot_ahead_as_the_stable_sorts_did(seed):
+    """gridlock._blockers orders the robots by aisle, lane and place (ties by index) with one
+    sort and a pass per lane; the robot ahead must be the one three stable sorts find."""
+    from sumo_env.gridlock import FOLLOW_GAP, _blockers
+    rng = np.random.default_rng(seed)
+    n = 80
+    edge, lane = rng.integers(0, 6, n), rng.integers(0, 3, n)
+    pos = rng.integers(0, 12, n).astype(float) * 0.5     # half-metre places: many robots at one place
+    internal, on_floor = rng.random(n) < 0.1, rng.random(n) < 0.9
+    standing = np.ones(n, dtype=bool)
+    none = np.full(n, -1)
+    got = _blockers(edge, lane, pos, internal, on_floor, standing, 0.7, 0.3, none, np.full(6, -1))
+    a = np.flatnonzero(on_floor & ~internal)
+    for key in (pos, lane, edge):
+        a = a[np.argsort(key[a], kind="stable")]
+    want = np.arange(n)
+    for b, c in zip(a[:-1], a[1:]):
+        if edge[b] == edge[c] and lane[b] == lane[c] and pos[c] - 0.7 - pos[b] <= 0.3 + FOLLOW_GAP:
+            want[b] = c
+    np.testing.assert_array_equal(got, want)
