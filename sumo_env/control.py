@@ -3,7 +3,8 @@ coming junction (see actions.py for how an action encodes them).
 
 The commands are formed for all robots that act in one compiled pass
 (kernels.drive_commands); SUMO is called only for the robots whose command changes
-something (a lane change, a new route), plus one setSpeed per driving robot.
+something (a lane change, a new route) and, since SUMO keeps a speed set until another
+is, for the driving robots whose commanded speed changed (Simulation.sent_speed).
 """
 from __future__ import annotations
 
@@ -57,10 +58,14 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
         target, lane_cmd, route_cmd, idx, edge, fl.speed, float(rb.max_speed), cap, st["internal"], st["lane"],
         fl.lanes, fl.out, fleet.arrays.route_head, fleet.arrays.route_next, docking, acting, locked,
         order if order is not None else _NO_ORDER)
-    set_speed = sim.vehicle.setSpeed
+    set_speed, sent = sim.vehicle.setSpeed, simulation.sent_speed
     if zones is not None:   # robots SUMO docks get the cap through setSpeed
         zones.cap_docking(set_speed, agents, idx, docking & acting, cap[idx])
-    # speed: every acting robot but those SUMO is docking (see Fleet.docking)
+        sent[idx[docking & acting]] = np.nan
+    # speed: every acting robot but those SUMO is docking (see Fleet.docking); SUMO keeps a
+    # speed set until another is, so only a new one is sent
+    send_speed &= speed != sent[idx]
+    sent[idx[send_speed]] = speed[send_speed]
     speeds = speed.tolist()
     for k in np.flatnonzero(send_speed).tolist():
         set_speed(agents[k], speeds[k])

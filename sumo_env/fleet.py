@@ -243,6 +243,7 @@ class Fleet:
             simulation.sumo.vehicle.setSpeedMode(r.name, mode)
         if station:
             simulation.sumo.vehicle.setSpeed(r.name, -1)  # hand the speed back to SUMO
+            simulation.sent_speed[r.index] = np.nan
 
     def dock(self, st: dict, idx: np.ndarray, view: dict | None = None):
         """Set the SUMO stop at the station when a robot is on the station's aisle ahead of it

@@ -90,6 +90,7 @@ class Simulation:
         self.sumo = None
         self._road_codes = RoadCodes(floor.index)
         self._names = []   # the robots' names by index, as add_vehicles added them (read_state)
+        self.sent_speed = np.zeros(0)
 
     def args(self, seed: int) -> list[str]:
         b = self.floor.built
@@ -144,6 +145,8 @@ class Simulation:
         subscribed to SUBSCRIBED."""
         sim, fl = self.sumo, self.floor
         self._names = [r.name for r in robots]
+        # the speed last set by setSpeed per robot (NaN: none, or SUMO's own since)
+        self.sent_speed = np.full(len(robots), np.nan)
         for vid, e, lane, pos in fl.obstacle_places(obstacles):
             rid = self.route_id(e)
             sim.vehicle.add(vid, rid, typeID="obstacle", departLane=str(lane), departPos=f"{pos:.2f}", departSpeed="0")

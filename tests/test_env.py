@@ -258,3 +258,27 @@ def test_watchdog_flags_a_constructed_gridlock(make_env):
     assert records.loc[["A", "B", "C"], "stranded"].all()
     assert (records.loc[["A", "B", "C"], "longest_standstill"] >= 140).all()
     assert not records.loc["D", "stranded"]
+
+
+def test_a_speed_is_sent_to_sumo_only_when_it_changes(make_env):
+    """SUMO keeps a speed set by setSpeed until another is set, so a robot told to stand
+    still gets setSpeed once, not every step; a new command is sent at once."""
+    from sumo_env.actions import encode
+    env = make_env(layout="paper", num_robots=4, seed=0, safety="shield")
+    obs, _ = env.reset(seed=0)
+    sent = []
+    set_speed = env._sumo.vehicle.setSpeed
+    env._sumo.vehicle.setSpeed = lambda name, v: (sent.append((name, v)), set_speed(name, v))[1]
+    try:
+        stop = {a: encode(3, 0, int(np.flatnonzero(o["action_mask"])[0] % 4)) for a, o in obs.items()}
+        obs, *_ = env.step(stop)
+        first = len(sent)
+        assert first == 4 and all(v == 0.0 for _, v in sent)
+        for _ in range(3):
+            env.step({a: stop[a] for a in env.agents})
+        assert len(sent) == first     # still standing: nothing new to send
+        go = {a: encode(0, 0, stop[a] % 4) for a in env.agents}
+        env.step(go)
+        assert len(sent) == first + 4 and all(v > 0 for _, v in sent[first:])
+    finally:
+        env._sumo.vehicle.setSpeed = set_speed
