@@ -1,11 +1,12 @@
 """Tracking, the reservation planner and Double-DQN on one floor, one task each and in
 lifelong shifts (demand-limited and saturated):
 python -m agents.compare [--quick] [--layout paper] [--robots 4 8 20 40 80 160] [--jobs 2] [--checkpoint F]
-    [--modes one-task lifelong saturated] [--controllers tracking planner ddqn]
+    [--modes one-task lifelong saturated] [--controllers tracking planner ddqn] [--seeds test|validation]
 
 What runs, and how, is in agents/studies/compare.py. One row per episode goes to
 reports/compare/episodes.csv (reports/quick/compare/ with --quick; another layout
-than paper: compare-<layout>/); `analysis.report`
+than paper: compare-<layout>/; on the validation seeds, for choosing a controller's settings:
+compare-validation/); `analysis.report`
 draws the figure and writes the table in reports/summary.md. Resumable.
 """
 from __future__ import annotations
@@ -14,7 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.studies.compare import BUNDLED, CONTROLLERS, MODES, SIZES, check_floor, folder, run
+from agents.studies.compare import BUNDLED, CONTROLLERS, MODES, SEED_BASES, SIZES, check_floor, folder, run
 from agents.training import checkpoint
 from agents.studies.jobs import add_study_arguments, exit_code, whole_number
 from networks.cli import ArgumentParser
@@ -31,6 +32,8 @@ def main(argv=None) -> int:
     p.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=list(CONTROLLERS),
                    help="controllers to run")
     p.add_argument("--checkpoint", default=str(BUNDLED), help="the Double-DQN policy to compare")
+    p.add_argument("--seeds", choices=list(SEED_BASES), default="test",
+                   help="test seeds (the reported figures) or validation seeds (for choosing settings)")
     p.add_argument("--runs", default="runs", help="folder for the per-episode results")
     p.add_argument("--reports", default="reports", help="folder of the reports")
     args = p.parse_args(argv)
@@ -44,10 +47,10 @@ def main(argv=None) -> int:
     if problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2
-    root = Path(args.runs) / (folder(args.layout) + ("-quick" if args.quick else ""))
+    root = Path(args.runs) / (folder(args.layout, args.seeds) + ("-quick" if args.quick else ""))
     reports = Path(args.reports) / "quick" if args.quick else Path(args.reports)
     failed = run(size, root, reports, args.checkpoint, args.jobs, args.layout, args.robots, args.modes,
-                 args.controllers)
+                 args.controllers, args.seeds)
     return exit_code(failed, "episodes", root / "logs")
 
 

@@ -58,3 +58,14 @@ def test_a_run_of_some_settings_updates_their_rows_and_keeps_the_rest(tmp_path):
     assert len(table) == 4
     by = table.set_index(["controller", "seed"])["throughput_per_h"]
     assert by["tracking"].tolist() == [100.0, 100.0] and by["planner"].tolist() == [95.0, 95.0]
+
+
+def test_validation_seeds_run_the_same_settings_on_seeds_apart_from_the_test_seeds(tmp_path):
+    from agents.training.seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
+    test = plan(SIZES["full"], tmp_path, "policy.pt", "paper", (40,), ("saturated",), ("planner",))
+    val = plan(SIZES["full"], tmp_path, "policy.pt", "paper", (40,), ("saturated",), ("planner",), "validation")
+    test_seeds = {dict(j.args)["seed"] for j in test}
+    val_seeds = {dict(j.args)["seed"] for j in val}
+    assert len(val_seeds) == len(test_seeds) and not val_seeds & test_seeds
+    assert all(VALIDATION_SEED_BASE <= s < TEST_SEED_BASE for s in val_seeds)
+    assert folder("paper", "validation") == "compare-validation" and folder("large", "validation") == "compare-large-validation"

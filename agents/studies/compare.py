@@ -32,7 +32,7 @@ import pandas as pd
 
 from agents.controllers.episode import run_episode
 from agents.studies.jobs import Job, run_all
-from agents.training.seeds import TEST_SEED_BASE
+from agents.training.seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
 from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
 
@@ -41,6 +41,9 @@ ROBOTS = (4, 8, 20, 40, 80, 160)
 MODES = ("one-task", "lifelong", "saturated")
 SHIFT_MODES = {"lifelong": "stream", "saturated": "saturated"}   # mode -> the env's demand
 SEED_BASE = TEST_SEED_BASE + 300_000   # test seeds of their own
+# --seeds validation: the same episodes' counterparts on validation seeds, for choosing a
+# controller's settings without looking at the test seeds the reported figures come from
+SEED_BASES = {"test": SEED_BASE, "validation": VALIDATION_SEED_BASE + 300_000}
 BUNDLED = Path(__file__).parent.parent / "pretrained" / "ddqn-paper.pt"
 
 
@@ -57,13 +60,13 @@ SIZES = {"full": Size(one_task_episodes=5, lifelong_episodes=5, shift=1800.0),
 
 
 def plan(size: Size, root: Path, checkpoint: str, layout: str = "paper", robots_run=None, modes=MODES,
-         controllers=CONTROLLERS) -> list[Job]:
+         controllers=CONTROLLERS, seeds: str = "test") -> list[Job]:
     jobs = []
     for mode in modes:
         episodes = size.one_task_episodes if mode == "one-task" else size.lifelong_episodes
         for robots in robots_run or size.robots:
             for k in range(episodes):
-                seed = SEED_BASE + k
+                seed = SEED_BASES[seeds] + k
                 for controller in controllers:
                     name = f"compare {layout} {controller} {mode} {robots}r {seed}"
                     out = root / "episodes" / f"{controller}-{mode}-{robots}r-{seed}.csv"
@@ -141,9 +144,11 @@ def episode_job(controller, mode, robots, seed, shift, checkpoint, output, layou
     write_csv_atomic(pd.DataFrame([row]), Path(output))
 
 
-def folder(layout: str) -> str:
-    """The folder name of a comparison: `compare` on paper, `compare-<layout>` elsewhere."""
-    return "compare" if layout == "paper" else f"compare-{Path(layout).stem}"
+def folder(layout: str, seeds: str = "test") -> str:
+    """The folder name of a comparison: `compare` on paper, `compare-<layout>` elsewhere;
+    `-validation` after it on the validation seeds."""
+    name = "compare" if layout == "paper" else f"compare-{Path(layout).stem}"
+    return name if seeds == "test" else f"{name}-{seeds}"
 
 
 EPISODE_KEY = ["mode", "robots", "controller", "seed"]   # what names one episode of a comparison
@@ -169,12 +174,12 @@ def gather(jobs: list[Job], reports: Path, name: str = "compare") -> Path | None
 
 
 def run(size: Size, root: Path, reports: Path, checkpoint: str, parallel: int, layout: str = "paper",
-        robots=None, modes=MODES, controllers=CONTROLLERS) -> list[str]:
+        robots=None, modes=MODES, controllers=CONTROLLERS, seeds: str = "test") -> list[str]:
     """Every episode of the comparison (the ones not done yet), then the gathered table;
     the names of the episodes that failed."""
-    jobs = plan(size, root, checkpoint, layout, robots, modes, controllers)
+    jobs = plan(size, root, checkpoint, layout, robots, modes, controllers, seeds)
     start = time.perf_counter()
     failed = run_all(jobs, parallel, root / "logs", "compare")
-    out = gather(jobs, reports, folder(layout))
+    out = gather(jobs, reports, folder(layout, seeds))
     print(f"gathered {out} in {time.perf_counter() - start:.0f} s")
     return failed
