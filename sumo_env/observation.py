@@ -227,7 +227,7 @@ class Observer:
         internal = st["internal"][idx]
         edge_left, j_dist, approach, eta, node = kernels.junction_ahead(
             idx, edge, pos, st["internal"], st["speed"], fl.length, fl.from_node, fl.to_node)
-        gap, foe_d, side = kernels.junction_foes(node, approach, fl.direction[edge], eta, j_dist)
+        gap, foe_d, side = junction_foes(node, approach, fl.direction[edge], eta, j_dist)
         p = self.occupancy_patch
         extra = (len(JUNCTION_WINDOW_FEATURES) if self.junction_windows else 0) + (2 if zones is not None else 0)
         vec = np.empty((len(idx), OBS_SIZE + extra + 2 * p * p), dtype=np.float32)
