@@ -67,12 +67,12 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
     send_speed &= speed != sent[idx]
     sent[idx[send_speed]] = speed[send_speed]
     speeds = speed.tolist()
-    for k in np.flatnonzero(send_speed).tolist():
+    for k in send_speed.nonzero()[0].tolist():
         set_speed(agents[k], speeds[k])
     # lanes and routes only on an aisle, not while crossing a junction
-    for k in np.flatnonzero(lane_to >= 0).tolist():
+    for k in (lane_to >= 0).nonzero()[0].tolist():
         sim.vehicle.changeLane(agents[k], int(lane_to[k]), step_length)
-    for k in np.flatnonzero(reroute).tolist():
+    for k in reroute.nonzero()[0].tolist():
         r, d = robots[idx[k]], int(first[k])
         simulation.set_route(r, fleet.routes.path(fleet.target_index(r), int(edge[k]),
                                                   first_direction=d if d >= 0 else None))

@@ -326,12 +326,13 @@ class AGVFleetEnv(ParallelEnv):
         view = fleet.phases(live)
         self._records.update(st, robots, live, view, self.time)
         fleet.dock(st, live, view)
+        view["docking"] = fleet.arrays.docking[live]   # docking is all that dock() changes
         if self._colours is not None:  # sumo-gui: robots coloured by phase
             self._colours.update(sim, robots, live)
         truncate = self.time >= self.max_time - 1e-9
 
         observer = self._observer
-        obs = observer.observe(st, fleet, self.obstacles, self.time, live, zones)
+        obs = observer.observe(st, fleet, self.obstacles, self.time, live, zones, view)
         rewards, infos = self._ledger.step(fleet, st, live, ev, observer.last_nearest, observer.last_target_distance)
         # the live robots are self.agents, in the same order
         terminations = dict.fromkeys(self.agents, False)

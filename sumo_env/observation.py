@@ -82,7 +82,7 @@ def nearest_per_quadrant(pos, heading, vel, other_pos, other_vel, other_heading,
         float(sensor_range), bool(same_set))
     # where none was found the kernel leaves x = y = hx = hy = +0, and arctan2(+0, +0) = +0
     bearing = np.arctan2(y, x)
-    rel_heading = np.zeros_like(dist) if other_heading is None else np.arctan2(hy, hx)
+    rel_heading = np.zeros(dist.shape) if other_heading is None else np.arctan2(hy, hx)
     return dist, bearing, closing, rel_heading
 
 
@@ -176,8 +176,8 @@ class Observer:
         other and against the obstacles."""
         head, front, centre, vel = self._geometry(st, idx)
         rob = nearest_per_quadrant(centre, head, vel, centre, vel, head, self.sensor_range, same_set=True)
-        obs_xy = self.obstacle_xy(obstacles)
-        obs = nearest_per_quadrant(centre, head, vel, obs_xy, np.zeros_like(obs_xy), None,
+        obs_xy, _, still = self._obstacles(obstacles)
+        obs = nearest_per_quadrant(centre, head, vel, obs_xy, still, None,
                                    self.sensor_range, same_set=False)
         return head, front, centre, vel, rob, obs
 
@@ -186,13 +186,13 @@ class Observer:
         return self._obstacles(obstacles)[0]
 
     def _obstacles(self, obstacles):
-        """(centres, k-d tree or None if there are none) of the parked obstacles, computed
-        once per obstacle placement."""
+        """(centres, k-d tree or None if there are none, zero velocities) of the parked
+        obstacles, computed once per obstacle placement."""
         if self._obstacle_cache is None or self._obstacle_cache[0] is not obstacles:
             fl = self.floor
             pts = [fl.lane_point(e, lane, pos - 0.5) for _, e, lane, pos in fl.obstacle_places(obstacles)]
             xy = np.array(pts).reshape(-1, 2)
-            self._obstacle_cache = (obstacles, (xy, cKDTree(xy) if len(xy) else None))
+            self._obstacle_cache = (obstacles, (xy, cKDTree(xy) if len(xy) else None, np.zeros_like(xy)))
         return self._obstacle_cache[1]
 
     def _windows(self, st, idx, node, approach, internal, eta):
@@ -212,14 +212,15 @@ class Observer:
         leave = arrive + np.minimum(left / np.maximum(st["speed"][idx], 0.1), 60.0)
         return junction_windows(node, approach, arrive, leave)
 
-    def observe(self, st: dict, fleet, obstacles, time: float, idx, zones=None) -> dict:
+    def observe(self, st: dict, fleet, obstacles, time: float, idx, zones=None, view=None) -> dict:
         """{agent: {"observation": vector, mask key: mask}} for robots `idx`; with the
-        shield's `zones`, their ZONE_FEATURES follow OBS_FEATURES."""
+        shield's `zones`, their ZONE_FEATURES follow OBS_FEATURES. `view`: Fleet.phases(idx),
+        when the caller has it."""
         fl, rb = self.floor, self.layout.robot
         if len(idx) == 0:
             return {}
         head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(st, obstacles, idx)
-        view = fleet.phases(idx)
+        view = fleet.phases(idx) if view is None else view
         targets = view["target"]
         edge, pos = st["edge"][idx], st["pos"][idx]
         through, direct = fleet.routes.toward(targets, edge, pos)
@@ -255,7 +256,7 @@ class Observer:
         if p:
             # the local occupancy grid (robots, obstacles), flattened after the features
             c = self.patch_cell
-            xy, obstacle_tree = self._obstacles(obstacles)
+            xy, obstacle_tree, _ = self._obstacles(obstacles)
             trees = (cKDTree(centre), obstacle_tree)
             grids = [occupancy_grid(centre, head, centre, p, c, same_set=True, trees=trees),
                      occupancy_grid(centre, head, xy, p, c, same_set=False, trees=trees)]

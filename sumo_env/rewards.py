@@ -8,41 +8,68 @@ Distances are in metres, speeds in m/s, accelerations in m/s^2. A distance of +i
 from __future__ import annotations
 
 import numpy as np
-from numba import vectorize
+from numba import njit, vectorize
 
 TERMS = ("robot_robot", "robot_target", "robot_obstacle", "speed", "acceleration")
 
 
-# Each term is a numba ufunc: one compiled pass over the robots' values instead of a chain of
-# numpy where() calls (the same comparisons and arithmetic; values as floats, scalars too).
+# Each term is a compiled scalar function, applied to arrays as a numba ufunc (one compiled
+# pass over the robots' values instead of a chain of numpy where() calls: the same
+# comparisons and arithmetic; values as floats, scalars too); `paper_matrix` applies all five
+# in one pass.
+@njit(cache=True)
+def _robot_robot(d):
+    return -1.0 if d < 1 else (2 * d - 3 if d <= 2 else 1.0)
+
+
+@njit(cache=True)
+def _robot_target(d):
+    return 1.0 if d < 0.5 else (2 * d - 2 if d <= 1 else -1.0)
+
+
+@njit(cache=True)
+def _robot_obstacle(d):
+    return -1.0 if d < 1 else (2 * d - 2 if d <= 1.5 else 1.0)
+
+
+@njit(cache=True)
+def _speed(v):
+    return 5 * v - 4 if (v >= 0.2 and v <= 1) else -1.0
+
+
+@njit(cache=True)
+def _acceleration(a):
+    return a / 0.2 if a >= 0.2 else -1.0
+
+
 @vectorize(["float64(float64)"], cache=True)
 def robot_robot(d):
     """Eq. (3): -1 closer than 1 m, 2d - 3 from 1 to 2 m, +1 beyond 2 m."""
-    return -1.0 if d < 1 else (2 * d - 3 if d <= 2 else 1.0)
+    return _robot_robot(d)
 
 
 @vectorize(["float64(float64)"], cache=True)
 def robot_target(d):
     """Eq. (4): +1 within 0.5 m, 2d - 2 from 0.5 to 1 m, -1 beyond 1 m (as in the paper)."""
-    return 1.0 if d < 0.5 else (2 * d - 2 if d <= 1 else -1.0)
+    return _robot_target(d)
 
 
 @vectorize(["float64(float64)"], cache=True)
 def robot_obstacle(d):
     """Eq. (5): -1 closer than 1 m, 2d - 2 from 1 to 1.5 m, +1 beyond 1.5 m."""
-    return -1.0 if d < 1 else (2 * d - 2 if d <= 1.5 else 1.0)
+    return _robot_obstacle(d)
 
 
 @vectorize(["float64(float64)"], cache=True)
 def speed(v):
     """Eq. (6): 5v - 4 for 0.2 <= v <= 1 m/s, otherwise -1."""
-    return 5 * v - 4 if (v >= 0.2 and v <= 1) else -1.0
+    return _speed(v)
 
 
 @vectorize(["float64(float64)"], cache=True)
 def acceleration(a):
     """Eq. (7): a / 0.2 for a >= 0.2 m/s^2, otherwise -1."""
-    return a / 0.2 if a >= 0.2 else -1.0
+    return _acceleration(a)
 
 
 def paper_terms(d_robot, d_target, d_obstacle, v, a) -> dict[str, np.ndarray]:
@@ -54,6 +81,22 @@ def paper_terms(d_robot, d_target, d_obstacle, v, a) -> dict[str, np.ndarray]:
         "speed": speed(v),
         "acceleration": acceleration(a),
     }
+
+
+@njit(cache=True)
+def paper_matrix(d_robot, d_target, d_obstacle, v, a, idx):
+    """paper_terms of robots `idx` as an (n, 5) matrix, columns in TERMS order, in one pass
+    (`v` and `a` are per robot of the fleet, the distances per robot of `idx`)."""
+    n = idx.shape[0]
+    out = np.empty((n, 5))
+    for k in range(n):
+        i = idx[k]
+        out[k, 0] = _robot_robot(d_robot[k])
+        out[k, 1] = _robot_target(d_target[k])
+        out[k, 2] = _robot_obstacle(d_obstacle[k])
+        out[k, 3] = _speed(v[i])
+        out[k, 4] = _acceleration(a[i])
+    return out
 
 
 # ------------------------------------------------------------------ the "shaped" option
@@ -107,6 +150,7 @@ class RewardLedger:
         self.mode, self.step_length, self.max_speed = mode, step_length, max_speed
         self.collision_penalty = collision_penalty
         self.names = list(TERMS if mode == "paper" else SHAPED_TERMS)
+        self.term_names = tuple(self.names)   # (a tuple zips faster than a list into the per-agent dicts)
         self.sums = np.zeros((num_robots, len(self.names)))
         self.remaining = np.zeros(num_robots)
 
@@ -148,8 +192,8 @@ class RewardLedger:
             elif why != "delivered":
                 events[i] += FAILURE_PENALTY
         d_robot, d_obst = nearest
-        if self.mode == "paper":
-            terms = paper_terms(d_robot, target_distance, d_obst, st["speed"][idx], st["accel"][idx])
+        if self.mode == "paper":   # paper_terms, in one compiled pass
+            matrix = paper_matrix(d_robot, target_distance, d_obst, st["speed"], st["accel"], idx)
         else:
             after = self.remaining_steps(fleet, st, idx)
             # a failed task keeps the distance it had (no progress is paid for ending it)
@@ -157,10 +201,10 @@ class RewardLedger:
             after_idx = np.where(failed, self.remaining[idx], after[idx])
             terms = shaped_terms(self.remaining[idx], after_idx, events[idx], d_robot, d_obst)
             self.remaining[idx] = after_idx
-        names = tuple(terms)   # (a tuple zips faster than a list into the per-agent dicts)
-        matrix = np.empty((len(idx), len(names)))   # every term is one per robot
-        for c, t in enumerate(names):
-            matrix[:, c] = terms[t]
+            matrix = np.empty((len(idx), len(terms)))   # every term is one per robot
+            for c, t in enumerate(terms):
+                matrix[:, c] = terms[t]
+        names = self.term_names
         self.sums[idx] += matrix
         total = matrix.sum(axis=1).tolist()
         rows = matrix.tolist()

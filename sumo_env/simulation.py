@@ -205,7 +205,7 @@ class Simulation:
         internal = code == INTERNAL
         st["internal"][rows] = internal
         st["edge"][rows] = np.maximum(code, -1)
-        for k in np.flatnonzero(internal).tolist():  # crossing a junction: plan for the aisle ahead
+        for k in internal.nonzero()[0].tolist():  # crossing a junction: plan for the aisle ahead
             i, r = rows[k], robots[rows[k]]
             st["edge"][i] = r.route[min(route_index[k] - r.route_offset + 1, len(r.route) - 1)]
             st["pos"][i] = 0.0

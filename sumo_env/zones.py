@@ -174,7 +174,7 @@ class Zones:
     def cap_docking(self, set_speed, names, idx, docking, cap):
         """Robots SUMO drives while it docks them get the zone cap through setSpeed, and
         SUMO's speed back (-1) when the cap lifts."""
-        for k in np.flatnonzero(docking & (np.isfinite(cap) | self.capped_docking[idx])):
+        for k in (docking & (np.isfinite(cap) | self.capped_docking[idx])).nonzero()[0]:
             capped = bool(np.isfinite(cap[k]))
             set_speed(names[k], float(cap[k]) if capped else -1.0)
             self.capped_docking[idx[k]] = capped
