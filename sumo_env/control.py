@@ -3,8 +3,9 @@ coming junction (see actions.py for how an action encodes them).
 
 The commands are formed for all robots that act in one compiled pass
 (kernels.drive_commands); SUMO is called only for the robots whose command changes
-something (a lane change, a new route) and, since SUMO keeps a speed set until another
-is, for the driving robots whose commanded speed changed (Simulation.sent_speed).
+something (a lane change, a new route: not for a robot that drove on along its route
+with two more aisles of it ahead, Simulation.move_on) and, since SUMO keeps a speed set
+until another is, for the driving robots whose commanded speed changed (Simulation.sent_speed).
 """
 from __future__ import annotations
 
@@ -73,6 +74,10 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
     for k in (lane_to >= 0).nonzero()[0].tolist():
         sim.vehicle.changeLane(agents[k], int(lane_to[k]), step_length)
     for k in reroute.nonzero()[0].tolist():
-        r, d = robots[idx[k]], int(first[k])
-        simulation.set_route(r, fleet.routes.path(fleet.target_index(r), int(edge[k]),
-                                                  first_direction=d if d >= 0 else None))
+        r, d, e = robots[idx[k]], int(first[k]), int(edge[k])
+        path = fleet.routes.path(fleet.target_index(r), e, first_direction=d if d >= 0 else None)
+        route = r.route
+        if len(route) >= 4 and route[1] == e and route[1:] == path[:len(route) - 1]:
+            simulation.move_on(r)   # on the next aisle of its route, two more of it ahead: SUMO has the way
+        else:
+            simulation.set_route(r, path)

@@ -174,6 +174,12 @@ class Simulation:
         # starts (before the robot is inserted SUMO answers an invalid index: it starts at 0)
         robot.route_offset = max(self.sumo.vehicle.getRouteIndex(robot.name), 0)
 
+    def move_on(self, robot):
+        """The robot has driven onto the next aisle of its route: drop the aisle behind it from
+        our copy of the route, and leave SUMO's as it is (no setRoute)."""
+        robot.route = robot.route[1:]
+        robot.route_offset += 1
+
     # ------------------------------------------------------------------ state from SUMO
     def read_state(self, st: dict, robots, idx: np.ndarray):
         """Copy the subscribed state of robots `idx` into the state arrays `st`: one C-level

@@ -260,6 +260,31 @@ def test_watchdog_flags_a_constructed_gridlock(make_env):
     assert not records.loc["D", "stranded"]
 
 
+def test_a_robot_that_moves_on_along_its_route_keeps_sumos_route(make_env):
+    """A robot that drives onto the next aisle of its route with two more of it ahead keeps
+    SUMO's route (no setRoute); ours stays what SUMO drives from the robot's place on."""
+    from agents.controllers.rules import TrackingController
+    env = make_env(layout="paper", num_robots=20, seed=3, safety="shield")
+    obs, _ = env.reset(seed=3)
+    ctl, sim = TrackingController(), env._sumo
+    calls = {"set": 0, "kept": 0}
+    set_route, move_on = env._simulation.set_route, env._simulation.move_on
+    env._simulation.set_route = lambda r, edges: (calls.__setitem__("set", calls["set"] + 1), set_route(r, edges))[1]
+    env._simulation.move_on = lambda r: (calls.__setitem__("kept", calls["kept"] + 1), move_on(r))[1]
+    try:
+        for _ in range(120):
+            obs, *_ = env.step(ctl.act(obs))
+            obs = {a: obs[a] for a in env.agents}
+            for a in env.agents:
+                r = env.robots[env.agent_index[a]]
+                sumo_route = sim.vehicle.getRoute(a)
+                assert list(sumo_route[r.route_offset:]) == [env.floor.edge_ids[e] for e in r.route]
+                assert sim.vehicle.getRouteIndex(a) >= r.route_offset
+    finally:
+        env._simulation.set_route, env._simulation.move_on = set_route, move_on
+    assert calls["kept"] > 0 and calls["set"] > 0
+
+
 def test_a_speed_is_sent_to_sumo_only_when_it_changes(make_env):
     """SUMO keeps a speed set by setSpeed until another is set, so a robot told to stand
     still gets setSpeed once, not every step; a new command is sent at once."""
