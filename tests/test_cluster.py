@@ -60,7 +60,13 @@ def stop_group(proc: subprocess.Popen, started: list[psutil.Process]):
 
 @pytest.fixture(scope="module")
 def head():
-    """A Ray head on a free port; yields (address, base), base/ray being its temp dir."""
+    """A Ray head on a free port; yields (address, base), base/ray being its temp dir.
+    `ray start` turns token authentication on only where a token exists (~/.ray/auth_token;
+    a local Ray run writes one): on a fresh machine the test first makes one, as the README
+    tells a user to, so that the head wants it."""
+    if not (Path.home() / ".ray" / "auth_token").exists():
+        subprocess.run([RAY, "get-auth-token", "--generate"], check=True, capture_output=True, timeout=60,
+                       env=clean_env())
     base = Path(tempfile.mkdtemp(prefix="rayh", dir="/tmp"))  # short: Ray's socket paths must fit 107 bytes
     port = free_port()
     proc = subprocess.Popen([RAY, "start", "--head", "--block", "--port", str(port), "--temp-dir", str(base / "ray"),
