@@ -10,10 +10,12 @@ The pipeline reads left to right: layout -> network (`networks/`) -> environment
                 that builds one from a config
   training/     configs, rollout workers, the run folder and checkpoints, and the two
                 runners over the same learner (one process, or Ray)
-  studies/      experiments, the controller comparison, benchmarks, soak and throughput
+  studies/      experiments, the controller comparison, benchmarks, soak, throughput and
+                the bottlenecks of a floor
 
 The modules at this level are the commands (`python -m agents.<name>`): train, evaluate,
-demo, animate, experiments, compare, bench, soak, throughput and value_fit. Each parses its flags,
+demo, animate, experiments, compare, bench, soak, throughput, value_fit and
+bottlenecks. Each parses its flags,
 calls into the packages and prints; none holds logic another module needs. Imports run
 one way: commands -> studies -> training -> controllers, learners -> sumo_env.
 """

@@ -4,6 +4,7 @@
   experiments.py  the paper's figures 7-14 and Table 3: what is trained and evaluated
   compare.py      tracking, the reservation planner and Double-DQN, one task and lifelong
   value_fit.py    fig. 10: R^2 of a learner's Q against the returns it then collects, and by steps left
+  bottlenecks.py  the junctions and stations that cap a floor under the shield
   bench.py        the performance suite (step, learner, replay, collection, memory)
   env_bench.py    env.step against a bare libsumo loop over the same robots
   throughput.py   transitions a second of the training runners per worker count

@@ -1,0 +1,48 @@
+"""python -m agents.bottlenecks: the junctions and stations that cap a floor under the shield."""
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import sumo_env
+from agents.studies.bottlenecks import run
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_the_tables_add_up_to_the_episodes_records():
+    env = sumo_env.parallel_env(layout="tiny", num_robots=3, seed=0, safety="shield")
+    try:
+        tables = run(env, [1_500_500_000, 1_500_500_001], top=50)
+    finally:
+        env.close()
+    episodes, junctions, stations = tables["episodes"], tables["junctions"], tables["stations"]
+    hours = episodes["duration_s"].sum() / 3600.0
+    assert len(episodes) == 2 and (episodes["success"] == 1.0).all()
+    # a junction is held one grant at a time: grants an hour x seconds a grant = the share held
+    assert ((junctions["held_share"] > 0) & (junctions["held_share"] <= 1)).all()
+    np.testing.assert_allclose(junctions["grants_per_h"] * junctions["s_per_grant"] / 3600.0, junctions["held_share"])
+    assert list(junctions["held_share"]) == sorted(junctions["held_share"], reverse=True)
+    # every robot of each episode loaded at the pick-up and unloaded at the drop-off once
+    assert set(stations["station"]) == {"K1", "M1"} and (stations["orders"] == 6).all()
+    np.testing.assert_allclose(stations["services_per_h"] * hours, 6.0)
+    assert (stations["delivered_share"] == 1.0).all()
+
+
+def test_it_prints_and_writes_its_tables_and_refuses_a_bad_layout_in_one_line(tmp_path):
+    cmd = [sys.executable, "-m", "agents.bottlenecks", "--layout", "tiny", "--robots", "2", "--episodes", "1"]
+    done = subprocess.run(cmd + ["--csv", str(tmp_path / "out")], cwd=REPO, capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "junctions held the longest share" in done.stdout and "stations:" in done.stdout
+    assert set(pd.read_csv(tmp_path / "out" / "stations.csv")["station"]) == {"K1", "M1"}
+    bad = subprocess.run(cmd[:3] + ["--layout", "nowhere", "--csv", str(tmp_path / "bad")], cwd=REPO,
+                         capture_output=True, text=True, timeout=120)
+    lines = [line for line in bad.stderr.splitlines() if line.strip()]
+    assert bad.returncode == 2 and len(lines) == 1 and lines[0].startswith("error:"), bad.stderr
+    assert not (tmp_path / "bad").exists()
+    many = subprocess.run(cmd[:3] + ["--layout", "tiny", "--robots", "500"], cwd=REPO, capture_output=True,
+                          text=True, timeout=120)
+    assert many.returncode == 2 and "num_robots=500" in many.stderr and len(many.stderr.strip().splitlines()) == 1
