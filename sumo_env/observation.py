@@ -181,10 +181,6 @@ class Observer:
                                    self.sensor_range, same_set=False)
         return head, front, centre, vel, rob, obs
 
-    def obstacle_xy(self, obstacles):
-        """Centres of the parked obstacles, computed once per obstacle placement."""
-        return self._obstacles(obstacles)[0]
-
     def _obstacles(self, obstacles):
         """(centres, k-d tree or None if there are none, zero velocities) of the parked
         obstacles, computed once per obstacle placement."""

@@ -45,6 +45,18 @@ def test_total_is_sum_of_terms_vectorised():
     np.testing.assert_allclose(total, [-1 + 1 + 1 + 1 + 2.5, 1 - 1 + 0.5 - 1 - 1])
 
 
+def test_the_compiled_pass_gives_the_terms_bit_for_bit():
+    rng = np.random.default_rng(0)
+    n, fleet = 200, 300
+    idx = np.sort(rng.choice(fleet, size=n, replace=False))
+    d_robot, d_target, d_obst = (np.where(rng.random(n) < 0.1, np.inf, rng.uniform(0, 3, n)) for _ in range(3))
+    v, a = rng.uniform(-0.1, 1.2, fleet), rng.uniform(-1, 1, fleet)
+    v[idx[:4]], a[idx[:4]] = [0.2, 1.0, 0.2 - EPS, 1.0 + EPS], [0.2, 0.2 - EPS, 0.0, -0.0]
+    terms = rw.paper_terms(d_robot, d_target, d_obst, v[idx], a[idx])
+    matrix = rw.paper_matrix(d_robot, d_target, d_obst, v, a, idx)
+    assert matrix.tobytes() == np.stack([terms[t] for t in rw.TERMS], axis=1).tobytes()
+
+
 def test_progress_is_distance_covered_in_steps():
     assert rw.progress(10.0, 9.0) == pytest.approx(1.0)
     assert rw.progress(10.0, 10.0) == pytest.approx(0.0)   # standing still earns nothing

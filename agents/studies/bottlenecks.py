@@ -18,10 +18,9 @@ from agents.controllers.rules import TrackingController
 
 
 def episode_tables(env, seed: int) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
-    """One tracking episode of `env` (safety="shield") on `seed`: (robot records, junction
-    records, station rows), each with the seed and the episode's length in s."""
+    """One tracking episode of `env` (safety="shield") on `seed`: (robot records with the
+    seed and the episode's length in s, junction records, station rows)."""
     records = run_episode(env, TrackingController(), seed)
-    duration = float(env.time)
     junctions = pd.DataFrame(env.junction_records(),
                              columns=["junction", "grants", "held_s", "held_share", "robot_wait_s", "longest_wait_s"])
     tasks = pd.DataFrame(env.task_records())
@@ -35,19 +34,17 @@ def episode_tables(env, seed: int) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataF
             stations.append({"station": name, "kind": kind, "orders": len(mine), "services": served,
                              "delivered": int(mine["delivered"].notna().sum()) if len(mine) else 0})
     stations = pd.DataFrame(stations)
-    for table in (records, junctions, stations):
-        table["seed"], table["duration_s"] = int(seed), duration
+    records["duration_s"] = float(env.time)
     return records, junctions, stations
 
 
-def junction_table(junctions: pd.DataFrame, episodes: int, top: int) -> pd.DataFrame:
-    """The `top` junctions by the share of the time they were held, over all episodes:
-    grants an hour, held share, seconds a grant lasts, robot-seconds waited per episode and
-    the longest single wait."""
+def junction_table(junctions: pd.DataFrame, total_s: float, episodes: int, top: int) -> pd.DataFrame:
+    """The `top` junctions by the share of the time they were held, over `episodes` episodes
+    of `total_s` seconds in all: grants an hour, held share, seconds a grant lasts,
+    robot-seconds waited per episode and the longest single wait."""
     if junctions.empty:
         return pd.DataFrame(columns=["junction", "grants_per_h", "held_share", "s_per_grant",
                                      "robot_wait_s", "longest_wait_s"])
-    total_s = junctions.groupby("seed")["duration_s"].first().sum()
     g = junctions.groupby("junction")
     out = pd.DataFrame({"grants_per_h": g["grants"].sum() / total_s * 3600.0,
                         "held_share": g["held_s"].sum() / total_s,
@@ -57,10 +54,9 @@ def junction_table(junctions: pd.DataFrame, episodes: int, top: int) -> pd.DataF
     return out.sort_values("held_share", ascending=False).head(top).reset_index()
 
 
-def station_table(stations: pd.DataFrame) -> pd.DataFrame:
-    """Per station over all episodes: orders, services an hour, and the share of its orders
-    delivered."""
-    total_s = stations.groupby("seed")["duration_s"].first().sum()
+def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
+    """Per station over episodes of `total_s` seconds in all: orders, services an hour, and
+    the share of its orders delivered."""
     g = stations.groupby(["station", "kind"], sort=False)
     out = pd.DataFrame({"orders": g["orders"].sum(), "services_per_h": g["services"].sum() / total_s * 3600.0,
                         "delivered_share": g["delivered"].sum() / g["orders"].sum().replace(0, np.nan)})
@@ -74,5 +70,6 @@ def run(env, seeds, top: int = 10) -> dict[str, pd.DataFrame]:
     episodes = records.groupby("seed").agg(success=("success", "mean"), collisions=("collision", "sum"),
                                             zone_wait_s=("zone_wait_time", "mean"), idle_s=("idle_time", "mean"),
                                             duration_s=("duration_s", "first")).reset_index()
-    return {"junctions": junction_table(junctions, len(seeds), top), "stations": station_table(stations),
-            "episodes": episodes}
+    total_s = float(episodes["duration_s"].sum())
+    return {"junctions": junction_table(junctions, total_s, len(episodes), top),
+            "stations": station_table(stations, total_s), "episodes": episodes}
