@@ -31,6 +31,18 @@ def test_the_tables_add_up_to_the_episodes_records():
     assert (stations["delivered_share"] == 1.0).all()
 
 
+def test_a_shift_counts_deliveries_an_hour():
+    env = sumo_env.parallel_env(layout="tiny", num_robots=2, seed=0, safety="shield", lifelong=True, max_time=300.0)
+    try:
+        tables = run(env, [1_500_500_000], top=5)
+        delivered = sum(r["deliveries"] for r in env.episode_records())
+    finally:
+        env.close()
+    episodes = tables["episodes"]
+    assert "success" not in episodes and episodes["duration_s"].tolist() == [300.0]
+    assert delivered > 0 and episodes["deliveries_per_h"].tolist() == [delivered * 12.0]
+
+
 def test_it_prints_and_writes_its_tables_and_refuses_a_bad_layout_in_one_line(tmp_path):
     cmd = [sys.executable, "-m", "agents.bottlenecks", "--layout", "tiny", "--robots", "2", "--episodes", "1"]
     done = subprocess.run(cmd + ["--csv", str(tmp_path / "out")], cwd=REPO, capture_output=True, text=True,

@@ -64,12 +64,18 @@ def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
 
 
 def run(env, seeds, top: int = 10) -> dict[str, pd.DataFrame]:
-    """Tracking episodes of `env` on `seeds`: {"junctions", "stations", "episodes"} tables."""
+    """Tracking episodes of `env` on `seeds`: {"junctions", "stations", "episodes"} tables
+    (per episode its success, or in a lifelong shift its deliveries an hour)."""
     parts = [episode_tables(env, s) for s in seeds]
     records, junctions, stations = (pd.concat(p, ignore_index=True) for p in zip(*parts))
-    episodes = records.groupby("seed").agg(success=("success", "mean"), collisions=("collision", "sum"),
-                                            zone_wait_s=("zone_wait_time", "mean"), idle_s=("idle_time", "mean"),
-                                            duration_s=("duration_s", "first")).reset_index()
+    g = records.groupby("seed")
+    if env.lifelong:   # a shift: deliveries an hour (every robot's task is cut at the shift's end)
+        outcome = (g["deliveries"].sum() / g["duration_s"].first() * 3600.0).rename("deliveries_per_h")
+    else:
+        outcome = g["success"].mean()
+    episodes = pd.concat([outcome, g.agg(collisions=("collision", "sum"), zone_wait_s=("zone_wait_time", "mean"),
+                                         idle_s=("idle_time", "mean"), duration_s=("duration_s", "first"))],
+                         axis=1).reset_index()
     total_s = float(episodes["duration_s"].sum())
     return {"junctions": junction_table(junctions, total_s, len(episodes), top),
             "stations": station_table(stations, total_s), "episodes": episodes}
