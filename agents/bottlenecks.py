@@ -11,7 +11,10 @@ fewer robots. `--lifelong` runs shifts of `--shift` s instead of one task per ro
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
+import tempfile
 from pathlib import Path
 
 import sumo_env
@@ -23,32 +26,79 @@ from networks.cli import ArgumentParser
 from networks.layout import LayoutError
 from sumo_env import ConfigError, SimulationError
 
+MAX_SHIFT_S = 86400.0
+TABLES = ("junctions", "stations", "episodes")
+COLUMNS = """columns:
+  episodes   success (share of robots delivered) or, in a shift, deliveries_per_h;
+             collisions; zone_wait_s and idle_s, per robot (mean); duration_s
+  junctions  grants_per_h: grants an hour; held_share: share of the time held (1: never
+             free); s_per_grant: seconds from a grant until the holder's rear has left
+             (held_share = grants_per_h x s_per_grant / 3600); robot_wait_s: robot-seconds
+             robots waited for it, summed over robots, per episode; longest_wait_s
+  stations   orders over all episodes; services_per_h: loads (pick-up) or unloads (drop-off)
+             an hour; delivered_share: of its orders, those delivered (in a shift: by its end;
+             empty for a station without orders)"""
 
-def positive_seconds(text: str) -> float:
+
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Defaults shown (not an unset one's), and the column glossary as written."""
+
+    def _get_help_string(self, action):
+        return action.help if action.default in (None, False) else super()._get_help_string(action)
+
+
+def shift_seconds(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
         value = float("nan")
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"--shift {text!r} must be a positive number of seconds")
+    if not (math.isfinite(value) and 0 < value <= MAX_SHIFT_S):
+        raise argparse.ArgumentTypeError(f"--shift {text!r} must be a number of seconds above 0 and at most "
+                                         f"{MAX_SHIFT_S:.0f} (a day)")
     return value
 
 
+def csv_problem(folder: Path) -> str | None:
+    """Why the tables could not be written to `folder`, found before anything runs (None: they can)."""
+    if folder.exists() and not folder.is_dir():
+        return f"--csv {folder} is a file, not a folder; give a folder"
+    for name in TABLES:
+        if (folder / f"{name}.csv").is_dir():
+            return f"--csv {folder}: {name}.csv there is a folder; remove it or give another folder"
+    parent = folder
+    while not parent.exists():
+        parent = parent.parent
+    try:   # a folder made and removed again: whether this one can be made there
+        os.rmdir(tempfile.mkdtemp(prefix=".bottlenecks-", dir=parent))
+    except OSError as exc:
+        return f"--csv {folder} cannot be made in {parent} ({exc.strerror or exc}); give another folder"
+    return None
+
+
 def main(argv=None) -> int:
-    p = ArgumentParser(prog="python -m agents.bottlenecks", description=__doc__.split("\n")[0],
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = ArgumentParser(prog="python -m agents.bottlenecks", description=__doc__.split("\n")[0], epilog=COLUMNS,
+                       formatter_class=HelpFormatter)
     p.add_argument("--layout", default="paper", help="bundled layout name or layout file")
-    p.add_argument("--robots", type=whole_number("--robots"), default=40)
-    p.add_argument("--episodes", type=whole_number("--episodes"), default=3)
-    p.add_argument("--obstacles", choices=("fixed", "random"), default="fixed")
+    p.add_argument("--robots", type=whole_number("--robots"), default=40, help="robots on the floor")
+    p.add_argument("--episodes", type=whole_number("--episodes"), default=3, help="episodes (or shifts) to run")
+    p.add_argument("--obstacles", choices=("fixed", "random"), default="fixed",
+                   help="the layout's obstacles, or as many placed at random each episode")
     p.add_argument("--lifelong", action="store_true", help="shifts with a stream of orders instead of one task each")
-    p.add_argument("--shift", type=positive_seconds, default=1800.0, help="length of a lifelong shift, s")
+    p.add_argument("--shift", type=shift_seconds, help="length of a lifelong shift in s, at most a day (1800 when not given)")
     p.add_argument("--seeds", choices=("validation", "test"), default="validation",
                    help="validation seeds (for choosing a layout) or the test seeds the studies report on")
-    p.add_argument("--top", type=whole_number("--top"), default=10, help="junctions listed")
+    p.add_argument("--top", type=whole_number("--top"), default=10, help="junctions listed and written")
+    p.add_argument("--by", choices=("held_share", "robot_wait_s"), default="held_share",
+                   help="what the junctions are ranked by: the share of the time held, or the waiting")
     p.add_argument("--csv", help="folder to write junctions.csv, stations.csv and episodes.csv to")
     args = p.parse_args(argv)
-    options = dict(lifelong=True, max_time=args.shift) if args.lifelong else {}
+    if args.shift is not None and not args.lifelong:
+        p.error("--shift is the length of a lifelong shift; add --lifelong or drop --shift")
+    if args.csv and (problem := csv_problem(Path(args.csv))):
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
+    shift = args.shift or 1800.0
+    options = dict(lifelong=True, max_time=shift) if args.lifelong else {}
     try:
         env = sumo_env.parallel_env(layout=args.layout, num_robots=args.robots, seed=0, safety="shield",
                                     obstacles=args.obstacles, **options)
@@ -57,23 +107,32 @@ def main(argv=None) -> int:
         return 2
     base = SPARE_VALIDATION_SEED_BASE if args.seeds == "validation" else TEST_SEED_BASE
     try:
-        tables = run(env, range(base, base + args.episodes), args.top)
+        tables = run(env, range(base, base + args.episodes), args.top, args.by)
     except SimulationError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     finally:
         env.close()
-    what = f"{args.shift:.0f}-s shifts" if args.lifelong else "one task per robot"
-    print(f"{env.layout.name}: {args.robots} robots, {args.episodes} {args.seeds} episodes, {what}, "
-          "tracking under the shield")
-    print(tables["episodes"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
-    print(f"\njunctions held the longest share of the time (of {args.episodes} episodes):")
-    print(tables["junctions"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
-    print("\nstations:")
-    print(tables["stations"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    episodes = f"{args.episodes} {args.seeds} episode{'s' if args.episodes > 1 else ''}"
+    what = f"{shift:.0f}-s shifts" if args.lifelong else "one task per robot"
+    try:
+        print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, tracking under the shield")
+        print(tables["episodes"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+        print(f"\njunctions by {args.by}, the top {args.top}:")
+        print(tables["junctions"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+        print("\nstations:")
+        print(tables["stations"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+        sys.stdout.flush()
+    except BrokenPipeError:   # the reader (head, less) has gone: no traceback
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     if args.csv:
-        for name, table in tables.items():
-            write_csv_atomic(table, Path(args.csv) / f"{name}.csv")
+        try:
+            for name in TABLES:
+                write_csv_atomic(tables[name], Path(args.csv) / f"{name}.csv")
+        except OSError as exc:
+            print(f"error: could not write the tables to {args.csv} ({exc.strerror or exc}); give another folder",
+                  file=sys.stderr)
+            return 1
         print(f"\nwrote {args.csv}/junctions.csv, stations.csv and episodes.csv")
     return 0
 

@@ -48,7 +48,7 @@ def test_it_prints_and_writes_its_tables_and_refuses_a_bad_layout_in_one_line(tm
     done = subprocess.run(cmd + ["--csv", str(tmp_path / "out")], cwd=REPO, capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr
-    assert "junctions held the longest share" in done.stdout and "stations:" in done.stdout
+    assert "junctions by held_share" in done.stdout and "stations:" in done.stdout
     assert set(pd.read_csv(tmp_path / "out" / "stations.csv")["station"]) == {"K1", "M1"}
     bad = subprocess.run(cmd[:3] + ["--layout", "nowhere", "--csv", str(tmp_path / "bad")], cwd=REPO,
                          capture_output=True, text=True, timeout=120)
@@ -58,3 +58,20 @@ def test_it_prints_and_writes_its_tables_and_refuses_a_bad_layout_in_one_line(tm
     many = subprocess.run(cmd[:3] + ["--layout", "tiny", "--robots", "500"], cwd=REPO, capture_output=True,
                           text=True, timeout=120)
     assert many.returncode == 2 and "num_robots=500" in many.stderr and len(many.stderr.strip().splitlines()) == 1
+
+
+def test_bad_flags_and_an_unwritable_csv_folder_stop_before_the_run_in_one_line(tmp_path):
+    a_file = tmp_path / "a_file"
+    a_file.write_text("")
+    (tmp_path / "taken" / "stations.csv").mkdir(parents=True)
+    cases = [(["--shift", "600"], "add --lifelong"), (["--lifelong", "--shift", "inf"], "at most 86400"),
+             (["--csv", str(a_file)], "is a file, not a folder"),
+             (["--csv", str(tmp_path / "taken")], "stations.csv there is a folder"),
+             (["--csv", str(a_file / "inside")], "cannot be made in")]
+    for extra, says in cases:
+        bad = subprocess.run([sys.executable, "-m", "agents.bottlenecks", "--layout", "tiny", "--robots", "2",
+                              "--episodes", "1", *extra], cwd=REPO, capture_output=True, text=True, timeout=120)
+        lines = [line for line in bad.stderr.splitlines() if line.strip()]
+        assert bad.returncode == 2 and len(lines) == 1 and says in lines[0], (extra, bad.stderr)
+        assert bad.stdout == "", extra   # refused before any episode ran
+    assert list((tmp_path / "taken").iterdir()) == [tmp_path / "taken" / "stations.csv"]

@@ -38,10 +38,11 @@ def episode_tables(env, seed: int) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataF
     return records, junctions, stations
 
 
-def junction_table(junctions: pd.DataFrame, total_s: float, episodes: int, top: int) -> pd.DataFrame:
-    """The `top` junctions by the share of the time they were held, over `episodes` episodes
-    of `total_s` seconds in all: grants an hour, held share, seconds a grant lasts,
-    robot-seconds waited per episode and the longest single wait."""
+def junction_table(junctions: pd.DataFrame, total_s: float, episodes: int, top: int,
+                   by: str = "held_share") -> pd.DataFrame:
+    """The `top` junctions by `by` (the share of the time they were held, or robot_wait_s),
+    over `episodes` episodes of `total_s` seconds in all: grants an hour, held share, seconds
+    a grant lasts, robot-seconds waited per episode and the longest single wait."""
     if junctions.empty:
         return pd.DataFrame(columns=["junction", "grants_per_h", "held_share", "s_per_grant",
                                      "robot_wait_s", "longest_wait_s"])
@@ -51,7 +52,7 @@ def junction_table(junctions: pd.DataFrame, total_s: float, episodes: int, top: 
                         "s_per_grant": g["held_s"].sum() / g["grants"].sum().clip(lower=1),
                         "robot_wait_s": g["robot_wait_s"].sum() / episodes,
                         "longest_wait_s": g["longest_wait_s"].max()})
-    return out.sort_values("held_share", ascending=False).head(top).reset_index()
+    return out.sort_values(by, ascending=False, kind="stable").head(top).reset_index()
 
 
 def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
@@ -63,7 +64,7 @@ def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
     return out.reset_index()
 
 
-def run(env, seeds, top: int = 10) -> dict[str, pd.DataFrame]:
+def run(env, seeds, top: int = 10, by: str = "held_share") -> dict[str, pd.DataFrame]:
     """Tracking episodes of `env` on `seeds`: {"junctions", "stations", "episodes"} tables
     (per episode its success, or in a lifelong shift its deliveries an hour)."""
     parts = [episode_tables(env, s) for s in seeds]
@@ -77,5 +78,5 @@ def run(env, seeds, top: int = 10) -> dict[str, pd.DataFrame]:
                                          idle_s=("idle_time", "mean"), duration_s=("duration_s", "first"))],
                          axis=1).reset_index()
     total_s = float(episodes["duration_s"].sum())
-    return {"junctions": junction_table(junctions, total_s, len(episodes), top),
+    return {"junctions": junction_table(junctions, total_s, len(episodes), top, by),
             "stations": station_table(stations, total_s), "episodes": episodes}
