@@ -13,7 +13,7 @@ EPISODES ?=
 ARGS   ?=
 PRETRAINED_RUN := runs/pretrained-ddqn-paper
 
-.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak animate compare shield gui
+.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak animate compare shield gui bottlenecks
 
 setup: $(STAMP)
 
@@ -65,6 +65,11 @@ gui: $(STAMP)
 # lifelong): make shield [QUICK=1] [JOBS=2]; writes reports/shield/ (reports/quick/shield/)
 shield: $(STAMP)
 	$(PY) -m agents.shield $(if $(QUICK),--quick) --jobs $(JOBS) $(ARGS)
+
+# Where a floor saturates under the shield: its busiest junctions and its stations' service
+# rates, tracking on validation seeds: make bottlenecks [LAYOUT=paper] [ROBOTS=40] [ARGS="--lifelong"]
+bottlenecks: $(STAMP)
+	$(PY) -m agents.bottlenecks --layout $(LAYOUT) $(if $(filter command line environment,$(origin ROBOTS)),--robots $(ROBOTS)) $(ARGS)
 
 # Rebuild figures, aggregated CSVs and summary.md from the CSVs on disk, without training
 report: $(STAMP)
