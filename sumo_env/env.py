@@ -325,8 +325,7 @@ class AGVFleetEnv(ParallelEnv):
             self._ledger.new_tasks(fleet, st, ev.assigned, ev.parked)
         view = fleet.phases(live)
         self._records.update(st, robots, live, view, self.time)
-        fleet.dock(st, live, view)
-        view["docking"] = fleet.arrays.docking[live]   # docking is all that dock() changes
+        fleet.dock(st, live, view)   # (and brings view's "docking" up to date)
         if self._colours is not None:  # sumo-gui: robots coloured by phase
             self._colours.update(sim, robots, live)
         truncate = self.time >= self.max_time - 1e-9

@@ -247,7 +247,8 @@ class Fleet:
 
     def dock(self, st: dict, idx: np.ndarray, view: dict | None = None):
         """Set the SUMO stop at the station when a robot is on the station's aisle ahead of it
-        with room to brake; it then keeps to the station lane (lane actions masked)."""
+        with room to brake; it then keeps to the station lane (lane actions masked). A `view`
+        handed in (Fleet.phases(idx)) is kept up to date: its "docking" afterwards."""
         fl, lay, sim = self.floor, self.layout, self.simulation.sumo
         rb = lay.robot
         view = self.phases(idx) if view is None else view
@@ -273,6 +274,7 @@ class Fleet:
             if st["lane"][i] != 0:
                 sim.vehicle.changeLane(r.name, 0, 1e6)
             self.docking(r, name)
+        view["docking"] = self.arrays.docking[idx]
 
     # ------------------------------------------------------------------ lifelong operation
     def _dispatch(self, st: dict, time: float, freed: list[int], ev: StepEvents):

@@ -26,13 +26,12 @@ def episode_tables(env, seed: int) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataF
     tasks = pd.DataFrame(env.task_records())
     lay = env.layout
     stations = []
-    for kind, names, done in (("pick-up", lay.pickups, "picked_up"), ("drop-off", lay.dropoffs, "delivered")):
-        column = "pickup" if kind == "pick-up" else "dropoff"
+    for kind, names, column, done in (("pick-up", lay.pickups, "pickup", "picked_up"),
+                                      ("drop-off", lay.dropoffs, "dropoff", "delivered")):
         for name in names:
-            mine = tasks[tasks[column] == name] if len(tasks) else tasks
-            served = int(mine[done].notna().sum()) if len(mine) else 0
-            stations.append({"station": name, "kind": kind, "orders": len(mine), "services": served,
-                             "delivered": int(mine["delivered"].notna().sum()) if len(mine) else 0})
+            mine = tasks[tasks[column] == name]
+            stations.append({"station": name, "kind": kind, "orders": len(mine), "services": int(mine[done].notna().sum()),
+                             "delivered": int(mine["delivered"].notna().sum())})
     stations = pd.DataFrame(stations)
     records["duration_s"] = float(env.time)
     return records, junctions, stations
