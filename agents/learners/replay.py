@@ -4,13 +4,47 @@ Transitions are stored compactly in preallocated numpy arrays: observations as f
 (the features are normalised to a few units, so 3 significant digits are plenty), action
 masks as packed bits. Prioritized replay (Schaul et al. 2016, proportional variant) keeps
 the priorities p_i^alpha in a sum tree, so sampling and updating cost O(log n) each and
-are vectorised over the batch.
+are vectorised over the batch; the tree's descent and repair run compiled (numba), one
+loop over the batch instead of a dozen numpy calls for each of its ~18 levels.
 """
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 FIELDS = ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount")
+
+
+@njit(cache=True)
+def _set_leaves(tree, node, value, depth):
+    """Write the leaves, then each level's parents from their two children (left + right,
+    the sum numpy's pairwise reduction gives for two), level by level as in numpy."""
+    n = node.shape[0]
+    at = node.copy()
+    for k in range(n):
+        tree[at[k]] = value[k]
+    for _ in range(depth):
+        for k in range(n):
+            at[k] >>= 1
+            parent = at[k]
+            tree[parent] = tree[2 * parent] + tree[2 * parent + 1]
+
+
+@njit(cache=True)
+def _descend(tree, mass, depth, size, capacity):
+    """Per value of `mass`: the leaf where the prefix sums reach it (one descent each)."""
+    n = mass.shape[0]
+    out = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        m, node = mass[k], 1
+        for _ in range(depth):
+            node <<= 1
+            left = tree[node]
+            if m > left:
+                m -= left
+                node += 1
+        out[k] = min(node - size, capacity - 1)
+    return out
 
 
 class SumTree:
@@ -38,25 +72,11 @@ class SumTree:
             _, last = np.unique(index[::-1], return_index=True)
             keep = len(index) - 1 - last
             index, value = index[keep], value[keep]
-        node = index + self.size
-        self.tree[node] = value
-        pairs = self.tree.reshape(-1, 2)  # pairs[k] = the children of node k
-        for _ in range(self.depth):
-            node >>= 1
-            self.tree[node] = pairs[node].sum(axis=1)
+        _set_leaves(self.tree, index + self.size, value, self.depth)
 
     def find(self, mass: np.ndarray) -> np.ndarray:
         """Leaf indices where the prefix sums reach `mass` (one descent per value)."""
-        mass = np.array(mass, dtype=float)
-        node = np.ones(len(mass), dtype=np.int64)
-        tree = self.tree
-        for _ in range(self.depth):
-            node <<= 1
-            left = tree[node]
-            go_right = mass > left
-            np.subtract(mass, left, out=mass, where=go_right)
-            node += go_right
-        return np.minimum(node - self.size, self.capacity - 1)
+        return _descend(self.tree, np.asarray(mass, dtype=float), self.depth, self.size, self.capacity)
 
     def leaves(self, index: np.ndarray) -> np.ndarray:
         return self.tree[np.asarray(index, dtype=np.int64) + self.size]
