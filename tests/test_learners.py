@@ -74,6 +74,22 @@ def test_the_mask_binds_in_the_target_and_when_acting():
         assert set(learner.act(obs, allowed, eps, rng)) <= {3, 17, 40}
 
 
+@pytest.mark.parametrize("double", [True, False])
+def test_a_next_state_with_no_allowed_action_does_not_bootstrap(double):
+    """A robot with nothing allowed in s' (a row of the mask all false) gets y = r, beside
+    one that bootstraps as usual in the same batch."""
+    cfg = make_config(overrides={"algo": "ddqn" if double else "dqn", "gamma": 0.5, "q_head": "joint"})
+    learner = make_learner(cfg, OBS)
+    fix_q(learner.q, np.zeros(N_ACTIONS))
+    fix_q(learner.q_target, np.full(N_ACTIONS, 8.0))
+    b = batch(2)
+    b["reward"][:] = 1.0
+    b["discount"][:] = cfg.gamma
+    b["next_mask"][0] = False
+    b["action"][:] = 0
+    np.testing.assert_allclose(learner.update(b)["td_error"], [1.0, 1.0 + 0.5 * 8.0], rtol=1e-6)
+
+
 def test_terminal_transitions_do_not_bootstrap():
     learner = make_learner(make_config(overrides={"gamma": 0.9, "q_head": "joint"}), OBS)
     fix_q(learner.q, np.zeros(N_ACTIONS))

@@ -120,9 +120,12 @@ class DQNLearner(SharedPolicy):
         with torch.inference_mode():  # (s' through the online net without autograd: cheaper than one joint pass)
             target_q = self.q_target(next_obs)
             if self.double:
-                best = self.q(next_obs, head).masked_fill(masked, -torch.inf).argmax(dim=1, keepdim=True)
-                # `best` is an allowed action, so the target needs masking only where none is
-                next_v = target_q.gather(1, best).squeeze(1).masked_fill(masked.all(dim=1), -torch.inf)
+                online = self.q(next_obs, head).masked_fill(masked, -torch.inf)
+                best = online.argmax(dim=1, keepdim=True)
+                # `best` is an allowed action, so the target needs masking only where none is:
+                # where the online value it picked is -inf (cheaper to test than the mask's rows)
+                none_allowed = online.gather(1, best).squeeze(1) == -torch.inf
+                next_v = target_q.gather(1, best).squeeze(1).masked_fill(none_allowed, -torch.inf)
             else:
                 next_v = target_q.masked_fill(masked, -torch.inf).max(dim=1).values
         with torch.no_grad():
