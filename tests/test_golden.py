@@ -15,7 +15,9 @@ changed its 20-robot episodes and nothing else; the planner's 2-m cells (issue 1
 changed its episodes, 8 and 20 robots, and nothing else, and its station queues as long as
 the robots that stand in file up to the stop (issue 16) changed its 20-robot episodes;
 releasing a junction as soon as the holder's rear has left it (no 0.2-m margin; issue 14)
-changed the tracking episodes and nothing else. To rewrite them:
+changed the tracking episodes and nothing else; a robot standing early at a junction
+planned again, so that it may go before a robot still on its way (issue 16), changed the
+planner's 20-robot one-task episode and nothing else. To rewrite them:
 
     .venv/bin/python tests/test_golden.py tests/golden
 """

@@ -99,6 +99,34 @@ def test_incremental_plans_touch_few_robots_and_never_share_a_segment(make_env, 
     assert planner.replanned_robots < 0.5 * robots * planner.replans
 
 
+def test_a_robot_early_at_a_free_junction_goes_first_and_the_fleet_idles_less(make_env):
+    """A robot standing at a junction well before its planned turn, while the robot whose turn
+    comes first is still on its way, is planned again and may go first: some robots are, the
+    plans stay conflict-free, nobody collides, and the fleet stands less than when every
+    robot waits for its planned turn (the same episode with early_by=None)."""
+    idle = {}
+    for early_by in (None, 8.0):
+        env = make_env(layout="paper", num_robots=30, safety="none", seed=5)
+        planner = ReservationPlanner(env, early_by=early_by)
+        obs, _ = env.reset(seed=5)
+        while env.agents:
+            before = planner.replans
+            obs, *_ = env.step(planner.act(obs))
+            if planner.replans > before:
+                assert planner.reservation_conflicts() == []
+        records = pd.DataFrame(env.episode_records())
+        assert records["collision"].sum() == 0 and records["success"].all()
+        assert bool(planner.advanced) == (early_by is not None)
+        idle[early_by] = records["idle_time"].mean()
+    assert idle[8.0] < idle[None]
+
+
+@pytest.mark.parametrize("early_by", [0, -1.0])
+def test_an_early_by_that_is_not_positive_is_refused_in_one_line(early_by):
+    with pytest.raises(ValueError, match=f"early_by={early_by!r} must be a positive number of seconds"):
+        ReservationPlanner(None, early_by=early_by)
+
+
 def test_planner_runs_a_lifelong_shift(make_env):
     env = make_env(layout="paper", num_robots=8, safety="none", lifelong=True, arrival_rate=80.0, max_time=700)
     planner = ReservationPlanner(env)

@@ -15,7 +15,9 @@ robot into a segment only when its turn there has come:
 Following the order, not the clock, keeps the fleet free of collisions and gridlock when
 robots run late (an action-dependency graph, Hönig et al. 2019). A robot is planned again
 from where it stands when it gets a new order (lifelong operation), when it has strayed
-from its plan, when it is more than `retime_after` seconds behind its plan, and every
+from its plan, when it is more than `retime_after` seconds behind its plan, when it stands
+before a junction more than `early_by` seconds before its turn there while the robot whose
+turn comes first is still on its way (it may fit in before that robot), and every
 `replan_every` seconds while it stands without a full plan (every 6 x `replan_every` on its
 way to the place where its partial plan lets it wait, reserved, until a plan fits).
 Planning is incremental: only those robots, and the
@@ -40,6 +42,7 @@ import numpy as np
 from agents.controllers.rules import ACCELERATE, DECELERATE, HOLD, KEEP, RIGHT, STOP, shortest_direction
 from agents.controllers.reservation import CLEAR, HEADWAY, INF, JUNCTION, STATION, Reservations, SegmentGraph, Stay, plan_route
 from sumo_env.actions import encode
+from sumo_env.gridlock import STATIONARY
 
 TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING = "to_pickup", "loading", "to_dropoff", "unloading"
 STOP_MARGIN = 0.3   # m kept before a segment the robot has no turn on
@@ -51,9 +54,12 @@ class ReservationPlanner:
     safety = "none"
 
     def __init__(self, env, cell_length: float = 2.0, station_capacity: int | None = None, replan_every: float = 10.0,
-                 incremental: bool = True, retime_after: float | None = 5.0):
+                 incremental: bool = True, retime_after: float | None = 5.0, early_by: float | None = 8.0):
         if not cell_length > 0:
             raise ValueError(f"cell_length={cell_length!r} must be a positive number of metres (2.0 by default)")
+        if early_by is not None and not early_by > 0:
+            raise ValueError(f"early_by={early_by!r} must be a positive number of seconds (8.0 by default), "
+                             "or None to keep robots waiting for their planned turn")
         if station_capacity is not None and not (isinstance(station_capacity, int) and station_capacity >= 1):
             raise ValueError(f"station_capacity={station_capacity!r} must be a whole number of robots, at least 1 "
                              "(or None: as many as stand in file up to each stop)")
@@ -71,6 +77,7 @@ class ReservationPlanner:
         self.skipped_searches = 0   # searches left out: nothing had changed since the robot's last one failed
         self.incremental = incremental
         self.retime_after, self.retimed, self.retried = retime_after, {}, {}
+        self.early_by, self.advanced = early_by, {}
         self.dwell_started, self._dwell_phase = {}, {}
         self.plans, self.sharing = {}, set()
 
@@ -432,7 +439,7 @@ class ReservationPlanner:
                     self.dwell_started[i] = fs["time"]
         if self._episode != episode:
             self._episode = episode
-            self.dwell_started, self._dwell_phase, self.retimed, self.retried = {}, {}, {}, {}
+            self.dwell_started, self._dwell_phase, self.retimed, self.retried, self.advanced = {}, {}, {}, {}, {}
             self.replan(fs, on_floor)
             for i in on_floor:
                 self._track(i, fs)
@@ -455,6 +462,8 @@ class ReservationPlanner:
                         retrying.add(i)
                         self.retried[i] = fs["time"]
             late = self._late(fs, on_floor) if self.retime_after is not None else []
+            if self.early_by is not None:
+                late += self._early(fs, on_floor, set(late))
             if strayed or new_task or retrying or late:
                 # only the robots whose plans change (and those in their way), or everyone
                 only = set(strayed) | set(new_task) | set(late) | retrying
@@ -484,6 +493,32 @@ class ReservationPlanner:
                 late.append(i)
                 self.retimed[i] = now
         return late
+
+    def _early(self, fs, on_floor, taken: set) -> list[int]:
+        """Robots standing before a junction whose turn there is planned more than `early_by`
+        s from now while the robot whose turn comes first is not yet at the junction (each at
+        most every `replan_every` s): planned again from where they stand, a robot goes first
+        where it can cross before that robot comes, and the order of the junction follows.
+        (Most of the planner's idle time at 40 robots is robots waiting at a free junction
+        for one still on its way.)"""
+        g, now, early = self.graph, fs["time"], []
+        for i in on_floor:
+            if i in taken or fs["speed"][i] >= STATIONARY or fs["phase"][i] in (LOADING, UNLOADING):
+                continue
+            plan, cur = self.plans.get(i), self.cur.get(i, 0)
+            if plan is None or cur + 1 >= len(plan) or plan[cur].t_out >= INF:
+                continue
+            j = cur + 1
+            if (g.kind[plan[j].node] != JUNCTION or plan[j].t_in < now + self.early_by
+                    or now - self.advanced.get(i, -INF) < self.replan_every or self._turn(i, j)):
+                continue
+            first = next(((o, jo) for _, o, jo in self.visits[g.resource[plan[j].node]]
+                          if jo >= self.done_upto[o]), None)
+            if first is None or first[0] == i or self.cur[first[0]] >= first[1] - 1:
+                continue   # its turn, or the robot before it is at the junction already
+            self.advanced[i] = now
+            early.append(i)
+        return early
 
     def reservation_conflicts(self) -> list[tuple]:
         """Pairs of robots the current plans put on one segment at once (should be none):
