@@ -499,8 +499,8 @@ class ReservationPlanner:
         s from now while the robot whose turn comes first is not yet at the junction (each at
         most every `replan_every` s): planned again from where they stand, a robot goes first
         where it can cross before that robot comes, and the order of the junction follows.
-        (Most of the planner's idle time at 40 robots is robots waiting at a free junction
-        for one still on its way.)"""
+        (Before, such a robot stood at a junction no one was crossing until the robot on its
+        way there had passed.)"""
         g, now, early = self.graph, fs["time"], []
         for i in on_floor:
             if i in taken or fs["speed"][i] >= STATIONARY or fs["phase"][i] in (LOADING, UNLOADING):
