@@ -195,7 +195,8 @@ def test_committed_summary_is_what_the_committed_csvs_give(tmp_path):
     src = REPO / "reports"
     if not (src / "summary.md").exists():
         pytest.skip("no committed experiment results")
-    for exp, _ in report.EXPERIMENTS:
+    # the paper's experiments, and the comparisons the report finds beside them (compare-<name>/)
+    for exp in [e for e, _ in report.EXPERIMENTS] + sorted(f.name for f in src.glob("compare-*")):
         for name in ("episodes.csv", "map.csv", "paths.csv"):
             if (src / exp / name).exists():
                 (tmp_path / exp).mkdir(exist_ok=True)
