@@ -63,16 +63,11 @@ class SumTree:
         return float(self.tree[1])
 
     def update(self, index: np.ndarray, value: np.ndarray):
-        """Set leaves `index` to `value` and repair the sums above them, one level at a time
-        (every leaf is at the same depth; a parent listed twice just gets the same sum twice)."""
+        """Set leaves `index` to `value` (in order: the last write wins for a repeated index)
+        and repair the sums above them, one level at a time (every leaf is at the same depth;
+        a parent listed twice just gets the same sum twice)."""
         index = np.asarray(index, dtype=np.int64)
-        value = np.asarray(value, dtype=float)
-        if len(index) > 1 and not (index[1:] > index[:-1]).all():
-            # the last write wins for repeated indices, as in a loop
-            _, last = np.unique(index[::-1], return_index=True)
-            keep = len(index) - 1 - last
-            index, value = index[keep], value[keep]
-        _set_leaves(self.tree, index + self.size, value, self.depth)
+        _set_leaves(self.tree, index + self.size, np.asarray(value, dtype=float), self.depth)
 
     def find(self, mass: np.ndarray) -> np.ndarray:
         """Leaf indices where the prefix sums reach `mass` (one descent per value)."""
