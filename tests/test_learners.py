@@ -290,3 +290,43 @@ def test_the_learner_lives_on_its_device_and_hands_out_cpu_weights(algo):
     assert all(p.device.type == expected for p in learner.acting.parameters())
     assert np.isfinite(learner.update(batch(16, discrete=algo == "ddqn"))["loss"])
     assert all(v.device.type == "cpu" for v in learner.policy_state().values())
+
+
+@pytest.mark.parametrize("algo, head, clip", [("ddqn", "factored", 0.05), ("dqn", "joint", 0.0)])
+def test_the_compiled_update_trains_as_the_eager_one(algo, head, clip):
+    """`compile: true` gives the eager update's losses, mean Q, TD errors and weights (online,
+    target and the optimizer's state) to float32's last bits, with terminal transitions,
+    next states with nothing allowed, clipping on or off and a soft or hard target."""
+    overrides = {"algo": algo, "q_head": head, "grad_clip": clip, "target_period": 2}
+    torch.manual_seed(5)
+    eager = make_learner(make_config(overrides=overrides), OBS)
+    compiled = make_learner(make_config(overrides={**overrides, "compile": True}), OBS)
+    compiled.load_state_dict(eager.state_dict())
+    start = compiled.online.flat.detach().clone()
+    for k in range(5):
+        b = batch(48, seed=k)
+        rng = np.random.default_rng(k)
+        b["next_mask"] = rng.random((48, N_ACTIONS)) < 0.6
+        b["next_mask"][:3] = False
+        b["done"][3:6] = 1.0
+        b["weight"] = rng.uniform(0.2, 1.0, 48).astype(np.float32)
+        mine, theirs = compiled.update(b), eager.update(b)
+        assert mine["loss"] == pytest.approx(theirs["loss"], rel=1e-5)
+        assert mine["q"] == pytest.approx(theirs["q"], rel=1e-5, abs=1e-6)
+        np.testing.assert_allclose(mine["td_error"], theirs["td_error"], rtol=1e-5, atol=1e-5)
+    assert compiled.updates == eager.updates == 5
+    torch.testing.assert_close(compiled.online.flat, eager.online.flat, rtol=1e-5, atol=1e-6)
+    torch.testing.assert_close(compiled.target.flat, eager.target.flat, rtol=1e-5, atol=1e-6)
+    for key in ("square_avg", "grad_avg"):
+        torch.testing.assert_close(compiled.optimizer.state[compiled.online.flat][key],
+                                   eager.optimizer.state[eager.online.flat][key], rtol=1e-4, atol=1e-9)
+    assert not torch.equal(compiled.online.flat, start)
+
+
+def test_compile_is_refused_where_it_cannot_run(monkeypatch):
+    from agents.training.config import ConfigError
+    with pytest.raises(ConfigError, match="compiles the DQN family's update, not td3's"):
+        make_config(overrides={"algo": "td3", "compile": True})
+    monkeypatch.setattr("agents.learners.compiled.cpp_compiler", lambda: None)
+    with pytest.raises(ConfigError, match="needs a C.. compiler"):
+        make_config(overrides={"compile": True, "device": "cpu"})

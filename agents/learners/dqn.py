@@ -83,6 +83,7 @@ class DQNLearner(SharedPolicy):
         self.online, self.target = FlatParameters(self.q), FlatParameters(self.q_target)
         self.optimizer = make_optimizer(cfg.optimizer, [self.online.flat], cfg.lr, cfg.optimizer_eps)
         self.updates = 0
+        self._gradient = None   # the compiled gradient (`compile: true`), built at the first update
 
     # ------------------------------------------------------------------ acting
     def act(self, obs: np.ndarray, mask: np.ndarray, explore: float, rng: np.random.Generator) -> np.ndarray:
@@ -108,6 +109,8 @@ class DQNLearner(SharedPolicy):
     def update(self, batch: dict) -> dict:
         """One gradient step on a replay batch; returns the loss, the mean Q(s, a) and the
         TD errors for the priorities."""
+        if self.cfg.compile:
+            return self._compiled_update(batch)
         dev = self.device
         obs = torch.as_tensor(batch["obs"], device=dev)
         action = torch.as_tensor(batch["action"], dtype=torch.int64, device=dev)
@@ -138,6 +141,31 @@ class DQNLearner(SharedPolicy):
         loss = (weight * F.huber_loss(q_sa, y, reduction="none", delta=self.cfg.huber_delta)).mean()
         grads = torch.autograd.grad(loss, self.online.params)
         self.online.set_grad(grads, clip=self.cfg.grad_clip)
+        self._step_and_follow()
+        with torch.no_grad():
+            q_sa = q_sa.detach()
+            td = (y - q_sa).abs_()
+        return {"loss": loss.item(), "q": q_sa.mean().item(), "td_error": td.cpu().numpy()}
+
+    def _compiled_update(self, batch: dict) -> dict:
+        """`update` with the gradient computed by one compiled graph (agents/learners/compiled.py)."""
+        if self._gradient is None:
+            from agents.learners.compiled import compiled_gradient
+            self._gradient = compiled_gradient(self.q, self.online.sizes, self.double, self.cfg.huber_delta,
+                                               self.cfg.grad_clip)
+        dev = self.device
+        tensors = [torch.as_tensor(batch["obs"], device=dev),
+                   torch.as_tensor(batch["action"], dtype=torch.int64, device=dev),
+                   torch.as_tensor(batch["next_obs"], device=dev),
+                   torch.as_tensor(batch["next_mask"], dtype=torch.bool, device=dev),
+                   *(torch.as_tensor(batch[k], device=dev) for k in ("reward", "done", "discount", "weight"))]
+        grad, loss, q_mean, td = self._gradient(self.online.flat.detach(), self.target.flat, *tensors)
+        self.online.flat.grad = grad
+        self._step_and_follow()
+        return {"loss": loss.item(), "q": q_mean.item(), "td_error": td.cpu().numpy()}
+
+    def _step_and_follow(self):
+        """The optimizer's step on the gradient in `flat.grad`, then the target network follows."""
         self.optimizer.step()
         self.updates += 1
         with torch.no_grad():
@@ -145,9 +173,6 @@ class DQNLearner(SharedPolicy):
                 self.target.flat.lerp_(self.online.flat, self.cfg.tau)
             elif self.updates % self.cfg.target_period == 0:
                 self.target.flat.copy_(self.online.flat)
-            q_sa = q_sa.detach()
-            td = (y - q_sa).abs_()
-        return {"loss": loss.item(), "q": q_sa.mean().item(), "td_error": td.cpu().numpy()}
 
     # ------------------------------------------------------------------ parameters
     def start_from_policy(self, state: dict):

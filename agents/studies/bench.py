@@ -134,6 +134,11 @@ def learner(quick: bool):
     step = "training step (sample, update, priorities)"
     record("learner", "training steps per second with prioritized replay, batch 120", 1000 / r[step], "updates/s",
            "", cmd, batch=120, threads=1, stored=50_000)
+    if "learner update, compile: true" in r:  # the gradient as one compiled graph (agents/learners/compiled.py)
+        record("learner", "Double-DQN updates per second, batch 120, compile: true",
+               1000 / r["learner update, compile: true"], "updates/s", ">= 1000", cmd, batch=120, threads=1)
+        record("learner", "training steps per second with prioritized replay, batch 120, compile: true",
+               1000 / r["training step, compile: true"], "updates/s", "", cmd, batch=120, threads=1, stored=50_000)
     for name, ms in r.items():
         record("learner", f"profile: {name}", ms, "ms", "", "python -m agents.studies.learner_bench", batch=120)
     floor = learner_bench.floor_ms(r)

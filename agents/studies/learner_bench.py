@@ -5,11 +5,14 @@ The stages are timed round-robin, `repeats` times `n` calls each, and reported a
 median per call, so a noisy neighbour slows every stage alike instead of the one that
 happened to run at the time. `torch_floor` is what torch itself needs for the network
 passes and the optimizer at this size, with nothing of ours around it: the bound on
-updates per second that no change to our code can pass.
+updates per second of an eager update. `compile: true` (agents/learners/compiled.py) fuses
+torch's own kernels of the gradient too, and so passes that bound; its stages are timed
+beside the eager ones.
 """
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 import torch
@@ -73,9 +76,29 @@ def profile(n: int = 200, repeats: int = 7, batch_size: int = 120) -> dict:
     stages = {"training step (sample, update, priorities)": step,
               "replay sample (prioritized)": lambda: replay.sample(batch_size, 0.4),
               "learner update": lambda: learner.update(sample),
+              **compiled_stages(cfg, learner, replay, sample),
               "priority update": lambda: replay.update_priorities(sample["index"], td),
               **torch_floor(learner, sample), **fused_alternative(learner, sample)}
     return timed(stages, n, repeats)
+
+
+def compiled_stages(cfg, learner, replay, sample: dict) -> dict:
+    """The same update and training step with `compile: true` (agents/learners/compiled.py),
+    on a copy of the learner; nothing where torch.compile has no C++ compiler."""
+    from agents.learners.compiled import cpp_compiler
+    if cpp_compiler() is None:
+        return {}
+    compiled = make_learner(replace(cfg, compile=True), OBS_SIZE)
+    compiled.load_state_dict(learner.state_dict())
+    compiled.update(sample)  # compiles, outside the timing
+    batch_size = len(sample["obs"])
+
+    def step():
+        b = replay.sample(batch_size, 0.4)
+        info = compiled.update(b)
+        replay.update_priorities(b["index"], info["td_error"])
+
+    return {"training step, compile: true": step, "learner update, compile: true": lambda: compiled.update(sample)}
 
 
 def fused_alternative(learner, sample: dict) -> dict:
@@ -144,6 +167,9 @@ def main():
     print(f"{'torch floor, sum':<52} {floor:7.3f} ms  ({1000 / floor:.0f} updates/s at most)")
     print(f"{'ours: update - floor':<52} {r['learner update'] - floor:7.3f} ms")
     print(f"training step: {1000 / step:.0f} updates/s; learner update alone: {1000 / r['learner update']:.0f}/s")
+    if "learner update, compile: true" in r:
+        print(f"with compile: true: training step {1000 / r['training step, compile: true']:.0f} updates/s; "
+              f"learner update alone {1000 / r['learner update, compile: true']:.0f}/s")
 
 
 if __name__ == "__main__":

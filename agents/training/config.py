@@ -62,6 +62,8 @@ class TrainConfig:
     q_head: str = "factored"          # factored (dueling over speed, lane, route) or joint
     grad_clip: float = 10.0
     huber_delta: float = 1.0
+    compile: bool = False             # DQN family: the gradient as one torch.compile graph, ~1.6x the updates a
+                                      # second on the CPU after some seconds of compiling (agents/learners/compiled.py)
     # replay
     replay: str = "prioritized"       # prioritized or uniform
     replay_capacity: int = 200_000
@@ -179,9 +181,24 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.device == "cuda" and not _cuda_available():
         raise ConfigError("device='cuda' but torch sees no GPU (the pinned torch is a CPU build); "
                           "use device=auto or cpu")
+    if cfg.compile and cfg.algo not in DISCRETE_ALGOS:
+        raise ConfigError(f"compile=true compiles the DQN family's update, not {cfg.algo}'s; "
+                          "use compile=false or algo ddqn/dqn")
+    if cfg.compile and _compile_device(cfg) == "cpu" and not _cpp_compiler():
+        raise ConfigError("compile=true needs a C++ compiler on the PATH for torch.compile on the CPU "
+                          "(g++ or clang++, or CXX); install one or set compile=false")
     if cfg.algo in DISCRETE_ALGOS and cfg.explore_final > cfg.explore_start:
         raise ConfigError("explore_final is above explore_start; exploration should decrease")
     return cfg
+
+
+def _compile_device(cfg: TrainConfig) -> str:
+    return "cuda" if cfg.device == "cuda" or (cfg.device == "auto" and _cuda_available()) else "cpu"
+
+
+def _cpp_compiler():
+    from agents.learners.compiled import cpp_compiler
+    return cpp_compiler()
 
 
 def _cuda_available() -> bool:
