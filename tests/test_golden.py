@@ -17,7 +17,9 @@ the robots that stand in file up to the stop (issue 16) changed its 20-robot epi
 releasing a junction as soon as the holder's rear has left it (no 0.2-m margin; issue 14)
 changed the tracking episodes and nothing else; a robot standing early at a junction
 planned again, so that it may go before a robot still on its way (issue 16), changed the
-planner's 20-robot one-task episode and nothing else. To rewrite them:
+planner's 20-robot one-task episode and nothing else; a robot done at a station planned
+before the through traffic due at its exit junction (issue 16) changed the planner's
+20-robot episodes, one-task and lifelong, and nothing else. To rewrite them:
 
     .venv/bin/python tests/test_golden.py tests/golden
 """

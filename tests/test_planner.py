@@ -121,6 +121,43 @@ def test_a_robot_early_at_a_free_junction_goes_first_and_the_fleet_idles_less(ma
     assert idle[8.0] < idle[None]
 
 
+def test_a_robot_done_at_a_station_leaves_before_the_through_traffic(make_env):
+    """Saturated shift: a robot that has loaded or unloaded is planned before the robots due
+    at its exit junction that can still stop. They yield: its new plan crosses that junction
+    before theirs do; the plans stay conflict-free and nobody collides. With
+    exit_priority=None nobody yields."""
+    for exit_priority in (None, 20.0):
+        env = make_env(layout="paper", num_robots=60, safety="none", seed=8, lifelong=True,
+                       demand="saturated", max_time=400)
+        planner = ReservationPlanner(env, exit_priority=exit_priority)
+        obs, _ = env.reset(seed=8)
+        checked = 0
+        while env.agents:
+            before, planner.last_yields = planner.replans, []
+            obs, *_ = env.step(planner.act(obs))
+            if planner.replans > before:
+                assert planner.reservation_conflicts() == []
+            g = planner.graph
+            for leaving, junction, yielders in planner.last_yields:
+                stays = planner.plans[leaving]
+                if stays[-1].t_out >= INF:
+                    continue    # no full plan yet: it holds its place at the station
+                first = next(s.t_in for s in stays if g.resource[s.node] == junction)
+                for o in yielders:
+                    theirs = [s.t_in for s in planner.plans[o][planner.done_upto[o]:] if g.resource[s.node] == junction]
+                    assert not theirs or first < theirs[0]
+                    checked += 1
+        assert pd.DataFrame(env.episode_records())["collision"].sum() == 0
+        assert (planner.yielded > 0) == (exit_priority is not None)
+        assert (checked > 0) == (exit_priority is not None)
+
+
+@pytest.mark.parametrize("exit_priority", [0, -5.0])
+def test_an_exit_priority_that_is_not_positive_is_refused_in_one_line(exit_priority):
+    with pytest.raises(ValueError, match=f"exit_priority={exit_priority!r} must be a positive number of seconds"):
+        ReservationPlanner(None, exit_priority=exit_priority)
+
+
 @pytest.mark.parametrize("early_by", [0, -1.0])
 def test_an_early_by_that_is_not_positive_is_refused_in_one_line(early_by):
     with pytest.raises(ValueError, match=f"early_by={early_by!r} must be a positive number of seconds"):

@@ -17,7 +17,10 @@ robots run late (an action-dependency graph, Hönig et al. 2019). A robot is pla
 from where it stands when it gets a new order (lifelong operation), when it has strayed
 from its plan, when it is more than `retime_after` seconds behind its plan, when it stands
 before a junction more than `early_by` seconds before its turn there while the robot whose
-turn comes first is still on its way (it may fit in before that robot), and every
+turn comes first is still on its way (it may fit in before that robot), when it stands
+at a station it is done with (loaded or unloaded) waiting for its turn at the exit junction
+(with the robots due there within `exit_priority` s that can still stop yielding: it is
+planned before them, so the station is free for the next robot), and every
 `replan_every` seconds while it stands without a full plan (every 6 x `replan_every` on its
 way to the place where its partial plan lets it wait, reserved, until a plan fits).
 Planning is incremental: only those robots, and the
@@ -40,7 +43,7 @@ from dataclasses import replace
 import numpy as np
 
 from agents.controllers.rules import ACCELERATE, DECELERATE, HOLD, KEEP, RIGHT, STOP, shortest_direction
-from agents.controllers.reservation import CLEAR, HEADWAY, INF, JUNCTION, STATION, Reservations, SegmentGraph, Stay, plan_route
+from agents.controllers.reservation import CELL, CLEAR, HEADWAY, INF, JUNCTION, STATION, Reservations, SegmentGraph, Stay, plan_route
 from sumo_env.actions import encode
 from sumo_env.gridlock import STATIONARY
 
@@ -54,12 +57,16 @@ class ReservationPlanner:
     safety = "none"
 
     def __init__(self, env, cell_length: float = 2.0, station_capacity: int | None = None, replan_every: float = 10.0,
-                 incremental: bool = True, retime_after: float | None = 5.0, early_by: float | None = 8.0):
+                 incremental: bool = True, retime_after: float | None = 5.0, early_by: float | None = 8.0,
+                 exit_priority: float | None = 20.0):
         if not cell_length > 0:
             raise ValueError(f"cell_length={cell_length!r} must be a positive number of metres (2.0 by default)")
         if early_by is not None and not early_by > 0:
             raise ValueError(f"early_by={early_by!r} must be a positive number of seconds (8.0 by default), "
                              "or None to keep robots waiting for their planned turn")
+        if exit_priority is not None and not exit_priority > 0:
+            raise ValueError(f"exit_priority={exit_priority!r} must be a positive number of seconds (20.0 by "
+                             "default), or None to plan robots leaving a station like any other")
         if station_capacity is not None and not (isinstance(station_capacity, int) and station_capacity >= 1):
             raise ValueError(f"station_capacity={station_capacity!r} must be a whole number of robots, at least 1 "
                              "(or None: as many as stand in file up to each stop)")
@@ -78,6 +85,9 @@ class ReservationPlanner:
         self.incremental = incremental
         self.retime_after, self.retimed, self.retried = retime_after, {}, {}
         self.early_by, self.advanced = early_by, {}
+        self.exit_priority, self.exit_checked = exit_priority, {}
+        self.yielded = 0            # robots planned again to let a robot leaving a station go first
+        self.last_yields = []
         self.dwell_started, self._dwell_phase = {}, {}
         self.plans, self.sharing = {}, set()
 
@@ -147,6 +157,8 @@ class ReservationPlanner:
         if only is not None and self.plans:
             live_set = set(live)
             chosen = {i for i in only if i in live_set}
+            if self.exit_priority is not None:
+                chosen |= self._yielding(chosen, fs, now, live_set)
             starts = {}
             for _ in range(6):  # grow the set until nobody outside it is in its way
                 for i in chosen - set(starts):
@@ -229,6 +241,52 @@ class ReservationPlanner:
                 break
         self.unplanned = ({i for i in self.unplanned if i not in chosen}
                           | {i for i in placed if self.plans[i][-1].t_out >= INF})
+
+    def _leaving(self, i, fs):
+        """The station node robot i stands first in and is done with (loaded at its pick-up,
+        unloaded at its drop-off, or a station on its way), or None."""
+        g = self.graph
+        node, _ = self._where(i, fs)
+        if node < 0 or g.kind[node] != STATION or fs["phase"][i] in (LOADING, UNLOADING) or fs["internal"][i]:
+            return None
+        target = fs["pickup"][i] if fs["phase"][i] == TO_PICKUP else fs["dropoff"][i]
+        if g.station_node.get(target) == node or self._queue_leader(i, node, fs, float(fs["pos"][i])) is not None:
+            return None
+        return node
+
+    def _yielding(self, chosen: set, fs, now: int, live: set) -> set:
+        """Robots due within `exit_priority` s at the junction by which a chosen robot leaves
+        the station it is done with, and that can still stop before it: planned again with
+        it, after it (robots at stations are planned first). Without this, a robot planned
+        when it has loaded or unloaded fits in behind the through traffic planned before it
+        and waits at the stop, and the station serves no one meanwhile; at 160 robots that
+        was the planner's largest loss (unloaded robots standing at drop-offs)."""
+        g, rb, dt = self.graph, self.env.layout.robot, self.env.step_length
+        found = set()
+        self.last_yields = []   # (robot leaving, its exit junction's resource, the robots yielding to it)
+        for i in chosen:
+            node = self._leaving(i, fs)
+            if node is None:
+                continue
+            junction = g.resource[g.junction_after[g.edge[node]]]
+            before = set(found)
+            for t_in, o, jo in self.visits.get(junction, ()):
+                if t_in > now + self.exit_priority:
+                    break
+                if o in chosen or o in found or o not in live or jo < self.done_upto[o] or jo >= len(self.plans[o]):
+                    continue
+                plan, cur = self.plans[o], self.cur[o]
+                if jo <= cur or fs["internal"][o] or g.kind[plan[cur].node] != CELL:
+                    continue   # in the junction already, or at a station (planned first anyway)
+                v = float(fs["speed"][o])
+                room = g.end[plan[cur].node] - float(fs["pos"][o]) + sum(
+                    g.end[s.node] - g.start[s.node] for s in plan[cur + 1:jo])
+                if v * dt + v * v / (2 * rb.decel) <= room - STOP_MARGIN:
+                    found.add(o)
+            if found - before:
+                self.last_yields.append((i, junction, found - before))
+        self.yielded += len(found)
+        return found
 
     def _in_the_way(self, chosen: set, starts: dict, live: set) -> set:
         """Robots outside `chosen` whose stays not yet left, where a chosen robot stands,
@@ -440,6 +498,7 @@ class ReservationPlanner:
         if self._episode != episode:
             self._episode = episode
             self.dwell_started, self._dwell_phase, self.retimed, self.retried, self.advanced = {}, {}, {}, {}, {}
+            self.exit_checked = {}
             self.replan(fs, on_floor)
             for i in on_floor:
                 self._track(i, fs)
@@ -464,6 +523,8 @@ class ReservationPlanner:
             late = self._late(fs, on_floor) if self.retime_after is not None else []
             if self.early_by is not None:
                 late += self._early(fs, on_floor, set(late))
+            if self.exit_priority is not None:
+                late += self._stuck_at_exit(fs, on_floor, set(late))
             if strayed or new_task or retrying or late:
                 # only the robots whose plans change (and those in their way), or everyone
                 only = set(strayed) | set(new_task) | set(late) | retrying
@@ -519,6 +580,22 @@ class ReservationPlanner:
             self.advanced[i] = now
             early.append(i)
         return early
+
+    def _stuck_at_exit(self, fs, on_floor, taken: set) -> list[int]:
+        """Robots standing at a station they are done with whose turn at its exit junction is
+        more than a second away (each at most every `replan_every` s): planned again, with
+        the robots due there before them yielding (`_yielding`)."""
+        now, stuck = fs["time"], []
+        for i in on_floor:
+            if i in taken or fs["speed"][i] >= STATIONARY or now - self.exit_checked.get(i, -INF) < self.replan_every:
+                continue
+            plan, cur = self.plans.get(i), self.cur.get(i, 0)
+            if plan is None or cur + 1 >= len(plan) or self._leaving(i, fs) is None:
+                continue
+            if plan[cur].t_out >= INF or plan[cur + 1].t_in > now + 1 or not self._turn(i, cur + 1):
+                self.exit_checked[i] = now
+                stuck.append(i)
+        return stuck
 
     def reservation_conflicts(self) -> list[tuple]:
         """Pairs of robots the current plans put on one segment at once (should be none):
