@@ -261,7 +261,7 @@ class ReservationPlanner:
         when it has loaded or unloaded fits in behind the through traffic planned before it
         and waits at the stop, and the station serves no one meanwhile; at 160 robots that
         was the planner's largest loss (unloaded robots standing at drop-offs)."""
-        g, rb, dt = self.graph, self.env.layout.robot, self.env.step_length
+        g = self.graph
         found = set()
         self.last_yields = []   # (robot leaving, its exit junction's resource, the robots yielding to it)
         for i in chosen:
@@ -278,10 +278,9 @@ class ReservationPlanner:
                 plan, cur = self.plans[o], self.cur[o]
                 if jo <= cur or fs["internal"][o] or g.kind[plan[cur].node] != CELL:
                     continue   # in the junction already, or at a station (planned first anyway)
-                v = float(fs["speed"][o])
                 room = g.end[plan[cur].node] - float(fs["pos"][o]) + sum(
                     g.end[s.node] - g.start[s.node] for s in plan[cur + 1:jo])
-                if v * dt + v * v / (2 * rb.decel) <= room - STOP_MARGIN:
+                if self._stopping_distance(float(fs["speed"][o])) <= room - STOP_MARGIN:
                     found.add(o)
             if found - before:
                 self.last_yields.append((i, junction, found - before))
@@ -440,15 +439,18 @@ class ReservationPlanner:
                 # has loaded there gets its next plan before it acts again)
                 return ACCELERATE
         free = room - STOP_MARGIN
-        stop_dist = lambda u: u * dt + u * u / (2 * rb.decel)
         up = min(v + rb.accel * dt, rb.max_speed)
-        if stop_dist(up) <= free:
+        if self._stopping_distance(up) <= free:
             return ACCELERATE
-        if stop_dist(v) <= free:
+        if self._stopping_distance(v) <= free:
             return HOLD
-        if stop_dist(max(v - rb.decel * dt, 0.0)) <= free:
+        if self._stopping_distance(max(v - rb.decel * dt, 0.0)) <= free:
             return DECELERATE
         return STOP
+
+    def _stopping_distance(self, v: float) -> float:
+        """Metres a robot at speed v covers before it stands: one step at v, then braking."""
+        return v * self.env.step_length + v * v / (2 * self.env.layout.robot.decel)
 
     def _queue_leader(self, i, node, fs, pos: float):
         """Distance from `pos` on a station segment's edge (-1: before it) to the rear of the
@@ -497,8 +499,8 @@ class ReservationPlanner:
                     self.dwell_started[i] = fs["time"]
         if self._episode != episode:
             self._episode = episode
-            self.dwell_started, self._dwell_phase, self.retimed, self.retried, self.advanced = {}, {}, {}, {}, {}
-            self.exit_checked = {}
+            self.dwell_started, self._dwell_phase, self.retimed, self.retried = {}, {}, {}, {}
+            self.advanced, self.exit_checked = {}, {}
             self.replan(fs, on_floor)
             for i in on_floor:
                 self._track(i, fs)

@@ -184,7 +184,7 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.compile and cfg.algo not in DISCRETE_ALGOS:
         raise ConfigError(f"compile=true compiles the DQN family's update, not {cfg.algo}'s; "
                           "use compile=false or algo ddqn/dqn")
-    if cfg.compile and _compile_device(cfg) == "cpu" and not _cpp_compiler():
+    if cfg.compile and _on_the_cpu(cfg) and not _cpp_compiler():
         raise ConfigError("compile=true needs a C++ compiler on the PATH for torch.compile on the CPU "
                           "(g++ or clang++, or CXX); install one or set compile=false")
     if cfg.algo in DISCRETE_ALGOS and cfg.explore_final > cfg.explore_start:
@@ -192,8 +192,9 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     return cfg
 
 
-def _compile_device(cfg: TrainConfig) -> str:
-    return "cuda" if cfg.device == "cuda" or (cfg.device == "auto" and _cuda_available()) else "cpu"
+def _on_the_cpu(cfg: TrainConfig) -> bool:
+    from agents.learners.dqn import resolve_device
+    return resolve_device(cfg.device).type == "cpu"
 
 
 def _cpp_compiler():
