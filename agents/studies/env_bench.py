@@ -89,13 +89,16 @@ def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "
             backend: str = "auto", repeats: int = 1) -> dict:
     """env and bare timed `repeats` times, alternating, in one environment (so one SUMO):
     on a noisy machine the figures are the medians over the pairs, and the ratio is the
-    median of the pairs' own ratios (`ratios`)."""
+    median of the pairs' own ratios (`ratios`). One untimed env run goes first: numba loads
+    each compiled kernel from its cache at its first call in a process, a one-off cost of
+    milliseconds that is not a step's."""
     env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety, backend=backend)
     pairs = []
     try:
         t = time.perf_counter()
         env.reset(seed=seed)
         reset_s = time.perf_counter() - t
+        time_env(env, steps, seed)   # the warm-up
         for _ in range(repeats):
             env_s, done, acting = time_env(env, steps, seed)
             pairs.append((env_s, time_bare(env, done, seed)))
