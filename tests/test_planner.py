@@ -4,8 +4,9 @@ safety off; and the reservation table's rules checked by hand."""
 import pandas as pd
 import pytest
 
-from agents.controllers.planner import ReservationPlanner
+from agents.controllers.planner import EXIT_RETRY, ReservationPlanner
 from agents.controllers.reservation import CLEAR, HEADWAY, INF, Reservations, SegmentGraph, Stay
+from sumo_env.gridlock import STATIONARY
 
 
 def overlapping_pairs(graph, plans, sharing, since):
@@ -130,11 +131,31 @@ def test_a_robot_done_at_a_station_leaves_before_the_through_traffic(make_env):
         env = make_env(layout="paper", num_robots=60, safety="none", seed=8, lifelong=True,
                        demand="saturated", max_time=400)
         planner = ReservationPlanner(env, exit_priority=exit_priority)
+        searched = {}   # robot -> when it was last searched for
+        search = planner._plan_one
+
+        def plan_one(i, *args, **kw):
+            searched[i] = env.fleet_state()["time"]
+            return search(i, *args, **kw)
+        planner._plan_one = plan_one
         obs, _ = env.reset(seed=8)
-        checked = 0
+        checked = held = 0
         while env.agents:
             before, planner.last_yields = planner.replans, []
-            obs, *_ = env.step(planner.act(obs))
+            fs = env.fleet_state()
+            actions = planner.act(obs)
+            if exit_priority is not None:
+                # a robot standing with no plan out of a station it is done with is searched
+                # for again every EXIT_RETRY s
+                for i in env.fleet.robot_index.values():
+                    plan, cur = planner.plans.get(i), planner.cur.get(i, 0)
+                    if (plan is None or fs["parked"][i] or fs["speed"][i] >= STATIONARY
+                            or planner._leaving(i, fs) is None):
+                        continue
+                    if cur + 1 >= len(plan) or plan[cur].t_out >= INF:
+                        assert fs["time"] - searched[i] <= EXIT_RETRY
+                        held += 1
+            obs, *_ = env.step(actions)
             if planner.replans > before:
                 assert planner.reservation_conflicts() == []
             g = planner.graph
@@ -150,6 +171,7 @@ def test_a_robot_done_at_a_station_leaves_before_the_through_traffic(make_env):
         assert pd.DataFrame(env.episode_records())["collision"].sum() == 0
         assert (planner.yielded > 0) == (exit_priority is not None)
         assert (checked > 0) == (exit_priority is not None)
+        assert (held > 0) == (exit_priority is not None)
 
 
 @pytest.mark.parametrize("exit_priority", [0, -5.0])

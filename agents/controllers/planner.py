@@ -20,7 +20,8 @@ before a junction more than `early_by` seconds before its turn there while the r
 turn comes first is still on its way (it may fit in before that robot), when it stands
 at a station it is done with (loaded or unloaded) waiting for its turn at the exit junction
 (with the robots due there within `exit_priority` s that can still stop yielding: it is
-planned before them, so the station is free for the next robot), and every
+planned before them, so the station is free for the next robot; one with no plan out of
+the station is searched again every EXIT_RETRY s), and every
 `replan_every` seconds while it stands without a full plan (every 6 x `replan_every` on its
 way to the place where its partial plan lets it wait, reserved, until a plan fits).
 Planning is incremental: only those robots, and the
@@ -50,6 +51,7 @@ from sumo_env.gridlock import STATIONARY
 TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING = "to_pickup", "loading", "to_dropoff", "unloading"
 STOP_MARGIN = 0.3   # m kept before a segment the robot has no turn on
 SEARCH_METRES = 16000.0   # a search expands at most this many metres of cells (4000 cells of 4 m)
+EXIT_RETRY = 2.0   # s between searches for a robot with no plan out of a station it is done with
 
 
 class ReservationPlanner:
@@ -585,16 +587,20 @@ class ReservationPlanner:
 
     def _stuck_at_exit(self, fs, on_floor, taken: set) -> list[int]:
         """Robots standing at a station they are done with whose turn at its exit junction is
-        more than a second away (each at most every `replan_every` s): planned again, with
-        the robots due there before them yielding (`_yielding`)."""
+        more than a second away (each at most every `replan_every` s), or that have no plan
+        out of it at all (every EXIT_RETRY s: the station serves no one while it stands
+        there): planned again, with the robots due there before them yielding (`_yielding`)."""
         now, stuck = fs["time"], []
         for i in on_floor:
-            if i in taken or fs["speed"][i] >= STATIONARY or now - self.exit_checked.get(i, -INF) < self.replan_every:
+            if i in taken or fs["speed"][i] >= STATIONARY or now - self.exit_checked.get(i, -INF) < EXIT_RETRY:
                 continue
             plan, cur = self.plans.get(i), self.cur.get(i, 0)
-            if plan is None or cur + 1 >= len(plan) or self._leaving(i, fs) is None:
+            if plan is None or self._leaving(i, fs) is None:
                 continue
-            if plan[cur].t_out >= INF or plan[cur + 1].t_in > now + 1 or not self._turn(i, cur + 1):
+            holding = cur + 1 >= len(plan) or plan[cur].t_out >= INF
+            if not holding and now - self.exit_checked.get(i, -INF) < self.replan_every:
+                continue
+            if holding or plan[cur + 1].t_in > now + 1 or not self._turn(i, cur + 1):
                 self.exit_checked[i] = now
                 stuck.append(i)
         return stuck
