@@ -592,13 +592,13 @@ class ReservationPlanner:
         there): planned again, with the robots due there before them yielding (`_yielding`)."""
         now, stuck = fs["time"], []
         for i in on_floor:
-            if i in taken or fs["speed"][i] >= STATIONARY or now - self.exit_checked.get(i, -INF) < EXIT_RETRY:
-                continue
             plan, cur = self.plans.get(i), self.cur.get(i, 0)
-            if plan is None or self._leaving(i, fs) is None:
+            if i in taken or fs["speed"][i] >= STATIONARY or plan is None:
                 continue
             holding = cur + 1 >= len(plan) or plan[cur].t_out >= INF
-            if not holding and now - self.exit_checked.get(i, -INF) < self.replan_every:
+            if now - self.exit_checked.get(i, -INF) < (EXIT_RETRY if holding else self.replan_every):
+                continue
+            if self._leaving(i, fs) is None:
                 continue
             if holding or plan[cur + 1].t_in > now + 1 or not self._turn(i, cur + 1):
                 self.exit_checked[i] = now
