@@ -124,24 +124,30 @@ def test_a_robot_early_at_a_free_junction_goes_first_and_the_fleet_idles_less(ma
 
 def test_a_robot_done_at_a_station_leaves_before_the_through_traffic(make_env):
     """Saturated shift: a robot that has loaded or unloaded is planned before the robots due
-    at its exit junction that can still stop. They yield: its new plan crosses that junction
-    before theirs do; the plans stay conflict-free and nobody collides. With
-    exit_priority=None nobody yields."""
+    at its exit junction that can still stop. They yield: they are searched for after it,
+    so its new plan crosses that junction before theirs do, unless one fits through in a
+    gap before it (while it waits for the aisle after the junction); the plans stay
+    conflict-free and nobody collides. With exit_priority=None nobody yields."""
     for exit_priority in (None, 20.0):
         env = make_env(layout="paper", num_robots=60, safety="none", seed=8, lifelong=True,
                        demand="saturated", max_time=400)
         planner = ReservationPlanner(env, exit_priority=exit_priority)
+        # a small search budget, so that some robots done at a station find no plan out of it
+        planner.max_expansions = 300
         searched = {}   # robot -> when it was last searched for
+        order = []      # robots in the order they were searched for, in this step
         search = planner._plan_one
 
         def plan_one(i, *args, **kw):
             searched[i] = env.fleet_state()["time"]
+            order.append(i)
             return search(i, *args, **kw)
         planner._plan_one = plan_one
         obs, _ = env.reset(seed=8)
-        checked = held = 0
+        checked = held = after = 0
         while env.agents:
             before, planner.last_yields = planner.replans, []
+            order.clear()
             fs = env.fleet_state()
             actions = planner.act(obs)
             if exit_priority is not None:
@@ -165,12 +171,14 @@ def test_a_robot_done_at_a_station_leaves_before_the_through_traffic(make_env):
                     continue    # no full plan yet: it holds its place at the station
                 first = next(s.t_in for s in stays if g.resource[s.node] == junction)
                 for o in yielders:
+                    assert order.index(leaving) < order.index(o)
                     theirs = [s.t_in for s in planner.plans[o][planner.done_upto[o]:] if g.resource[s.node] == junction]
-                    assert not theirs or first < theirs[0]
+                    after += bool(theirs) and first < theirs[0]
                     checked += 1
         assert pd.DataFrame(env.episode_records())["collision"].sum() == 0
         assert (planner.yielded > 0) == (exit_priority is not None)
         assert (checked > 0) == (exit_priority is not None)
+        assert (after > 0) == (exit_priority is not None)
         assert (held > 0) == (exit_priority is not None)
 
 
@@ -184,6 +192,32 @@ def test_an_exit_priority_that_is_not_positive_is_refused_in_one_line(exit_prior
 def test_an_early_by_that_is_not_positive_is_refused_in_one_line(early_by):
     with pytest.raises(ValueError, match=f"early_by={early_by!r} must be a positive number of seconds"):
         ReservationPlanner(None, early_by=early_by)
+
+
+def test_a_plan_goes_to_the_next_station_and_the_leg_after_is_planned_once_the_robot_has_loaded(make_env):
+    """Plans go one leg at a time: a robot on its way to (or at) its pick-up has a plan that
+    ends there, and in the step its loading ends it gets a plan from there to its drop-off."""
+    env = make_env(layout="paper", num_robots=20, safety="none", seed=5, lifelong=True, demand="saturated",
+                   max_time=300)
+    planner = ReservationPlanner(env)
+    obs, _ = env.reset(seed=5)
+    phases, legs = {}, 0
+    while env.agents:
+        actions = planner.act(obs)
+        fs, g = env.fleet_state(), planner.graph
+        for i in env.fleet.robot_index.values():
+            plan = planner.plans.get(i)
+            if plan is None or fs["parked"][i] or plan[-1].t_out >= INF:
+                continue   # off the floor, or no full plan (it holds its place)
+            heading = fs["pickup"][i] if fs["phase"][i] in ("to_pickup", "loading") else fs["dropoff"][i]
+            assert plan[-1].node == g.station_node[heading]
+            if phases.get(i) == "loading" and fs["phase"][i] == "to_dropoff":
+                assert planner.legs_planned[i] == (fs["task"][i], True)   # planned in this step
+                legs += 1
+        phases = {i: fs["phase"][i] for i in env.fleet.robot_index.values()}
+        obs, *_ = env.step(actions)
+    assert legs > 0
+    assert pd.DataFrame(env.episode_records())["collision"].sum() == 0
 
 
 def test_planner_runs_a_lifelong_shift(make_env):

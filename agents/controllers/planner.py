@@ -13,8 +13,9 @@ robot into a segment only when its turn there has come:
     has no turn on, and brakes otherwise.
 
 Following the order, not the clock, keeps the fleet free of collisions and gridlock when
-robots run late (an action-dependency graph, Hönig et al. 2019). A robot is planned again
-from where it stands when it gets a new order (lifelong operation), when it has strayed
+robots run late (an action-dependency graph, Hönig et al. 2019). A plan takes a robot to
+its next station only (the pick-up, then the drop-off), and the robot is planned again
+from where it stands when it has loaded, when it gets a new order (lifelong operation), when it has strayed
 from its plan, when it is more than `retime_after` seconds behind its plan, when it stands
 before a junction more than `early_by` seconds before its turn there while the robot whose
 turn comes first is still on its way (it may fit in before that robot), when it stands
@@ -100,14 +101,22 @@ class ReservationPlanner:
             self._graph_key = blocked
 
     def _goals(self, phase, pickup, dropoff):
-        """What is left of the robot's task: (station, dwell) to visit in order."""
+        """The next station of the robot's task, with its dwell: (station, dwell) to plan to.
+        A plan goes one leg at a time (to the pick-up, then from it to the drop-off once the
+        robot has loaded), not over the whole task: the leg to the drop-off is planned
+        against the reservations of when the robot can really leave the pick-up, not of
+        minutes before, and the shorter search fits where a whole-task one runs out."""
         lay = self.env.layout
-        load, unload = math.ceil(lay.load_time), math.ceil(lay.unload_time)
         if phase == TO_PICKUP:
-            return [(pickup, load), (dropoff, unload)]
+            return [(pickup, math.ceil(lay.load_time))]
         if phase == LOADING:
-            return [(pickup, 0), (dropoff, unload)]  # its dwell is in its first stay
-        return [(dropoff, unload)]
+            return [(pickup, 0)]  # its dwell is in its first stay
+        return [(dropoff, math.ceil(lay.unload_time))]
+
+    @staticmethod
+    def _leg(fs, i):
+        """Which leg of which task robot i is on: a new one is planned."""
+        return fs["task"][i], fs["phase"][i] in (TO_DROPOFF, UNLOADING)
 
     def _where(self, i, fs):
         """The search node robot i's front is in (a junction crossing: the one its plan or
@@ -176,7 +185,7 @@ class ReservationPlanner:
                 self.replanned_robots += sum(1 for i in chosen if starts[i] is not None)
         if only is None or not self.plans:
             self.plans, self.cur, self.done_upto = {}, {}, {}
-            self.sharing, self.unplanned, self.tasks_planned = set(), set(), {}
+            self.sharing, self.unplanned, self.legs_planned = set(), set(), {}
             self.full_replans += 1
             self.last_retry = fs["time"]
             chosen = set(live)
@@ -184,7 +193,7 @@ class ReservationPlanner:
             self._plan_some(fs, now, chosen, starts)
             self.replanned_robots += sum(1 for i in chosen if starts[i] is not None)
         self.last_replan = fs["time"]
-        self.tasks_planned.update({i: fs["task"][i] for i in chosen})
+        self.legs_planned.update({i: self._leg(fs, i) for i in chosen})
         self.replans += 1
         self._build_order()
 
@@ -313,7 +322,11 @@ class ReservationPlanner:
                     if inside:  # in the same station queue: its order there is where they stand
                         found.add(o)
                         continue
-                    if (not mine.fits(so.node, so.t_in, so.t_out, o, open_=so.open)
+                    # a station queue: against everyone's stays there, as its room is shared
+                    # by all of them (a chosen robot leaving later can fill it for a robot due
+                    # in, though each pair of them fits)
+                    table = mine if g.capacity[r] == 1 else self.res
+                    if (not table.fits(so.node, so.t_in, so.t_out, o, open_=so.open)
                             or (so.t_in < s.t_in and not inside)):
                         found.add(o)
         return found
@@ -512,7 +525,7 @@ class ReservationPlanner:
                 self.done_upto[i] = len(self.plans[i])
                 self.cur[i] = len(self.plans[i])
             strayed = [i for i in on_floor if i not in self.plans or not self._track(i, fs)]
-            new_task = [i for i in on_floor if self.tasks_planned.get(i) != fs["task"][i]]
+            new_leg = [i for i in on_floor if self.legs_planned.get(i) != self._leg(fs, i)]
             # robots without a full plan are searched again every replan_every s once they
             # stand where their partial plan ends, and every 6 x replan_every s on the way
             # there (most of the planner's computing at 160 robots is these searches failing)
@@ -529,9 +542,9 @@ class ReservationPlanner:
                 late += self._early(fs, on_floor, set(late))
             if self.exit_priority is not None:
                 late += self._stuck_at_exit(fs, on_floor, set(late))
-            if strayed or new_task or retrying or late:
+            if strayed or new_leg or retrying or late:
                 # only the robots whose plans change (and those in their way), or everyone
-                only = set(strayed) | set(new_task) | set(late) | retrying
+                only = set(strayed) | set(new_leg) | set(late) | retrying
                 self.replan(fs, on_floor, only if self.incremental else None)
                 for i in on_floor:  # where everyone stands in the new plans
                     self._track(i, fs)
