@@ -1,6 +1,6 @@
 """The reservation planner: what a factory would run instead of a learned controller.
 
-A central fleet manager plans every robot's route in space and time over the aisle graph
+A central fleet manager plans every robot's route to its next station in space and time over the aisle graph
 (prioritized planning: robots one after another, each with a safe-interval A* against the
 reservations of those planned before it; see `agents.reservation`) and then lets each
 robot into a segment only when its turn there has come:
