@@ -1,12 +1,13 @@
 """The reservation planner: plans never put two robots on one segment at once, on random
 task sets; following them, a fleet delivers without collisions even with SUMO's own
 safety off; and the reservation table's rules checked by hand."""
+import numpy as np
 import pandas as pd
 import pytest
 
 from agents.controllers.planner import EXIT_RETRY, ReservationPlanner
 from agents.controllers.reservation import CLEAR, HEADWAY, INF, Reservations, SegmentGraph, Stay
-from sumo_env.gridlock import STATIONARY
+from sumo_env.gridlock import STATIONARY, gridlocked
 
 
 def overlapping_pairs(graph, plans, sharing, since):
@@ -218,6 +219,45 @@ def test_a_plan_goes_to_the_next_station_and_the_leg_after_is_planned_once_the_r
         obs, *_ = env.step(actions)
     assert legs > 0
     assert pd.DataFrame(env.episode_records())["collision"].sum() == 0
+
+
+def test_the_execution_order_forms_no_cycle_of_waits_in_a_saturated_shift(make_env):
+    """Robots wait for one another in the order of the plans (waits_for), and those waits
+    never close into a cycle: a gridlock."""
+    env = make_env(layout="paper", num_robots=40, safety="none", seed=6, lifelong=True, demand="saturated",
+                   max_time=300)
+    planner = ReservationPlanner(env)
+    obs, _ = env.reset(seed=6)
+    waiting = 0
+    while env.agents:
+        actions = planner.act(obs)
+        blocker = planner.waits_for(env.fleet_state())
+        waiting += int((blocker != np.arange(len(blocker))).sum())
+        assert not gridlocked(blocker).any()
+        obs, *_ = env.step(actions)
+    assert waiting > 0
+
+
+def test_two_robots_each_first_where_the_other_goes_are_a_cycle_of_waits(tiny_graph):
+    """A constructed order: robot 0 waits for robot 1, first in the cell robot 0 goes to; if
+    robot 1 goes on into robot 0's cell, they wait for each other (a gridlock), else not."""
+    g = tiny_graph
+    a = next(n for n, k in enumerate(g.kind) if k == "cell" and g.kind[g.succ[n][0]] == "cell")
+    b = g.succ[a][0]
+    planner = ReservationPlanner(None)
+    planner.graph = g
+    fs = {"phase": ["to_pickup"] * 2, "speed": np.zeros(2), "parked": [False, False],
+          "internal": np.zeros(2, bool), "edge": np.full(2, g.edge[a]), "pos": np.array([g.start[a], g.start[b]])}
+    elsewhere = next(n for n, k in enumerate(g.kind) if k == "cell" and n not in (a, b))
+    for then, cycle in ((a, True), (elsewhere, False)):   # robot 1 goes on into a, where robot 0 stands, or elsewhere
+        second = Stay(then, 12, 14)
+        planner.plans = {0: [Stay(a, 0, 10), Stay(b, 10, 12)], 1: [Stay(b, 0, 10), second]}
+        planner.cur, planner.done_upto = {0: 0, 1: 0}, {0: 0, 1: 0}
+        planner._build_order()
+        blocker = planner.waits_for(fs)
+        assert blocker[0] == 1   # robot 1 is first in b
+        assert blocker[1] == (0 if cycle else 1)
+        assert list(gridlocked(blocker)) == [cycle, cycle]
 
 
 def test_planner_runs_a_lifelong_shift(make_env):

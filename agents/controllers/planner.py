@@ -618,6 +618,38 @@ class ReservationPlanner:
                 stuck.append(i)
         return stuck
 
+    def waits_for(self, fs) -> np.ndarray:
+        """Per robot, the robot it stands waiting for (itself: it waits for nobody): the one
+        before it in the order of the segment it may not enter yet (or of the aisle after the
+        junction it may not cross yet), or the robot ahead of it in a station queue. Robots
+        that move, dwell, or hold their place without a plan (waiting for a search, not for a
+        robot) end a chain. A chain of waits that runs into a cycle (`gridlock.gridlocked`)
+        is a gridlock; the execution order, from plans in one timeline, should never form one."""
+        g, n = self.graph, len(fs["phase"])
+        out = np.arange(n)
+        for i, plan in self.plans.items():
+            cur = self.cur.get(i, 0)
+            if (fs["parked"][i] or fs["speed"][i] >= STATIONARY or cur >= len(plan) or plan[cur].t_out >= INF
+                    or fs["phase"][i] in (LOADING, UNLOADING) or fs["phase"][i] == "done"):
+                continue
+            node = plan[cur].node
+            if g.kind[node] == STATION and not fs["internal"][i]:
+                ahead = np.flatnonzero((fs["edge"] == fs["edge"][i]) & ~fs["internal"] & (fs["pos"] > fs["pos"][i] + 1e-6)
+                                       & ~np.array(fs["parked"]))
+                if ahead.size:
+                    out[i] = ahead[np.argmin(fs["pos"][ahead])]
+                    continue
+            for j in (cur + 1, cur + 2):
+                if j >= len(plan) or (j == cur + 2 and g.kind[plan[cur + 1].node] != JUNCTION):
+                    break
+                if not self._turn(i, j):
+                    first = next((o for _, o, jo in self.visits[g.resource[plan[j].node]]
+                                  if jo >= self.done_upto[o] and o != i), None)
+                    if first is not None:
+                        out[i] = first
+                    break
+        return out
+
     def reservation_conflicts(self) -> list[tuple]:
         """Pairs of robots the current plans put on one segment at once (should be none):
         checked directly on the stays not left yet, for the tests."""
