@@ -253,7 +253,8 @@ def planner(quick: bool):
                "s/s", target, cmd, robots=robots, shift_s=shift, plannings=r["plannings"],
                whole_fleet=r["whole_fleet_plannings"], robots_planned=r["robots_planned"],
                searches_skipped=r["searches_skipped"],
-               throughput_per_h=r["throughput_per_h"], collisions=r["collisions"], stranded=r["stranded"])
+               throughput_per_h=r["throughput_per_h"], collisions=r["collisions"], stranded=r["stranded"],
+               stranded_in_gridlock=r["stranded_in_gridlock"], longest_gridlock_s=r["longest_gridlock_s"])
 
 
 PARTS = ("environment", "learner", "collection", "learning", "memory", "planner")
