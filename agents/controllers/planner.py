@@ -470,15 +470,18 @@ class ReservationPlanner:
     def _queue_leader(self, i, node, fs, pos: float):
         """Distance from `pos` on a station segment's edge (-1: before it) to the rear of the
         nearest robot ahead in it, or None: inside a queue robots keep their distance."""
-        g = self.graph
-        edge = g.edge[node]
-        ahead = ((fs["edge"] == edge) & ~fs["internal"] & (fs["pos"] > pos + 1e-6)
-                 & ~np.array(fs["parked"]) & np.array([p != "done" for p in fs["phase"]]))
-        ahead[i] = False
+        ahead = self._ahead(i, node, fs, pos)
         if not ahead.any():
             return None
-        rear = float(fs["pos"][ahead].min()) - g.robot_length
+        rear = float(fs["pos"][ahead].min()) - self.graph.robot_length
         return rear - max(pos, 0.0)
+
+    def _ahead(self, i, node, fs, pos: float) -> np.ndarray:
+        """Which robots other than i stand on node's edge beyond `pos` (a mask over robots)."""
+        ahead = ((fs["edge"] == self.graph.edge[node]) & ~fs["internal"] & (fs["pos"] > pos + 1e-6)
+                 & ~np.array(fs["parked"]) & np.array([p != "done" for p in fs["phase"]]))
+        ahead[i] = False
+        return ahead
 
     def _lane(self, i, fs, mask) -> int:
         """Keep to the right-hand lane (the station lane): a robot on another lane moves
@@ -634,8 +637,7 @@ class ReservationPlanner:
                 continue
             node = plan[cur].node
             if g.kind[node] == STATION and not fs["internal"][i]:
-                ahead = np.flatnonzero((fs["edge"] == fs["edge"][i]) & ~fs["internal"] & (fs["pos"] > fs["pos"][i] + 1e-6)
-                                       & ~np.array(fs["parked"]))
+                ahead = np.flatnonzero(self._ahead(i, node, fs, float(fs["pos"][i])))
                 if ahead.size:
                     out[i] = ahead[np.argmin(fs["pos"][ahead])]
                     continue

@@ -21,9 +21,9 @@ import numpy as np
 import pandas as pd
 
 import sumo_env
+from sumo_env.gridlock import gridlocked
 from agents.controllers.planner import ReservationPlanner
 from agents.training.seeds import TEST_SEED_BASE
-from sumo_env.gridlock import gridlocked
 from agents.studies.compare import check_floor
 from agents.studies.jobs import whole_number
 from analysis.metrics import lifelong_summary
