@@ -90,6 +90,9 @@ def main(argv=None) -> int:
     p.add_argument("--top", type=whole_number("--top"), default=10, help="junctions listed and written")
     p.add_argument("--by", choices=("held_share", "robot_wait_s"), default="held_share",
                    help="what the junctions are ranked by: the share of the time held, or the waiting")
+    p.add_argument("--admission", type=whole_number("--admission", minimum=0), default=0,
+                   help="the shield's station admission: at most this many robots bound for a station "
+                        "within 40 m of it, the others wait (0: off)")
     p.add_argument("--csv", help="folder to write junctions.csv, stations.csv and episodes.csv to")
     args = p.parse_args(argv)
     if args.shift is not None and not args.lifelong:
@@ -101,7 +104,7 @@ def main(argv=None) -> int:
     options = dict(lifelong=True, max_time=shift) if args.lifelong else {}
     try:
         env = sumo_env.parallel_env(layout=args.layout, num_robots=args.robots, seed=0, safety="shield",
-                                    obstacles=args.obstacles, **options)
+                                    obstacles=args.obstacles, station_admission=args.admission, **options)
     except (ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -116,7 +119,8 @@ def main(argv=None) -> int:
     episodes = f"{args.episodes} {args.seeds} episode{'s' if args.episodes > 1 else ''}"
     what = f"{shift:.0f}-s shifts" if args.lifelong else "one task per robot"
     try:
-        print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, tracking under the shield")
+        admission = f" with station admission {args.admission}" if args.admission else ""
+        print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, tracking under the shield{admission}")
         print(tables["episodes"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
         print(f"\njunctions by {args.by}, the top {args.top}:")
         print(tables["junctions"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))

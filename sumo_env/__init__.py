@@ -6,6 +6,7 @@
     control.py      applying the robots' speed, lane and route actions in SUMO
     zones.py        the shield's zone control: one robot in a junction at a time
     gridlock.py     telling a gridlock from a queue: each standing robot's chain of waits
+    admission.py    the shield's station admission (an option): robots wait away from a busy station
     actions.py      how an action encodes those commands; action spaces and masks
     fleet.py        the robots' tasks: allocation, phases, docking, lifelong dispatch, parking
     tasks.py        making, allocating and streaming handling tasks (pure functions)

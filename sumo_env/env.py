@@ -33,6 +33,7 @@ from pettingzoo import ParallelEnv
 from networks.build import build_network
 from networks.layout import LayoutError, load_layout
 from sumo_env import actions as act
+from sumo_env.admission import Admission
 from sumo_env.control import apply_actions
 from sumo_env.fleet import DONE, Fleet, Robot
 from sumo_env.floor import Floor, Routes
@@ -79,7 +80,7 @@ class AGVFleetEnv(ParallelEnv):
                  record_paths=False, collision_output=None, render_mode=None,
                  occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
                  backend="auto", demand="stream", route_actions="compass",
-                 junction_windows=False, collision_penalty=FAILURE_PENALTY):
+                 junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -90,6 +91,14 @@ class AGVFleetEnv(ParallelEnv):
         if not isinstance(junction_windows, bool):
             raise ConfigError(f"junction_windows={junction_windows!r} must be true or false")
         self.junction_windows = junction_windows
+        if (isinstance(station_admission, bool) or not isinstance(station_admission, (int, np.integer))
+                or station_admission < 0):
+            raise ConfigError(f"station_admission={station_admission!r} must be a whole number of robots "
+                              "(at most that many bound for a station near it), or 0 for none")
+        if station_admission and self.safety != "shield":
+            raise ConfigError(f"station_admission={station_admission!r} is a rule of the shield; "
+                              "use safety='shield' or drop station_admission")
+        self.station_admission = int(station_admission)
         if isinstance(collision_penalty, bool) or not isinstance(collision_penalty, (int, float)) or collision_penalty > 0:
             raise ConfigError(f"collision_penalty={collision_penalty!r} must be a number of at most 0 "
                               f"(the shaped reward's event for a collision; default {FAILURE_PENALTY})")
@@ -273,7 +282,9 @@ class AGVFleetEnv(ParallelEnv):
         self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed,
                                     self.collision_penalty)
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
-        self._zones = Zones(fl, lay.robot, self.step_length, n, self.stranded_after) if self.safety == "shield" else None
+        admission = Admission(self.routes, n, self.station_admission) if self.station_admission else None
+        self._zones = (Zones(fl, lay.robot, self.step_length, n, self.stranded_after, admission)
+                       if self.safety == "shield" else None)
         self._colours = PhaseColours() if self.render_mode == "human" else None
 
         simulation = self._simulation

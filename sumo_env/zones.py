@@ -71,8 +71,10 @@ class Zones:
     the junction it waits for (-1 none) and since when; per junction `holder`. Records:
     time spent waiting, longest single wait and number of grants per robot."""
 
-    def __init__(self, floor, robot_spec, step_length: float, n: int, stranded_after: float = 60.0):
+    def __init__(self, floor, robot_spec, step_length: float, n: int, stranded_after: float = 60.0,
+                 admission=None):
         self.floor, self.dt = floor, step_length
+        self.admission = admission                    # admission.Admission, or None: nobody held back
         self.length, self.gap, self.decel = robot_spec.length, robot_spec.min_gap, robot_spec.decel
         self.accel, self.max_speed = robot_spec.accel, robot_spec.max_speed
         # the longest a robot needs from the stop line until its rear has left a junction
@@ -105,6 +107,9 @@ class Zones:
         d at the junction ahead; True if it could."""
         fl = self.floor
         edge = st["edge"]
+        adm = self.admission
+        if adm is not None:   # held robots that stood too long in a cycle of waits go on
+            adm.admit(np.flatnonzero(adm.held & (self.gridlock.now >= BREAK_AFTER)))
         still, still_exits, room, on_floor = _grant(
             edge, st["pos"], st["internal"], st["speed"], st["lane"], live, view["done"], view["dwelling"],
             view["docking"], arrays.route_head, arrays.route_next, fl.length, fl.to_node,
@@ -117,17 +122,23 @@ class Zones:
             self._break_cycles(st, arrays, live, ~view["done"], view["docking"], still, time, set_route)
             if self.detours != detours:   # the robot just sent another way waits for that exit now
                 still_exits = self._exit_of(arrays, still, edge[still])
-        self._watch(st, live, on_floor, view, room if len(room) else None, still, still_exits)
+        held_back = _NOBODY
+        if adm is not None:
+            held, held_back = adm.update(st, live, view, self.held)
+            self.cap[held] = 0.0
+            adm.book(self.dt)
+        self._watch(st, live, on_floor, view, room if len(room) else None, still, still_exits, held_back)
 
-    def _watch(self, st, live, on_floor, view, room, waiting, exits):
-        """Who waits for whom at the junctions (the holder, or whoever fills the exit), and
-        with the robots ahead on the aisles, who is gridlocked (gridlock.py). `waiting` are
-        the robots still waiting after this step's grants, `exits` the aisles they turn into."""
+    def _watch(self, st, live, on_floor, view, room, waiting, exits, held_back):
+        """Who waits for whom at the junctions (the holder, or whoever fills the exit) and at
+        the stations' admission (`held_back`, per robot: -1 none), and with the robots ahead on
+        the aisles, who is gridlocked (gridlock.py). `waiting` are the robots still waiting
+        after this step's grants, `exits` the aisles they turn into."""
         g = self.gridlock
         self.blocker = _waits(st["edge"], st["lane"], st["pos"], st["internal"], st["speed"], on_floor, live,
                               view["dwelling"], waiting, exits, room if room is not None else _NO_ROOM, self.holder,
                               self.asked, self.exit, len(self.floor.length), self.length, self.gap,
-                              g.now, g.total, g.longest, g.dt)
+                              g.now, g.total, g.longest, g.dt, held_back)
 
     @staticmethod
     def _exit_of(arrays, idx: np.ndarray, edge: np.ndarray) -> np.ndarray:
@@ -196,9 +207,12 @@ class Zones:
 
     def record(self, i: int) -> dict:
         g = self.gridlock
-        return {"zone_wait_time": float(self.wait_time[i]), "longest_zone_wait": float(self.longest_wait[i]),
-                "zone_grants": int(self.grants[i]), "gridlock_time": float(g.total[i]),
-                "stranded_in_gridlock": bool(self.stranded_after > 0 and g.longest[i] >= self.stranded_after)}
+        out = {"zone_wait_time": float(self.wait_time[i]), "longest_zone_wait": float(self.longest_wait[i]),
+               "zone_grants": int(self.grants[i]), "gridlock_time": float(g.total[i]),
+               "stranded_in_gridlock": bool(self.stranded_after > 0 and g.longest[i] >= self.stranded_after)}
+        if self.admission is not None:
+            out["admission_wait_time"] = float(self.admission.wait_time[i])
+        return out
 
 
 @njit(cache=True)
@@ -245,15 +259,16 @@ def _room(edge, pos, speed, there, docking, exits, n_edges, length, gap, crossin
 
 
 _NO_ROOM = np.zeros(0, dtype=np.bool_)   # no robot waits: room was not needed this step
+_NOBODY = np.zeros(0, dtype=np.int64)    # no admission: nobody is held back at a station
 
 
 @njit(cache=True)
 def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, exits, room, holder, asked,
-           exit_of, n_edges, length, gap, now, total, longest, dt):
+           exit_of, n_edges, length, gap, now, total, longest, dt, held_back):
     """Zones._watch in one pass: whom each waiting robot waits for at its junction (the
     holder; or, when its exit is full, whoever fills it: a robot granted into it, else its
-    rearmost), who stands (slower than STATIONARY, not dwelling), the blockers of
-    gridlock.py, and the gridlock clocks `now`, `total` and `longest` advanced in place.
+    rearmost) or, held back from its station, at the admission (`held_back`); who stands
+    (slower than STATIONARY, not dwelling), the blockers of gridlock.py, and the gridlock clocks `now`, `total` and `longest` advanced in place.
     Returns the blockers."""
     n = on_floor.shape[0]
     rear = rearmost(edge, pos, np.flatnonzero(on_floor & ~internal), n_edges)
@@ -269,6 +284,9 @@ def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, 
                 zone_blocker[i] = holder[asked[i]]
             elif f >= 0 and not room[f]:
                 zone_blocker[i] = filling[f]
+    for i in range(held_back.shape[0]):
+        if held_back[i] >= 0:
+            zone_blocker[i] = held_back[i]
     standing = np.zeros(n, dtype=np.bool_)
     for k in range(live.shape[0]):
         i = live[k]

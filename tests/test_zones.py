@@ -259,12 +259,12 @@ def test_the_gridlock_watch_sees_the_exit_a_detour_gave(tmp_path, monkeypatch):
     seen = {"steps": 0, "detoured": 0}
     watch = zones.Zones._watch
 
-    def checked(self, st, live, on_floor, view, room, waiting, exits):
+    def checked(self, st, live, on_floor, view, room, waiting, exits, held_back):
         now = self._exit_of(self._arrays, waiting, st["edge"][waiting])
         assert (exits == now).all()
         seen["steps"] += 1
         seen["detoured"] += int((self.detour_edge[waiting] >= 0).sum())
-        return watch(self, st, live, on_floor, view, room, waiting, exits)
+        return watch(self, st, live, on_floor, view, room, waiting, exits, held_back)
 
     update = zones.Zones.update
 

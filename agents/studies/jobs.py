@@ -204,15 +204,15 @@ def _is_terminal(stream) -> bool:
         return False
 
 
-def whole_number(flag: str):
-    """An argparse type for `flag`: a whole number, at least 1, refused in one line otherwise."""
+def whole_number(flag: str, minimum: int = 1):
+    """An argparse type for `flag`: a whole number, at least `minimum`, refused in one line otherwise."""
     def parse(text: str) -> int:
         try:
             n = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{flag} {text!r} must be a whole number") from None
-        if n < 1:
-            raise argparse.ArgumentTypeError(f"{flag} {n} must be at least 1")
+        if n < minimum:
+            raise argparse.ArgumentTypeError(f"{flag} {n} must be at least {minimum}")
         return n
     return parse
 
