@@ -1,7 +1,8 @@
 """The shield at scale: python -m agents.shield [--quick] [--jobs 2]
 
 Tracking under zone control on paper (20-160 robots, fixed and random obstacles), on
-large (1000 robots), on 20 random floors and in lifelong shifts at 40 robots; collisions
+large (1000 robots), on 20 random floors and in lifelong shifts at 40 robots, and large
+(1000) and paper (160) again with the station admission; collisions
 from the environment and from SUMO's own collision output side by side
 (agents/studies/shield.py). Writes reports/shield/episodes.csv and summary.csv
 (reports/quick/shield/ with --quick) and prints the summary. Resumable.

@@ -9,7 +9,7 @@ from agents.controllers.episode import run_episode
 from agents.controllers.rules import TrackingController
 from sumo_env import ConfigError
 from sumo_env.admission import ADMISSION_RADIUS
-from sumo_env.zones import Zones
+from sumo_env.zones import Zones, _waits
 
 SEED = 2_000_000_003
 
@@ -90,3 +90,24 @@ def test_bottlenecks_refuses_a_negative_admission(capsys):
         bottlenecks(["--admission", "-2"])
     assert exit_.value.code == 2
     assert "--admission -2 must be at least 0" in capsys.readouterr().err
+
+
+def test_a_held_robot_in_a_cycle_of_waits_is_seen_gridlocked():
+    """Robot 0 is held back waiting for robot 1, who stands right behind it on its lane: a
+    cycle the gridlock clocks count. Robot 2 is held back for robot 3, who drives: a queue."""
+    n = 4
+    edge, lane = np.array([0, 0, 1, 2]), np.zeros(n, dtype=np.int64)
+    pos, speed = np.array([10.0, 8.0, 5.0, 5.0]), np.array([0.0, 0.0, 0.0, 1.0])
+    none = -np.ones(n, dtype=np.int64)
+    now, total, longest = np.zeros(n), np.zeros(n), np.zeros(n)
+    held_back = np.array([1, -1, 3, -1])
+    for _ in range(3):
+        _waits(edge, lane, pos, np.zeros(n, dtype=bool), speed, np.ones(n, dtype=bool), np.arange(n),
+               np.zeros(n, dtype=bool), none[:0], none[:0], np.zeros(0, dtype=bool), -np.ones(3, dtype=np.int64),
+               none, none, 3, 1.0, 1.0, now, total, longest, 1.0, held_back)
+    assert now.tolist() == [3.0, 3.0, 0.0, 0.0]
+    without = np.zeros(n)
+    _waits(edge, lane, pos, np.zeros(n, dtype=bool), speed, np.ones(n, dtype=bool), np.arange(n),
+           np.zeros(n, dtype=bool), none[:0], none[:0], np.zeros(0, dtype=bool), -np.ones(3, dtype=np.int64),
+           none, none, 3, 1.0, 1.0, without, np.zeros(n), np.zeros(n), 1.0, none)
+    assert without.tolist() == [0.0] * 4   # not held back, robot 0 waits for nobody

@@ -5,7 +5,9 @@ zone control on every floor issue 14 names, one row per episode.
   large     1000 robots, 2 episodes;
   random    20 floors drawn at random (1-3 lanes, aisles removed, 1-2 pick-ups and
             drop-offs, 10-60 robots), one episode each;
-  lifelong  40 robots on paper, 2 shifts of 1800 s.
+  lifelong  40 robots on paper, 2 shifts of 1800 s;
+  *-admission  large at 1000 robots and paper at 160 again, with the shield's station
+            admission (station_admission=ADMISSION, sumo_env/admission.py).
 Collisions are counted twice: by the environment and from SUMO's own --collision-output
 file, which must agree. A robot is "stranded" when it stood still a minute or more while
 holding a task (the watchdog); "stranded in a gridlock" when, for a minute or more, the
@@ -35,7 +37,8 @@ from analysis.metrics import lifelong_summary
 SEED_BASE = TEST_SEED_BASE + 400_000   # test seeds of their own
 # bump when episode_row's columns change: rows written in an older layout are run again
 # (in a folder of their own), not mixed with new ones
-ROWS_VERSION = 3
+ROWS_VERSION = 4
+ADMISSION = 8   # the station admission limit of the *-admission rows, chosen on a validation episode (README)
 
 
 @dataclass(frozen=True)
@@ -95,11 +98,12 @@ def random_env(seed: int, folder: Path, **options):
 def plan(size: Size, root: Path) -> list[Job]:
     jobs = []
 
-    def add(setting, layout, obstacles, robots, seed, mode="one-task", cost=1.0):
+    def add(setting, layout, obstacles, robots, seed, mode="one-task", cost=1.0, admission=0):
         out = root / f"episodes-v{ROWS_VERSION}" / f"{setting}-{layout}-{obstacles}-{robots}r-{seed}.csv"
         jobs.append(Job(f"shield {setting} {layout} {obstacles} {robots}r {seed}", "agents.studies.shield:episode_job",
                         str(out), (("setting", setting), ("layout", layout), ("obstacles", obstacles),
-                                   ("robots", robots), ("seed", seed), ("mode", mode), ("shift", size.shift)),
+                                   ("robots", robots), ("seed", seed), ("mode", mode), ("shift", size.shift),
+                                   ("admission", admission)),
                         cost=cost))
     for obstacles in ("fixed", "random"):
         for robots in size.paper_robots:
@@ -111,6 +115,10 @@ def plan(size: Size, root: Path) -> list[Job]:
         add("random", "random", "fixed", 0, SEED_BASE + 1000 + k, cost=0.5)
     for k in range(size.shifts):
         add("lifelong", "paper", "fixed", 40, SEED_BASE + 2000 + k, mode="lifelong", cost=size.shift / 300)
+    for k in range(size.large_episodes):   # the same episodes with station admission
+        add("large-admission", "large", "fixed", 1000, SEED_BASE + k, cost=40, admission=ADMISSION)
+    for k in range(size.paper_seeds):
+        add("paper-admission", "paper", "fixed", 160, SEED_BASE + k, cost=4, admission=ADMISSION)
     return jobs
 
 
@@ -121,13 +129,13 @@ def sumo_collisions(path: Path) -> int:
     return sum(1 for c in ET.parse(path).getroot().iter("collision"))
 
 
-def episode_row(setting, layout, obstacles, robots, seed, mode, shift) -> dict:
+def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission=0) -> dict:
     import sumo_env
     from agents.controllers.episode import run_episode
     from agents.controllers.rules import TrackingController
     with tempfile.TemporaryDirectory(prefix="shield-") as tmp:
         collisions_file = Path(tmp) / "collisions.xml"
-        options = dict(safety="shield", collision_output=str(collisions_file))
+        options = dict(safety="shield", collision_output=str(collisions_file), station_admission=admission)
         if mode == "lifelong":
             options.update(lifelong=True, max_time=shift)
         if setting == "random":
@@ -145,7 +153,7 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift) -> dict:
             env.close()
         sumo_count = sumo_collisions(collisions_file)
     row = {"setting": setting, "layout": layout, "obstacles": obstacles, "mode": mode, "robots": robots,
-           "seed": seed, "collisions": int(records["collision"].sum()), "sumo_collisions": sumo_count,
+           "seed": seed, "admission": admission, "collisions": int(records["collision"].sum()), "sumo_collisions": sumo_count,
            "stranded": int(records["stranded"].sum()), "stranded_in_gridlock": int(records["stranded_in_gridlock"].sum()),
            "gridlock_time": float(records["gridlock_time"].mean()), "zone_wait_time": float(records["zone_wait_time"].mean()),
            "longest_zone_wait": float(records["longest_zone_wait"].max()),
@@ -164,8 +172,9 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift) -> dict:
     return row
 
 
-def episode_job(setting, layout, obstacles, robots, seed, mode, shift, output) -> None:
-    write_csv_atomic(pd.DataFrame([episode_row(setting, layout, obstacles, robots, seed, mode, shift)]), Path(output))
+def episode_job(setting, layout, obstacles, robots, seed, mode, shift, output, admission=0) -> None:
+    row = episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission)
+    write_csv_atomic(pd.DataFrame([row]), Path(output))
 
 
 def summary(table: pd.DataFrame) -> pd.DataFrame:
