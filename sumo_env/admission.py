@@ -67,9 +67,10 @@ class Admission:
         for s, i in zip(at_target, at):
             if rear[s] < 0:
                 rear[s] = i
-        self.admitted[(self.admitted >= 0) & ~np.isin(np.arange(n), idx)] = -1   # reached it, or off its task
-        keep = self.admitted[idx] != target
-        self.admitted[idx[keep]] = -1   # admitted to another station (an earlier leg): not to this one
+        # a robot stays admitted while it is on its way to that station (not there yet, not elsewhere bound)
+        bound_for = -np.ones(n, dtype=np.int64)
+        bound_for[idx] = target
+        self.admitted[self.admitted != bound_for] = -1
         free = ~st["internal"][idx] & ~view["docking"][going] & (junction_held[idx] < 0)
         held = free & ~inside & (count[target] >= self.limit) & (self.admitted[idx] != target)
         out = idx[held]
