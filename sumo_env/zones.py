@@ -35,6 +35,9 @@ through another exit that has room, and re-routed from there.
 SUMO's own right of way is left to the zones (speed mode 23 instead of 31); its safe
 car-following still keeps the distance on aisles, and lane changes stay SUMO's safe ones.
 
+With the option station_admission (admission.py) the zones also hold robots back from a
+busy station; their waits join the chains the gridlock watch follows.
+
 Each step's release, asks, grants and caps (`_grant`), the room per aisle (`_room`) and the
 chain of waits (`_waits`) are compiled with numba, over the zone state's arrays in place; only
 breaking a gridlock, which re-routes a robot, stays in Python (see kernels.py on why the
@@ -268,8 +271,8 @@ def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, 
     """Zones._watch in one pass: whom each waiting robot waits for at its junction (the
     holder; or, when its exit is full, whoever fills it: a robot granted into it, else its
     rearmost) or, held back from its station, at the admission (`held_back`); who stands
-    (slower than STATIONARY, not dwelling), the blockers of gridlock.py, and the gridlock clocks `now`, `total` and `longest` advanced in place.
-    Returns the blockers."""
+    (slower than STATIONARY, not dwelling), the blockers of gridlock.py, and the gridlock
+    clocks `now`, `total` and `longest` advanced in place. Returns the blockers."""
     n = on_floor.shape[0]
     rear = rearmost(edge, pos, np.flatnonzero(on_floor & ~internal), n_edges)
     zone_blocker = np.full(n, -1, dtype=np.int64)
