@@ -25,6 +25,7 @@ from analysis.episodes import write_csv_atomic
 from networks.cli import ArgumentParser
 from networks.layout import LayoutError
 from sumo_env import ConfigError, SimulationError
+from sumo_env.admission import ADMISSION_RADIUS
 
 MAX_SHIFT_S = 86400.0
 TABLES = ("junctions", "stations", "episodes")
@@ -92,7 +93,7 @@ def main(argv=None) -> int:
                    help="what the junctions are ranked by: the share of the time held, or the waiting")
     p.add_argument("--admission", type=whole_number("--admission", minimum=0), default=0,
                    help="the shield's station admission: at most this many robots bound for a station "
-                        "within 40 m of it, the others wait (0: off)")
+                        f"within {ADMISSION_RADIUS:.0f} m of it, the others wait (0: off)")
     p.add_argument("--csv", help="folder to write junctions.csv, stations.csv and episodes.csv to")
     args = p.parse_args(argv)
     if args.shift is not None and not args.lifelong:
