@@ -3,10 +3,9 @@ within ADMISSION_RADIUS of it; the others wait where they are.
 
 Why: with one robot in a junction at a time, a station's robots come and go one by one
 through the junctions at its aisle's ends, and on a large floor a hundred robots or more
-are bound for each station. Left alone they all
-drive up to it and queue on every aisle that leads there, and those queues fill the aisles
-its served robots must leave by: a loaded robot waits for room behind robots that wait for
-it to leave. The zones break such cycles one detour at a time, but the station stands idle
+are bound for each station. Left alone they all drive up to it and queue on every aisle
+that leads there, and those queues fill the aisles its served robots must leave by: a
+loaded robot waits for room behind robots that wait for it to leave. The zones break such cycles one detour at a time, but the station stands idle
 meanwhile. Held back outside the radius, the queue ahead stays short enough for the served
 robots to get out.
 
