@@ -80,7 +80,8 @@ class AGVFleetEnv(ParallelEnv):
                  record_paths=False, collision_output=None, render_mode=None,
                  occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
                  backend="auto", demand="stream", route_actions="compass",
-                 junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0):
+                 junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0,
+                 near_robot_weight=1.0):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -106,6 +107,14 @@ class AGVFleetEnv(ParallelEnv):
             raise ConfigError(f"collision_penalty={collision_penalty!r} is a term of the shaped reward; "
                               "use reward='shaped' or drop collision_penalty")
         self.collision_penalty = float(collision_penalty)
+        if (isinstance(near_robot_weight, bool) or not isinstance(near_robot_weight, (int, float))
+                or not near_robot_weight >= 0):
+            raise ConfigError(f"near_robot_weight={near_robot_weight!r} must be a number of at least 0 (the shaped "
+                              "reward's weight on its near-robot penalty; 1 as the paper, 0 off)")
+        if reward == "paper" and near_robot_weight != 1.0:
+            raise ConfigError(f"near_robot_weight={near_robot_weight!r} weighs a term of the shaped reward; "
+                              "use reward='shaped' or drop near_robot_weight")
+        self.near_robot_weight = float(near_robot_weight)
         if render_mode is not None:
             _choice("render_mode", render_mode, RENDER_MODES)
         if render_mode == "human" and not os.environ.get("DISPLAY"):
@@ -280,7 +289,7 @@ class AGVFleetEnv(ParallelEnv):
         if self.lifelong:
             fleet.open_stream(rng, self.arrival_rate, self.max_time, saturated=self.demand == "saturated")
         self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed,
-                                    self.collision_penalty)
+                                    self.collision_penalty, self.near_robot_weight)
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
         admission = Admission(self.routes, n, self.station_admission) if self.station_admission else None
         self._zones = (Zones(fl, lay.robot, self.step_length, n, self.stranded_after, admission)

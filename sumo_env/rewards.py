@@ -115,7 +115,9 @@ def paper_matrix(d_robot, d_target, d_obstacle, v, a, idx):
 #                   FAILURE_PENALTY on a missed deadline, and on a collision unless the
 #                   environment's collision_penalty sets another.
 #   near_robot    = min(0, eq. 3) and near_obstacle = min(0, eq. 5): the paper's near-miss
-#                   penalties without the +1 for being far.
+#                   penalties without the +1 for being far; the environment's near_robot_weight
+#                   scales near_robot (under the shield, which keeps the distance itself, 0 lets
+#                   a learner close up in a queue unpunished).
 #   time          = -TIME_COST a step, so standing still is never free.
 SHAPED_TERMS = ("progress", "events", "near_robot", "near_obstacle", "time")
 PICKUP_BONUS = 10.0
@@ -129,11 +131,13 @@ def progress(remaining_before, remaining_after):
     return np.asarray(remaining_before, dtype=float) - np.asarray(remaining_after, dtype=float)
 
 
-def shaped_terms(remaining_before, remaining_after, events, d_robot, d_obstacle) -> dict[str, np.ndarray]:
+def shaped_terms(remaining_before, remaining_after, events, d_robot, d_obstacle,
+                 near_robot_weight: float = 1.0) -> dict[str, np.ndarray]:
+    near = np.minimum(0.0, robot_robot(d_robot))
     return {
         "progress": progress(remaining_before, remaining_after),
         "events": np.asarray(events, dtype=float),
-        "near_robot": np.minimum(0.0, robot_robot(d_robot)),
+        "near_robot": near if near_robot_weight == 1.0 else near_robot_weight * near,
         "near_obstacle": np.minimum(0.0, robot_obstacle(d_obstacle)),
         "time": np.full(np.shape(events), -TIME_COST),
     }
@@ -146,9 +150,9 @@ class RewardLedger:
     (`remaining`, in steps at full speed) that the progress term differences."""
 
     def __init__(self, mode: str, num_robots: int, step_length: float, max_speed: float,
-                 collision_penalty: float = FAILURE_PENALTY):
+                 collision_penalty: float = FAILURE_PENALTY, near_robot_weight: float = 1.0):
         self.mode, self.step_length, self.max_speed = mode, step_length, max_speed
-        self.collision_penalty = collision_penalty
+        self.collision_penalty, self.near_robot_weight = collision_penalty, near_robot_weight
         self.names = list(TERMS if mode == "paper" else SHAPED_TERMS)
         self.term_names = tuple(self.names)   # (a tuple zips faster than a list into the per-agent dicts)
         self.sums = np.zeros((num_robots, len(self.names)))
@@ -199,7 +203,7 @@ class RewardLedger:
             # a failed task keeps the distance it had (no progress is paid for ending it)
             failed = np.array([ev.ended.get(i) in ("collision", "timeout") for i in idx], dtype=bool)
             after_idx = np.where(failed, self.remaining[idx], after[idx])
-            terms = shaped_terms(self.remaining[idx], after_idx, events[idx], d_robot, d_obst)
+            terms = shaped_terms(self.remaining[idx], after_idx, events[idx], d_robot, d_obst, self.near_robot_weight)
             self.remaining[idx] = after_idx
             matrix = np.empty((len(idx), len(terms)))   # every term is one per robot
             for c, t in enumerate(terms):

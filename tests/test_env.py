@@ -72,6 +72,32 @@ def test_collision_penalty_bad_values(make_env, bad):
         make_env(layout="tiny", num_robots=1, seed=0, **bad)
 
 
+def near_robot_steps(env, seed=1500500000):
+    """Tracking on `env` under the shield: each robot step's near-robot term, in order."""
+    observations, _ = env.reset(seed=seed)
+    controller, terms = TrackingController(), []
+    while env.agents:
+        stepped, _, _, _, infos = env.step(controller.act(observations))
+        terms += [infos[a]["reward_terms"]["near_robot"] for a in sorted(infos)]
+        observations = {a: stepped[a] for a in env.agents}
+    return np.array(terms)
+
+
+def test_near_robot_weight_scales_the_near_robot_term(make_env):
+    """The weight scales the penalty and nothing else: tracking drives the same way."""
+    base, off, double = (near_robot_steps(make_env(layout="paper", num_robots=40, seed=0, safety="shield",
+                                                   reward="shaped", near_robot_weight=w)) for w in (1.0, 0.0, 2.0))
+    assert (base < 0).any() and len(base) == len(off) == len(double)
+    assert (off == 0).all() and np.array_equal(double, 2 * base)
+
+
+@pytest.mark.parametrize("bad", [{"near_robot_weight": -0.5}, {"near_robot_weight": True},
+                                 {"near_robot_weight": "0"}, {"near_robot_weight": 0.0, "reward": "paper"}])
+def test_near_robot_weight_bad_values(make_env, bad):
+    with pytest.raises(ConfigError, match="near_robot_weight"):
+        make_env(layout="tiny", num_robots=1, seed=0, **bad)
+
+
 def test_shield_stops_short_of_the_obstacle(make_env):
     env = make_env(layout="tiny", num_robots=1, seed=0, safety="shield")
     drive_east_into_obstacle(env)
