@@ -4,7 +4,9 @@ Runs `--episodes` episodes on the held-out test seeds (from 2,000,000,000 up; tr
 never uses seeds above 10^9) and writes one row per robot and episode: the environment's
 episode record (outcome, success, collisions, completion and idle time, reward terms).
 `--baseline tracking` runs the tracking controller on the same seeds as well, so the two
-can be compared robot for robot.
+can be compared robot for robot. `--mode saturated` (an order always waiting) or `--mode
+lifelong` (a Poisson stream of orders) evaluates in shifts of `--shift` seconds instead,
+and the table gives deliveries an hour; a policy trained in shifts is evaluated in them.
 """
 from __future__ import annotations
 
@@ -35,6 +37,23 @@ def default_out(checkpoint_path: Path) -> Path:
     return Path("reports") / "eval" / f"{checkpoint_path.stem}.csv"
 
 
+EVAL_MODES = ("one-task", "lifelong", "saturated")
+
+
+def shift_options(mode: str | None, shift: float | None) -> dict:
+    """The config keys `--mode` and `--shift` set (none given: the run's own)."""
+    options = {}
+    if mode is not None:
+        options["lifelong"] = mode != "one-task"
+        if mode != "one-task":
+            options["demand"] = "stream" if mode == "lifelong" else "saturated"
+    if shift is not None:
+        if mode == "one-task":
+            raise ConfigError(f"--shift {shift:g} is the length of a shift; drop it or use --mode saturated or lifelong")
+        options["shift"] = shift
+    return options
+
+
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.evaluate", description=__doc__.split("\n")[0],
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -45,6 +64,10 @@ def main(argv=None) -> int:
     p.add_argument("--obstacles", choices=("fixed", "random"), help="obstacle placement (default: as trained)")
     p.add_argument("--seed", type=int, default=TEST_SEED_BASE, help="first evaluation seed")
     p.add_argument("--baseline", choices=("tracking",), help="also run this controller on the same seeds")
+    p.add_argument("--mode", choices=EVAL_MODES, help="one task per robot, or shifts with a stream of orders "
+                   "(lifelong) or one always waiting (saturated) (default: as trained)")
+    p.add_argument("--shift", type=float, help="seconds per shift, with --mode lifelong or saturated "
+                   "(default: as trained, 1800)")
     p.add_argument("--out", help="CSV to write (default: evaluate.csv in the checkpoint's run folder, "
                                  "else reports/eval/<name>.csv)")
     args = p.parse_args(argv)
@@ -55,7 +78,7 @@ def main(argv=None) -> int:
             raise ConfigError(f"--seed {args.seed} is out of range; use 0 to {2**31 - 1 - args.episodes}")
         torch.set_num_threads(1)
         learner, cfg, payload = load_policy(args.checkpoint, robots=args.robots, layout=args.layout,
-                                            obstacles=args.obstacles)
+                                            obstacles=args.obstacles, **shift_options(args.mode, args.shift))
         seeds = list(range(args.seed, args.seed + args.episodes))
         out = Path(args.out) if args.out else default_out(Path(args.checkpoint))
         records = evaluate(learner, cfg, seeds, payload["obs_size"])
@@ -66,9 +89,10 @@ def main(argv=None) -> int:
         return 2
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(records, out)
+    shifts = f", {cfg.demand} shifts of {cfg.shift:g} s" if cfg.lifelong else ""
     print(f"{cfg.algo} from {args.checkpoint} on {cfg.layout}, {cfg.robots} robots, safety {cfg.safety}, "
-          f"obstacles {cfg.obstacles}, seeds {seeds[0]}..{seeds[-1]}\n")
-    print(comparison(records).to_string(float_format=lambda v: f"{v:.3f}"))
+          f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}\n")
+    print(comparison(records, cfg.shift if cfg.lifelong else None).to_string(float_format=lambda v: f"{v:.3f}"))
     print(f"\nwrote {out}")
     return 0
 

@@ -75,6 +75,15 @@ def r_squared_from_sums(points, sum_y, sum_y2, sum_sq_error) -> float:
     return 1.0 - sse / total
 
 
+def deliveries_per_hour(robots: pd.DataFrame, duration_s: float) -> float:
+    """Orders delivered an hour in lifelong episodes of `duration_s` seconds, from their
+    robot records (all episodes' deliveries over one episode's length: pass one episode,
+    or divide by their number); NaN for one-task records, which count no deliveries."""
+    if "deliveries" not in robots:
+        return float("nan")
+    return 3600.0 * float(robots["deliveries"].sum()) / duration_s
+
+
 def lifelong_summary(robots: pd.DataFrame, tasks: pd.DataFrame, duration_s: float) -> dict:
     """The figures of one lifelong episode (a shift of `duration_s` seconds), from the
     environment's robot records and task records:

@@ -8,12 +8,15 @@ import pandas as pd
 import pytest
 
 from agents import train
+from agents.controllers.episode import run_episode
+from agents.controllers.rules import TrackingController
 from agents.evaluate import main as evaluate_main
 from agents.training import checkpoint, evaluation
-from agents.training.config import ConfigError, make_config, read_config_file
+from agents.training.config import ConfigError, make_config, make_env, read_config_file
 from agents.training.run import exploration
 from agents.training.seeds import TEST_SEED_BASE
 from agents.training.worker import NStepAccumulator
+from analysis.metrics import deliveries_per_hour
 
 TINY = ["--layout", "tiny", "--robots", "1", "--quiet"]
 
@@ -87,6 +90,63 @@ def test_a_fleet_drawn_per_episode_from_a_range(tmp_path):
     assert sizes == [worker.fleet_size(seed) for seed in range(2000)]
     assert min(sizes) == 4 and max(sizes) == 160
     assert 0.35 < np.mean(np.array(sizes) <= 25) < 0.65  # log-uniform: half the episodes below sqrt(4 * 161)
+
+
+def test_training_and_validation_in_shifts(tmp_path):
+    """lifelong=true trains in saturated shifts: every episode lasts the shift (under the
+    shield nobody collides out of it), the metrics and the validation count deliveries an
+    hour (as a tracking shift's records give them), best_policy.pt is the evaluation with
+    the most, and agents.evaluate runs the policy in shifts by default and in one-task
+    episodes on request."""
+    out = tmp_path / "shifts"
+    code = train.main(["--layout", "tiny", "--robots", "2", "--quiet", "--episodes", "4", "--out", str(out),
+                       "--set", "lifelong=true", "--set", "shift=240", "--set", "safety=shield", "--set", "eval_every=2",
+                       "--set", "eval_episodes=1", "--set", "learning_starts=50"])
+    assert code == 0
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert (metrics["sim_steps"] == 240).all()
+    assert (metrics["deliveries_per_hour"] >= 0).all() and metrics["deliveries_per_hour"].notna().all()
+    evals = pd.read_csv(out / "eval.csv")
+    assert len(evals) == 2 and evals["deliveries_per_hour"].notna().all()
+    per_episode = pd.read_csv(out / "eval_episodes.csv")
+    assert np.allclose(per_episode.groupby("episode")["deliveries_per_hour"].mean(), evals["deliveries_per_hour"])
+    best = checkpoint.load(out / "best_policy.pt")
+    assert best["progress"]["best_eval"][0] == evals["deliveries_per_hour"].max()
+    # the tracking controller on the same shift delivers: the rate is a real count
+    env = make_env(make_config(overrides={"layout": "tiny", "robots": 2, "lifelong": True, "shift": 240,
+                                                "safety": "shield"}))
+    try:
+        records = run_episode(env, TrackingController(), 1)
+    finally:
+        env.close()
+    assert deliveries_per_hour(records, 240) == 3600 * records["deliveries"].sum() / 240 > 0
+    table = tmp_path / "shifts.csv"
+    assert evaluate_main(["--checkpoint", str(out / "policy.pt"), "--episodes", "1", "--out", str(table),
+                          "--baseline", "tracking"]) == 0
+    shifts = pd.read_csv(table)
+    assert "deliveries" in shifts and set(shifts["controller"]) == {"ddqn", "tracking"}
+    assert evaluate_main(["--checkpoint", str(out / "policy.pt"), "--episodes", "1", "--out", str(table),
+                          "--mode", "one-task"]) == 0
+    assert "deliveries" not in pd.read_csv(table)
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"lifelong": True, "target_success": 0.9}, "target_success=0.9 is a one-task success rate"),
+    ({"lifelong": True, "shift": 10}, "shift=10.0 is out of range"),
+    ({"demand": "always"}, "demand='always' is unknown"),
+    ({"reward": "paper", "near_robot_weight": 0.0}, "near_robot_weight=0.0 weighs a term of the shaped reward"),
+    ({"near_robot_weight": -1}, "near_robot_weight=-1.0 is out of range"),
+])
+def test_bad_shift_and_reward_keys(overrides, words):
+    with pytest.raises(ConfigError, match=words.replace("(", r"\(")):
+        make_config(overrides=overrides)
+
+
+def test_evaluate_refuses_a_shift_length_for_one_task_episodes(tmp_path, capsys):
+    assert evaluate_main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--mode", "one-task", "--shift", "600",
+                          "--out", str(tmp_path / "x.csv")]) == 2
+    assert "--shift 600 is the length of a shift" in capsys.readouterr().err
+    assert not (tmp_path / "x.csv").exists()
 
 
 def test_exploration_schedules():

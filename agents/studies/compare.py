@@ -101,7 +101,7 @@ def _controller_and_env(controller: str, mode: str, robots: int, shift: float, c
 
     from agents.training.evaluation import load_policy, policy_controller, rule_controller
     torch.set_num_threads(1)
-    learner, cfg, _ = load_policy(checkpoint, robots=robots, layout=layout, obstacles="fixed")
+    learner, cfg, _ = load_policy(checkpoint, robots=robots, layout=layout, obstacles="fixed", lifelong=False)
     options = dict(lifelong=True, max_time=shift, demand=SHIFT_MODES[mode]) if mode in SHIFT_MODES else {}
     if controller == "ddqn":
         return policy_controller(learner, cfg, controller, **options)

@@ -48,6 +48,11 @@ class TrainConfig:
                                       # robots from other aisles, and the slack to the next (observation.py)
     collision_penalty: float = -20.0  # the shaped reward's event for a collision (sumo_env/rewards.py)
     near_robot_weight: float = 1.0    # the shaped reward's weight on its near-robot penalty (0: off)
+    lifelong: bool = False            # train and validate in shifts (one order after another, sumo_env's
+                                      # lifelong=True) instead of one task per robot; validation then scores
+                                      # deliveries an hour
+    demand: str = "saturated"         # lifelong orders: saturated (one always waiting) or stream (a Poisson stream)
+    shift: float = 1800.0             # s, the length of a lifelong episode
     # learner
     gamma: float = 0.99
     n_step: int = 3                   # n-step returns, as in Ape-X
@@ -108,6 +113,7 @@ CHOICES = {
     "algo": ALGOS, "safety": ("none", "shield", "sumo"), "reward": ("paper", "shaped"),
     "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
     "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ("compass", "ranked"), "q_head": ("factored", "joint"),
+    "demand": ("saturated", "stream"),
     "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
     "device": ("auto", "cpu", "cuda"),
 }
@@ -119,7 +125,7 @@ BOUNDS = {
     "replay_capacity": (1, None), "replay_shards": (0, 256), "alpha": (0.0, 1.0), "beta_start": (0.0, 1.0),
     "learning_starts": (0, None), "updates_per_step": (0.0, 64.0), "explore_start": (0.0, 1.0),
     "explore_final": (0.0, 1.0), "explore_episodes": (1, None), "explore_repeat": (1.0, 100.0), "apex_base": (1e-6, 1.0),
-    "collision_penalty": (None, 0.0), "near_robot_weight": (0.0, None),
+    "collision_penalty": (None, 0.0), "near_robot_weight": (0.0, None), "shift": (60.0, None),
     "actor_lr": (1e-8, 1.0), "policy_delay": (1, None), "target_noise": (0.0, 2.0), "noise_clip": (0.0, 2.0),
     "workers": (0, 256), "sync_every": (1, None), "collect_steps": (1, None), "eval_every": (0, None),
     "eval_episodes": (1, None), "target_success": (0.0, 1.0), "checkpoint_every": (1, None), "torch_threads": (1, 256),
@@ -175,6 +181,9 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.reward == "paper" and cfg.near_robot_weight != 1.0:
         raise ConfigError(f"near_robot_weight={cfg.near_robot_weight} weighs a term of the shaped reward; "
                           "use reward=shaped or drop near_robot_weight")
+    if cfg.lifelong and cfg.target_success:
+        raise ConfigError(f"target_success={cfg.target_success} is a one-task success rate, but lifelong=true "
+                          "validates deliveries an hour; drop target_success or lifelong")
     if cfg.explore_repeat > 1 and cfg.algo not in DISCRETE_ALGOS:
         raise ConfigError(f"explore_repeat={cfg.explore_repeat} holds random discrete actions, but {cfg.algo} "
                           "explores with action noise; use explore_repeat=1 or algo ddqn/dqn")
@@ -279,5 +288,7 @@ def make_env(cfg, **overrides):
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
                    route_actions=cfg.route_actions, junction_windows=cfg.junction_windows,
                    collision_penalty=cfg.collision_penalty, near_robot_weight=cfg.near_robot_weight)
+    if cfg.lifelong:
+        options.update(lifelong=True, demand=cfg.demand, max_time=cfg.shift)
     options.update(overrides)
     return sumo_env.parallel_env(**options)

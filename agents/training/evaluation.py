@@ -98,10 +98,11 @@ def episode_with_paths(controller, cfg, layout: str, robots: int, seed: int, **e
         env.close()
 
 
-def comparison(records: pd.DataFrame) -> pd.DataFrame:
-    """Success rate, collisions, mean completion and idle time per controller."""
+def comparison(records: pd.DataFrame, shift: float | None = None) -> pd.DataFrame:
+    """Success rate, collisions, mean completion and idle time per controller; with `shift`
+    (lifelong episodes of that many seconds) deliveries an hour instead of the task figures."""
     g = records.groupby("controller", sort=False)
-    return pd.DataFrame({
+    table = pd.DataFrame({
         "episodes": g["seed"].nunique(),
         "robots": g.size(),
         "success_rate": g["success"].mean(),
@@ -110,3 +111,7 @@ def comparison(records: pd.DataFrame) -> pd.DataFrame:
         "completion_time_s": records[records["success"]].groupby("controller", sort=False)["completion_time"].mean(),
         "idle_time_s": g["idle_time"].mean(),
     })
+    if shift is not None:   # a shift's robots keep taking orders: no one task succeeds or times out
+        table["deliveries_per_hour"] = g["deliveries"].sum() * 3600.0 / (table["episodes"] * shift)
+        table = table[["episodes", "robots", "deliveries_per_hour", "collisions", "idle_time_s"]]
+    return table

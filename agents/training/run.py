@@ -9,8 +9,9 @@ runs/<name>/
   checkpoint.pt    the newest full checkpoint (resume from here)
   policy.pt        the newest acting weights alone (small; for agents.evaluate and demos)
   best_policy.pt   the acting weights of the best greedy evaluation so far (highest
-                   validation success, then reward): model selection on validation seeds,
-                   which agents.evaluate's test seeds never overlap
+                   validation success, or with lifelong=true most deliveries an hour; then
+                   reward): model selection on validation seeds, which agents.evaluate's
+                   test seeds never overlap
 """
 from __future__ import annotations
 
@@ -27,15 +28,16 @@ from agents.training import checkpoint
 from agents.training.config import save_config
 from agents.training.seeds import VALIDATION_SEED_BASE
 from analysis.episodes import write_csv_atomic
+from analysis.metrics import deliveries_per_hour
 
 METRIC_COLUMNS = ["episode", "worker", "seed", "explore", "sim_steps", "robots", "success_rate", "collisions",
                   "timeouts", "completion_time", "fleet_completion_time", "idle_time", "reward_per_step",
                   "robot_steps", "transitions", "updates", "loss", "q_mean", "wall_time", "transitions_per_s", "stranded", "error",
-                  "replay_lost"]
+                  "replay_lost", "deliveries_per_hour"]
 EVAL_COLUMNS = ["episode", "transitions", "updates", "wall_time", "eval_episodes", "success_rate", "collisions",
-                "timeouts", "completion_time", "idle_time", "reward_per_step"]
+                "timeouts", "completion_time", "idle_time", "reward_per_step", "deliveries_per_hour"]
 EVAL_EPISODE_COLUMNS = ["episode", "seed", "robots", "success_rate", "collisions", "timeouts", "completion_time",
-                        "fleet_completion_time", "idle_time", "reward_per_step"]
+                        "fleet_completion_time", "idle_time", "reward_per_step", "deliveries_per_hour"]
 
 
 class WorkerFailure(RuntimeError):
@@ -53,7 +55,7 @@ class Progress:
     episodes_started: dict = field(default_factory=dict)   # per worker: next training seed index
     transitions_by_worker: dict = field(default_factory=dict)
     replay_by_worker: dict = field(default_factory=dict)     # Ray: transitions in the shards, per worker
-    best_eval: list = field(default_factory=list)           # [success, reward, episode] of best_policy.pt
+    best_eval: list = field(default_factory=list)           # [score, reward, episode] of best_policy.pt
     worker_restarts: int = 0                                # Ray rollout workers replaced after dying
     replay_lost: int = 0                                    # Ray: transitions lost with dead replay shards
 
@@ -175,7 +177,8 @@ class Run:
                "success_rate": float(records["success"].mean()), "collisions": int(records["collision"].sum()),
                "timeouts": int(records["timed_out"].sum()),
                "completion_time": float(delivered["completion_time"].mean()) if len(delivered) else float("nan"),
-               "idle_time": float(records["idle_time"].mean()), "reward_per_step": float(per_episode.mean())}
+               "idle_time": float(records["idle_time"].mean()), "reward_per_step": float(per_episode.mean()),
+               "deliveries_per_hour": deliveries_per_hour(records, self.cfg.shift) / max(records["seed"].nunique(), 1)}
         _append_row(self.eval_path, EVAL_COLUMNS, row)
         for seed, episode in records.groupby("seed", sort=True):
             delivered_here = episode[episode["success"]]
@@ -187,14 +190,18 @@ class Run:
                 "fleet_completion_time": (float(episode["completion_time"].max())
                                           if len(delivered_here) == len(episode) else float("nan")),
                 "idle_time": float(episode["idle_time"].mean()),
-                "reward_per_step": float(episode["reward_per_step"].iloc[0])})
-        score = [row["success_rate"], row["reward_per_step"]]
+                "reward_per_step": float(episode["reward_per_step"].iloc[0]),
+                "deliveries_per_hour": deliveries_per_hour(episode, self.cfg.shift)})
+        # the best policy: the highest success, in lifelong shifts the most deliveries an hour
+        score = [row["deliveries_per_hour" if self.cfg.lifelong else "success_rate"], row["reward_per_step"]]
         if learner is not None and (not p.best_eval or score > p.best_eval[:2]):
             p.best_eval = score + [p.episodes]
             checkpoint.save(self.best_path, cfg=self.cfg.to_dict(), obs_size=obs_size,
                             learner_state=learner.policy_state(), progress=asdict(p), policy_only=True)
         if self.tensorboard is not None:
-            for key in ("success_rate", "idle_time", "reward_per_step"):
+            for key in ("deliveries_per_hour",) if self.cfg.lifelong else ("success_rate",):
+                self.tensorboard.add_scalar(f"eval/{key}", row[key], p.episodes)
+            for key in ("idle_time", "reward_per_step"):
                 self.tensorboard.add_scalar(f"eval/{key}", row[key], p.episodes)
         return row
 
@@ -211,6 +218,8 @@ class Run:
         """What the progress bar shows: the last 10 episodes."""
         if not self.recent:
             return {}
-        return {"success": f"{_finite([r['success_rate'] for r in self.recent]):.2f}",
+        score = ({"deliveries/h": f"{_finite([r['deliveries_per_hour'] for r in self.recent]):.1f}"} if self.cfg.lifelong
+                 else {"success": f"{_finite([r['success_rate'] for r in self.recent]):.2f}"})
+        return {**score,
                 "reward": f"{_finite([r['reward_per_step'] for r in self.recent]):.2f}",
                 "tps": f"{self.recent[-1]['transitions_per_s']:.0f}", "robots": self.recent[-1]["robots"]}

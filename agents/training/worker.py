@@ -21,6 +21,7 @@ from agents.learners import action_type, make_learner
 from agents.training.config import make_env
 from agents.training.evaluation import greedy_episodes
 from agents.training.seeds import train_seed
+from analysis.metrics import deliveries_per_hour
 from sumo_env import SimulationError
 
 
@@ -58,8 +59,9 @@ class RepeatedExploration:
         self.held.clear()
 
 
-def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int) -> dict:
-    """One row of the metrics CSV from the environment's per-robot episode records."""
+def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int, shift: float = 0.0) -> dict:
+    """One row of the metrics CSV from the environment's per-robot episode records
+    (`shift`: the length of a lifelong episode, for its deliveries an hour)."""
     delivered = records[records["success"]]
     return {
         "robots": len(records),
@@ -72,6 +74,7 @@ def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int) 
         "reward_per_step": reward_sum / max(robot_steps, 1),
         "robot_steps": robot_steps,
         "stranded": int(records["stranded"].sum()) if "stranded" in records else 0,
+        "deliveries_per_hour": deliveries_per_hour(records, shift),
     }
 
 
@@ -212,7 +215,7 @@ class RolloutWorker:
             if not self.env.agents:
                 records = pd.DataFrame(self.env.episode_records())
                 finished = {"worker": self.index, "seed": self.seed, "explore": eps, "sim_steps": self.sim_steps,
-                            **episode_summary(records, self.reward_sum, self.robot_steps)}
+                            **episode_summary(records, self.reward_sum, self.robot_steps, self.cfg.shift)}
                 self.observations = None
                 break
         batch = {k: np.asarray(v) for k, v in parts.items()}
