@@ -24,6 +24,21 @@ def test_diagnosis_bias_and_bins_from_hand_made_points():
     assert table.loc["(150, inf]", "points"] == 1
 
 
+def test_steps_left_ceiling_from_hand_made_points():
+    # Y is a function of steps left alone: the left-out means give it back exactly
+    steps = np.repeat([1, 2, 3, 4], 3)
+    exact = pd.DataFrame({"steps_left": steps, "y": steps * 2.0})
+    assert value_fit.steps_left_ceiling(exact) == pytest.approx(1.0)
+    # Y unrelated to steps left: no better than the mean (R^2 at most 0)
+    rng = np.random.default_rng(0)
+    noise = pd.DataFrame({"steps_left": steps, "y": rng.normal(size=len(steps))})
+    assert value_fit.steps_left_ceiling(noise) <= 0.0
+    # the point scored is left out: two points per steps left, each predicted by the other
+    pairs = pd.DataFrame({"steps_left": [1, 1, 2, 2], "y": [0.0, 2.0, 10.0, 12.0]})
+    others = np.array([2.0, 0.0, 12.0, 10.0])
+    assert value_fit.steps_left_ceiling(pairs) == pytest.approx(r_squared(pairs["y"], others))
+
+
 def test_points_are_each_robots_discounted_return_and_the_sums_pool_them():
     learner, cfg, _ = load_policy("agents/pretrained/ddqn-paper.pt", layout="tiny", robots=2)
     env = make_env(cfg)
@@ -61,6 +76,7 @@ def test_command_diagnoses_the_bundled_policy(capsys):
                            "--seeds", "validation"]) == 0
     out = capsys.readouterr().out
     assert "r_squared" in out and "all" in out and "bias" in out
+    assert "knew each point's exact steps left" in out
 
 
 def test_command_refuses_an_unknown_floor_in_one_line(capsys):

@@ -65,6 +65,19 @@ def fit_statistics(env, learner, seed: int, gamma: float) -> dict:
             "truncated_robots": cut}
 
 
+def steps_left_ceiling(points: pd.DataFrame) -> float:
+    """R^2 of Y against the mean Y of the other points with the same steps left (left out
+    one at a time, so the figure is not fitted to the point it scores; a point alone with
+    its steps left gets the mean of all the others)."""
+    y = points["y"].to_numpy(float)
+    if len(y) < 3:
+        return float("nan")
+    groups = points.groupby("steps_left")["y"]
+    total, count = groups.transform("sum").to_numpy(float), groups.transform("size").to_numpy(float)
+    others = np.where(count > 1, (total - y) / np.maximum(count - 1, 1), (y.sum() - y) / (len(y) - 1))
+    return r_squared(y, others)
+
+
 def diagnosis(points: pd.DataFrame) -> pd.DataFrame:
     """R^2, mean Y, mean Q, bias (Q - Y) and RMSE, over all points and by steps left."""
     def row(label, p):
