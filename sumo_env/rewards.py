@@ -133,11 +133,10 @@ def progress(remaining_before, remaining_after):
 
 def shaped_terms(remaining_before, remaining_after, events, d_robot, d_obstacle,
                  near_robot_weight: float = 1.0) -> dict[str, np.ndarray]:
-    near = np.minimum(0.0, robot_robot(d_robot))
     return {
         "progress": progress(remaining_before, remaining_after),
         "events": np.asarray(events, dtype=float),
-        "near_robot": near if near_robot_weight == 1.0 else near_robot_weight * near,
+        "near_robot": near_robot_weight * np.minimum(0.0, robot_robot(d_robot)),
         "near_obstacle": np.minimum(0.0, robot_obstacle(d_obstacle)),
         "time": np.full(np.shape(events), -TIME_COST),
     }
