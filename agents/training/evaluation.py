@@ -12,6 +12,7 @@ from agents.controllers.rules import TrackingController
 from agents.learners import make_learner
 from agents.training import checkpoint
 from agents.training.config import make_config, make_env
+from analysis.metrics import deliveries_per_hour
 
 
 def load_policy(path, **env_overrides):
@@ -112,6 +113,6 @@ def comparison(records: pd.DataFrame, shift: float | None = None) -> pd.DataFram
         "idle_time_s": g["idle_time"].mean(),
     })
     if shift is not None:   # a shift's robots keep taking orders: no one task succeeds or times out
-        table["deliveries_per_hour"] = g["deliveries"].sum() * 3600.0 / (table["episodes"] * shift)
+        table["deliveries_per_hour"] = pd.Series({c: deliveries_per_hour(r, shift) for c, r in g}) / table["episodes"]
         table = table[["episodes", "robots", "deliveries_per_hour", "collisions", "idle_time_s"]]
     return table
