@@ -108,6 +108,30 @@ def occupancy_grid(pos, heading, other_pos, patch: int, cell: float, same_set: b
 
 
 JUNCTION_WINDOW_FEATURES = ("junction_clear_wait", "junction_next_foe_slack")  # with junction_windows=True
+# with exit_traffic=True: per route action (compass way, or rank with ranked route actions)
+EXIT_TRAFFIC_FEATURES = tuple(f"exit_{k}_{f}" for f in ("occupancy", "standing") for k in range(4))
+STANDING = 0.1   # m/s; a robot slower than this on an exit aisle counts as standing in it
+
+
+def exit_traffic(edge, out, on_aisle_edge, on_aisle_speed, lanes, length, spacing, far=FAR):
+    """How full the aisles leaving each robot's coming junction are, so that a route action
+    can spread a crowd (the congestion-aware routing of Follower, Skrynnik et al. 2024).
+    `edge`: (n,) the robots' aisles; `out`: the floor's (aisles, 4) exit per slot (-1 none);
+    `on_aisle_edge`, `on_aisle_speed`: aisle and speed of every robot on an aisle (not inside a
+    junction). Returns (occupancy, standing), each (n, 4): the robots on the exit over the
+    robots it holds bumper to bumper (`lanes * length / spacing`, `spacing` a robot length
+    plus its gap), and the share of them standing (0 on an empty aisle); `far` where there is
+    no exit."""
+    n_edges = len(length)
+    count = np.bincount(on_aisle_edge, minlength=n_edges).astype(float)
+    still = np.bincount(on_aisle_edge, weights=(on_aisle_speed < STANDING).astype(float), minlength=n_edges)
+    holds = np.maximum(lanes * length / spacing, 1.0)
+    occupancy_of = count / holds
+    standing_of = np.divide(still, count, out=np.zeros(n_edges), where=count > 0)
+    exits = out[edge]
+    there = exits >= 0
+    safe = np.where(there, exits, 0)
+    return (np.where(there, occupancy_of[safe], far), np.where(there, standing_of[safe], far))
 
 
 def junction_windows(junction, approach, arrive, leave):
@@ -149,7 +173,9 @@ class Observer:
     and the distance to the target, of the robots last observed."""
 
     def __init__(self, floor, layout, sensor_range: float, occupancy_patch: int, patch_cell: float,
-                 action_type: str, mask_key: str, route_actions: str = "compass", junction_windows: bool = False):
+                 action_type: str, mask_key: str, route_actions: str = "compass", junction_windows: bool = False,
+                 exit_traffic: bool = False):
+        self.exit_traffic = exit_traffic
         self.floor, self.layout, self.sensor_range = floor, layout, sensor_range
         self.occupancy_patch, self.patch_cell = occupancy_patch, patch_cell
         self.action_type, self.mask_key = action_type, mask_key
@@ -226,7 +252,8 @@ class Observer:
             idx, edge, pos, st["internal"], st["speed"], fl.length, fl.from_node, fl.to_node)
         gap, foe_d, side = junction_foes(node, approach, fl.direction[edge], eta, j_dist)
         p = self.occupancy_patch
-        extra = (len(JUNCTION_WINDOW_FEATURES) if self.junction_windows else 0) + (2 if zones is not None else 0)
+        extra = ((len(JUNCTION_WINDOW_FEATURES) if self.junction_windows else 0) + (2 if zones is not None else 0)
+                 + (len(EXIT_TRAFFIC_FEATURES) if self.exit_traffic else 0))
         vec = np.empty((len(idx), OBS_SIZE + extra + 2 * p * p), dtype=np.float32)
         # OBS_FEATURES in one compiled pass: distances in sensor ranges, bearings and headings
         # in half-turns, speeds in max speeds, the target and the detour through each exit in
@@ -249,6 +276,16 @@ class Observer:
         if zones is not None:
             vec[:, col:col + 2] = zones.features(idx, time)
             col += 2
+        route_ok = fl.out[edge] >= 0
+        order = act.ranked_exits(through, route_ok, fl.direction[edge]) if self.route_actions == "ranked" else None
+        if self.exit_traffic:   # by route action: compass slot, or rank
+            aisle = idx[~internal]
+            occupancy, standing = exit_traffic(edge, fl.out, edge[~internal], st["speed"][aisle], fl.lanes,
+                                               fl.length, float(rb.length + rb.min_gap))
+            if order is not None:
+                occupancy, standing = (np.take_along_axis(a, order, axis=1) for a in (occupancy, standing))
+            vec[:, col:col + 4], vec[:, col + 4:col + 8] = occupancy, standing
+            col += 8
         if p:
             # the local occupancy grid (robots, obstacles), flattened after the features
             c = self.patch_cell
@@ -258,11 +295,9 @@ class Observer:
                      occupancy_grid(centre, head, xy, p, c, same_set=False, trees=trees)]
             vec[:, col:] = np.stack(grids, axis=1).reshape(len(idx), -1)
 
-        route_ok = fl.out[edge] >= 0
-        if self.route_actions == "ranked":  # the mask and the actions by rank (actions.ranked_exits)
+        if order is not None:  # the mask and the actions by rank (actions.ranked_exits)
             if self.route_order is None or len(self.route_order) < len(fleet.names):
                 self.route_order = np.tile(np.arange(4), (len(fleet.names), 1))
-            order = act.ranked_exits(through, route_ok, fl.direction[edge])
             self.route_order[idx] = order
             route_ok = np.take_along_axis(route_ok, order, axis=1)
         if self.action_type == "discrete":   # actions.masks, compiled

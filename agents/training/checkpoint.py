@@ -71,6 +71,17 @@ def save(path, *, cfg: dict, obs_size: int, learner_state: dict, progress: dict,
         os.close(dir_fd)
 
 
+# The options that decide how long an observation is, and their defaults.
+OBSERVATION_OPTIONS = (("safety", "none"), ("occupancy_patch", 0), ("junction_windows", False), ("exit_traffic", False))
+
+
+def observation_options(cfg: dict) -> str:
+    """The observation options of a checkpoint's config, as `key=value` training keys."""
+    def text(v):
+        return str(v).lower() if isinstance(v, bool) else str(v)
+    return ", ".join(f"{k}={text(cfg.get(k, default))}" for k, default in OBSERVATION_OPTIONS)
+
+
 def load(path, *, obs_size: int | None = None, algo: str | None = None, need_full: bool = False) -> dict:
     """Read and check a checkpoint; every failure is a one-line CheckpointError."""
     path = Path(path)
@@ -99,8 +110,8 @@ def load(path, *, obs_size: int | None = None, algo: str | None = None, need_ful
                               f"use --algo {payload['algo']} or another checkpoint")
     if obs_size is not None and payload["obs_size"] != obs_size:
         raise CheckpointError(f"checkpoint {path} expects observations of {payload['obs_size']} values but this "
-                              f"environment gives {obs_size}; use the occupancy_patch it was trained with "
-                              f"({payload['config'].get('occupancy_patch', 0)}) or retrain")
+                              f"environment gives {obs_size}; use the observation options it was trained with "
+                              f"({observation_options(payload.get('config') or {})}) or retrain")
     if need_full and payload.get("policy_only"):
         raise CheckpointError(f"checkpoint {path} holds only a policy and cannot resume training; "
                               "resume from runs/<name>/checkpoint.pt")

@@ -44,16 +44,18 @@ def evaluate(learner, cfg, seeds, obs_size: int) -> pd.DataFrame:
         got = env.observation_space(env.possible_agents[0])["observation"].shape[0]
         if got != obs_size:
             raise checkpoint.CheckpointError(f"the checkpoint expects {obs_size} observation values but this "
-                                             f"environment gives {got}; evaluate with its own occupancy_patch")
+                                             f"environment gives {got}; evaluate with its own observation options "
+                                             f"({checkpoint.observation_options(cfg.to_dict())})")
         return greedy_episodes(env, learner, seeds, name=cfg.algo)
     finally:
         env.close()
 
 
 # What a non-learning controller reads and sends, whatever a policy beside it was trained
-# with: discrete compass actions and the plain observation (no occupancy grid, no windows).
+# with: discrete compass actions and the plain observation (no occupancy grid, no windows,
+# no exit traffic).
 RULE_ENV_OPTIONS = {"action_type": "discrete", "occupancy_patch": 0, "route_actions": "compass",
-                    "junction_windows": False}
+                    "junction_windows": False, "exit_traffic": False}
 
 
 def rule_env(cfg, controller_safety: str, **options):
