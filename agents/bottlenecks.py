@@ -22,7 +22,7 @@ from agents.studies.bottlenecks import run
 from agents.studies.jobs import whole_number
 from agents.training.seeds import SPARE_VALIDATION_SEED_BASE, TEST_SEED_BASE
 from analysis.episodes import write_csv_atomic
-from networks.cli import ArgumentParser
+from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError
 from sumo_env import ConfigError, SimulationError
 from sumo_env.admission import ADMISSION_RADIUS
@@ -41,11 +41,8 @@ COLUMNS = """columns:
              empty for a station without orders)"""
 
 
-class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+class HelpFormatter(DefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
     """Defaults shown (not an unset one's), and the column glossary as written."""
-
-    def _get_help_string(self, action):
-        return action.help if action.default in (None, False) else super()._get_help_string(action)
 
 
 def shift_seconds(text: str) -> float:

@@ -11,19 +11,18 @@ draws the figure and writes the table in reports/summary.md. Resumable.
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 from agents.studies.compare import BUNDLED, CONTROLLERS, MODES, SEED_BASES, SIZES, check_floor, folder, run
 from agents.training import checkpoint
 from agents.studies.jobs import add_study_arguments, exit_code, whole_number
-from networks.cli import ArgumentParser
+from networks.cli import ArgumentParser, DefaultsHelpFormatter
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.compare", description=__doc__.split("\n")[0],
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       formatter_class=DefaultsHelpFormatter)
     add_study_arguments(p, quick_help="4, 20 and 40 robots, one episode per setting and 600 s shifts, in minutes")
     p.add_argument("--layout", default="paper", help="the floor: a bundled layout's name or a layout .yaml")
     p.add_argument("--robots", type=whole_number("--robots"), nargs="+", default=None,

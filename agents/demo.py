@@ -9,7 +9,6 @@ The bundled policy is agents/pretrained/ddqn-paper.pt; `make pretrained` retrain
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 import tempfile
@@ -29,7 +28,7 @@ from agents.training import checkpoint  # noqa: E402
 from agents.training.config import ConfigError  # noqa: E402
 from agents.training.evaluation import RULE_ENV_OPTIONS, episode_with_paths, load_policy  # noqa: E402
 from analysis.episodes import replace_atomic, summary_table, write_csv_atomic  # noqa: E402
-from networks.cli import ArgumentParser  # noqa: E402
+from networks.cli import ArgumentParser, DefaultsHelpFormatter  # noqa: E402
 from networks.layout import LayoutError  # noqa: E402
 from sumo_env import ConfigError as EnvConfigError  # noqa: E402
 from sumo_env import SimulationError  # noqa: E402
@@ -72,7 +71,7 @@ def draw_side_by_side(runs: list, out_file: Path, title: str):
 
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.demo", description=__doc__.split("\n")[0],
-                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                                formatter_class=DefaultsHelpFormatter)
     p.add_argument("--checkpoint", default=str(PRETRAINED), help="trained policy to show")
     p.add_argument("--layout", default="paper", help="bundled layout name or .yaml file")
     p.add_argument("--robots", type=int, default=4, help="number of robots (4: A-D)")

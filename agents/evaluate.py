@@ -10,7 +10,6 @@ and the table gives deliveries an hour; a policy trained in shifts is evaluated 
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -23,7 +22,7 @@ from agents.training.config import ConfigError
 from agents.training.evaluation import comparison, evaluate, evaluate_controller, load_policy
 from agents.training.seeds import TEST_SEED_BASE
 from analysis.episodes import write_csv_atomic
-from networks.cli import ArgumentParser
+from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError
 from sumo_env import ConfigError as EnvConfigError
 from sumo_env import SimulationError
@@ -56,7 +55,7 @@ def shift_options(mode: str | None, shift: float | None) -> dict:
 
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.evaluate", description=__doc__.split("\n")[0],
-                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                                formatter_class=DefaultsHelpFormatter)
     p.add_argument("--checkpoint", required=True, help="policy.pt or checkpoint.pt of a run")
     p.add_argument("--episodes", type=int, default=50, help="evaluation episodes")
     p.add_argument("--robots", type=int, help="robots per episode (default: as trained)")

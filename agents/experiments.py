@@ -6,18 +6,17 @@ agents/studies/experiments.py. Resumable: a stopped run continues where it was.
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 from agents.studies.experiments import SIZES, run
 from agents.studies.jobs import add_study_arguments, exit_code
-from networks.cli import ArgumentParser
+from networks.cli import ArgumentParser, DefaultsHelpFormatter
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.experiments", description=__doc__.split("\n")[0],
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       formatter_class=DefaultsHelpFormatter)
     add_study_arguments(p, quick_help="every experiment small (minutes), same code")
     p.add_argument("--runs", help="where training runs and evaluations go "
                                   "(default runs/experiments or runs/experiments-quick)")

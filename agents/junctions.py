@@ -7,18 +7,17 @@ two robots were on (agents/studies/junctions.py). --csv keeps the per-episode ro
 """
 from __future__ import annotations
 
-import argparse
 import sys
 
 import pandas as pd
 
 from agents.studies.junctions import SETTINGS, pair_counts, run, table
-from networks.cli import ArgumentParser
+from networks.cli import ArgumentParser, DefaultsHelpFormatter
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.junctions", description=__doc__.split("\n")[0],
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       formatter_class=DefaultsHelpFormatter)
     p.add_argument("--settings", nargs="+", default=["today"],
                    help="settings to measure: " + "; ".join(f"{k}: {s.note}" for k, s in SETTINGS.items()))
     p.add_argument("--robots", type=int, nargs="+", default=[20, 40, 80, 160], help="fleet sizes on paper")

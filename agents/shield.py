@@ -9,18 +9,17 @@ from the environment and from SUMO's own collision output side by side
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 from agents.studies.jobs import add_study_arguments, exit_code
 from agents.studies.shield import SIZES, run
-from networks.cli import ArgumentParser
+from networks.cli import ArgumentParser, DefaultsHelpFormatter
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.shield", description=__doc__.split("\n")[0],
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       formatter_class=DefaultsHelpFormatter)
     add_study_arguments(p, quick_help="one seed per setting, no 1000-robot floor, 4 random floors")
     p.add_argument("--runs", default="runs", help="folder for the per-episode results")
     p.add_argument("--reports", default="reports", help="folder of the reports")

@@ -5,17 +5,16 @@ and prints the steady-state rate of transitions stored per second (agents/studie
 """
 from __future__ import annotations
 
-import argparse
 import sys
 
 from agents.studies.throughput import measure
 from agents.training.config import ConfigError, parse_sets
-from networks.cli import ArgumentParser
+from networks.cli import ArgumentParser, DefaultsHelpFormatter
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.throughput", description=__doc__.split("\n")[0],
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       formatter_class=DefaultsHelpFormatter)
     p.add_argument("--workers", type=int, nargs="+", default=[0, 1, 2], help="worker counts to measure")
     p.add_argument("--episodes", type=int, default=12, help="episodes per measurement")
     p.add_argument("--warmup", type=int, default=2, help="episodes not counted")

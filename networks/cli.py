@@ -9,6 +9,14 @@ import argparse
 import sys
 
 
+class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """--help shows an option's default, except where there is none to show (None, or off for
+    a flag), so that no help line ends in "(default: None)"."""
+
+    def _get_help_string(self, action):
+        return action.help if action.default in (None, False) else super()._get_help_string(action)
+
+
 class ArgumentParser(argparse.ArgumentParser):
     def error(self, message: str):
         message = " ".join(message.split())
