@@ -76,3 +76,14 @@ def test_a_policy_trained_without_exit_traffic_is_refused_with_the_options_to_us
     assert code == 2 and len(err.splitlines()) == 1 and not out.exists()
     assert "expects observations of 50 values but this environment gives 58" in err
     assert "(safety=none, occupancy_patch=0, junction_windows=false, exit_traffic=false)" in err
+
+
+def test_the_shield_recipe_trains_on_exit_traffic_and_ranked_routes():
+    from agents.training.config import make_config, make_env, read_config_file
+    cfg = make_config(read_config_file("agents/configs/ddqn-shield.yaml"))
+    assert (cfg.safety, cfg.route_actions, cfg.exit_traffic, cfg.robots) == ("shield", "ranked", True, 40)
+    env = make_env(cfg)
+    try:
+        assert env.observation_space(env.possible_agents[0])["observation"].shape == (OBS_SIZE + ZONE + 8,)
+    finally:
+        env.close()
