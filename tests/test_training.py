@@ -130,9 +130,36 @@ def test_training_and_validation_in_shifts(tmp_path):
     assert "deliveries" not in pd.read_csv(table)
 
 
+def test_one_task_training_validated_in_shifts(tmp_path):
+    """eval_shift trains on one-task episodes but validates in saturated shifts of that
+    length: the evaluations count deliveries an hour, best_policy.pt keeps the most, and
+    that policy, rerun by agents.evaluate on the same validation seed in the same shift,
+    delivers exactly what validation recorded."""
+    out = tmp_path / "onetask"
+    code = train.main(["--layout", "tiny", "--robots", "2", "--quiet", "--episodes", "4", "--out", str(out),
+                       "--set", "eval_shift=240", "--set", "safety=shield", "--set", "eval_every=2",
+                       "--set", "eval_episodes=1", "--set", "learning_starts=50"])
+    assert code == 0
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert metrics["success_rate"].notna().all() and metrics["deliveries_per_hour"].isna().all()  # one task each
+    evals = pd.read_csv(out / "eval.csv")
+    assert len(evals) == 2 and evals["deliveries_per_hour"].notna().all() and (evals["success_rate"] == 0).all()
+    best = checkpoint.load(out / "best_policy.pt")
+    assert best["progress"]["best_eval"][0] == evals["deliveries_per_hour"].max()
+    best_episode = best["progress"]["best_eval"][2]
+    recorded = pd.read_csv(out / "eval_episodes.csv").set_index("episode").loc[best_episode]
+    table = tmp_path / "rerun.csv"
+    assert evaluate_main(["--checkpoint", str(out / "best_policy.pt"), "--episodes", "1", "--mode", "saturated",
+                          "--shift", "240", "--seed", str(int(recorded["seed"])), "--out", str(table)]) == 0
+    assert deliveries_per_hour(pd.read_csv(table), 240) == recorded["deliveries_per_hour"]
+
+
 @pytest.mark.parametrize("overrides, words", [
     ({"lifelong": True, "target_success": 0.9}, "target_success=0.9 is a one-task success rate"),
     ({"lifelong": True, "shift": 10}, "shift=10.0 is out of range"),
+    ({"eval_shift": 30}, "eval_shift=30.0 is too short for a shift"),
+    ({"eval_shift": 600, "lifelong": True}, "lifelong=true already validates in shifts"),
+    ({"eval_shift": 600, "target_success": 0.9}, "target_success=0.9 is a one-task success rate"),
     ({"demand": "always"}, "demand='always' is unknown"),
     ({"reward": "paper", "near_robot_weight": 0.0}, "near_robot_weight=0.0 weighs a term of the shaped reward"),
     ({"near_robot_weight": -1}, "near_robot_weight=-1.0 is out of range"),

@@ -55,6 +55,9 @@ class TrainConfig:
                                       # deliveries an hour
     demand: str = "saturated"         # lifelong orders: saturated (one always waiting) or stream (a Poisson stream)
     shift: float = 1800.0             # s, the length of a lifelong episode
+    eval_shift: float = 0.0           # s: validate one-task training in saturated shifts this long instead
+                                      # (0: validate as trained); best_policy.pt then keeps the most deliveries
+                                      # an hour, not a success that ties at 1.00 once every task is delivered
     # learner
     gamma: float = 0.99
     n_step: int = 3                   # n-step returns, as in Ape-X
@@ -127,7 +130,7 @@ BOUNDS = {
     "replay_capacity": (1, None), "replay_shards": (0, 256), "alpha": (0.0, 1.0), "beta_start": (0.0, 1.0),
     "learning_starts": (0, None), "updates_per_step": (0.0, 64.0), "explore_start": (0.0, 1.0),
     "explore_final": (0.0, 1.0), "explore_episodes": (1, None), "explore_repeat": (1.0, 100.0), "apex_base": (1e-6, 1.0),
-    "collision_penalty": (None, 0.0), "near_robot_weight": (0.0, None), "shift": (60.0, None),
+    "collision_penalty": (None, 0.0), "near_robot_weight": (0.0, None), "shift": (60.0, None), "eval_shift": (0.0, None),
     "actor_lr": (1e-8, 1.0), "policy_delay": (1, None), "target_noise": (0.0, 2.0), "noise_clip": (0.0, 2.0),
     "workers": (0, 256), "sync_every": (1, None), "collect_steps": (1, None), "eval_every": (0, None),
     "eval_episodes": (1, None), "target_success": (0.0, 1.0), "checkpoint_every": (1, None), "torch_threads": (1, 256),
@@ -183,6 +186,15 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.reward == "paper" and cfg.near_robot_weight != 1.0:
         raise ConfigError(f"near_robot_weight={cfg.near_robot_weight} weighs a term of the shaped reward; "
                           "use reward=shaped or drop near_robot_weight")
+    if cfg.eval_shift and cfg.eval_shift < 60:
+        raise ConfigError(f"eval_shift={cfg.eval_shift} is too short for a shift; give at least 60 s, or 0 to "
+                          "validate as trained")
+    if cfg.eval_shift and cfg.lifelong:
+        raise ConfigError(f"eval_shift={cfg.eval_shift} validates one-task training in shifts, but lifelong=true "
+                          f"already validates in shifts of shift={cfg.shift} s; drop eval_shift")
+    if cfg.eval_shift and cfg.target_success:
+        raise ConfigError(f"target_success={cfg.target_success} is a one-task success rate, but eval_shift "
+                          "validates deliveries an hour; drop target_success or eval_shift")
     if cfg.lifelong and cfg.target_success:
         raise ConfigError(f"target_success={cfg.target_success} is a one-task success rate, but lifelong=true "
                           "validates deliveries an hour; drop target_success or lifelong")
@@ -281,6 +293,24 @@ def parse_sets(items) -> dict:
 
 def save_config(cfg: TrainConfig, path):
     Path(path).write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False), encoding="utf-8")
+
+
+def validation_options(cfg) -> dict:
+    """The environment options validation adds to training's: with eval_shift, saturated
+    shifts of that length (one order always waiting); otherwise none."""
+    if cfg.eval_shift:
+        return dict(lifelong=True, demand="saturated", max_time=cfg.eval_shift)
+    return {}
+
+
+def validates_shifts(cfg) -> bool:
+    """Whether validation runs shifts and so scores deliveries an hour, not one-task success."""
+    return cfg.lifelong or cfg.eval_shift > 0
+
+
+def validation_shift(cfg) -> float:
+    """The length in seconds of a validation shift (that of training's with lifelong=true)."""
+    return cfg.eval_shift or cfg.shift
 
 
 def make_env(cfg, **overrides):

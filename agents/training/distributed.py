@@ -32,7 +32,7 @@ from ray.exceptions import RayActorError
 from agents.learners import action_spec, make_learner
 from agents.learners.replay import make_replay
 from agents.training.run import WorkerFailure, beta, exploration, validation_seeds
-from agents.training.config import ConfigError, make_env
+from agents.training.config import ConfigError, make_env, validation_options
 from agents.training.evaluation import greedy_episodes
 from agents.training.worker import RolloutWorker
 
@@ -124,7 +124,7 @@ class Evaluator:
     def __init__(self, cfg, obs_size: int):
         import torch
         torch.set_num_threads(1)
-        self.env = make_env(cfg)
+        self.env = make_env(cfg, **validation_options(cfg))
         self.policy = make_learner(cfg, obs_size)
 
     def evaluate(self, weights: dict, seeds: list[int]):

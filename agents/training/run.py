@@ -9,7 +9,8 @@ runs/<name>/
   checkpoint.pt    the newest full checkpoint (resume from here)
   policy.pt        the newest acting weights alone (small; for agents.evaluate and demos)
   best_policy.pt   the acting weights of the best greedy evaluation so far (highest
-                   validation success, or with lifelong=true most deliveries an hour; then
+                   validation success, or with lifelong=true or eval_shift, validated in
+                   shifts, most deliveries an hour; then
                    reward): model selection on validation seeds, which agents.evaluate's
                    test seeds never overlap
 """
@@ -25,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from agents.training import checkpoint
-from agents.training.config import save_config
+from agents.training.config import save_config, validates_shifts, validation_shift
 from agents.training.seeds import VALIDATION_SEED_BASE
 from analysis.episodes import write_csv_atomic
 from analysis.metrics import deliveries_per_hour
@@ -178,7 +179,8 @@ class Run:
                "timeouts": int(records["timed_out"].sum()),
                "completion_time": float(delivered["completion_time"].mean()) if len(delivered) else float("nan"),
                "idle_time": float(records["idle_time"].mean()), "reward_per_step": float(per_episode.mean()),
-               "deliveries_per_hour": deliveries_per_hour(records, self.cfg.shift) / max(records["seed"].nunique(), 1)}
+               "deliveries_per_hour": deliveries_per_hour(records, validation_shift(self.cfg))
+               / max(records["seed"].nunique(), 1)}
         _append_row(self.eval_path, EVAL_COLUMNS, row)
         for seed, episode in records.groupby("seed", sort=True):
             delivered_here = episode[episode["success"]]
@@ -191,15 +193,15 @@ class Run:
                                           if len(delivered_here) == len(episode) else float("nan")),
                 "idle_time": float(episode["idle_time"].mean()),
                 "reward_per_step": float(episode["reward_per_step"].iloc[0]),
-                "deliveries_per_hour": deliveries_per_hour(episode, self.cfg.shift)})
-        # the best policy: the highest success, in lifelong shifts the most deliveries an hour
-        score = [row["deliveries_per_hour" if self.cfg.lifelong else "success_rate"], row["reward_per_step"]]
+                "deliveries_per_hour": deliveries_per_hour(episode, validation_shift(self.cfg))})
+        # the best policy: the highest success, in validation shifts the most deliveries an hour
+        score = [row["deliveries_per_hour" if validates_shifts(self.cfg) else "success_rate"], row["reward_per_step"]]
         if learner is not None and (not p.best_eval or score > p.best_eval[:2]):
             p.best_eval = score + [p.episodes]
             checkpoint.save(self.best_path, cfg=self.cfg.to_dict(), obs_size=obs_size,
                             learner_state=learner.policy_state(), progress=asdict(p), policy_only=True)
         if self.tensorboard is not None:
-            for key in ("deliveries_per_hour",) if self.cfg.lifelong else ("success_rate",):
+            for key in ("deliveries_per_hour",) if validates_shifts(self.cfg) else ("success_rate",):
                 self.tensorboard.add_scalar(f"eval/{key}", row[key], p.episodes)
             for key in ("idle_time", "reward_per_step"):
                 self.tensorboard.add_scalar(f"eval/{key}", row[key], p.episodes)

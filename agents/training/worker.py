@@ -18,7 +18,7 @@ import pandas as pd
 
 from agents.controllers.policy import stack
 from agents.learners import action_type, make_learner
-from agents.training.config import make_env
+from agents.training.config import make_env, validation_options
 from agents.training.evaluation import greedy_episodes
 from agents.training.seeds import train_seed
 from analysis.metrics import deliveries_per_hour
@@ -117,6 +117,7 @@ class RolloutWorker:
     def __init__(self, cfg, index: int = 0, explore: float | None = None):
         self.cfg, self.index = cfg, index
         self.env = make_env(cfg)
+        self.env_options = {"num_robots": cfg.robots}   # what self.env was built with beyond the config
         self.mask_key = "action_mask" if action_type(cfg.algo) == "discrete" else "route_mask"
         obs_size = self.env.observation_space(self.env.possible_agents[0])["observation"].shape[0]
         self.policy = make_learner(cfg, obs_size)
@@ -145,11 +146,14 @@ class RolloutWorker:
         draw = np.random.default_rng([seed, 11]).uniform(np.log(lo), np.log(hi + 1))
         return int(min(hi, np.floor(np.exp(draw))))
 
-    def _use_fleet(self, n: int):
-        """Rebuild the environment when the fleet size changes (its agents are fixed)."""
-        if self.env.num_robots != n:
+    def _use_env(self, num_robots: int, validating: bool = False):
+        """Rebuild the environment when the fleet size changes (its agents are fixed) or
+        when validation runs in other episodes than training (eval_shift's shifts)."""
+        options = {"num_robots": num_robots, **(validation_options(self.cfg) if validating else {})}
+        if options != self.env_options:
             self.env.close()
-            self.env = make_env(self.cfg, num_robots=n)
+            self.env = make_env(self.cfg, **options)
+            self.env_options = options
 
     def _start_episode(self):
         self.seed = train_seed(self.cfg.seed, self.index, self.episodes_started)
@@ -157,7 +161,7 @@ class RolloutWorker:
         self.nstep.clear()
         if self.repeated is not None:
             self.repeated.clear()
-        self._use_fleet(self.fleet_size(self.seed))
+        self._use_env(self.fleet_size(self.seed))
         self.reward_sum, self.robot_steps, self.sim_steps = 0.0, 0, 0
         self.observations, _ = self.env.reset(seed=self.seed)
 
@@ -167,7 +171,7 @@ class RolloutWorker:
         n-step ones still pending are dropped)."""
         robots = self.env.num_robots
         self.env.close()
-        self.env = make_env(self.cfg, num_robots=robots)
+        self.env = make_env(self.cfg, **self.env_options)
         self.observations = None
         self.nstep.clear()
         return {"worker": self.index, "seed": self.seed, "explore": eps, "sim_steps": self.sim_steps,
@@ -227,7 +231,7 @@ class RolloutWorker:
         Abandons any episode in progress (call it between episodes)."""
         self.observations = None
         self.nstep.clear()
-        self._use_fleet(self.cfg.robots)
+        self._use_env(self.cfg.robots, validating=True)
         return greedy_episodes(self.env, self.policy, seeds)
 
     def close(self):
