@@ -350,6 +350,7 @@ class AGVFleetEnv(ParallelEnv):
             self._ledger.new_tasks(fleet, st, ev.assigned, ev.parked)
         view = fleet.phases(live)
         self._records.update(st, robots, live, view, self.time)
+        self._records.count_detours(st, live, view, self.routes)
         fleet.dock(st, live, view)   # (and brings view's "docking" up to date)
         if self._colours is not None:  # sumo-gui: robots coloured by phase
             self._colours.update(sim, robots, live)

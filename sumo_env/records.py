@@ -1,6 +1,6 @@
-"""The episode's metrics per robot: steps, idle and waiting time, distance driven, the
-stranded-robot watchdog, optional paths, and the record of each robot that the env hands
-out in `infos[agent]["metrics"]` and `episode_records()`.
+"""The episode's metrics per robot: steps, idle and waiting time, distance driven, detours,
+the stranded-robot watchdog, optional paths, and the record of each robot that the env
+hands out in `infos[agent]["metrics"]` and `episode_records()`.
 """
 from __future__ import annotations
 
@@ -22,6 +22,10 @@ class Records:
         self.steps, self.idle, self.distance = np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros(n)
         self.still_for, self.longest_still = np.zeros(n), np.zeros(n)  # the stranded-robot watchdog
         self.waiting = np.zeros(n)
+        # detours: junctions left by an exit whose way on to the target is longer than the
+        # shortest exit's, and the metres that added (a route choice, not a car-following one)
+        self.last_edge = -np.ones(n, dtype=np.int64)
+        self.detours, self.detour_distance = np.zeros(n, dtype=np.int64), np.zeros(n)
 
     def update(self, st: dict, robots, live: np.ndarray, view: dict, time: float):
         """Book-keeping for everyone who acted this step; `view` is Fleet.phases(live)."""
@@ -31,6 +35,26 @@ class Records:
             for i in live:
                 r = robots[i]
                 r.path.append((time, st["x"][i], st["y"][i], r.phase))
+
+    def count_detours(self, st: dict, live: np.ndarray, view: dict, routes):
+        """Count the robots `live` that entered an aisle this step by a longer way on to
+        their target than the shortest exit of the junction behind them offered (`routes`:
+        floor.Routes; `view` is Fleet.phases(live)). Robots parked without an order do not count."""
+        edge = st["edge"][live]
+        came_from = self.last_edge[live]
+        self.last_edge[live] = edge
+        turned = (came_from >= 0) & (edge != came_from) & ~view["waiting"]
+        if not turned.any():
+            return
+        i, a, b = live[turned], came_from[turned], edge[turned]
+        through = routes.via_directions(view["target"][turned], a, routes.floor.length[a])   # (k, 4) from a's end
+        taken = routes.floor.out[a] == b[:, None]
+        k = taken.any(axis=1)   # an aisle entered from the one before (not a jump, e.g. teleport)
+        chosen = np.where(taken, through, np.inf).min(axis=1)
+        extra = chosen - through.min(axis=1)
+        counted = k & np.isfinite(extra) & (extra > 0.01)
+        np.add.at(self.detours, i[counted], 1)
+        np.add.at(self.detour_distance, i[counted], extra[counted])
 
     def record(self, r, ledger) -> dict:
         """The episode record of one robot: its task, outcome and summed reward terms
@@ -44,6 +68,7 @@ class Records:
             "completion_time": r.completion_time, "idle_time": float(self.idle[i]),
             "distance": float(self.distance[i]),
             "task_distance": r.task_distance, "deadline": r.deadline, "steps": int(self.steps[i]),
+            "detours": int(self.detours[i]), "detour_distance": float(self.detour_distance[i]),
             "longest_standstill": float(self.longest_still[i]),
             "stranded": bool(self.stranded_after > 0 and self.longest_still[i] >= self.stranded_after),
         }
