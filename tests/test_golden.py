@@ -19,7 +19,8 @@ changed the tracking episodes and nothing else; a robot standing early at a junc
 planned again, so that it may go before a robot still on its way (issue 16), changed the
 planner's 20-robot one-task episode and nothing else; a robot done at a station planned
 before the through traffic due at its exit junction (issue 16) changed the planner's
-20-robot episodes, one-task and lifelong, and nothing else. To rewrite them:
+20-robot episodes, one-task and lifelong, and nothing else; the detour counts added two
+columns to every robot record and changed nothing else. To rewrite them:
 
     .venv/bin/python tests/test_golden.py tests/golden
 """
