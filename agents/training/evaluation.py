@@ -103,8 +103,9 @@ def episode_with_paths(controller, cfg, layout: str, robots: int, seed: int, **e
 
 
 def comparison(records: pd.DataFrame, shift: float | None = None) -> pd.DataFrame:
-    """Success rate, collisions, mean completion and idle time per controller; with `shift`
-    (lifelong episodes of that many seconds) deliveries an hour instead of the task figures."""
+    """Success rate, collisions, mean completion and idle time and detours (junctions left by
+    a longer way than the shortest) per robot, per controller; with `shift` (lifelong
+    episodes of that many seconds) deliveries an hour instead of the task figures."""
     g = records.groupby("controller", sort=False)
     table = pd.DataFrame({
         "episodes": g["seed"].nunique(),
@@ -114,8 +115,9 @@ def comparison(records: pd.DataFrame, shift: float | None = None) -> pd.DataFram
         "timeouts": g["timed_out"].sum(),
         "completion_time_s": records[records["success"]].groupby("controller", sort=False)["completion_time"].mean(),
         "idle_time_s": g["idle_time"].mean(),
+        "detours": g["detours"].mean(),
     })
     if shift is not None:   # a shift's robots keep taking orders: no one task succeeds or times out
         table["deliveries_per_hour"] = pd.Series({c: deliveries_per_hour(r, shift) for c, r in g}) / table["episodes"]
-        table = table[["episodes", "robots", "deliveries_per_hour", "collisions", "idle_time_s"]]
+        table = table[["episodes", "robots", "deliveries_per_hour", "collisions", "idle_time_s", "detours"]]
     return table
