@@ -279,8 +279,9 @@ class Observer:
         route_ok = fl.out[edge] >= 0
         order = act.ranked_exits(through, route_ok, fl.direction[edge]) if self.route_actions == "ranked" else None
         if self.exit_traffic:   # by route action: compass slot, or rank
-            aisle = idx[~internal]
-            occupancy, standing = exit_traffic(edge, fl.out, edge[~internal], st["speed"][aisle], fl.lanes,
+            # on an aisle, not parked for want of an order (a SUMO parking stop leaves the lane free)
+            counted = ~internal & ~view["waiting"]
+            occupancy, standing = exit_traffic(edge, fl.out, edge[counted], st["speed"][idx[counted]], fl.lanes,
                                                fl.length, float(rb.length + rb.min_gap))
             if order is not None:
                 occupancy, standing = (np.take_along_axis(a, order, axis=1) for a in (occupancy, standing))

@@ -87,3 +87,39 @@ def test_the_shield_recipe_trains_on_exit_traffic_and_ranked_routes():
         assert env.observation_space(env.possible_agents[0])["observation"].shape == (OBS_SIZE + ZONE + 8,)
     finally:
         env.close()
+
+
+def test_exit_traffic_leaves_out_robots_parked_for_want_of_an_order(make_env):
+    """In a thin stream of orders robots park beside their aisle until called; SUMO's
+    parking stop takes them off the lane, and the exit traffic counts what SUMO has on each
+    exit's lanes, so a parked robot is not traffic (nor standing traffic)."""
+    env = make_env(layout="tiny", num_robots=4, safety="shield", exit_traffic=True, route_actions="ranked",
+                   lifelong=True, demand="stream", arrival_rate=1.0, max_time=400)
+    obs, _ = env.reset(seed=1_500_800_003)
+    sumo, fl, rb = env._sumo, env.floor, env.layout.robot
+    holds = np.maximum(fl.lanes * fl.length / (rb.length + rb.min_gap), 1.0)
+    parked_beside_an_exit = 0
+    for step in range(300):
+        obs, _, _, _, _ = env.step({a: encode(0, 0, 0) for a in env.agents})
+        obs = {a: obs[a] for a in env.agents}
+        parked = {a for a in env.agents if sumo.vehicle.isStoppedParking(a)}
+        waiting = env.fleet.phases(np.arange(env.num_robots))["waiting"]
+        if waiting.sum() != len(parked):   # a robot pulling up to its parking place: still on the lane
+            continue
+        for a, o in obs.items():
+            road = sumo.vehicle.getRoadID(a)
+            if road.startswith(":") or road not in fl.index or a in parked:
+                continue
+            e = fl.index[road]
+            ranks = env._observer.route_order[env.agent_index[a]]
+            got = o["observation"][OBS_SIZE + ZONE:]
+            occupancy = np.full(4, FAR)
+            occupancy[ranks] = got[:4]
+            for d in range(4):
+                f = fl.out[e, d]
+                if f < 0:
+                    continue
+                on_lanes = [v for v in sumo.edge.getLastStepVehicleIDs(fl.edge_ids[f]) if v in env.agent_index]
+                assert occupancy[d] == pytest.approx(len(on_lanes) / holds[f], abs=1e-6)
+                parked_beside_an_exit += sum(sumo.vehicle.getRoadID(p) == fl.edge_ids[f] for p in parked)
+    assert parked_beside_an_exit > 20   # the case arose: parked robots stood on exits that were checked
