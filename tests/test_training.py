@@ -134,7 +134,7 @@ def test_one_task_training_validated_in_shifts(tmp_path):
     """eval_shift trains on one-task episodes but validates in saturated shifts of that
     length: the evaluations count deliveries an hour, best_policy.pt keeps the most, and
     that policy, rerun by agents.evaluate on the same validation seed in the same shift,
-    delivers exactly what validation recorded."""
+    delivers exactly what validation recorded, with the same detours per robot."""
     out = tmp_path / "onetask"
     code = train.main(["--layout", "tiny", "--robots", "2", "--quiet", "--episodes", "4", "--out", str(out),
                        "--set", "eval_shift=240", "--set", "safety=shield", "--set", "eval_every=2",
@@ -151,7 +151,10 @@ def test_one_task_training_validated_in_shifts(tmp_path):
     table = tmp_path / "rerun.csv"
     assert evaluate_main(["--checkpoint", str(out / "best_policy.pt"), "--episodes", "1", "--mode", "saturated",
                           "--shift", "240", "--seed", str(int(recorded["seed"])), "--out", str(table)]) == 0
-    assert deliveries_per_hour(pd.read_csv(table), 240) == recorded["deliveries_per_hour"]
+    rerun = pd.read_csv(table)
+    assert deliveries_per_hour(rerun, 240) == recorded["deliveries_per_hour"]
+    assert rerun["detours"].mean() == pytest.approx(recorded["detours"])   # per robot, as the records count them
+    assert metrics["detours"].notna().all() and (metrics["detours"] >= 0).all()
 
 
 @pytest.mark.parametrize("overrides, words", [

@@ -34,11 +34,11 @@ from analysis.metrics import deliveries_per_hour
 METRIC_COLUMNS = ["episode", "worker", "seed", "explore", "sim_steps", "robots", "success_rate", "collisions",
                   "timeouts", "completion_time", "fleet_completion_time", "idle_time", "reward_per_step",
                   "robot_steps", "transitions", "updates", "loss", "q_mean", "wall_time", "transitions_per_s", "stranded", "error",
-                  "replay_lost", "deliveries_per_hour"]
+                  "replay_lost", "deliveries_per_hour", "detours"]
 EVAL_COLUMNS = ["episode", "transitions", "updates", "wall_time", "eval_episodes", "success_rate", "collisions",
-                "timeouts", "completion_time", "idle_time", "reward_per_step", "deliveries_per_hour"]
+                "timeouts", "completion_time", "idle_time", "reward_per_step", "deliveries_per_hour", "detours"]
 EVAL_EPISODE_COLUMNS = ["episode", "seed", "robots", "success_rate", "collisions", "timeouts", "completion_time",
-                        "fleet_completion_time", "idle_time", "reward_per_step", "deliveries_per_hour"]
+                        "fleet_completion_time", "idle_time", "reward_per_step", "deliveries_per_hour", "detours"]
 
 
 class WorkerFailure(RuntimeError):
@@ -180,7 +180,7 @@ class Run:
                "completion_time": float(delivered["completion_time"].mean()) if len(delivered) else float("nan"),
                "idle_time": float(records["idle_time"].mean()), "reward_per_step": float(per_episode.mean()),
                "deliveries_per_hour": deliveries_per_hour(records, validation_shift(self.cfg))
-               / max(records["seed"].nunique(), 1)}
+               / max(records["seed"].nunique(), 1), "detours": float(records["detours"].mean())}
         _append_row(self.eval_path, EVAL_COLUMNS, row)
         for seed, episode in records.groupby("seed", sort=True):
             delivered_here = episode[episode["success"]]
@@ -193,7 +193,8 @@ class Run:
                                           if len(delivered_here) == len(episode) else float("nan")),
                 "idle_time": float(episode["idle_time"].mean()),
                 "reward_per_step": float(episode["reward_per_step"].iloc[0]),
-                "deliveries_per_hour": deliveries_per_hour(episode, validation_shift(self.cfg))})
+                "deliveries_per_hour": deliveries_per_hour(episode, validation_shift(self.cfg)),
+                "detours": float(episode["detours"].mean())})
         # the best policy: the highest success, in validation shifts the most deliveries an hour
         score = [row["deliveries_per_hour" if validates_shifts(self.cfg) else "success_rate"], row["reward_per_step"]]
         if learner is not None and (not p.best_eval or score > p.best_eval[:2]):

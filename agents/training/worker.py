@@ -61,7 +61,8 @@ class RepeatedExploration:
 
 def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int, shift: float = 0.0) -> dict:
     """One row of the metrics CSV from the environment's per-robot episode records
-    (`shift`: the length of a lifelong episode, for its deliveries an hour)."""
+    (`shift`: the length of a lifelong episode, for its deliveries an hour). `detours` is
+    per robot: a policy that circles instead of delivering shows there first."""
     delivered = records[records["success"]]
     return {
         "robots": len(records),
@@ -75,6 +76,7 @@ def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int, 
         "robot_steps": robot_steps,
         "stranded": int(records["stranded"].sum()) if "stranded" in records else 0,
         "deliveries_per_hour": deliveries_per_hour(records, shift),
+        "detours": float(records["detours"].mean()),
     }
 
 
@@ -178,7 +180,7 @@ class RolloutWorker:
                 "robots": robots, "success_rate": float("nan"), "collisions": 0, "timeouts": 0,
                 "completion_time": float("nan"), "fleet_completion_time": float("nan"), "idle_time": float("nan"),
                 "reward_per_step": self.reward_sum / max(self.robot_steps, 1), "robot_steps": self.robot_steps,
-                "error": " ".join(str(error).split())}
+                "detours": float("nan"), "error": " ".join(str(error).split())}
 
     def collect(self, steps: int, explore: float | None = None):
         """Run up to `steps` environment steps, stopping early at the end of an episode.
