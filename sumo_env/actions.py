@@ -9,7 +9,11 @@ Discrete index = speed * 12 + lane * 4 + route, with
          acts on every floor. With route_actions="ranked" the exits ranked by the way on
          to the target through them: 0 the shortest way, 1 the next, and so on (see
          ranked_exits), so that "keep to the shortest way" is one action in every state
-         and a policy learns when to deviate from it, not the map's compass.
+         and a policy learns when to deviate from it, not the map's compass. With
+         route_actions="shortest" the observation and the action layout are ranked's,
+         but only rank 0 is allowed (and any route command takes the shortest way): the
+         robots keep to their shortest ways, as tracking does, and a policy chooses only
+         speeds and lanes.
 Continuous vector in [-1, 1]^6 (for DDPG and TD3), the same controls:
   [0] acceleration: +1 full acceleration, -1 full deceleration
   [1] lane: above +1/3 left, below -1/3 right, otherwise keep
@@ -28,8 +32,9 @@ CONTINUOUS_SIZE = 6
 # What an action index means, stored in checkpoints: a policy trained on another layout of
 # actions would turn the wrong way, so loading it is refused (agents/training/checkpoint.py).
 ACTION_LAYOUT = "speed4-lane3-route4:compass-slots"
-ROUTE_ACTIONS = ("compass", "ranked")
-ACTION_LAYOUTS = {"compass": ACTION_LAYOUT, "ranked": "speed4-lane3-route4:ranked-by-way"}
+ROUTE_ACTIONS = ("compass", "ranked", "shortest")
+ACTION_LAYOUTS = {"compass": ACTION_LAYOUT, "ranked": "speed4-lane3-route4:ranked-by-way",
+                  "shortest": "speed4-lane3-route4:ranked-by-way"}
 # tie order among exits with equally short ways, by the turn relative to the robot's aisle
 # (slot minus heading slot, mod 4: 0 straight, 1 right, 2 back, 3 left): straight, right, left, back
 _TURN_PREFERENCE = np.array([0, 1, 3, 2])

@@ -277,7 +277,7 @@ class Observer:
             vec[:, col:col + 2] = zones.features(idx, time)
             col += 2
         route_ok = fl.out[edge] >= 0
-        order = act.ranked_exits(through, route_ok, fl.direction[edge]) if self.route_actions == "ranked" else None
+        order = act.ranked_exits(through, route_ok, fl.direction[edge]) if self.route_actions != "compass" else None
         if self.exit_traffic:   # by route action: compass slot, or rank
             # on an aisle, not parked for want of an order (a SUMO parking stop leaves the lane free)
             counted = ~internal & ~view["waiting"]
@@ -299,8 +299,11 @@ class Observer:
         if order is not None:  # the mask and the actions by rank (actions.ranked_exits)
             if self.route_order is None or len(self.route_order) < len(fleet.names):
                 self.route_order = np.tile(np.arange(4), (len(fleet.names), 1))
-            self.route_order[idx] = order
             route_ok = np.take_along_axis(route_ok, order, axis=1)
+            if self.route_actions == "shortest":   # only rank 0, and every rank means it
+                route_ok[:, 1:] = False
+                order = np.repeat(order[:, :1], 4, axis=1)
+            self.route_order[idx] = order
         if self.action_type == "discrete":   # actions.masks, compiled
             mask = kernels.discrete_masks(idx, edge, st["lane"], st["internal"], fl.lanes, docking, dwelling, route_ok)
         else:

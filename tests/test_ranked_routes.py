@@ -81,3 +81,35 @@ def test_a_checkpoint_is_read_with_the_route_actions_it_was_trained_on(tmp_path)
     from agents.training.evaluation import load_policy
     _, cfg, _ = load_policy(tmp_path / "ranked.pt")
     assert cfg.route_actions == "ranked"
+
+
+def test_shortest_route_actions_see_what_ranked_ones_see_but_keep_to_the_shortest_way(make_env):
+    """route_actions="shortest": the same observations as "ranked" (and the same action
+    layout, so a ranked policy runs in it), only rank 0 allowed, and a robot that asks for
+    another rank all the same drives its shortest way: no detours, where the same requests
+    with ranked actions make some."""
+    assert ACTION_LAYOUTS["shortest"] == ACTION_LAYOUTS["ranked"]
+    def episode(route_actions):
+        env = make_env(layout="paper", num_robots=6, route_actions=route_actions, safety="shield", exit_traffic=True)
+        obs, _ = env.reset(seed=1_500_700_001)
+        seen = []
+        while env.agents:
+            seen.append({a: (o["observation"].copy(), o["action_mask"].copy()) for a, o in obs.items()})
+            obs, _, _, _, _ = env.step({a: encode(0, 0, 1 if a in ("A", "B") else 0) for a in env.agents})
+            obs = {a: obs[a] for a in env.agents}
+        records = env.episode_records()
+        env.close()
+        return seen, {r["robot"]: r["detours"] for r in records}
+    shortest, shortest_detours = episode("shortest")
+    ranked, ranked_detours = episode("ranked")
+    assert sum(ranked_detours.values()) > 0 and sum(shortest_detours.values()) == 0
+    # they start from the same observations; only the route part of the mask differs
+    first = shortest[0]
+    for agent, (observation, mask) in first.items():
+        ranked_observation, ranked_mask = ranked[0][agent]
+        assert np.array_equal(observation, ranked_observation)
+        by_route = mask.reshape(4, 3, 4)
+        assert not by_route[..., 1:].any() and np.array_equal(by_route[..., 0], ranked_mask.reshape(4, 3, 4)[..., 0])
+    for step in shortest:
+        for observation, mask in step.values():
+            assert not mask.reshape(4, 3, 4)[..., 1:].any()

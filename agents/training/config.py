@@ -43,7 +43,8 @@ class TrainConfig:
     allocator: str = "optimal"
     occupancy_patch: int = 0          # cells per side of the local occupancy grid; 0 = off
     route_actions: str = "compass"    # compass: the route action names the exit's way (N, E, S, W); ranked: its
-                                      # rank by the way on to the target (0 the shortest; sumo_env/actions.py)
+                                      # rank by the way on to the target (0 the shortest; sumo_env/actions.py);
+                                      # shortest: ranked's observation, but robots keep to their shortest ways
     junction_windows: bool = False    # two more observation features: when the junction ahead is clear of
                                       # robots from other aisles, and the slack to the next (observation.py)
     exit_traffic: bool = False        # eight more observation features: how full each aisle leaving the
@@ -117,7 +118,7 @@ class TrainConfig:
 CHOICES = {
     "algo": ALGOS, "safety": ("none", "shield", "sumo"), "reward": ("paper", "shaped"),
     "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
-    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ("compass", "ranked"), "q_head": ("factored", "joint"),
+    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ("compass", "ranked", "shortest"), "q_head": ("factored", "joint"),
     "demand": ("saturated", "stream"),
     "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
     "device": ("auto", "cpu", "cuda"),
