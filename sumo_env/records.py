@@ -48,13 +48,12 @@ class Records:
             return
         i, a, b = live[turned], came_from[turned], edge[turned]
         through = routes.via_directions(view["target"][turned], a, routes.floor.length[a])   # (k, 4) from a's end
-        taken = routes.floor.out[a] == b[:, None]
-        k = taken.any(axis=1)   # an aisle entered from the one before (not a jump, e.g. teleport)
-        chosen = np.where(taken, through, np.inf).min(axis=1)
+        # inf where b is no exit of a (a jump, e.g. a teleport) or no exit had a way: not counted
+        chosen = np.where(routes.floor.out[a] == b[:, None], through, np.inf).min(axis=1)
         extra = chosen - through.min(axis=1)
-        counted = k & np.isfinite(extra) & (extra > 0.01)
-        np.add.at(self.detours, i[counted], 1)
-        np.add.at(self.detour_distance, i[counted], extra[counted])
+        counted = np.isfinite(extra) & (extra > 0.01)
+        self.detours[i[counted]] += 1            # each live robot once: no repeated indices
+        self.detour_distance[i[counted]] += extra[counted]
 
     def record(self, r, ledger) -> dict:
         """The episode record of one robot: its task, outcome and summed reward terms
