@@ -1,6 +1,7 @@
 """The catalogue of bad input: everything a user can type wrong, through the real command
 lines. Each one must end in exit status 2 with one line on stderr, "error: <problem>; <fix>",
 no traceback, and no output file or folder left behind."""
+import importlib
 import subprocess
 import sys
 from pathlib import Path
@@ -240,15 +241,42 @@ def test_the_catalogue_is_large():
     assert len(CASES) >= 25 and len({c[0] for c in CASES}) == len(CASES)
 
 
+def run_in_process(argv) -> int:
+    """The command's own main(), as `python -m` would call it, without an interpreter
+    start-up per case (about 4 s each, mostly importing torch)."""
+    main = importlib.import_module(argv[0]).main
+    try:
+        return main(argv[1:])
+    except SystemExit as exc:  # argparse's refusals
+        return exc.code
+
+
+def check_refusal(code, stderr, words, absent):
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert code == 2, stderr
+    assert "Traceback" not in stderr, stderr
+    assert len(lines) == 1 and lines[0].startswith("error: "), stderr
+    assert words in lines[0], lines[0]
+    if absent:
+        assert not Path(absent).exists(), f"{absent} was left behind"
+
+
 @pytest.mark.parametrize("name, command, words, absent", CASES, ids=[c[0] for c in CASES])
-def test_bad_input_is_one_line_exit_2_and_leaves_nothing(inputs, tmp_path, name, command, words, absent):
+def test_bad_input_is_one_line_exit_2_and_leaves_nothing(inputs, tmp_path, capfd, name, command, words, absent):
+    fill = {"tmp": str(inputs), "out": str(tmp_path / "out")}
+    argv = [part.format(**fill) for part in command]
+    code = run_in_process(argv)
+    check_refusal(code, capfd.readouterr().err, words, absent and absent.format(**fill))
+
+
+FIRST_OF_EACH_COMMAND = list({c[1][0]: c for c in reversed(CASES)}.values())
+
+
+@pytest.mark.parametrize("name, command, words, absent", FIRST_OF_EACH_COMMAND,
+                         ids=[c[0] for c in FIRST_OF_EACH_COMMAND])
+def test_each_command_refuses_in_one_line_from_the_shell(inputs, tmp_path, name, command, words, absent):
+    """The real `python -m` command once per module: exit status, stderr and all."""
     fill = {"tmp": str(inputs), "out": str(tmp_path / "out")}
     argv = [part.format(**fill) for part in command]
     proc = subprocess.run([sys.executable, "-m", *argv], cwd=REPO, capture_output=True, text=True, timeout=120)
-    lines = [line for line in proc.stderr.splitlines() if line.strip()]
-    assert proc.returncode == 2, proc.stderr
-    assert "Traceback" not in proc.stderr, proc.stderr
-    assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
-    assert words in lines[0], lines[0]
-    if absent:
-        assert not Path(absent.format(**fill)).exists(), f"{absent} was left behind"
+    check_refusal(proc.returncode, proc.stderr, words, absent and absent.format(**fill))

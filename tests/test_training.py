@@ -244,17 +244,32 @@ def test_resume_continues_without_duplicate_episodes(tmp_path):
     (["--set", "noequals"], "KEY=VALUE"),
     (["--resume"], "--resume needs --out"),
 ])
-def test_bad_training_options_fail_in_one_line(tmp_path, args, words):
+def test_bad_training_options_fail_in_one_line(tmp_path, capsys, args, words):
+    """In-process, so the fourteen cases cost no interpreter start-ups; the subprocess
+    test below checks the real command's exit code and stderr once."""
     out = tmp_path / "bad"
-    cmd = [sys.executable, "-m", "agents.train", "--layout", "tiny", "--quiet", "--out", str(out), *args]
-    if "--resume" in args:
-        cmd.remove("--out")
-        cmd.remove(str(out))
+    argv = ["--layout", "tiny", "--quiet", *([] if "--resume" in args else ["--out", str(out)]), *args]
+    try:
+        code = train.main(argv)
+    except SystemExit as exc:  # argparse's own refusals
+        code = exc.code
+    stderr = capsys.readouterr().err
+    assert code == 2, stderr
+    lines = [line for line in stderr.strip().splitlines() if line.strip()]
+    assert words in lines[-1], stderr
+    assert "Traceback" not in stderr
+    assert not out.exists()
+
+
+def test_a_bad_option_fails_in_one_line_from_the_command(tmp_path):
+    out = tmp_path / "bad"
+    cmd = [sys.executable, "-m", "agents.train", "--layout", "tiny", "--quiet", "--out", str(out),
+           "--set", "lr=-1"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2, proc.stderr
-    lines = [line for line in proc.stderr.strip().splitlines() if line.strip()]
-    assert words in lines[-1], proc.stderr
-    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
+    assert "lr=-1.0 is out of range" in lines[0]
     assert not out.exists()
 
 
