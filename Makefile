@@ -12,8 +12,9 @@ WORKERS ?= 0
 EPISODES ?=
 ARGS   ?=
 PRETRAINED_RUN := runs/pretrained-ddqn-paper
+SHIELD_RUNS := runs/pretrained-ddqn-shield
 
-.PHONY: setup demo test net net-edit bench clean train eval pretrained experiments report soak animate compare shield gui bottlenecks
+.PHONY: setup demo test net net-edit bench clean train eval pretrained pretrained-shield experiments report soak animate compare shield gui bottlenecks
 
 setup: $(STAMP)
 
@@ -41,6 +42,16 @@ pretrained: $(STAMP)
 	$(PY) -m agents.train --config agents/configs/ddqn-paper.yaml --out $(PRETRAINED_RUN) $(ARGS)
 	$(PY) -c "import os, shutil; shutil.copyfile('$(PRETRAINED_RUN)/best_policy.pt', 'agents/pretrained/.ddqn-paper.pt.tmp'); os.replace('agents/pretrained/.ddqn-paper.pt.tmp', 'agents/pretrained/ddqn-paper.pt')"
 	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --episodes 50 --baseline tracking --out $(PRETRAINED_RUN)/evaluate.csv
+
+# Retrain the policy bundled for the shield (agents/configs/ddqn-shield.yaml, training seeds 0, 1
+# and 2, 17 to 21 min each), bundle the one agents.choose picks on spare validation shifts (never
+# test seeds), then evaluate it against tracking on 50 test shifts at 40 robots and 10 at 160.
+pretrained-shield: $(STAMP)
+	rm -rf $(SHIELD_RUNS)
+	for seed in 0 1 2; do $(PY) -m agents.train --config agents/configs/ddqn-shield.yaml --seed $$seed --out $(SHIELD_RUNS)/s$$seed $(ARGS) || exit 1; done
+	$(PY) -m agents.choose --runs $(SHIELD_RUNS)/s0 $(SHIELD_RUNS)/s1 $(SHIELD_RUNS)/s2 --out agents/pretrained/ddqn-shield.pt --work $(SHIELD_RUNS)/choose --jobs $(JOBS)
+	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-shield.pt --robots 40 --episodes 50 --mode saturated --shift 1800 --baseline tracking --out $(SHIELD_RUNS)/evaluate-40.csv
+	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-shield.pt --robots 160 --episodes 10 --mode saturated --shift 1800 --baseline tracking --out $(SHIELD_RUNS)/evaluate-160.csv
 
 # The paper's experiments (fig7-fig14, table3), resumable: make experiments [QUICK=1] [JOBS=2]
 # Full size is about 2 hours on 2 cores; QUICK=1 runs every one small, in minutes, into reports/quick/.

@@ -14,8 +14,8 @@ The pipeline reads left to right: layout -> network (`networks/`) -> environment
                 the bottlenecks of a floor
 
 The modules at this level are the commands (`python -m agents.<name>`): train, evaluate,
-demo, animate, experiments, compare, bench, soak, throughput, value_fit and
-bottlenecks. Each parses its flags,
+demo, animate, experiments, compare, bench, soak, throughput, value_fit,
+bottlenecks and choose. Each parses its flags,
 calls into the packages and prints; none holds logic another module needs. Imports run
 one way: commands -> studies -> training -> controllers, learners -> sumo_env.
 """

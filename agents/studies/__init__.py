@@ -5,6 +5,7 @@
   compare.py      tracking, the reservation planner and Double-DQN, one task and lifelong
   value_fit.py    fig. 10: R^2 of a learner's Q against the returns it then collects, and by steps left
   bottlenecks.py  the junctions and stations that cap a floor under the shield
+  choose.py       one run among a recipe's seeds, picked on spare validation shifts, to bundle
   bench.py        the performance suite (step, learner, replay, collection, memory)
   env_bench.py    env.step against a bare libsumo loop over the same robots
   throughput.py   transitions a second of the training runners per worker count

@@ -1,0 +1,82 @@
+"""agents.choose: one policy chosen among runs on spare validation shifts, by its worst ratio
+to tracking over the fleet sizes, copied where asked with the table that chose it."""
+import pandas as pd
+import pytest
+
+from agents import choose, train
+from agents.studies.choose import NothingDelivered, ranking
+from agents.training.seeds import SPARE_VALIDATION_SEED_BASE, TEST_SEED_BASE
+
+
+def shifts(rows):
+    return pd.DataFrame([{"candidate": c, "robots": n, "seed": s, "deliveries_per_hour": d, "collisions": 0,
+                          "idle_time_s": 0.0, "detours": 0.0} for c, n, s, d in rows])
+
+
+def test_the_worst_ratio_ranks_then_the_mean_then_the_order_given():
+    table = ranking(shifts([
+        ("tracking", 40, 1, 100.0), ("tracking", 40, 2, 120.0), ("tracking", 160, 1, 200.0),
+        ("steady", 40, 1, 110.0), ("steady", 40, 2, 110.0), ("steady", 160, 1, 210.0),    # 1.000 and 1.05
+        ("uneven", 40, 1, 150.0), ("uneven", 40, 2, 150.0), ("uneven", 160, 1, 190.0),    # 1.364 but 0.95
+        ("twin", 40, 1, 110.0), ("twin", 40, 2, 110.0), ("twin", 160, 1, 210.0),          # as steady, given later
+    ]), ["uneven", "steady", "twin"])
+    best = table[table["rank"] == 1]
+    assert set(best["candidate"]) == {"steady"}
+    assert best.set_index("robots")["tracking_per_hour"].to_dict() == {40: 110.0, 160: 200.0}
+    assert best["score"].iloc[0] == pytest.approx(1.0)
+    assert table.groupby("candidate")["rank"].first().to_dict() == {"steady": 1, "twin": 2, "uneven": 3}
+    with pytest.raises(NothingDelivered, match="longer --shift"):
+        ranking(shifts([("tracking", 40, 1, 0.0), ("a", 40, 1, 5.0)]), ["a"])
+
+
+@pytest.fixture(scope="module")
+def two_runs(tmp_path_factory):
+    """Two short runs of one recipe on the tiny floor under the shield, two training seeds."""
+    root = tmp_path_factory.mktemp("runs")
+    for seed in (0, 1):
+        assert train.main(["--layout", "tiny", "--robots", "2", "--quiet", "--episodes", "4", "--seed", str(seed),
+                           "--out", str(root / f"s{seed}"), "--set", "safety=shield", "--set", "eval_every=2",
+                           "--set", "eval_episodes=1", "--set", "learning_starts=50"]) == 0
+    return root
+
+
+def test_it_copies_the_best_ranked_run_and_writes_the_table_beside_it(two_runs, tmp_path, capsys):
+    out = tmp_path / "bundle" / "chosen.pt"
+    args = ["--runs", str(two_runs / "s0"), str(two_runs / "s1"), "--robots", "2", "3", "--shifts", "2", "1",
+            "--shift", "300", "--out", str(out), "--work", str(tmp_path / "work"), "--jobs", "1"]
+    assert choose.main(args) == 0
+    table = pd.read_csv(out.with_suffix(".choice.csv"))
+    assert sorted(table["candidate"].unique()) == ["s0", "s1"] and set(table["robots"]) == {2, 3}
+    assert (table["tracking_per_hour"] > 0).all()
+    winner = table.loc[table["rank"] == 1, "candidate"].iloc[0]
+    assert out.read_bytes() == (two_runs / winner / "best_policy.pt").read_bytes()
+    # every shift on spare validation seeds, none on test seeds, each a file of its own
+    files = sorted((tmp_path / "work" / "shifts").glob("*.csv"))
+    seeds = pd.concat([pd.read_csv(f) for f in files])["seed"]
+    assert len(files) == 3 * 3 and set(seeds) == {SPARE_VALIDATION_SEED_BASE, SPARE_VALIDATION_SEED_BASE + 1}
+    assert (seeds < TEST_SEED_BASE).all()
+    # a second call reruns nothing and chooses the same
+    capsys.readouterr()
+    assert choose.main(args) == 0
+    assert "9 of 9 already done" in capsys.readouterr().out
+    assert out.read_bytes() == (two_runs / winner / "best_policy.pt").read_bytes()
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--runs", "{runs}/s0", "--robots", "2", "3", "--shifts", "1", "2", "3"],
+     "--shifts gives 3 counts for 2 fleet sizes"),
+    (["--runs", "{runs}/nowhere"], "nowhere does not exist"),
+    (["--runs", "{runs}/s0", "{runs}/s0"], "the runs must have different names"),
+    (["--runs", "{runs}/s0", "--robots", "500"], "has only"),
+    (["--runs", "{runs}/s0", "--shift", "20"], "--shift 20 is too short"),
+    (["--runs", "{runs}/s0", "--out", "{tmp}/chosen.csv"], "must name a .pt file"),
+])
+def test_bad_input_is_one_line_and_nothing_is_written(two_runs, tmp_path, capsys, args, words):
+    argv = [a.format(runs=two_runs, tmp=tmp_path) for a in args]
+    if "--out" not in argv:
+        argv += ["--out", str(tmp_path / "chosen.pt")]
+    argv += ["--work", str(tmp_path / "work")]
+    assert choose.main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "\n" not in err and words in err, err
+    assert list(tmp_path.iterdir()) == []
