@@ -1,7 +1,8 @@
 """Tracking, the reservation planner and Double-DQN on one floor, one task each and in
 lifelong shifts (demand-limited and saturated):
 python -m agents.compare [--quick] [--layout paper] [--robots 4 8 20 40 80 160] [--jobs 2] [--checkpoint F]
-    [--modes one-task lifelong saturated] [--controllers tracking planner ddqn] [--seeds test|validation]
+    [--shield-checkpoint F] [--modes one-task lifelong saturated] [--controllers tracking planner ddqn ddqn-shield]
+    [--seeds test|validation]
 
 What runs, and how, is in agents/studies/compare.py. One row per episode goes to
 reports/compare/episodes.csv (reports/quick/compare/ with --quick; another layout
@@ -14,7 +15,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from agents.studies.compare import BUNDLED, CONTROLLERS, MODES, SEED_BASES, SIZES, check_floor, folder, run
+from agents.studies.compare import (BUNDLED, BUNDLED_SHIELD, CONTROLLERS, MODES, SEED_BASES, SIZES, check_floor,
+                                    folder, run)
 from agents.training import checkpoint
 from agents.studies.jobs import add_study_arguments, exit_code, whole_number
 from networks.cli import ArgumentParser, DefaultsHelpFormatter
@@ -31,6 +33,8 @@ def main(argv=None) -> int:
     p.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=list(CONTROLLERS),
                    help="controllers to run")
     p.add_argument("--checkpoint", default=str(BUNDLED), help="the Double-DQN policy to compare")
+    p.add_argument("--shield-checkpoint", default=str(BUNDLED_SHIELD),
+                   help="the Double-DQN policy trained under the shield (controller ddqn-shield)")
     p.add_argument("--seeds", choices=list(SEED_BASES), default="test",
                    help="test seeds (the reported figures) or validation seeds (for choosing settings)")
     p.add_argument("--runs", default="runs", help="folder for the per-episode results")
@@ -38,6 +42,8 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     try:
         checkpoint.load(args.checkpoint)
+        if "ddqn-shield" in args.controllers:
+            checkpoint.load(args.shield_checkpoint)
     except checkpoint.CheckpointError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -49,7 +55,7 @@ def main(argv=None) -> int:
     root = Path(args.runs) / (folder(args.layout, args.seeds) + ("-quick" if args.quick else ""))
     reports = Path(args.reports) / "quick" if args.quick else Path(args.reports)
     failed = run(size, root, reports, args.checkpoint, args.jobs, args.layout, args.robots, args.modes,
-                 args.controllers, args.seeds)
+                 args.controllers, args.seeds, args.shield_checkpoint)
     return exit_code(failed, "episodes", root / "logs")
 
 

@@ -1,7 +1,7 @@
 """Tracking, the reservation planner and the trained Double-DQN on one floor
 (`python -m agents.compare [--quick] [--layout paper] [--robots 4 8 ...] [--jobs 2] [--checkpoint F]`).
 
-Runs the three controllers on a floor (`paper` unless --layout names another) with 4 to
+Runs the controllers on a floor (`paper` unless --layout names another) with 4 to
 160 robots, on the same seeds, in three settings:
   one-task   every robot carries one order (the paper's setting): success rate,
              collisions, fleet completion and idle time;
@@ -12,10 +12,13 @@ Runs the three controllers on a floor (`paper` unless --layout names another) wi
   saturated  the same shift with an order always waiting (demand="saturated": a robot that
              delivers gets a new order at once), so deliveries an hour measure what the floor
              carries under each controller, its capacity.
-Each controller runs as it is meant to: tracking under SUMO's shield, the planner and
+Each controller runs as it is meant to: tracking under the shield's zone control, the planner and
 Double-DQN on their own (safety "none"; the planner keeps robots apart by its
 reservations, the learner by what it learned). Double-DQN is the bundled policy
 (agents/pretrained/ddqn-paper.pt, trained with 8 robots) unless --checkpoint names another.
+"ddqn-shield" is the learned controller under the shield, where no robot can collide and the
+policy's job is efficiency: agents/pretrained/ddqn-shield.pt (trained with 40 robots, chosen
+by agents.choose) unless --shield-checkpoint names another.
 
 One row per episode goes to reports/compare/episodes.csv (reports/quick/compare/ with
 --quick; another floor than paper: reports/compare-<layout>/); `analysis.report` draws the figure and writes the table in reports/summary.md.
@@ -36,7 +39,8 @@ from agents.training.seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
 from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
 
-CONTROLLERS = ("tracking", "planner", "ddqn")
+CONTROLLERS = ("tracking", "planner", "ddqn", "ddqn-shield")
+LEARNED = ("ddqn", "ddqn-shield")   # the controllers that are a trained policy
 ROBOTS = (4, 8, 20, 40, 80, 160)
 MODES = ("one-task", "lifelong", "saturated")
 SHIFT_MODES = {"lifelong": "stream", "saturated": "saturated"}   # mode -> the env's demand
@@ -45,6 +49,7 @@ SEED_BASE = TEST_SEED_BASE + 300_000   # test seeds of their own
 # controller's settings without looking at the test seeds the reported figures come from
 SEED_BASES = {"test": SEED_BASE, "validation": VALIDATION_SEED_BASE + 300_000}
 BUNDLED = Path(__file__).parent.parent / "pretrained" / "ddqn-paper.pt"
+BUNDLED_SHIELD = Path(__file__).parent.parent / "pretrained" / "ddqn-shield.pt"
 
 
 @dataclass(frozen=True)
@@ -60,7 +65,9 @@ SIZES = {"full": Size(one_task_episodes=5, lifelong_episodes=5, shift=1800.0),
 
 
 def plan(size: Size, root: Path, checkpoint: str, layout: str = "paper", robots_run=None, modes=MODES,
-         controllers=CONTROLLERS, seeds: str = "test") -> list[Job]:
+         controllers=CONTROLLERS, seeds: str = "test", shield_checkpoint: str = str(BUNDLED_SHIELD)) -> list[Job]:
+    """Every episode as a job; the rule controllers take the floor and robots from
+    `checkpoint`'s config, ddqn-shield is `shield_checkpoint`'s policy."""
     jobs = []
     for mode in modes:
         episodes = size.one_task_episodes if mode == "one-task" else size.lifelong_episodes
@@ -73,7 +80,9 @@ def plan(size: Size, root: Path, checkpoint: str, layout: str = "paper", robots_
                     cost = robots * (size.shift / 600 if mode != "one-task" else 1) * (2 if controller == "planner" else 1)
                     jobs.append(Job(name, "agents.studies.compare:episode_job", str(out),
                                     (("controller", controller), ("mode", mode), ("robots", robots), ("seed", seed),
-                                     ("shift", size.shift), ("checkpoint", checkpoint), ("layout", layout)),
+                                     ("shift", size.shift),
+                                     ("checkpoint", shield_checkpoint if controller == "ddqn-shield" else checkpoint),
+                                     ("layout", layout)),
                                     cost=cost))
     return jobs
 
@@ -103,7 +112,7 @@ def _controller_and_env(controller: str, mode: str, robots: int, shift: float, c
     torch.set_num_threads(1)
     learner, cfg, _ = load_policy(checkpoint, robots=robots, layout=layout, obstacles="fixed", lifelong=False)
     options = dict(lifelong=True, max_time=shift, demand=SHIFT_MODES[mode]) if mode in SHIFT_MODES else {}
-    if controller == "ddqn":
+    if controller in LEARNED:   # in the safety it was trained for
         return policy_controller(learner, cfg, controller, **options)
     return rule_controller(controller, cfg, **options)
 
@@ -174,10 +183,11 @@ def gather(jobs: list[Job], reports: Path, name: str = "compare") -> Path | None
 
 
 def run(size: Size, root: Path, reports: Path, checkpoint: str, parallel: int, layout: str = "paper",
-        robots=None, modes=MODES, controllers=CONTROLLERS, seeds: str = "test") -> list[str]:
+        robots=None, modes=MODES, controllers=CONTROLLERS, seeds: str = "test",
+        shield_checkpoint: str = str(BUNDLED_SHIELD)) -> list[str]:
     """Every episode of the comparison (the ones not done yet), then the gathered table;
     the names of the episodes that failed."""
-    jobs = plan(size, root, checkpoint, layout, robots, modes, controllers, seeds)
+    jobs = plan(size, root, checkpoint, layout, robots, modes, controllers, seeds, shield_checkpoint)
     start = time.perf_counter()
     failed = run_all(jobs, parallel, root / "logs", "compare")
     out = gather(jobs, reports, folder(layout, seeds))
