@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from agents.studies.experiments import SIZES, run
+from agents.studies.experiments import EVALUATED, SIZES, run
 from agents.studies.jobs import add_study_arguments, exit_code
 from networks.cli import ArgumentParser, DefaultsHelpFormatter
 
@@ -21,10 +21,13 @@ def main(argv=None) -> int:
     p.add_argument("--runs", help="where training runs and evaluations go "
                                   "(default runs/experiments or runs/experiments-quick)")
     p.add_argument("--reports", help="where the per-experiment CSVs go (default reports or reports/quick)")
+    p.add_argument("--only", nargs="+", choices=EVALUATED,
+                   help="run these experiments' evaluations only, with the training they need (table3-bound "
+                        "needs none); the others' reports are rebuilt from the CSVs already there")
     args = p.parse_args(argv)
     root = Path(args.runs or ("runs/experiments-quick" if args.quick else "runs/experiments"))
     failed = run(SIZES["quick" if args.quick else "full"], root,
-                 Path(args.reports or ("reports/quick" if args.quick else "reports")), args.jobs)
+                 Path(args.reports or ("reports/quick" if args.quick else "reports")), args.jobs, args.only)
     return exit_code(failed, "jobs", root / "logs")
 
 

@@ -233,6 +233,12 @@ def capacity(raw: pd.DataFrame, folder: Path, exp: str, title: str) -> tuple[pd.
 def table3(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
     raw = _units(raw)
     metrics = ["fleet_completion_time", "accumulated_idle_time", "success_rate", "collisions"]
+    bound_file = folder / "free_flow.csv"
+    if bound_file.exists():   # per episode: fleet completion over its free-flow bound (the seed's)
+        bound = pd.read_csv(bound_file).drop_duplicates("seed").set_index("seed")["free_flow_bound"]
+        raw["free_flow_bound"] = raw["seed"].map(bound)
+        raw["completion_over_bound"] = raw["fleet_completion_time"] / raw["free_flow_bound"]
+        metrics += ["free_flow_bound", "completion_over_bound"]
     per_unit = raw.groupby(["controller", "unit"], as_index=False)[metrics].mean()
     agg = _agg(per_unit, ["controller"], metrics)
     agg.insert(1, "robots", int(raw["robots"].max()))
@@ -248,9 +254,11 @@ def table3(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
         rows[figures.label(ctrl)] = {"fleet completion (s)": _ci(m.loc["fleet_completion_time"], 1),
                                      "accumulated idle (s)": _ci(m.loc["accumulated_idle_time"], 1),
                                      "success rate": _ci(m.loc["success_rate"])}
+        if "completion_over_bound" in m.index:
+            rows[figures.label(ctrl)]["fleet completion / free-flow bound"] = _ci(m.loc["completion_over_bound"])
     t = pd.DataFrame(rows).T
-    t.loc["paper: tracking"] = ["178", "98", "-"]
-    t.loc["paper: proposed"] = ["56", "12", "-"]
+    t.loc["paper: tracking"] = ["178", "98", "-"] + ["-"] * (t.shape[1] - 3)
+    t.loc["paper: proposed"] = ["56", "12", "-"] + ["-"] * (t.shape[1] - 3)
     dq = _value(agg, "fleet_completion_time", controller="ddqn")
     tr = _value(agg, "fleet_completion_time", controller="tracking")
     di = _value(agg, "accumulated_idle_time", controller="ddqn")
@@ -262,6 +270,14 @@ def table3(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
         f"{12 / 98:.2f} of it; ours: {_fmt(dq / tr)} and {_fmt(di / ti) if ti > 0 else '-'}. "
         "Our tracking controller drives its shortest route at full speed under SUMO's own car-following, "
         "so it wastes far less than the paper's (which is not specified further); the gap to beat is small."])
+    if "completion_over_bound" in raw:
+        ratio = raw.dropna(subset=["completion_over_bound"])
+        spans = "; ".join(f"{figures.label(c)} {g['completion_over_bound'].min():.3f} to "
+                          f"{g['completion_over_bound'].max():.3f}" for c, g in ratio.groupby("controller"))
+        text += ("\n\nThe free-flow bound of an episode (`table3/free_flow.csv`, mean "
+                 f"{raw['free_flow_bound'].mean():.1f} s) is the slowest robot's start -> K -> M at full speed plus "
+                 "both dwells: no fleet can finish sooner. Fleet completion over it, in the episodes where all 4 "
+                 f"delivered, ranges {spans} (the table gives the mean and 95% interval over training seeds, and over episodes for tracking). The target is at most 1.05 x.")
     return agg, text
 
 

@@ -35,7 +35,7 @@ from networks.layout import LayoutError, load_layout
 from sumo_env import actions as act
 from sumo_env.admission import Admission
 from sumo_env.control import apply_actions
-from sumo_env.fleet import DONE, Fleet, Robot
+from sumo_env.fleet import DONE, Fleet, Robot, free_time
 from sumo_env.floor import Floor, Routes
 from sumo_env.gui import PhaseColours
 from sumo_env.observation import EXIT_TRAFFIC_FEATURES, JUNCTION_WINDOW_FEATURES, OBS_FEATURES, OBS_SIZE, Observer
@@ -221,6 +221,12 @@ class AGVFleetEnv(ParallelEnv):
     def fleet_state(self) -> dict:
         """What a fleet manager knows of every robot; see Fleet.fleet_state."""
         return self.fleet.fleet_state(self._state, self.time)
+
+    def free_times(self) -> np.ndarray:
+        """Per robot, its current task driven alone at full speed plus both dwells (s), the
+        time its deadline is reckoned from; their maximum after reset is the free-flow bound
+        on the fleet's completion (Table 3)."""
+        return np.array([free_time(self.layout, r.task_distance) for r in self.robots])
 
     def task_records(self) -> list[dict]:
         """Every order of the episode: arrival, assignment, pick-up and delivery times (s)."""

@@ -22,6 +22,13 @@ WAITING = "waiting"  # lifelong operation: parked beside the aisle, no order to 
 PHASES = (TO_PICKUP, LOADING, TO_DROPOFF, UNLOADING, DONE, WAITING)  # RobotArrays.phase codes them by position
 
 
+def free_time(layout, task_distance: float) -> float:
+    """A task driven alone at full speed plus its dwells at K and M (s): the time its
+    deadline is reckoned from, and (the slowest robot's) the free-flow bound on a fleet's
+    completion."""
+    return task_distance / layout.robot.max_speed + layout.load_time + layout.unload_time
+
+
 @dataclass
 class Robot:
     """Book-keeping for one robot's task during an episode. Once the fleet has made its
@@ -115,15 +122,13 @@ class Fleet:
         assignment = allocate(np.where(np.isfinite(cost), cost, 1e9), allocator)
 
         self.robots: list[Robot] = []
-        vmax = lay.robot.max_speed
         for i, name in enumerate(names):
             task = tasks[assignment[i]]
             k = fl.stations[task.pickup]
             d_km = routes.distance(routes.station_index(task.dropoff), np.array([k.edge]), np.array([k.end]))[0]
             task_distance = cost[i, assignment[i]] + d_km
-            free_time = task_distance / vmax + lay.load_time + lay.unload_time
             self.robots.append(Robot(name, i, task.pickup, task.dropoff,
-                                     deadline=float(deadline_factor * free_time + deadline_slack),
+                                     deadline=float(deadline_factor * free_time(lay, task_distance) + deadline_slack),
                                      task_distance=float(task_distance), leg_distance=float(d_km)))
         # each robot's K and M as station indices, deadline and task start, as arrays
         self.stations_of = np.array([[routes.station_index(r.pickup), routes.station_index(r.dropoff)]
@@ -327,8 +332,8 @@ class Fleet:
         edge, pos = np.array([st["edge"][i]]), np.array([st["pos"][i]])
         d_k = float(self.routes.distance(k_idx, edge, pos)[0])
         d_km = float(self.routes.distance(m_idx, np.array([k.edge]), np.array([k.end]))[0])
-        free_time = (d_k + d_km) / lay.robot.max_speed + lay.load_time + lay.unload_time
-        r.deadline = task["deadline"] = float(time + self.deadline_factor * free_time + self.deadline_slack)
+        r.deadline = task["deadline"] = float(time + self.deadline_factor * free_time(lay, d_k + d_km)
+                                              + self.deadline_slack)
         r.task_distance, r.leg_distance = d_k + d_km, d_km
         self.stations_of[i] = [k_idx, m_idx]
         self.deadlines[i], self.task_start[i], self.leg_distances[i] = r.deadline, time, d_km

@@ -49,8 +49,33 @@ def test_plan_trains_three_seeds_of_everything_and_evaluates_only_trained_polici
     for algo in experiments.LEARNERS:
         assert {j.kwargs()["seed"] for j in trains if j.kwargs()["algo"] == algo} == set(size.seeds)
     for job in evals:
-        assert str(Path(job.kwargs()["policy"]).parent) in folders
+        if job.name.startswith("table3-bound"):   # the free-flow bound needs no policy
+            assert "policy" not in job.kwargs() and job.kwargs()["seed_base"] == experiments.TABLE3_SEED_BASE
+        else:
+            assert str(Path(job.kwargs()["policy"]).parent) in folders
     assert len({j.output for j in trains + evals}) == len(trains) + len(evals)
+
+
+def test_the_free_flow_bound_is_the_slowest_robots_task_alone_and_no_fleet_beats_it(tmp_path):
+    """The bound of each table3 seed, from the job `--only table3-bound` runs: the largest
+    free time at reset, which is what the robots' records give (task distance at 1 m/s plus
+    10 s at K and 10 s at M), and tracking's fleet completion on that seed is never below it."""
+    out = tmp_path / "free_flow.csv"
+    experiments.free_flow_job(robots=4, obstacles="fixed", episodes=2, seed_base=experiments.TABLE3_SEED_BASE,
+                              output=str(out))
+    bounds = pd.read_csv(out).set_index("seed")["free_flow_bound"]
+    assert list(bounds.index) == [experiments.TABLE3_SEED_BASE, experiments.TABLE3_SEED_BASE + 1]
+    from agents.controllers.episode import run_episode
+    from agents.controllers.rules import TrackingController
+    from agents.training.config import make_config, make_env, read_config_file
+    env = make_env(make_config(read_config_file(experiments.RECIPE), {"robots": 4, "safety": "shield"}))
+    try:
+        for seed, bound in bounds.items():
+            records = run_episode(env, TrackingController(), seed)
+            assert bound == pytest.approx((records["task_distance"] / 1.0 + 20.0).max())
+            assert records["success"].all() and records["completion_time"].max() >= bound
+    finally:
+        env.close()
 
 
 def test_run_all_skips_jobs_already_done(tmp_path):
@@ -109,6 +134,8 @@ def hand_made_reports(root: Path):
             "collisions": 0, "timeouts": 0, "completion_time": 210.0, "fleet_completion_time": 450.0 + k,
             "accumulated_idle_time": 6.0, "idle_time": 1.5} for k in range(6)]
     pd.DataFrame(t3).to_csv(root / "table3" / "episodes.csv", index=False)
+    pd.DataFrame({"seed": range(6), "robots": 4, "free_flow_bound": 400.0}).to_csv(root / "table3" / "free_flow.csv",
+                                                                                   index=False)
     f = root / "fig13_14"
     f.mkdir()
     pd.DataFrame([{"kind": "aisle", "name": "", "x0": 0, "y0": 0, "x1": 28, "y1": 0},
@@ -168,6 +195,9 @@ def test_report_rebuilds_every_experiment_from_csvs_alone(tmp_path):
     t3 = pd.read_csv(tmp_path / "table3" / "table3.csv")
     tr = t3[(t3["controller"] == "tracking") & (t3["metric"] == "fleet_completion_time")].iloc[0]
     assert tr["n"] == 6 and tr["mean"] == pytest.approx(452.5)
+    over = t3[(t3["controller"] == "tracking") & (t3["metric"] == "completion_over_bound")].iloc[0]
+    assert over["mean"] == pytest.approx(452.5 / 400.0)
+    assert "fleet completion / free-flow bound" in summary and "tracking 1.125 to 1.137" in summary
 
     # compare: spread over episodes; the planner's lifelong throughput 18 and 19 -> 18.5
     cmp = pd.read_csv(tmp_path / "compare" / "aggregated.csv")
@@ -197,7 +227,7 @@ def test_committed_summary_is_what_the_committed_csvs_give(tmp_path):
         pytest.skip("no committed experiment results")
     # the paper's experiments, and the comparisons the report finds beside them (compare-<name>/)
     for exp in [e for e, _ in report.EXPERIMENTS] + sorted(f.name for f in src.glob("compare-*")):
-        for name in ("episodes.csv", "map.csv", "paths.csv"):
+        for name in ("episodes.csv", "map.csv", "paths.csv", "free_flow.csv"):
             if (src / exp / name).exists():
                 (tmp_path / exp).mkdir(exist_ok=True)
                 shutil.copy(src / exp / name, tmp_path / exp / name)

@@ -18,7 +18,8 @@ Experiments and what they run:
   fig12    generalisation: the same, with the obstacles placed at random per episode
   fig13_14 the map with K, M, Z and robots A-D, and their paths (Double-DQN and tracking)
   table3   4 robots, one task each: fleet completion and accumulated idle time, tracking
-           against each learner
+           against each learner; and (job "table3-bound") each of its test episodes'
+           free-flow bound, the slowest robot's start -> K -> M at full speed plus both dwells
 The policies evaluated are each run's best_policy.pt (selected on validation seeds; the
 test seeds from 2,000,000,000 up never overlap them).
 """
@@ -43,6 +44,8 @@ CAPACITY_ROBOTS = (20, 40, 80, 160)
 FIT_SEED_BASE = TEST_SEED_BASE
 CAPACITY_SEED_BASE = TEST_SEED_BASE + 100_000
 TABLE3_SEED_BASE = TEST_SEED_BASE + 200_000
+# what --only can pick: the experiments made of evaluations (fig7-9 are the training runs themselves)
+EVALUATED = ("fig10", "fig11", "fig12", "fig13_14", "table3", "table3-bound")
 
 
 @dataclass(frozen=True)
@@ -121,6 +124,10 @@ def plan(size: Size, root: Path) -> tuple[list[Job], list[Job]]:
                      (("policy", policy0), ("robots", 4), ("obstacles", "fixed"),
                       ("episodes", size.table3_episodes * n), ("seed_base", TABLE3_SEED_BASE),
                       ("controller", "tracking"), ("labels", (("controller", "tracking"),))), cost=0.5))
+    evals.append(Job("table3-bound free-flow", "agents.studies.experiments:free_flow_job",
+                     str(ev / "table3-bound" / "free_flow.csv"),
+                     (("robots", 4), ("obstacles", "fixed"), ("episodes", size.table3_episodes * n),
+                      ("seed_base", TABLE3_SEED_BASE)), cost=0.1))
     evals.append(Job("fig13_14 paths", "agents.studies.experiments:paths_job", str(ev / "fig13_14" / "paths.csv"),
                      (("policy", policy0), ("out", str(ev / "fig13_14"))), cost=0.2))
     return train_jobs, evals
@@ -169,6 +176,23 @@ def episodes_job(policy: str, robots: int, obstacles: str, episodes: int, seed_b
     for k, (key, value) in enumerate(labels):
         table.insert(k, key, value)
     write_csv_atomic(table, Path(output))
+
+
+def free_flow_job(robots: int, obstacles: str, episodes: int, seed_base: int, output: str) -> None:
+    """Table 3's bound, per test episode: no fleet can finish before its slowest robot could
+    alone (its start -> K -> M at full speed plus both dwells, as the environment reckons the
+    deadlines from). It depends on the seed only, not on the controller, so it is read at
+    reset in the recipe's environment, which every table3 episode shares."""
+    from agents.training.config import make_config, make_env, read_config_file
+    env = make_env(make_config(read_config_file(RECIPE), {"robots": robots, "obstacles": obstacles}))
+    try:
+        rows = []
+        for seed in range(seed_base, seed_base + episodes):
+            env.reset(seed=seed)
+            rows.append({"seed": seed, "robots": robots, "free_flow_bound": float(env.free_times().max())})
+    finally:
+        env.close()
+    write_csv_atomic(pd.DataFrame(rows), Path(output))
 
 
 def value_fit_job(policy: str, robots: int, episodes: int, labels: tuple, output: str) -> None:
@@ -269,6 +293,10 @@ def gather(size: Size, root: Path, reports: Path) -> list[str]:
         if len(table):
             write_csv_atomic(table, reports / exp / "episodes.csv")
             gathered.append(exp)
+    bound = root / "eval" / "table3-bound" / "free_flow.csv"
+    if bound.exists():
+        write_csv_atomic(pd.read_csv(bound), reports / "table3" / "free_flow.csv")
+        gathered.append("table3-bound")
     src = root / "eval" / "fig13_14"
     if (src / "paths.csv").exists():
         for name in ("paths.csv", "map.csv", "episodes.csv"):
@@ -277,9 +305,14 @@ def gather(size: Size, root: Path, reports: Path) -> list[str]:
     return gathered
 
 
-def run(size: Size, root: Path, reports: Path, parallel: int) -> list[str]:
-    """Train, evaluate, gather and draw every experiment; the names of the jobs that failed."""
+def run(size: Size, root: Path, reports: Path, parallel: int, only=None) -> list[str]:
+    """Train, evaluate, gather and draw every experiment (or those of `only`, by the first
+    word of their jobs' names, with the training they need); the names of the jobs that failed."""
     train_jobs, eval_jobs = plan(size, root)
+    if only:
+        eval_jobs = [j for j in eval_jobs if j.name.split()[0] in only]
+        needed = {str(Path(v).parent) for j in eval_jobs for k, v in j.args if k == "policy"}
+        train_jobs = [j for j in train_jobs if dict(j.args)["folder"] in needed]
     started = time.perf_counter()
     print(f"{'quick' if size is SIZES['quick'] else 'full'} experiments: {len(train_jobs)} training runs of "
           f"{size.episodes} episodes and {len(eval_jobs)} evaluations, {parallel} at a time; runs in {root}, "
