@@ -18,10 +18,13 @@ from agents.studies.jobs import exit_code, whole_number
 from agents.training import checkpoint
 from agents.training.config import ConfigError, make_env
 from agents.training.evaluation import load_policy
-from analysis.episodes import write_csv_atomic
+from analysis.episodes import file_problem, write_csv_atomic
 from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError
 from sumo_env import ConfigError as EnvConfigError
+
+
+MAX_SHIFT = 86400.0   # s: a day
 
 
 def check(args):
@@ -33,12 +36,20 @@ def check(args):
     if len(args.shifts) != len(args.robots):
         raise ConfigError(f"--shifts gives {len(args.shifts)} counts for {len(args.robots)} fleet sizes in --robots; "
                           "give one count per fleet size")
+    if len(set(args.robots)) < len(args.robots):
+        raise ConfigError(f"--robots {' '.join(map(str, args.robots))} names a fleet size twice; give each once")
     if not args.out.endswith(".pt"):
         raise ConfigError(f"--out {args.out} must name a .pt file, such as agents/pretrained/ddqn-shield.pt")
-    if not args.shift >= 60:
-        raise ConfigError(f"--shift {args.shift:g} is too short for a shift; give at least 60 s")
+    out = Path(args.out)
+    for path, flag in ((out, "--out"), (out.with_suffix(".choice.csv"), "--out's table")):
+        if problem := file_problem(path, flag):
+            raise ConfigError(problem)
+    if not 60 <= args.shift <= MAX_SHIFT:
+        raise ConfigError(f"--shift {args.shift:g} must be a shift's length in seconds, 60 to {MAX_SHIFT:g} (a day)")
     candidates = [candidate(r) for r in args.runs]
     names = [c.name for c in candidates]
+    if len({c.policy.resolve() for c in candidates}) < len(candidates):
+        raise ConfigError(f"--runs names one run twice ({', '.join(args.runs)}); give each run once")
     if len(set(names)) < len(names) or "tracking" in names:
         raise ConfigError(f"the runs must have different names, none 'tracking' (got {', '.join(names)}); rename a folder")
     floors = set()
@@ -81,14 +92,21 @@ def main(argv=None) -> int:
     except NothingDelivered as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"error: stopped (Ctrl-C); the shifts done are kept in {root}: run the same command again to go on",
+              file=sys.stderr)
+        return 130
     if table is None:
         return exit_code(failed, "shifts", root / "logs")
     chosen = next(c for c in candidates if c.name == table.loc[0, "candidate"])
     out.parent.mkdir(parents=True, exist_ok=True)
-    write_csv_atomic(table, out.with_suffix(".choice.csv"))
     partial = out.with_name(f".{out.name}.tmp")
-    shutil.copyfile(chosen.policy, partial)
-    os.replace(partial, out)
+    try:   # the policy first, then the table that says why it was chosen
+        shutil.copyfile(chosen.policy, partial)
+        os.replace(partial, out)
+    finally:
+        partial.unlink(missing_ok=True)
+    write_csv_atomic(table, out.with_suffix(".choice.csv"))
     print(table.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     print(f"\nchose {chosen.name} ({chosen.policy}): copied to {out}; the table is in {out.with_suffix('.choice.csv')}")
     return 0

@@ -1,5 +1,6 @@
-"""Tracking, the reservation planner and Double-DQN on one floor, one task each and in
-lifelong shifts (demand-limited and saturated):
+"""Tracking, the reservation planner and Double-DQN, without and under the shield, on one floor.
+
+One task each and lifelong shifts (demand-limited and saturated):
 python -m agents.compare [--quick] [--layout paper] [--robots 4 8 20 40 80 160] [--jobs 2] [--checkpoint F]
     [--shield-checkpoint F] [--modes one-task lifelong saturated] [--controllers tracking planner ddqn ddqn-shield]
     [--seeds test|validation]
@@ -40,10 +41,17 @@ def main(argv=None) -> int:
     p.add_argument("--runs", default="runs", help="folder for the per-episode results")
     p.add_argument("--reports", default="reports", help="folder of the reports")
     args = p.parse_args(argv)
+    # a setting or controller named twice is run once (dict keeps the order given)
+    args.controllers, args.modes = list(dict.fromkeys(args.controllers)), list(dict.fromkeys(args.modes))
+    args.robots = list(dict.fromkeys(args.robots)) if args.robots else None
     try:
         checkpoint.load(args.checkpoint)
         if "ddqn-shield" in args.controllers:
-            checkpoint.load(args.shield_checkpoint)
+            safety = checkpoint.load(args.shield_checkpoint)["config"].get("safety")
+            if safety != "shield":
+                raise checkpoint.CheckpointError(
+                    f"--shield-checkpoint {args.shield_checkpoint} was trained with safety {safety}, not under the "
+                    "shield; give a policy trained with --set safety=shield, or compare it as --checkpoint")
     except checkpoint.CheckpointError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

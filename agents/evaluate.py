@@ -21,7 +21,7 @@ from agents.training import checkpoint
 from agents.training.config import ConfigError
 from agents.training.evaluation import comparison, evaluate, evaluate_controller, load_policy
 from agents.training.seeds import TEST_SEED_BASE
-from analysis.episodes import write_csv_atomic
+from analysis.episodes import file_problem, write_csv_atomic
 from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError
 from sumo_env import ConfigError as EnvConfigError
@@ -80,12 +80,17 @@ def main(argv=None) -> int:
                                             obstacles=args.obstacles, **shift_options(args.mode, args.shift))
         seeds = list(range(args.seed, args.seed + args.episodes))
         out = Path(args.out) if args.out else default_out(Path(args.checkpoint))
+        if problem := file_problem(out, "--out"):
+            raise ConfigError(problem)
         records = evaluate(learner, cfg, seeds, payload["obs_size"])
         if args.baseline == "tracking":
             records = pd.concat([records, evaluate_controller(TrackingController(), cfg, seeds)], ignore_index=True)
     except (ConfigError, EnvConfigError, LayoutError, SimulationError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("error: stopped (Ctrl-C) before the table was written; nothing was written", file=sys.stderr)
+        return 130
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(records, out)
     shifts = f", {cfg.demand} shifts of {cfg.shift:g} s" if cfg.lifelong else ""

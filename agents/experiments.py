@@ -23,7 +23,7 @@ def main(argv=None) -> int:
     p.add_argument("--reports", help="where the per-experiment CSVs go (default reports or reports/quick)")
     p.add_argument("--only", nargs="+", choices=EVALUATED,
                    help="run these experiments' evaluations only, with the training they need (table3-bound "
-                        "needs none); the others' reports are rebuilt from the CSVs already there")
+                        "needs none); the report is then rebuilt from every experiment's CSVs in --reports")
     args = p.parse_args(argv)
     root = Path(args.runs or ("runs/experiments-quick" if args.quick else "runs/experiments"))
     failed = run(SIZES["quick" if args.quick else "full"], root,

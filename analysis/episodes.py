@@ -33,6 +33,26 @@ def write_csv_atomic(frame: pd.DataFrame, path: Path) -> None:
         raise
 
 
+def file_problem(path, flag: str) -> str | None:
+    """Why a file could not be written at `path` (given as `flag`), found before any work
+    runs; None when it can. The folders above it need not exist yet, only be makeable."""
+    path = Path(path)
+    if path.is_dir():
+        return f"{flag} {path} is a folder; give a file name"
+    parent = path.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        return f"{flag} {path}: {parent} is a file, not a folder; give another path"
+    try:   # a file made and removed again: whether one can be made there
+        fd, tmp = tempfile.mkstemp(prefix=".write-check-", dir=parent)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:
+        return f"{flag} {path} cannot be written in {parent} ({exc.strerror or exc}); give another path"
+    return None
+
+
 def success_rate(records: pd.DataFrame) -> float:
     """Delivered without collision within the deadline, over all tasks."""
     return float(records["success"].mean()) if len(records) else float("nan")

@@ -201,6 +201,10 @@ CASES = [
                                 "{tmp}/e.csv"], "--episodes 0", "{tmp}/e.csv"),
     ("evaluate-robots-zero", ["agents.evaluate", "--checkpoint", str(PRETRAINED), "--robots", "0", "--out",
                               "{tmp}/e.csv"], "robots=0", "{tmp}/e.csv"),
+    ("evaluate-out-is-a-folder", ["agents.evaluate", "--checkpoint", str(PRETRAINED), "--episodes", "1", "--out",
+                                  "{tmp}"], "is a folder; give a file name", None),
+    ("choose-run-missing", ["agents.choose", "--runs", "{tmp}/none", "--out", "{out}/chosen.pt"], "does not exist",
+     "{out}"),
     ("demo-truncated-checkpoint", ["agents.demo", "--checkpoint", "{tmp}/truncated.pt", "--out", "{out}"],
      "truncated or corrupt", "{out}"),
     # experiments and reports

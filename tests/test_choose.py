@@ -1,9 +1,12 @@
 """agents.choose: one policy chosen among runs on spare validation shifts, by its worst ratio
 to tracking over the fleet sizes, copied where asked with the table that chose it."""
+import shutil
+
 import pandas as pd
 import pytest
 
-from agents import choose, train
+from agents import choose
+from agents.studies.compare import BUNDLED_SHIELD
 from agents.studies.choose import NothingDelivered, ranking
 from agents.training.seeds import SPARE_VALIDATION_SEED_BASE, TEST_SEED_BASE
 
@@ -27,51 +30,62 @@ def test_the_worst_ratio_ranks_then_the_mean_then_the_order_given():
     assert table.groupby("candidate")["rank"].first().to_dict() == {"steady": 1, "twin": 2, "uneven": 3}
     with pytest.raises(NothingDelivered, match="longer --shift"):
         ranking(shifts([("tracking", 40, 1, 0.0), ("a", 40, 1, 5.0)]), ["a"])
+    with pytest.raises(NothingDelivered, match="none of the runs delivered"):
+        ranking(shifts([("tracking", 40, 1, 5.0), ("a", 40, 1, 0.0), ("b", 40, 1, 0.0)]), ["a", "b"])
 
 
 @pytest.fixture(scope="module")
 def two_runs(tmp_path_factory):
-    """Two short runs of one recipe on the tiny floor under the shield, two training seeds."""
+    """Two candidates that deliver in a short shift: copies of the bundled shield policy (they
+    tie, so the order given decides; the ranking rule itself is tested above)."""
     root = tmp_path_factory.mktemp("runs")
-    for seed in (0, 1):
-        assert train.main(["--layout", "tiny", "--robots", "2", "--quiet", "--episodes", "4", "--seed", str(seed),
-                           "--out", str(root / f"s{seed}"), "--set", "safety=shield", "--set", "eval_every=2",
-                           "--set", "eval_episodes=1", "--set", "learning_starts=50"]) == 0
+    for name in ("s0", "s1"):
+        (root / name).mkdir()
+        shutil.copyfile(BUNDLED_SHIELD, root / name / "best_policy.pt")
     return root
 
 
 def test_it_copies_the_best_ranked_run_and_writes_the_table_beside_it(two_runs, tmp_path, capsys):
     out = tmp_path / "bundle" / "chosen.pt"
-    args = ["--runs", str(two_runs / "s0"), str(two_runs / "s1"), "--robots", "2", "3", "--shifts", "2", "1",
-            "--shift", "300", "--out", str(out), "--work", str(tmp_path / "work"), "--jobs", "1"]
+    args = ["--runs", str(two_runs / "s0"), str(two_runs / "s1"), "--robots", "4", "8", "--shifts", "1",
+            "--shift", "600", "--out", str(out), "--work", str(tmp_path / "work"), "--jobs", "1"]
     assert choose.main(args) == 0
     table = pd.read_csv(out.with_suffix(".choice.csv"))
-    assert sorted(table["candidate"].unique()) == ["s0", "s1"] and set(table["robots"]) == {2, 3}
-    assert (table["tracking_per_hour"] > 0).all()
-    winner = table.loc[table["rank"] == 1, "candidate"].iloc[0]
-    assert out.read_bytes() == (two_runs / winner / "best_policy.pt").read_bytes()
+    assert sorted(table["candidate"].unique()) == ["s0", "s1"] and set(table["robots"]) == {4, 8}
+    assert (table["tracking_per_hour"] > 0).all() and (table["deliveries_per_hour"] > 0).all()
+    assert table.loc[table["rank"] == 1, "candidate"].unique().tolist() == ["s0"]   # a tie: the first given
+    assert out.read_bytes() == BUNDLED_SHIELD.read_bytes()
     # every shift on spare validation seeds, none on test seeds, each a file of its own
     files = sorted((tmp_path / "work" / "shifts").glob("*.csv"))
     seeds = pd.concat([pd.read_csv(f) for f in files])["seed"]
-    assert len(files) == 3 * 3 and set(seeds) == {SPARE_VALIDATION_SEED_BASE, SPARE_VALIDATION_SEED_BASE + 1}
-    assert (seeds < TEST_SEED_BASE).all()
+    assert len(files) == 3 * 2 and set(seeds) == {SPARE_VALIDATION_SEED_BASE} and (seeds < TEST_SEED_BASE).all()
     # a second call reruns nothing and chooses the same
     capsys.readouterr()
     assert choose.main(args) == 0
-    assert "9 of 9 already done" in capsys.readouterr().out
-    assert out.read_bytes() == (two_runs / winner / "best_policy.pt").read_bytes()
+    assert "6 of 6 already done" in capsys.readouterr().out
+    assert out.read_bytes() == BUNDLED_SHIELD.read_bytes()
 
 
 @pytest.mark.parametrize("args, words", [
     (["--runs", "{runs}/s0", "--robots", "2", "3", "--shifts", "1", "2", "3"],
      "--shifts gives 3 counts for 2 fleet sizes"),
+    (["--runs", "{runs}/s0", "--robots", "4", "4"], "names a fleet size twice"),
     (["--runs", "{runs}/nowhere"], "nowhere does not exist"),
-    (["--runs", "{runs}/s0", "{runs}/s0"], "the runs must have different names"),
-    (["--runs", "{runs}/s0", "--robots", "500"], "has only"),
-    (["--runs", "{runs}/s0", "--shift", "20"], "--shift 20 is too short"),
+    (["--runs", "{runs}/s0", "{runs}/s0/"], "names one run twice"),
+    (["--runs", "{runs}/s0", "{tmp}/s0"], "the runs must have different names"),
+    (["--runs", "{runs}/s0", "--robots", "100000"], "has only"),
+    (["--runs", "{runs}/s0", "--shift", "20"], "--shift 20 must be a shift's length"),
+    (["--runs", "{runs}/s0", "--shift", "nan"], "--shift nan must be a shift's length"),
     (["--runs", "{runs}/s0", "--out", "{tmp}/chosen.csv"], "must name a .pt file"),
+    (["--runs", "{runs}/s0", "--out", "{tmp}/a-file/chosen.pt"], "is a file, not a folder"),
+    (["--runs", "{runs}/s0", "--out", "{tmp}/folder.pt"], "is a folder; give a file name"),
 ])
 def test_bad_input_is_one_line_and_nothing_is_written(two_runs, tmp_path, capsys, args, words):
+    (tmp_path / "s0").mkdir()
+    shutil.copyfile(BUNDLED_SHIELD, tmp_path / "s0" / "best_policy.pt")
+    (tmp_path / "a-file").write_text("not a folder\n")
+    (tmp_path / "folder.pt").mkdir()
+    before = sorted(tmp_path.rglob("*"))
     argv = [a.format(runs=two_runs, tmp=tmp_path) for a in args]
     if "--out" not in argv:
         argv += ["--out", str(tmp_path / "chosen.pt")]
@@ -79,4 +93,4 @@ def test_bad_input_is_one_line_and_nothing_is_written(two_runs, tmp_path, capsys
     assert choose.main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and "\n" not in err and words in err, err
-    assert list(tmp_path.iterdir()) == []
+    assert sorted(tmp_path.rglob("*")) == before

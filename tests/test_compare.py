@@ -70,3 +70,25 @@ def test_validation_seeds_run_the_same_settings_on_seeds_apart_from_the_test_see
     assert len(val_seeds) == len(test_seeds) and not val_seeds & test_seeds
     assert all(VALIDATION_SEED_BASE <= s < TEST_SEED_BASE for s in val_seeds)
     assert folder("paper", "validation") == "compare-validation" and folder("large", "validation") == "compare-large-validation"
+
+
+def test_a_policy_is_known_by_its_file_not_its_path_and_ddqn_shield_must_be_a_shield_policy(tmp_path, capsys):
+    """Another policy under the same --checkpoint path gets episodes of its own (never the
+    last one's, skipped as done); a policy trained without the shield is refused as
+    ddqn-shield in one line, before anything runs."""
+    from agents.studies.compare import BUNDLED, BUNDLED_SHIELD
+    policy = tmp_path / "policy.pt"
+    policy.write_bytes(BUNDLED.read_bytes())
+    first = {dict(j.args)["controller"]: j.output for j in plan(SIZES["quick"], tmp_path, str(policy), "tiny", (2,),
+                                                                  ("one-task",), shield_checkpoint=str(policy))}
+    policy.write_bytes(BUNDLED_SHIELD.read_bytes())
+    second = {dict(j.args)["controller"]: j.output for j in plan(SIZES["quick"], tmp_path, str(policy), "tiny", (2,),
+                                                                   ("one-task",), shield_checkpoint=str(policy))}
+    assert first["tracking"] == second["tracking"] and first["planner"] == second["planner"]
+    assert first["ddqn"] != second["ddqn"] and first["ddqn-shield"] != second["ddqn-shield"]
+    code = compare.main(["--quick", "--layout", "tiny", "--robots", "2", "--controllers", "ddqn-shield",
+                         "--shield-checkpoint", str(BUNDLED), "--runs", str(tmp_path / "runs"),
+                         "--reports", str(tmp_path / "reports")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and err.startswith("error: ") and "\n" not in err and "trained with safety none" in err
+    assert not (tmp_path / "runs").exists() and not (tmp_path / "reports").exists()

@@ -102,6 +102,9 @@ def ranking(shifts: pd.DataFrame, order: list[str]) -> pd.DataFrame:
     table = mean[mean["candidate"] != TRACKING].copy()
     table["tracking_per_hour"] = table["robots"].map(tracking)
     table["ratio"] = table["deliveries_per_hour"] / table["tracking_per_hour"]
+    if (table["deliveries_per_hour"] <= 0).all():
+        raise NothingDelivered("none of the runs delivered an order in these shifts, so nothing tells them apart; "
+                               "train them longer, or give a longer --shift")
     per = table.groupby("candidate", sort=False)["ratio"].agg(score="min", mean_ratio="mean")
     per["given"] = [order.index(c) for c in per.index]
     per = per.sort_values(["score", "mean_ratio", "given"], ascending=[False, False, True])

@@ -27,6 +27,7 @@ run continues where it was.
 """
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -76,15 +77,22 @@ def plan(size: Size, root: Path, checkpoint: str, layout: str = "paper", robots_
                 seed = SEED_BASES[seeds] + k
                 for controller in controllers:
                     name = f"compare {layout} {controller} {mode} {robots}r {seed}"
-                    out = root / "episodes" / f"{controller}-{mode}-{robots}r-{seed}.csv"
+                    policy = shield_checkpoint if controller == "ddqn-shield" else checkpoint
+                    tag = f"{controller}-{digest(policy)}" if controller in LEARNED else controller
+                    out = root / "episodes" / f"{tag}-{mode}-{robots}r-{seed}.csv"
                     cost = robots * (size.shift / 600 if mode != "one-task" else 1) * (2 if controller == "planner" else 1)
                     jobs.append(Job(name, "agents.studies.compare:episode_job", str(out),
                                     (("controller", controller), ("mode", mode), ("robots", robots), ("seed", seed),
-                                     ("shift", size.shift),
-                                     ("checkpoint", shield_checkpoint if controller == "ddqn-shield" else checkpoint),
-                                     ("layout", layout)),
+                                     ("shift", size.shift), ("checkpoint", policy), ("layout", layout)),
                                     cost=cost))
     return jobs
+
+
+def digest(path: str) -> str:
+    """A short digest of a policy file, in its episodes' file names: another policy under the
+    same --checkpoint path is run anew, never mixed with the last one's episodes."""
+    p = Path(path)
+    return hashlib.sha256(p.read_bytes()).hexdigest()[:12] if p.is_file() else "missing"
 
 
 def check_floor(layout: str, robots) -> str | None:

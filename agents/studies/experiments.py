@@ -315,7 +315,7 @@ def run(size: Size, root: Path, reports: Path, parallel: int, only=None) -> list
         train_jobs = [j for j in train_jobs if dict(j.args)["folder"] in needed]
     started = time.perf_counter()
     print(f"{'quick' if size is SIZES['quick'] else 'full'} experiments: {len(train_jobs)} training runs of "
-          f"{size.episodes} episodes and {len(eval_jobs)} evaluations, {parallel} at a time; runs in {root}, "
+          f"{size.episodes} episodes and {len(eval_jobs)} evaluation jobs, {parallel} at a time; runs in {root}, "
           f"logs in {root / 'logs'}", flush=True)
     failed = run_all(train_jobs, parallel, root / "logs", "train")
     failed += run_all([j for j in eval_jobs if all(Path(v).exists() for k, v in j.args if k == "policy")],
@@ -323,5 +323,8 @@ def run(size: Size, root: Path, reports: Path, parallel: int, only=None) -> list
     gathered = gather(size, root, reports)
     print(f"gathered {', '.join(gathered) or 'nothing'} into {reports}/ in {time.perf_counter() - started:.0f} s")
     from analysis.report import build
-    build(reports)
+    built = build(reports)
+    print(f"rebuilt {', '.join(built)} and {reports / 'summary.md'}" if built else
+          f"no report built: {reports} holds no experiment's episodes.csv yet (table3-bound alone makes none: "
+          "Table 3's bound is shown beside table3/episodes.csv, which `make experiments` writes)")
     return failed
