@@ -94,3 +94,30 @@ def test_bad_input_is_one_line_and_nothing_is_written(two_runs, tmp_path, capsys
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and "\n" not in err and words in err, err
     assert sorted(tmp_path.rglob("*")) == before
+
+
+def test_ctrl_c_stops_the_shifts_in_one_line_and_a_rerun_goes_on(tmp_path):
+    """SIGINT once the shifts are under way: exit 130, one error line, no traceback from the
+    runner or its job processes, no policy or table written, no job process left."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    out = tmp_path / "chosen.pt"
+    cmd = [sys.executable, "-m", "agents.choose", "--runs", str(BUNDLED_SHIELD), "--robots", "40", "--shifts", "4",
+           "--out", str(out), "--work", str(tmp_path / "work"), "--jobs", "2"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    seen, start = "", time.time()
+    while "choose 0/" not in seen and time.time() - start < 60:   # the bar: the job processes are starting
+        seen += proc.stderr.read(1)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    text = seen + err   # the bar's lines, then the one error line
+    assert proc.returncode == 130, text
+    assert text.count("error: ") == 1 and "Traceback" not in text and "KeyboardInterrupt" not in text, text
+    assert text.strip().splitlines()[-1].endswith("error: stopped (Ctrl-C); the choose jobs finished are kept, "
+                                                  "the others were not written: run the same command again to go on")
+    assert not out.exists() and not out.with_suffix(".choice.csv").exists()
+    left = subprocess.run(["pgrep", "-f", str(tmp_path / "work")], capture_output=True, text=True).stdout
+    assert left == ""

@@ -43,6 +43,8 @@ def _end_with_the_runner():
     if sys.platform.startswith("linux"):
         import ctypes
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)
+    # Ctrl-C is the runner's to handle (run_all): a job process would only print a traceback
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def run_job(job: Job, log_dir: str) -> tuple[str, float]:
@@ -81,18 +83,32 @@ def run_all(jobs: list[Job], parallel: int, log_dir: Path, label: str) -> list[s
     # importing torch and SUMO again for every one of the many short evaluations
     with bar, ProcessPoolExecutor(max_workers=parallel, mp_context=ctx, initializer=_end_with_the_runner) as pool:
         futures = {pool.submit(run_job, j, str(log_dir)): j for j in todo}
-        for k, fut in enumerate(as_completed(futures), 1):
-            job = futures[fut]
-            try:
-                _, seconds = fut.result()
-                bar.say(f"{label} [{k}/{len(todo)}] {job.name}: {seconds:.0f} s")
-            except Exception as exc:  # one failed job must not stop the others
-                failed.append(job.name)
-                first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-                bar.say(f"{label} [{k}/{len(todo)}] {job.name}: FAILED ({first}); see {log_dir}")
-            bar.set_description_str(f"{label} {k}/{len(todo)}", refresh=False)
-            bar.update(weight[id(job)])
+        try:
+            _collect(futures, bar, weight, label, log_dir, failed)
+        except KeyboardInterrupt:   # the jobs running are stopped; what is done stays done (atomic outputs)
+            for process in list(getattr(pool, "_processes", {}).values()):
+                process.kill()
+            pool.shutdown(wait=False, cancel_futures=True)
+            print(f"error: stopped (Ctrl-C); the {label} jobs finished are kept, the others were not written: "
+                  "run the same command again to go on", file=sys.stderr)
+            raise SystemExit(130) from None
     return failed
+
+
+def _collect(futures: dict, bar, weight: dict, label: str, log_dir: Path, failed: list):
+    """run_all's loop over the jobs as they finish: a line and a step of the bar for each,
+    and the names of those that failed added to `failed`."""
+    for k, fut in enumerate(as_completed(futures), 1):
+        job = futures[fut]
+        try:
+            _, seconds = fut.result()
+            bar.say(f"{label} [{k}/{len(futures)}] {job.name}: {seconds:.0f} s")
+        except Exception as exc:  # one failed job must not stop the others
+            failed.append(job.name)
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            bar.say(f"{label} [{k}/{len(futures)}] {job.name}: FAILED ({first}); see {log_dir}")
+        bar.set_description_str(f"{label} {k}/{len(futures)}", refresh=False)
+        bar.update(weight[id(job)])
 
 
 class _Nowhere:
