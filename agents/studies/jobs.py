@@ -13,6 +13,7 @@ import argparse
 import contextlib
 import importlib
 import multiprocessing
+import os
 import signal
 import sys
 import threading
@@ -36,25 +37,56 @@ class Job:
         return dict(self.args)
 
 
+STOP_GRACE = 60.0   # s the runner waits, after Ctrl-C, for its jobs to stop on their own (a training saves first)
+_job = {"running": False, "stopping": False}   # in a job process: whether a job runs, and whether it was told to stop
+
+
+class JobStopped(Exception):
+    """A job cut short by Ctrl-C; the runner is stopping too, and says so."""
+
+
 def _end_with_the_runner():
     """A job process ends when the runner does, even when the runner is killed (Linux's
     PR_SET_PDEATHSIG): no orphaned training goes on using the cores. What it was writing is
-    atomic, so nothing is half-written, and the next run resumes it."""
+    atomic, so nothing is half-written, and the next run resumes it. Ctrl-C, or the runner's
+    SIGTERM after one, stops it without a traceback on the terminal (_stop_job)."""
     if sys.platform.startswith("linux"):
         import ctypes
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)
-    # Ctrl-C is the runner's to handle (run_all): a job process would only print a traceback
+    signal.signal(signal.SIGINT, _stop_job)
+    signal.signal(signal.SIGTERM, _stop_job)
+
+
+def _stop_job(signum, frame):
+    """In a job process: a running job gets a KeyboardInterrupt, as it would alone (a training
+    saves its checkpoint; its output goes to its log); an idle process starts no other job and
+    ends when the runner closes the pool. Only the first signal counts, so that a second
+    cannot cut a checkpoint being saved."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    _job["stopping"] = True
+    if _job["running"]:
+        raise KeyboardInterrupt
 
 
 def run_job(job: Job, log_dir: str) -> tuple[str, float]:
     """In a pool process (one SUMO at a time): run `job` with its output going to a log."""
+    if _job["stopping"]:
+        raise JobStopped(job.name)
     log = Path(log_dir) / (job.name.replace(" ", "_") + ".log")
     log.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    with log.open("a") as f, contextlib.redirect_stdout(f), contextlib.redirect_stderr(f):
-        module, function = job.body.split(":")
-        getattr(importlib.import_module(module), function)(**job.kwargs(), output=job.output)
+    _job["running"] = True
+    try:
+        with log.open("a") as f, contextlib.redirect_stdout(f), contextlib.redirect_stderr(f):
+            module, function = job.body.split(":")
+            getattr(importlib.import_module(module), function)(**job.kwargs(), output=job.output)
+    except BaseException:
+        if _job["stopping"]:
+            raise JobStopped(job.name) from None
+        raise
+    finally:
+        _job["running"] = False
     return job.name, time.perf_counter() - start
 
 
@@ -86,13 +118,27 @@ def run_all(jobs: list[Job], parallel: int, log_dir: Path, label: str) -> list[s
         try:
             _collect(futures, bar, weight, label, log_dir, failed)
         except KeyboardInterrupt:   # the jobs running are stopped; what is done stays done (atomic outputs)
-            for process in list(getattr(pool, "_processes", {}).values()):
-                process.kill()
-            pool.shutdown(wait=False, cancel_futures=True)
+            _stop_pool(pool)
             print(f"error: stopped (Ctrl-C); the {label} jobs finished are kept, the others were not written: "
                   "run the same command again to go on", file=sys.stderr)
             raise SystemExit(130) from None
     return failed
+
+
+def _stop_pool(pool):
+    """After Ctrl-C: no new job starts; every job process is told (SIGTERM, which _stop_job
+    turns into the KeyboardInterrupt a training saves its checkpoint on) and given STOP_GRACE
+    seconds to end, then killed."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:   # (those Ctrl-C reached from the terminal ignore this second signal)
+        if process.is_alive():
+            os.kill(process.pid, signal.SIGTERM)
+    deadline = time.monotonic() + STOP_GRACE
+    for process in processes:
+        process.join(max(deadline - time.monotonic(), 0.0))
+        if process.is_alive():
+            process.kill()
 
 
 def _collect(futures: dict, bar, weight: dict, label: str, log_dir: Path, failed: list):
