@@ -89,7 +89,7 @@ def main(argv=None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("error: stopped (Ctrl-C) before the table was written; nothing was written", file=sys.stderr)
+        print("error: stopped (Ctrl-C); no table was written", file=sys.stderr)
         return 130
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(records, out)

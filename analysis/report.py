@@ -277,7 +277,8 @@ def table3(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
         text += ("\n\nThe free-flow bound of an episode (`table3/free_flow.csv`, mean "
                  f"{raw['free_flow_bound'].mean():.1f} s) is the slowest robot's start -> K -> M at full speed plus "
                  "both dwells: no fleet can finish sooner. Fleet completion over it, in the episodes where all 4 "
-                 f"delivered, ranges {spans} (the table gives the mean and 95% interval over training seeds, and over episodes for tracking). The target is at most 1.05 x.")
+                 f"delivered, ranges {spans} (the table gives the mean and 95% interval over training seeds, "
+                 "and over episodes for tracking). The target is at most 1.05 x.")
     return agg, text
 
 
