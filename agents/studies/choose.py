@@ -13,13 +13,12 @@ mean ratio and then by the order the runs were given. Each shift is a job of its
 """
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 
-from agents.studies.jobs import Job, run_all
+from agents.studies.jobs import Job, file_digest, run_all
 from agents.training.seeds import SPARE_VALIDATION_SEED_BASE
 from analysis.episodes import write_csv_atomic
 
@@ -42,8 +41,7 @@ def candidate(path: str) -> Candidate:
     p = Path(path)
     policy = p / "best_policy.pt" if p.is_dir() else p
     name = p.name if p.is_dir() else p.stem
-    digest = hashlib.sha256(policy.read_bytes()).hexdigest()[:12] if policy.is_file() else ""
-    return Candidate(name, policy, digest)
+    return Candidate(name, policy, file_digest(policy))
 
 
 def env_options(robots: int, shift: float) -> dict:

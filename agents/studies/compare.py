@@ -27,7 +27,6 @@ run continues where it was.
 """
 from __future__ import annotations
 
-import hashlib
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,7 +34,7 @@ from pathlib import Path
 import pandas as pd
 
 from agents.controllers.episode import run_episode
-from agents.studies.jobs import Job, run_all
+from agents.studies.jobs import Job, file_digest, run_all
 from agents.training.seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
 from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
@@ -78,7 +77,7 @@ def plan(size: Size, root: Path, checkpoint: str, layout: str = "paper", robots_
                 for controller in controllers:
                     name = f"compare {layout} {controller} {mode} {robots}r {seed}"
                     policy = shield_checkpoint if controller == "ddqn-shield" else checkpoint
-                    tag = f"{controller}-{digest(policy)}" if controller in LEARNED else controller
+                    tag = f"{controller}-{file_digest(policy)}" if controller in LEARNED else controller
                     out = root / "episodes" / f"{tag}-{mode}-{robots}r-{seed}.csv"
                     cost = robots * (size.shift / 600 if mode != "one-task" else 1) * (2 if controller == "planner" else 1)
                     jobs.append(Job(name, "agents.studies.compare:episode_job", str(out),
@@ -86,13 +85,6 @@ def plan(size: Size, root: Path, checkpoint: str, layout: str = "paper", robots_
                                      ("shift", size.shift), ("checkpoint", policy), ("layout", layout)),
                                     cost=cost))
     return jobs
-
-
-def digest(path: str) -> str:
-    """A short digest of a policy file, in its episodes' file names: another policy under the
-    same --checkpoint path is run anew, never mixed with the last one's episodes."""
-    p = Path(path)
-    return hashlib.sha256(p.read_bytes()).hexdigest()[:12] if p.is_file() else "missing"
 
 
 def check_floor(layout: str, robots) -> str | None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import hashlib
 import importlib
 import multiprocessing
 import os
@@ -35,6 +36,14 @@ class Job:
 
     def kwargs(self) -> dict:
         return dict(self.args)
+
+
+def file_digest(path) -> str:
+    """A short digest of an input file (a policy), for the names of the job outputs made
+    from it: another file under the same path gets jobs of its own, never the last one's
+    results skipped as done."""
+    p = Path(path)
+    return hashlib.sha256(p.read_bytes()).hexdigest()[:12] if p.is_file() else "missing"
 
 
 STOP_GRACE = 60.0   # s the runner waits, after Ctrl-C, for its jobs to stop on their own (a training saves first)
