@@ -1,12 +1,16 @@
 """Evaluate a trained policy greedily on unseen seeds: python -m agents.evaluate --checkpoint F
 
 Runs `--episodes` episodes on the held-out test seeds (from 2,000,000,000 up; training
-never uses seeds above 10^9) and writes one row per robot and episode: the environment's
-episode record (outcome, success, collisions, completion and idle time, reward terms).
-`--baseline tracking` runs the tracking controller on the same seeds as well, so the two
-can be compared robot for robot. `--mode saturated` (an order always waiting) or `--mode
-lifelong` (a Poisson stream of orders) evaluates in shifts of `--shift` seconds instead,
-and the table gives deliveries an hour; a policy trained in shifts is evaluated in them.
+episodes never use seeds above 10^9) and writes one row per robot and episode: the
+environment's episode record (outcome, success, collisions, completion and idle time,
+reward terms). `--baseline tracking` (under the shield) or `--baseline planner` (on its own
+reservations) runs that controller on the same seeds as well, so the two can be compared
+robot for robot. `--mode saturated` (an order always waiting) or `--mode lifelong` (a
+Poisson stream of orders) evaluates in shifts of `--shift` seconds instead, and the table
+gives deliveries an hour; a policy trained in shifts is evaluated in them. `--floors
+random` puts each episode on a floor of its own, drawn from the episode's seed
+(networks/random_floor.py: 3-5 x 3-5 junctions, 1-3 lanes, aisles removed, one or two
+stations of each kind), floors no training uses; rows name their floor.
 """
 from __future__ import annotations
 
@@ -16,10 +20,9 @@ from pathlib import Path
 import pandas as pd
 import torch
 
-from agents.controllers.rules import TrackingController
 from agents.training import checkpoint
 from agents.training.config import ConfigError
-from agents.training.evaluation import comparison, evaluate, evaluate_controller, load_policy
+from agents.training.evaluation import comparison, evaluate, evaluate_on_random_floors, evaluate_rule, load_policy
 from agents.training.seeds import TEST_SEED_BASE
 from analysis.episodes import file_problem, write_csv_atomic
 from networks.cli import ArgumentParser, DefaultsHelpFormatter
@@ -60,9 +63,12 @@ def main(argv=None) -> int:
     p.add_argument("--episodes", type=int, default=50, help="evaluation episodes")
     p.add_argument("--robots", type=int, help="robots per episode (default: as trained)")
     p.add_argument("--layout", help="layout (default: as trained)")
+    p.add_argument("--floors", choices=("layout", "random"), default="layout",
+                   help="every episode on the layout, or each on a floor drawn at random from its seed")
     p.add_argument("--obstacles", choices=("fixed", "random"), help="obstacle placement (default: as trained)")
     p.add_argument("--seed", type=int, default=TEST_SEED_BASE, help="first evaluation seed")
-    p.add_argument("--baseline", choices=("tracking",), help="also run this controller on the same seeds")
+    p.add_argument("--baseline", choices=("tracking", "planner"), help="also run this controller on the same seeds "
+                   "(tracking under the shield, the reservation planner on its own reservations)")
     p.add_argument("--mode", choices=EVAL_MODES, help="one task per robot, or shifts with a stream of orders "
                    "(lifelong) or one always waiting (saturated) (default: as trained)")
     p.add_argument("--shift", type=float, help="seconds per shift, with --mode lifelong or saturated "
@@ -75,6 +81,8 @@ def main(argv=None) -> int:
             raise ConfigError(f"--episodes {args.episodes} must be at least 1")
         if not 0 <= args.seed <= 2**31 - 1 - args.episodes:
             raise ConfigError(f"--seed {args.seed} is out of range; use 0 to {2**31 - 1 - args.episodes}")
+        if args.floors == "random" and args.layout:
+            raise ConfigError(f"--layout {args.layout} and --floors random both choose the floor; give one of them")
         torch.set_num_threads(1)
         learner, cfg, payload = load_policy(args.checkpoint, robots=args.robots, layout=args.layout,
                                             obstacles=args.obstacles, **shift_options(args.mode, args.shift))
@@ -82,9 +90,12 @@ def main(argv=None) -> int:
         out = Path(args.out) if args.out else default_out(Path(args.checkpoint))
         if problem := file_problem(out, "--out"):
             raise ConfigError(problem)
-        records = evaluate(learner, cfg, seeds, payload["obs_size"])
-        if args.baseline == "tracking":
-            records = pd.concat([records, evaluate_controller(TrackingController(), cfg, seeds)], ignore_index=True)
+        if args.floors == "random":
+            records = evaluate_on_random_floors(learner, cfg, seeds, payload["obs_size"], args.baseline)
+        else:
+            records = evaluate(learner, cfg, seeds, payload["obs_size"])
+            if args.baseline is not None:
+                records = pd.concat([records, evaluate_rule(args.baseline, cfg, seeds)], ignore_index=True)
     except (ConfigError, EnvConfigError, LayoutError, SimulationError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -94,7 +105,8 @@ def main(argv=None) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(records, out)
     shifts = f", {cfg.demand} shifts of {cfg.shift:g} s" if cfg.lifelong else ""
-    print(f"{cfg.algo} from {args.checkpoint} on {cfg.layout}, {cfg.robots} robots, safety {cfg.safety}, "
+    floors = f"{args.episodes} random floors" if args.floors == "random" else cfg.layout
+    print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}, "
           f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}\n")
     print(comparison(records, cfg.shift if cfg.lifelong else None).to_string(float_format=lambda v: f"{v:.3f}"))
     print(f"\nwrote {out}")

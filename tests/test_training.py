@@ -92,6 +92,45 @@ def test_a_fleet_drawn_per_episode_from_a_range(tmp_path):
     assert 0.35 < np.mean(np.array(sizes) <= 25) < 0.65  # log-uniform: half the episodes below sqrt(4 * 161)
 
 
+def test_training_on_random_floors_and_evaluating_on_unseen_ones(tmp_path, capsys):
+    """With random_floors a share of the training episodes runs on floors drawn from
+    training's floor seeds (the same floor for the same episode seed), metrics.csv names
+    each episode's floor and validation keeps the layout; agents.evaluate --floors random
+    then puts the policy and tracking on floors drawn from test seeds, one per episode."""
+    from agents.training.worker import RolloutWorker
+    out = tmp_path / "floors"
+    assert train.main(["--layout", "tiny", "--robots", "2", "--quiet", "--episodes", "6", "--out", str(out),
+                       "--set", "random_floors=2", "--set", "eval_every=3", "--set", "eval_episodes=1",
+                       "--set", "learning_starts=50"]) == 0
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert set(metrics["floor"]) <= {"tiny", "random1200000000", "random1200000001"}
+    assert metrics["floor"].nunique() > 1
+    worker = RolloutWorker.__new__(RolloutWorker)
+    worker.cfg, worker.floors = make_config(overrides={"random_floors": 2}), ["a.yaml", "b.yaml"]
+    floors = [worker.floor(seed) for seed in range(400)]
+    assert floors == [worker.floor(seed) for seed in range(400)]
+    assert 0.4 < floors.count(None) / 400 < 0.6 and {"a.yaml", "b.yaml"} <= set(floors)
+    table = tmp_path / "unseen.csv"
+    assert evaluate_main(["--checkpoint", str(out / "policy.pt"), "--floors", "random", "--robots", "3",
+                          "--episodes", "2", "--baseline", "tracking", "--out", str(table)]) == 0
+    assert "on 2 random floors" in capsys.readouterr().out
+    rows = pd.read_csv(table)
+    assert set(rows["floor"]) == {f"random{TEST_SEED_BASE}", f"random{TEST_SEED_BASE + 1}"}
+    per_floor = rows.groupby(["floor", "controller"])["robot"].nunique()
+    assert (per_floor == 3).all() and len(per_floor) == 4   # both controllers, every robot, on each floor
+
+
+def test_evaluate_on_random_floors_refuses_a_layout_and_an_impossible_fleet(tmp_path, capsys):
+    assert evaluate_main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--floors", "random", "--layout", "tiny",
+                          "--out", str(tmp_path / "x.csv")]) == 2
+    assert "--layout tiny and --floors random both choose the floor" in capsys.readouterr().err
+    assert evaluate_main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--floors", "random", "--robots", "900",
+                          "--episodes", "1", "--out", str(tmp_path / "x.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "builds and holds the fleet; use fewer robots" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x.csv").exists()
+
+
 def test_training_and_validation_in_shifts(tmp_path):
     """lifelong=true trains in saturated shifts: every episode lasts the shift (under the
     shield nobody collides out of it), the metrics and the validation count deliveries an

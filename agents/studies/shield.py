@@ -27,12 +27,12 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from agents.studies.jobs import Job, run_all
 from agents.training.seeds import TEST_SEED_BASE
 from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
+from networks.random_floor import random_layout
 
 SEED_BASE = TEST_SEED_BASE + 400_000   # test seeds of their own
 # bump when episode_row's columns change: rows written in an older layout are run again
@@ -55,31 +55,6 @@ SIZES = {"full": Size((20, 40, 80, 160), 5, 2, 20, 2, 1800.0),
          "quick": Size((20, 160), 1, 0, 4, 1, 900.0)}
 
 
-def random_floor(rng: np.random.Generator, name: str, folder: Path) -> str:
-    """A grid floor drawn from `rng`: 3-5 x 3-5 junctions, 1 to 3 lanes, up to two aisles
-    removed, one or two pick-ups and drop-offs, one named start, extra starts every 3 m.
-    Written to folder/<name>.yaml; the layout check may still refuse it (cut in pieces)."""
-    cols, rows = int(rng.integers(3, 6)), int(rng.integers(3, 6))
-    aisles = [((c, r), (c + 1, r)) for c in range(cols - 1) for r in range(rows)]
-    aisles += [((c, r), (c, r + 1)) for c in range(cols) for r in range(rows - 1)]
-    picks = rng.permutation(len(aisles))
-    as_list = lambda a: [list(a[0]), list(a[1])]
-    fields = {
-        "name": name, "description": f"random test floor {name}",
-        "grid": {"columns": cols, "rows": rows, "spacing": float(rng.choice([14.0, 20.0]))},
-        "aisles": {"lanes": int(rng.integers(1, 4)), "lane_width": 1.0, "speed": 1.0,
-                   "removed": [as_list(aisles[p]) for p in picks[5:5 + int(rng.integers(0, 3))]]},
-        "pickups": {f"K{j + 1}": as_list(aisles[picks[j]]) for j in range(int(rng.integers(1, 3)))},
-        "dropoffs": {f"M{j + 1}": as_list(aisles[picks[2 + j]]) for j in range(int(rng.integers(1, 3)))},
-        "robots": {"A": as_list(aisles[picks[4]])},
-        "extra_starts": {"spacing": 3.0},
-        "stations": {"length": 4.0, "load_time": 2.0, "unload_time": 2.0},
-    }
-    path = Path(folder) / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(fields, sort_keys=False))
-    return str(path)
-
-
 def random_env(seed: int, folder: Path, **options):
     """The environment of random floor `seed`: floors are drawn until one builds and holds
     its fleet (10 to 60 robots), as the test does."""
@@ -88,7 +63,7 @@ def random_env(seed: int, folder: Path, **options):
     rng = np.random.default_rng(seed)
     for _ in range(20):
         try:
-            layout = random_floor(rng, f"random{seed}", folder)
+            layout = random_layout(rng, f"random{seed}", folder)
             return sumo_env.parallel_env(layout=layout, num_robots=int(rng.integers(10, 61)), seed=0, **options)
         except (LayoutError, sumo_env.ConfigError):
             continue

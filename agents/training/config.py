@@ -32,6 +32,9 @@ class TrainConfig:
     robots: int = 8
     robots_max: int = 0               # 0: every episode has `robots`; else training episodes draw their
                                       # fleet from robots..robots_max (log-uniform), validation keeps `robots`
+    random_floors: int = 0            # N > 0: training episodes also run on N floors drawn at random
+                                      # (networks/random_floor.py) from seeds of their own; validation keeps `layout`
+    random_floor_share: float = 0.5   # the share of training episodes on those floors (the rest on `layout`)
     episodes: int = 200
     seed: int = 0
     init_policy: str = ""             # start from this trained policy (.pt of the same learner) instead of random
@@ -125,7 +128,7 @@ CHOICES = {
 }
 # (low, high) inclusive bounds; None = unbounded
 BOUNDS = {
-    "robots": (1, None), "robots_max": (0, None), "episodes": (1, None), "seed": (0, 2**31 - 1), "occupancy_patch": (0, 64),
+    "robots": (1, None), "robots_max": (0, None), "random_floors": (0, 1000), "random_floor_share": (0.0, 1.0), "episodes": (1, None), "seed": (0, 2**31 - 1), "occupancy_patch": (0, 64),
     "gamma": (1e-6, 1.0), "n_step": (1, 100), "batch_size": (1, None), "lr": (1e-8, 1.0), "optimizer_eps": (1e-12, 1.0), "tau": (1e-6, 1.0),
     "target_period": (1, None), "grad_clip": (0.0, None), "huber_delta": (1e-6, None),
     "replay_capacity": (1, None), "replay_shards": (0, 256), "alpha": (0.0, 1.0), "beta_start": (0.0, 1.0),

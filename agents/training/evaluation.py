@@ -3,6 +3,10 @@ loading a policy from its checkpoint: what validation during training, `agents.e
 the demo and every study share."""
 from __future__ import annotations
 
+import tempfile
+from pathlib import Path
+
+import numpy as np
 import pandas as pd
 
 from agents.controllers.episode import run_episode, run_episodes
@@ -13,6 +17,9 @@ from agents.learners import make_learner
 from agents.training import checkpoint
 from agents.training.config import make_config, make_env
 from analysis.metrics import deliveries_per_hour
+from networks.layout import LayoutError
+from networks.random_floor import random_layout
+from sumo_env import ConfigError as EnvConfigError
 
 
 def load_policy(path, **env_overrides):
@@ -38,18 +45,69 @@ def greedy_episodes(env, learner, seeds, name: str = "policy") -> pd.DataFrame:
     return run_episodes(env, PolicyController(learner, name, safety=env.safety), seeds)
 
 
+def check_observation(env, cfg, obs_size: int) -> None:
+    """Refuse an environment whose observation is not the size the policy was trained on."""
+    got = env.observation_space(env.possible_agents[0])["observation"].shape[0]
+    if got != obs_size:
+        raise checkpoint.CheckpointError(f"the checkpoint expects {obs_size} observation values but this "
+                                         f"environment gives {got}; evaluate with its own observation options "
+                                         f"({checkpoint.observation_options(cfg.to_dict())})")
+
+
 def evaluate(learner, cfg, seeds, obs_size: int) -> pd.DataFrame:
     """Greedy episodes of a policy in the environment its config describes."""
     env = make_env(cfg)
     try:
-        got = env.observation_space(env.possible_agents[0])["observation"].shape[0]
-        if got != obs_size:
-            raise checkpoint.CheckpointError(f"the checkpoint expects {obs_size} observation values but this "
-                                             f"environment gives {got}; evaluate with its own observation options "
-                                             f"({checkpoint.observation_options(cfg.to_dict())})")
+        check_observation(env, cfg, obs_size)
         return greedy_episodes(env, learner, seeds, name=cfg.algo)
     finally:
         env.close()
+
+
+RANDOM_FLOOR_DRAWS = 20   # floors drawn from one seed before giving up on it
+
+
+def random_floor_env(seed: int, folder, build):
+    """The first floor drawn from `seed` (networks.random_floor) that builds and on which
+    `build(layout)` can make its environment (the fleet fits): (layout name, environment)."""
+    rng = np.random.default_rng(seed)
+    name = f"random{seed}"
+    for _ in range(RANDOM_FLOOR_DRAWS):
+        layout = random_layout(rng, name, Path(folder))
+        try:
+            return name, build(layout)
+        except (LayoutError, EnvConfigError):
+            continue
+    raise EnvConfigError(f"none of {RANDOM_FLOOR_DRAWS} floors drawn from seed {seed} builds and holds the fleet; "
+                         f"use fewer robots (random floors hold about 20 to 60)")
+
+
+def evaluate_rule(name: str, cfg, seeds, **env_options) -> pd.DataFrame:
+    """A non-learning controller by name (see rule_controller) on `seeds`, beside a policy."""
+    controller, env = rule_controller(name, cfg, **env_options)
+    try:
+        return run_episodes(env, controller, seeds)
+    finally:
+        env.close()
+
+
+def evaluate_on_random_floors(learner, cfg, seeds, obs_size: int, baseline: str | None = None) -> pd.DataFrame:
+    """Greedy episodes of a policy, each on a floor of its own drawn from the episode's seed
+    (networks.random_floor), and with `baseline` (a non-learning controller by name) on the
+    same floor and seed. Rows carry the floor's name in `floor`."""
+    frames = []
+    for seed in seeds:
+        with tempfile.TemporaryDirectory(prefix="random-floor-") as folder:
+            floor, env = random_floor_env(seed, folder, lambda layout: make_env(cfg, layout=layout))
+            layout = str(Path(folder) / f"{floor}.yaml")
+            try:
+                check_observation(env, cfg, obs_size)
+                frames.append(greedy_episodes(env, learner, [seed], name=cfg.algo).assign(floor=floor))
+            finally:
+                env.close()
+            if baseline is not None:
+                frames.append(evaluate_rule(baseline, cfg, [seed], layout=layout).assign(floor=floor))
+    return pd.concat(frames, ignore_index=True)
 
 
 # What a non-learning controller reads and sends, whatever a policy beside it was trained

@@ -34,7 +34,7 @@ from analysis.metrics import deliveries_per_hour
 METRIC_COLUMNS = ["episode", "worker", "seed", "explore", "sim_steps", "robots", "success_rate", "collisions",
                   "timeouts", "completion_time", "fleet_completion_time", "idle_time", "reward_per_step",
                   "robot_steps", "transitions", "updates", "loss", "q_mean", "wall_time", "transitions_per_s", "stranded", "error",
-                  "replay_lost", "deliveries_per_hour", "detours"]
+                  "replay_lost", "deliveries_per_hour", "detours", "floor"]
 EVAL_COLUMNS = ["episode", "transitions", "updates", "wall_time", "eval_episodes", "success_rate", "collisions",
                 "timeouts", "completion_time", "idle_time", "reward_per_step", "deliveries_per_hour", "detours"]
 EVAL_EPISODE_COLUMNS = ["episode", "seed", "robots", "success_rate", "collisions", "timeouts", "completion_time",

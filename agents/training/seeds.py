@@ -2,6 +2,7 @@
 a figure measured on test seeds says how a policy does on episodes it never saw."""
 
 TRAIN_SEED_STRIDE = 1_000_000         # training episode seeds: seed * 10^6 + worker * 10^5 + k
+TRAIN_FLOOR_SEED_BASE = 1_200_000_000  # the floors of random_floors (networks/random_floor.py): floor k has this + k
 VALIDATION_SEED_BASE = 1_500_000_000  # greedy evaluations during training (model selection)
 SPARE_VALIDATION_SEED_BASE = VALIDATION_SEED_BASE + 500_000  # validation seeds training never evaluates on
 TEST_SEED_BASE = 2_000_000_000        # `agents.evaluate` and every study: never seen in training

@@ -11,7 +11,10 @@ discounted sum of the next n rewards and `discount` is gamma^n (fewer steps at a
 """
 from __future__ import annotations
 
+import shutil
+import tempfile
 from collections import deque
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -19,8 +22,8 @@ import pandas as pd
 from agents.controllers.policy import stack
 from agents.learners import action_type, make_learner
 from agents.training.config import make_env, validation_options
-from agents.training.evaluation import greedy_episodes
-from agents.training.seeds import train_seed
+from agents.training.evaluation import greedy_episodes, random_floor_env
+from agents.training.seeds import TRAIN_FLOOR_SEED_BASE, train_seed
 from analysis.metrics import deliveries_per_hour
 from sumo_env import SimulationError
 
@@ -115,9 +118,25 @@ class NStepAccumulator:
                 del self.pending[agent]
 
 
+def training_floors(cfg, folder: str) -> list[str]:
+    """The layout files of the `random_floors` floors training also runs on, written to
+    `folder`: floor k is the first drawn from seed TRAIN_FLOOR_SEED_BASE + k that builds
+    and holds the largest fleet training draws (test floors are drawn from test seeds)."""
+    robots = max(cfg.robots, cfg.robots_max)
+    floors = []
+    for k in range(cfg.random_floors):
+        name, env = random_floor_env(TRAIN_FLOOR_SEED_BASE + k, folder, lambda layout: make_env(
+            cfg, layout=layout, num_robots=robots))
+        env.close()
+        floors.append(str(Path(folder) / f"{name}.yaml"))
+    return floors
+
+
 class RolloutWorker:
     def __init__(self, cfg, index: int = 0, explore: float | None = None):
         self.cfg, self.index = cfg, index
+        self.floor_folder = tempfile.mkdtemp(prefix="training-floors-") if cfg.random_floors else None
+        self.floors = training_floors(cfg, self.floor_folder) if cfg.random_floors else []
         self.env = make_env(cfg)
         self.env_options = {"num_robots": cfg.robots}   # what self.env was built with beyond the config
         self.mask_key = "action_mask" if action_type(cfg.algo) == "discrete" else "route_mask"
@@ -148,10 +167,23 @@ class RolloutWorker:
         draw = np.random.default_rng([seed, 11]).uniform(np.log(lo), np.log(hi + 1))
         return int(min(hi, np.floor(np.exp(draw))))
 
-    def _use_env(self, num_robots: int, validating: bool = False):
-        """Rebuild the environment when the fleet size changes (its agents are fixed) or
-        when validation runs in other episodes than training (eval_shift's shifts)."""
+    def floor(self, seed: int) -> str | None:
+        """The floor of the training episode with this seed: None for the config's layout,
+        or with `random_floors` one of those floors, for a `random_floor_share` of episodes."""
+        if not self.floors:
+            return None
+        rng = np.random.default_rng([seed, 13])
+        if rng.random() >= self.cfg.random_floor_share:
+            return None
+        return self.floors[int(rng.integers(len(self.floors)))]
+
+    def _use_env(self, num_robots: int, validating: bool = False, layout: str | None = None):
+        """Rebuild the environment when the fleet size or floor changes (its agents and
+        network are fixed) or when validation runs in other episodes than training
+        (eval_shift's shifts)."""
         options = {"num_robots": num_robots, **(validation_options(self.cfg) if validating else {})}
+        if layout is not None:
+            options["layout"] = layout
         if options != self.env_options:
             self.env.close()
             self.env = make_env(self.cfg, **options)
@@ -163,7 +195,7 @@ class RolloutWorker:
         self.nstep.clear()
         if self.repeated is not None:
             self.repeated.clear()
-        self._use_env(self.fleet_size(self.seed))
+        self._use_env(self.fleet_size(self.seed), layout=self.floor(self.seed))
         self.reward_sum, self.robot_steps, self.sim_steps = 0.0, 0, 0
         self.observations, _ = self.env.reset(seed=self.seed)
 
@@ -221,7 +253,8 @@ class RolloutWorker:
             if not self.env.agents:
                 records = pd.DataFrame(self.env.episode_records())
                 finished = {"worker": self.index, "seed": self.seed, "explore": eps, "sim_steps": self.sim_steps,
-                            **episode_summary(records, self.reward_sum, self.robot_steps, self.cfg.shift)}
+                            **episode_summary(records, self.reward_sum, self.robot_steps, self.cfg.shift),
+                            "floor": self.env.layout.name}
                 self.observations = None
                 break
         batch = {k: np.asarray(v) for k, v in parts.items()}
@@ -238,3 +271,5 @@ class RolloutWorker:
 
     def close(self):
         self.env.close()
+        if self.floor_folder is not None:
+            shutil.rmtree(self.floor_folder, ignore_errors=True)
