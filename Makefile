@@ -14,7 +14,7 @@ ARGS   ?=
 PRETRAINED_RUN := runs/pretrained-ddqn-paper
 SHIELD_RUNS := runs/pretrained-ddqn-shield
 
-.PHONY: setup demo test net net-edit bench clean train eval pretrained pretrained-shield experiments report soak animate compare shield gui bottlenecks
+.PHONY: setup demo test net net-edit bench clean train eval pretrained pretrained-shield experiments report soak animate compare shield gui bottlenecks unseen
 
 setup: $(STAMP)
 
@@ -52,6 +52,12 @@ pretrained-shield: $(STAMP)
 	$(PY) -m agents.choose --runs $(SHIELD_RUNS)/s0 $(SHIELD_RUNS)/s1 $(SHIELD_RUNS)/s2 --out agents/pretrained/ddqn-shield.pt --work $(SHIELD_RUNS)/choose --jobs $(JOBS)
 	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-shield.pt --robots 40 --episodes 50 --mode saturated --shift 1800 --baseline tracking --out $(SHIELD_RUNS)/evaluate-40.csv
 	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-shield.pt --robots 160 --episodes 10 --mode saturated --shift 1800 --baseline tracking --out $(SHIELD_RUNS)/evaluate-160.csv
+
+# The bundled policies on 50 floors drawn from test seeds (networks/random_floor.py), 20 robots,
+# beside tracking and the reservation planner on the same floors: writes reports/unseen/ (3 min)
+unseen: $(STAMP)
+	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --floors random --robots 20 --episodes 50 --baseline tracking planner --out reports/unseen/ddqn-paper-20r.csv
+	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-shield.pt --floors random --robots 20 --episodes 50 --baseline tracking planner --out reports/unseen/ddqn-shield-20r.csv
 
 # The paper's experiments (fig7-fig14, table3), resumable: make experiments [QUICK=1] [JOBS=2]
 # Full size is about 2 hours on 2 cores; QUICK=1 runs every one small, in minutes, into reports/quick/.

@@ -3,8 +3,8 @@
 Runs `--episodes` episodes on the held-out test seeds (from 2,000,000,000 up; training
 episodes never use seeds above 10^9) and writes one row per robot and episode: the
 environment's episode record (outcome, success, collisions, completion and idle time,
-reward terms). `--baseline tracking` (under the shield) or `--baseline planner` (on its own
-reservations) runs that controller on the same seeds as well, so the two can be compared
+reward terms). `--baseline tracking` (under the shield) and/or `planner` (on its own
+reservations) runs those controllers on the same seeds as well, so they can be compared
 robot for robot. `--mode saturated` (an order always waiting) or `--mode lifelong` (a
 Poisson stream of orders) evaluates in shifts of `--shift` seconds instead, and the table
 gives deliveries an hour; a policy trained in shifts is evaluated in them. `--floors
@@ -67,8 +67,9 @@ def main(argv=None) -> int:
                    help="every episode on the layout, or each on a floor drawn at random from its seed")
     p.add_argument("--obstacles", choices=("fixed", "random"), help="obstacle placement (default: as trained)")
     p.add_argument("--seed", type=int, default=TEST_SEED_BASE, help="first evaluation seed")
-    p.add_argument("--baseline", choices=("tracking", "planner"), help="also run this controller on the same seeds "
-                   "(tracking under the shield, the reservation planner on its own reservations)")
+    p.add_argument("--baseline", nargs="+", choices=("tracking", "planner"), default=[],
+                   help="also run these controllers on the same seeds (tracking under the shield, the "
+                   "reservation planner on its own reservations)")
     p.add_argument("--mode", choices=EVAL_MODES, help="one task per robot, or shifts with a stream of orders "
                    "(lifelong) or one always waiting (saturated) (default: as trained)")
     p.add_argument("--shift", type=float, help="seconds per shift, with --mode lifelong or saturated "
@@ -93,9 +94,9 @@ def main(argv=None) -> int:
         if args.floors == "random":
             records = evaluate_on_random_floors(learner, cfg, seeds, payload["obs_size"], args.baseline)
         else:
-            records = evaluate(learner, cfg, seeds, payload["obs_size"])
-            if args.baseline is not None:
-                records = pd.concat([records, evaluate_rule(args.baseline, cfg, seeds)], ignore_index=True)
+            records = pd.concat([evaluate(learner, cfg, seeds, payload["obs_size"]),
+                                 *(evaluate_rule(name, cfg, seeds) for name in dict.fromkeys(args.baseline))],
+                                ignore_index=True)
     except (ConfigError, EnvConfigError, LayoutError, SimulationError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -112,12 +112,15 @@ def test_training_on_random_floors_and_evaluating_on_unseen_ones(tmp_path, capsy
     assert 0.4 < floors.count(None) / 400 < 0.6 and {"a.yaml", "b.yaml"} <= set(floors)
     table = tmp_path / "unseen.csv"
     assert evaluate_main(["--checkpoint", str(out / "policy.pt"), "--floors", "random", "--robots", "3",
-                          "--episodes", "2", "--baseline", "tracking", "--out", str(table)]) == 0
+                          "--episodes", "2", "--baseline", "tracking", "planner", "--out", str(table)]) == 0
     assert "on 2 random floors" in capsys.readouterr().out
     rows = pd.read_csv(table)
     assert set(rows["floor"]) == {f"random{TEST_SEED_BASE}", f"random{TEST_SEED_BASE + 1}"}
     per_floor = rows.groupby(["floor", "controller"])["robot"].nunique()
-    assert (per_floor == 3).all() and len(per_floor) == 4   # both controllers, every robot, on each floor
+    assert (per_floor == 3).all() and len(per_floor) == 6   # all three controllers, every robot, on each floor
+    # the floor of a seed is the same whoever drives it: the same task distances
+    distances = rows.groupby(["floor", "controller"])["task_distance"].sum().unstack()
+    assert (distances.nunique(axis=1) == 1).all()
 
 
 def test_evaluate_on_random_floors_refuses_a_layout_and_an_impossible_fleet(tmp_path, capsys):

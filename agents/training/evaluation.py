@@ -91,9 +91,9 @@ def evaluate_rule(name: str, cfg, seeds, **env_options) -> pd.DataFrame:
         env.close()
 
 
-def evaluate_on_random_floors(learner, cfg, seeds, obs_size: int, baseline: str | None = None) -> pd.DataFrame:
+def evaluate_on_random_floors(learner, cfg, seeds, obs_size: int, baselines=()) -> pd.DataFrame:
     """Greedy episodes of a policy, each on a floor of its own drawn from the episode's seed
-    (networks.random_floor), and with `baseline` (a non-learning controller by name) on the
+    (networks.random_floor), and with `baselines` (non-learning controllers by name) on the
     same floor and seed. Rows carry the floor's name in `floor`."""
     frames = []
     for seed in seeds:
@@ -105,8 +105,8 @@ def evaluate_on_random_floors(learner, cfg, seeds, obs_size: int, baseline: str 
                 frames.append(greedy_episodes(env, learner, [seed], name=cfg.algo).assign(floor=floor))
             finally:
                 env.close()
-            if baseline is not None:
-                frames.append(evaluate_rule(baseline, cfg, [seed], layout=layout).assign(floor=floor))
+            for name in dict.fromkeys(baselines):
+                frames.append(evaluate_rule(name, cfg, [seed], layout=layout).assign(floor=floor))
     return pd.concat(frames, ignore_index=True)
 
 
