@@ -38,7 +38,8 @@ from sumo_env.control import apply_actions
 from sumo_env.fleet import DONE, Fleet, Robot, free_time
 from sumo_env.floor import Floor, Routes
 from sumo_env.gui import PhaseColours
-from sumo_env.observation import EXIT_TRAFFIC_FEATURES, JUNCTION_WINDOW_FEATURES, OBS_FEATURES, OBS_SIZE, Observer
+from sumo_env.observation import (EXIT_TRAFFIC_FEATURES, JUNCTION_WINDOW_FEATURES, LEG_AHEAD_FEATURES, OBS_FEATURES,
+                                  OBS_SIZE, Observer)
 from sumo_env.records import Records
 from sumo_env.rewards import FAILURE_PENALTY, RewardLedger
 from sumo_env.simulation import BACKENDS, Simulation, SimulationError, empty_state, simulation_error
@@ -81,7 +82,7 @@ class AGVFleetEnv(ParallelEnv):
                  occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
                  backend="auto", demand="stream", route_actions="compass",
                  junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0,
-                 near_robot_weight=1.0, exit_traffic=False):
+                 near_robot_weight=1.0, exit_traffic=False, leg_ahead=False):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -95,6 +96,9 @@ class AGVFleetEnv(ParallelEnv):
         if not isinstance(exit_traffic, bool):
             raise ConfigError(f"exit_traffic={exit_traffic!r} must be true or false")
         self.exit_traffic = exit_traffic
+        if not isinstance(leg_ahead, bool):
+            raise ConfigError(f"leg_ahead={leg_ahead!r} must be true or false")
+        self.leg_ahead = leg_ahead
         if (isinstance(station_admission, bool) or not isinstance(station_admission, (int, np.integer))
                 or station_admission < 0):
             raise ConfigError(f"station_admission={station_admission!r} must be a whole number of robots "
@@ -185,11 +189,12 @@ class AGVFleetEnv(ParallelEnv):
         self.zone_features = ZONE_FEATURES if self.safety == "shield" else ()
         self._observer = Observer(self.floor, self.layout, self.sensor_range, self.occupancy_patch,
                                   self.patch_cell, action_type, mask_key, self.route_actions, junction_windows,
-                                  exit_traffic)
+                                  exit_traffic, leg_ahead)
         self._obs_space = spaces.Dict({
             "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE + len(self.zone_features)
                                                               + (len(JUNCTION_WINDOW_FEATURES) if junction_windows else 0)
                                                               + (len(EXIT_TRAFFIC_FEATURES) if exit_traffic else 0)
+                                                              + (len(LEG_AHEAD_FEATURES) if leg_ahead else 0)
                                                               + 2 * self.occupancy_patch ** 2,), dtype=np.float32),
             mask_key: spaces.Box(0, 1, shape=(mask_size,), dtype=np.int8),
         })

@@ -110,6 +110,11 @@ def occupancy_grid(pos, heading, other_pos, patch: int, cell: float, same_set: b
 JUNCTION_WINDOW_FEATURES = ("junction_clear_wait", "junction_next_foe_slack")  # with junction_windows=True
 # with exit_traffic=True: per route action (compass way, or rank with ranked route actions)
 EXIT_TRAFFIC_FEATURES = tuple(f"exit_{k}_{f}" for f in ("occupancy", "standing") for k in range(4))
+# with leg_ahead=True: the way on from the current target to the task's last station (K -> M
+# while the robot heads for K, 0 once loaded), / floor scale. The shaped reward's progress is
+# paid over the whole task, so without it the return ahead of a robot bound for K is not a
+# function of what it observes (its Q cannot tell a short K -> M from a long one).
+LEG_AHEAD_FEATURES = ("leg_ahead_distance",)
 STANDING = 0.1   # m/s; a robot slower than this on an exit aisle counts as standing in it
 
 
@@ -174,8 +179,8 @@ class Observer:
 
     def __init__(self, floor, layout, sensor_range: float, occupancy_patch: int, patch_cell: float,
                  action_type: str, mask_key: str, route_actions: str = "compass", junction_windows: bool = False,
-                 exit_traffic: bool = False):
-        self.exit_traffic = exit_traffic
+                 exit_traffic: bool = False, leg_ahead: bool = False):
+        self.exit_traffic, self.leg_ahead = exit_traffic, leg_ahead
         self.floor, self.layout, self.sensor_range = floor, layout, sensor_range
         self.occupancy_patch, self.patch_cell = occupancy_patch, patch_cell
         self.action_type, self.mask_key = action_type, mask_key
@@ -253,7 +258,8 @@ class Observer:
         gap, foe_d, side = junction_foes(node, approach, fl.direction[edge], eta, j_dist)
         p = self.occupancy_patch
         extra = ((len(JUNCTION_WINDOW_FEATURES) if self.junction_windows else 0) + (2 if zones is not None else 0)
-                 + (len(EXIT_TRAFFIC_FEATURES) if self.exit_traffic else 0))
+                 + (len(EXIT_TRAFFIC_FEATURES) if self.exit_traffic else 0)
+                 + (len(LEG_AHEAD_FEATURES) if self.leg_ahead else 0))
         vec = np.empty((len(idx), OBS_SIZE + extra + 2 * p * p), dtype=np.float32)
         # OBS_FEATURES in one compiled pass: distances in sensor ranges, bearings and headings
         # in half-turns, speeds in max speeds, the target and the detour through each exit in
@@ -287,6 +293,9 @@ class Observer:
                 occupancy, standing = (np.take_along_axis(a, order, axis=1) for a in (occupancy, standing))
             vec[:, col:col + 4], vec[:, col + 4:col + 8] = occupancy, standing
             col += 8
+        if self.leg_ahead:
+            vec[:, col] = np.where(view["loaded"], 0.0, fleet.leg_distances[idx] / float(fl.scale))
+            col += 1
         if p:
             # the local occupancy grid (robots, obstacles), flattened after the features
             c = self.patch_cell

@@ -73,3 +73,33 @@ def test_junction_foes_pick_the_closest_arrival_from_another_aisle():
     # eastbound, which comes from the west: 3's right
     assert side.tolist()[:4] == [1.0, -1.0, 1.0, 1.0]
     assert np.isinf(gap[4]) and side[4] == 0.0
+
+
+def test_leg_ahead_is_the_way_from_the_pickup_to_the_dropoff_until_loaded(make_env):
+    """leg_ahead=True appends one feature, after everything but the occupancy grid: the
+    network distance K -> M of the robot's task (/ floor scale) while it heads for K, 0 once
+    loaded; in a shift it follows each new order. The other features stay as they were."""
+    from agents.controllers.rules import TrackingController
+    plain = make_env(layout="paper", num_robots=4, seed=0)
+    env = make_env(layout="paper", num_robots=4, seed=0, leg_ahead=True, lifelong=True, demand="saturated",
+                   max_time=1200)
+    obs, _ = env.reset(seed=3)
+    plain_obs, _ = plain.reset(seed=3)
+    for a in obs:
+        np.testing.assert_array_equal(obs[a]["observation"][:-1], plain_obs[a]["observation"])
+    assert env.observation_space("A")["observation"].shape == obs["A"]["observation"].shape
+    controller, seen = TrackingController(), {"bound for K": 0, "loaded": 0, "orders": set()}
+    while env.agents:
+        for r in env.robots:
+            if r.name not in obs:
+                continue
+            leg = obs[r.name]["observation"][-1] * env.floor.scale
+            if r.phase in ("to_pickup", "loading"):
+                assert np.isclose(leg, r.leg_distance, atol=1e-3) and leg > 0
+                seen["bound for K"] += 1
+                seen["orders"].add((r.name, r.task_id))
+            elif r.phase in ("to_dropoff", "unloading"):
+                assert leg == 0
+                seen["loaded"] += 1
+        obs, *_ = env.step(controller.act(obs))
+    assert seen["bound for K"] and seen["loaded"] and len(seen["orders"]) > 4   # later orders too

@@ -114,7 +114,7 @@ def evaluate_on_random_floors(learner, cfg, seeds, obs_size: int, baselines=()) 
 # with: discrete compass actions and the plain observation (no occupancy grid, no windows,
 # no exit traffic).
 RULE_ENV_OPTIONS = {"action_type": "discrete", "occupancy_patch": 0, "route_actions": "compass",
-                    "junction_windows": False, "exit_traffic": False}
+                    "junction_windows": False, "exit_traffic": False, "leg_ahead": False}
 
 
 def rule_env(cfg, controller_safety: str, **options):
