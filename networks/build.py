@@ -35,7 +35,7 @@ from networks.layout import Layout, LayoutError, bundled_layouts, edge_id, load_
 BUILT_DIR = Path(__file__).resolve().parent / "built"
 ROBOT_VCLASS = "custom1"
 JUNCTION_RADIUS = 0.5  # m; robots turn on the spot, cars need metres
-BUILDER_VERSION = 3    # bump when the files this module writes change, to invalidate caches
+BUILDER_VERSION = 4    # bump when the files this module writes change, to invalidate caches
 
 
 @dataclass(frozen=True)
@@ -171,7 +171,7 @@ def _write_additional(layout: Layout, net, path: Path, options: NetOptions = DEF
         "<additional>",
         f'  <vType id="agv" vClass="{ROBOT_VCLASS}" length="{rb.length}" width="{rb.width}" '
         f'minGap="{rb.min_gap}" maxSpeed="{rb.max_speed}" accel="{rb.accel}" decel="{rb.decel}" '
-        f'emergencyDecel="{2 * rb.decel}" sigma="0" speedFactor="1" guiShape="truck" color="0,0.45,0.9"{extra}/>',
+        f'emergencyDecel="{2 * rb.decel}" sigma="0" speedFactor="1" speedDev="0" guiShape="truck" color="0,0.45,0.9"{extra}/>',
         f'  <vType id="obstacle" vClass="{ROBOT_VCLASS}" length="1.0" width="{layout.lane_width}" '
         f'minGap="0" maxSpeed="0.01" guiShape="passenger" color="0.85,0.1,0.1"/>',
     ]

@@ -42,6 +42,19 @@ class StartPlace:
     pos: float
 
 
+def crossing_length(net, via: str) -> float:
+    """The length of a junction crossing that starts on internal lane `via`: that lane and
+    the ones after it up to the next aisle. A turn that SUMO splits at an internal junction
+    (left turns, turn-rounds) runs over two internal lanes, and the first alone is a
+    fraction of the way a robot drives."""
+    length = 0.0
+    while via:
+        lane = net.getLane(via)
+        length += lane.getLength()
+        via = next((c.getViaLaneID() for c in lane.getOutgoing() if c.getViaLaneID()), "")
+    return length
+
+
 class Floor:
     """Aisle graph of a built network with edge indices, directions and station places."""
 
@@ -69,7 +82,7 @@ class Floor:
                     continue
                 j = self.index[f.getID()]
                 d = self.direction[j]
-                crossing = min((net.getLane(c.getViaLaneID()).getLength() for c in conns if c.getViaLaneID()),
+                crossing = min((crossing_length(net, c.getViaLaneID()) for c in conns if c.getViaLaneID()),
                                default=0.0)
                 self.out[i, d], self.via[i, d] = j, crossing
         nodes = sorted({e.getToNode().getID() for e in edges} | {e.getFromNode().getID() for e in edges})

@@ -130,6 +130,31 @@ def test_tracking_controller_delivers_all_four_on_paper(make_env):
     assert (records["completion_time"] > 0).all() and (records["completion_time"] <= records["deadline"]).all()
 
 
+def test_every_robot_drives_at_the_robots_full_speed_and_the_way_it_drives_is_measured(make_env):
+    """The robots are machines of one type: every one has SUMO speed factor 1 (SUMO's
+    default speedDev of 0.1 would draw each a factor from 0.8 to 1.2, so that some drove
+    at 0.8 m/s where the robot spec says 1), and so alone on its way a robot under the
+    tracking controller drives its shortest way at full speed. The way's length counts
+    every internal lane of a junction crossing (SUMO splits a left turn or a turn-round
+    at an internal junction into two), so the distance it drives is its task distance to
+    within the lanes it turns from, and it finishes within a few seconds (starting and
+    docking) of its free-flow time."""
+    import libsumo
+    from sumo_env.fleet import free_time
+    env = make_env(layout="paper", num_robots=40, seed=0, safety="shield")
+    env.reset(seed=2)
+    assert {libsumo.vehicle.getSpeedFactor(r.name) for r in env.robots} == {1.0}
+    assert libsumo.vehicletype.getSpeedDeviation("agv") == 0.0
+    fl = env.floor   # a left turn at an inner junction (4 m across): two internal lanes, over 4 m in all
+    assert fl.via[fl.index["x8y0-x8y1"], 3] > 4.0 and fl.out[fl.index["x8y0-x8y1"], 3] == fl.index["x8y1-x7y1"]
+    lone = make_env(layout="paper", num_robots=1, seed=0, safety="shield")
+    for seed in range(4):
+        r = run_episode(lone, TrackingController(), seed=seed).iloc[0]
+        assert r["success"] and r["idle_time"] == 0
+        assert 0 <= r["distance"] - r["task_distance"] < 0.03 * r["task_distance"]
+        assert 0 <= r["completion_time"] - free_time(lone.layout, r["distance"]) <= 6
+
+
 def random_episode(env, seed, steps=150):
     rng = np.random.default_rng(seed)
     trace = []

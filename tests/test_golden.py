@@ -20,7 +20,10 @@ planned again, so that it may go before a robot still on its way (issue 16), cha
 planner's 20-robot one-task episode and nothing else; a robot done at a station planned
 before the through traffic due at its exit junction (issue 16) changed the planner's
 20-robot episodes, one-task and lifelong, and nothing else; the detour counts added two
-columns to every robot record and changed nothing else. To rewrite them:
+columns to every robot record and changed nothing else; every robot at speed factor 1
+(SUMO's speedDev had drawn each a factor from 0.8 to 1.2) and junction crossings counted
+over all their internal lanes (a left turn's second lane had been left out of every
+distance, deadline and route cost) changed every episode. To rewrite them:
 
     .venv/bin/python tests/test_golden.py tests/golden
 """

@@ -429,7 +429,7 @@ def test_searches_left_out_when_nothing_changed_give_the_same_plans(make_env, mo
         version = property(lambda self: next(self.counter), lambda self, value: None)
 
     def run():
-        env = make_env(layout="tiny", num_robots=20, safety="none", lifelong=True, demand="saturated", max_time=150.0)
+        env = make_env(layout="tiny", num_robots=24, safety="none", lifelong=True, demand="saturated", max_time=150.0)
         planner = ReservationPlanner(env)
         obs, _ = env.reset(seed=5)
         actions = []
