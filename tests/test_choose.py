@@ -8,6 +8,7 @@ import pytest
 from agents import choose
 from agents.studies.compare import BUNDLED_SHIELD
 from agents.studies.choose import NothingDelivered, ranking
+from agents.studies.jobs import EPISODE_VERSION
 from agents.training.seeds import SPARE_VALIDATION_SEED_BASE, TEST_SEED_BASE
 
 
@@ -56,7 +57,7 @@ def test_it_copies_the_best_ranked_run_and_writes_the_table_beside_it(two_runs, 
     assert table.loc[table["rank"] == 1, "candidate"].unique().tolist() == ["s0"]   # a tie: the first given
     assert out.read_bytes() == BUNDLED_SHIELD.read_bytes()
     # every shift on spare validation seeds, none on test seeds, each a file of its own
-    files = sorted((tmp_path / "work" / "shifts").glob("*.csv"))
+    files = sorted((tmp_path / "work" / f"shifts-e{EPISODE_VERSION}").glob("*.csv"))
     seeds = pd.concat([pd.read_csv(f) for f in files])["seed"]
     assert len(files) == 3 * 2 and set(seeds) == {SPARE_VALIDATION_SEED_BASE} and (seeds < TEST_SEED_BASE).all()
     # a second call reruns nothing and chooses the same

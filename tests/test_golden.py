@@ -23,7 +23,9 @@ before the through traffic due at its exit junction (issue 16) changed the plann
 columns to every robot record and changed nothing else; every robot at speed factor 1
 (SUMO's speedDev had drawn each a factor from 0.8 to 1.2) and junction crossings counted
 over all their internal lanes (a left turn's second lane had been left out of every
-distance, deadline and route cost) changed every episode. To rewrite them:
+distance, deadline and route cost) changed every episode. Such a change also bumps
+agents.studies.jobs.EPISODE_VERSION, so that the studies run their episodes again. To
+rewrite them:
 
     .venv/bin/python tests/test_golden.py tests/golden
 """

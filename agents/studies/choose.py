@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from agents.studies.jobs import Job, file_digest, run_all
+from agents.studies.jobs import EPISODE_VERSION, Job, file_digest, run_all
 from agents.training.seeds import SPARE_VALIDATION_SEED_BASE
 from analysis.episodes import write_csv_atomic
 
@@ -79,7 +79,7 @@ def plan(candidates: list[Candidate], robots: list[int], shifts: list[int], shif
         for k in range(count):
             seed = SPARE_VALIDATION_SEED_BASE + k
             for name, policy, tag in entrants:
-                out = root / "shifts" / f"{tag}-{n}r-{shift:g}s-{seed}.csv"
+                out = root / f"shifts-e{EPISODE_VERSION}" / f"{tag}-{n}r-{shift:g}s-{seed}.csv"
                 jobs.append(Job(f"choose {name} {n}r {seed}", "agents.studies.choose:shift_job", str(out),
                                 (("name", name), ("policy", str(policy)), ("robots", n), ("seed", seed),
                                  ("shift", shift)), cost=float(n)))

@@ -34,7 +34,7 @@ from pathlib import Path
 import pandas as pd
 
 from agents.controllers.episode import run_episode
-from agents.studies.jobs import Job, file_digest, run_all
+from agents.studies.jobs import EPISODE_VERSION, Job, file_digest, run_all
 from agents.training.seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
 from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
@@ -78,7 +78,7 @@ def plan(size: Size, root: Path, checkpoint: str, layout: str = "paper", robots_
                     name = f"compare {layout} {controller} {mode} {robots}r {seed}"
                     policy = shield_checkpoint if controller == "ddqn-shield" else checkpoint
                     tag = f"{controller}-{file_digest(policy)}" if controller in LEARNED else controller
-                    out = root / "episodes" / f"{tag}-{mode}-{robots}r-{seed}.csv"
+                    out = root / f"episodes-e{EPISODE_VERSION}" / f"{tag}-{mode}-{robots}r-{seed}.csv"
                     cost = robots * (size.shift / 600 if mode != "one-task" else 1) * (2 if controller == "planner" else 1)
                     jobs.append(Job(name, "agents.studies.compare:episode_job", str(out),
                                     (("controller", controller), ("mode", mode), ("robots", robots), ("seed", seed),

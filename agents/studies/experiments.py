@@ -32,7 +32,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from agents.studies.jobs import Job, run_all
+from agents.studies.jobs import EPISODE_VERSION, Job, run_all
 from agents.training.seeds import TEST_SEED_BASE
 from analysis.episodes import per_episode, write_csv_atomic
 
@@ -70,7 +70,7 @@ SIZES = {
 
 # ---------------------------------------------------------------------------- jobs
 def run_folder(root: Path, algo: str, robots: int, seed: int) -> Path:
-    return root / "train" / f"{algo}-{robots}r-s{seed}"
+    return root / f"train-e{EPISODE_VERSION}" / f"{algo}-{robots}r-s{seed}"
 
 
 def plan(size: Size, root: Path) -> tuple[list[Job], list[Job]]:
@@ -88,7 +88,7 @@ def plan(size: Size, root: Path) -> tuple[list[Job], list[Job]]:
                               (("algo", algo), ("robots", robots), ("seed", seed), ("folder", str(folder)),
                                ("size", size)), cost=2 + cost))
     evals = []
-    ev = root / "eval"
+    ev = root / f"eval-e{EPISODE_VERSION}"
     for seed in size.seeds:
         for algo in LEARNERS:
             policy = str(run_folder(root, algo, 8, seed) / "best_policy.pt")

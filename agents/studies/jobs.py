@@ -26,6 +26,13 @@ from pathlib import Path
 from tqdm import tqdm
 
 
+# Bumped with every change that alters episodes (and so rewrites tests/golden): the studies
+# keep their episodes and trainings in folders named by it, so a study started again after
+# such a change runs them again instead of reusing what the old simulation made.
+# 2: every robot at speed factor 1, junction crossings measured over all their internal lanes.
+EPISODE_VERSION = 2
+
+
 @dataclass(frozen=True)
 class Job:
     name: str

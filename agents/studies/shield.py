@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from agents.studies.jobs import Job, run_all
+from agents.studies.jobs import EPISODE_VERSION, Job, run_all
 from agents.training.seeds import TEST_SEED_BASE
 from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
@@ -74,7 +74,7 @@ def plan(size: Size, root: Path) -> list[Job]:
     jobs = []
 
     def add(setting, layout, obstacles, robots, seed, mode="one-task", cost=1.0, admission=0):
-        out = root / f"episodes-v{ROWS_VERSION}" / f"{setting}-{layout}-{obstacles}-{robots}r-{seed}.csv"
+        out = root / f"episodes-v{ROWS_VERSION}-e{EPISODE_VERSION}" / f"{setting}-{layout}-{obstacles}-{robots}r-{seed}.csv"
         jobs.append(Job(f"shield {setting} {layout} {obstacles} {robots}r {seed}", "agents.studies.shield:episode_job",
                         str(out), (("setting", setting), ("layout", layout), ("obstacles", obstacles),
                                    ("robots", robots), ("seed", seed), ("mode", mode), ("shift", size.shift),
