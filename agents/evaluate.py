@@ -26,7 +26,7 @@ from agents.training.evaluation import comparison, evaluate, evaluate_on_random_
 from agents.training.seeds import TEST_SEED_BASE
 from analysis.episodes import file_problem, write_csv_atomic
 from networks.cli import ArgumentParser, DefaultsHelpFormatter
-from networks.layout import LayoutError
+from networks.layout import LayoutError, load_layout
 from sumo_env import ConfigError as EnvConfigError
 from sumo_env import SimulationError
 
@@ -109,7 +109,8 @@ def main(argv=None) -> int:
     floors = f"{args.episodes} random floors" if args.floors == "random" else cfg.layout
     print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}, "
           f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}\n")
-    print(comparison(records, cfg.shift if cfg.lifelong else None).to_string(float_format=lambda v: f"{v:.3f}"))
+    layout = None if args.floors == "random" else load_layout(cfg.layout)   # random floors: a layout each
+    print(comparison(records, cfg.shift if cfg.lifelong else None, layout).to_string(float_format=lambda v: f"{v:.3f}"))
     print(f"\nwrote {out}")
     return 0
 

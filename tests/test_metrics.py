@@ -42,3 +42,20 @@ def test_r_squared_eq_19():
 def test_discounted_returns():
     np.testing.assert_allclose(discounted_returns([1.0, 0.0, 2.0], 0.5), [1 + 0.25 * 2, 1.0, 2.0])
     assert discounted_returns([], 0.9).shape == (0,)
+
+
+def test_completion_over_bound_is_the_fleets_last_delivery_over_its_slowest_free_flow_task():
+    from agents.training.evaluation import completion_over_bound
+    from networks.layout import load_layout
+    layout = load_layout("paper")   # 1 m/s, 10-s dwells at K and M
+    records = pd.DataFrame({
+        "controller": ["a"] * 4 + ["b"] * 2,
+        "seed": [1, 1, 2, 2, 1, 1],
+        "task_distance": [100.0, 200.0, 300.0, 50.0, 100.0, 200.0],
+        "completion_time": [150.0, 242.0, 320.0, 90.0, 130.0, float("nan")],
+        "success": [True, True, True, True, True, False],
+    })
+    ratio = completion_over_bound(records, layout)
+    # a: seed 1 242 / (200 + 20), seed 2 320 / (300 + 20); b's only episode has an undelivered robot
+    assert ratio["a"] == pytest.approx((242 / 220 + 320 / 320) / 2)
+    assert "b" not in ratio or pd.isna(ratio["b"])

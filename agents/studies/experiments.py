@@ -73,6 +73,11 @@ def run_folder(root: Path, algo: str, robots: int, seed: int) -> Path:
     return root / f"train-e{EPISODE_VERSION}" / f"{algo}-{robots}r-s{seed}"
 
 
+def eval_folder(root: Path) -> Path:
+    """Where the evaluations' per-episode CSVs are kept (by EPISODE_VERSION, as the trainings)."""
+    return root / f"eval-e{EPISODE_VERSION}"
+
+
 def plan(size: Size, root: Path) -> tuple[list[Job], list[Job]]:
     """(training jobs, evaluation jobs) of every experiment."""
     trains = {}
@@ -88,7 +93,7 @@ def plan(size: Size, root: Path) -> tuple[list[Job], list[Job]]:
                               (("algo", algo), ("robots", robots), ("seed", seed), ("folder", str(folder)),
                                ("size", size)), cost=2 + cost))
     evals = []
-    ev = root / f"eval-e{EPISODE_VERSION}"
+    ev = eval_folder(root)
     for seed in size.seeds:
         for algo in LEARNERS:
             policy = str(run_folder(root, algo, 8, seed) / "best_policy.pt")
@@ -287,17 +292,17 @@ def gather(size: Size, root: Path, reports: Path) -> list[str]:
         "fig9": labelled("metrics.csv", LEARNERS, [8]),
     }
     for exp in ("fig10", "fig11", "fig12", "table3"):
-        tables[exp] = _concat((root / "eval" / exp).glob("*.csv"))
+        tables[exp] = _concat((eval_folder(root) / exp).glob("*.csv"))
     gathered = []
     for exp, table in tables.items():
         if len(table):
             write_csv_atomic(table, reports / exp / "episodes.csv")
             gathered.append(exp)
-    bound = root / "eval" / "table3-bound" / "free_flow.csv"
+    bound = eval_folder(root) / "table3-bound" / "free_flow.csv"
     if bound.exists():
         write_csv_atomic(pd.read_csv(bound), reports / "table3" / "free_flow.csv")
         gathered.append("table3-bound")
-    src = root / "eval" / "fig13_14"
+    src = eval_folder(root) / "fig13_14"
     if (src / "paths.csv").exists():
         for name in ("paths.csv", "map.csv", "episodes.csv"):
             write_csv_atomic(pd.read_csv(src / name), reports / "fig13_14" / name)

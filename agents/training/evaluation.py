@@ -20,6 +20,7 @@ from analysis.metrics import deliveries_per_hour
 from networks.layout import LayoutError
 from networks.random_floor import random_layout
 from sumo_env import ConfigError as EnvConfigError
+from sumo_env.fleet import free_time
 
 
 def load_policy(path, **env_overrides):
@@ -160,10 +161,24 @@ def episode_with_paths(controller, cfg, layout: str, robots: int, seed: int, **e
         env.close()
 
 
-def comparison(records: pd.DataFrame, shift: float | None = None) -> pd.DataFrame:
+def completion_over_bound(records: pd.DataFrame, layout) -> pd.Series:
+    """Per controller, the mean over episodes of the fleet's completion (its last delivery)
+    over the episode's free-flow bound: the slowest robot's task (start -> K -> M) at full
+    speed plus both dwells (sumo_env.fleet.free_time, which the deadlines are reckoned
+    from). Episodes in which a robot did not deliver have no fleet completion and are left
+    out."""
+    episodes = records.assign(free=[free_time(layout, d) for d in records["task_distance"]])
+    fleet = episodes.groupby(["controller", "seed"], sort=False).agg(
+        done=("success", "all"), completion=("completion_time", "max"), bound=("free", "max"))
+    fleet = fleet[fleet["done"]]
+    return (fleet["completion"] / fleet["bound"]).groupby(level="controller", sort=False).mean()
+
+
+def comparison(records: pd.DataFrame, shift: float | None = None, layout=None) -> pd.DataFrame:
     """Success rate, collisions, mean completion and idle time and detours (junctions left by
     a longer way than the shortest) per robot, per controller; with `shift` (lifelong
-    episodes of that many seconds) deliveries an hour instead of the task figures."""
+    episodes of that many seconds) deliveries an hour instead of the task figures; with the
+    episodes' `layout` (one task each) also the fleet's completion over the free-flow bound."""
     g = records.groupby("controller", sort=False)
     table = pd.DataFrame({
         "episodes": g["seed"].nunique(),
@@ -175,6 +190,8 @@ def comparison(records: pd.DataFrame, shift: float | None = None) -> pd.DataFram
         "idle_time_s": g["idle_time"].mean(),
         "detours": g["detours"].mean(),
     })
+    if layout is not None and shift is None:
+        table["completion_over_bound"] = completion_over_bound(records, layout)
     if shift is not None:   # a shift's robots keep taking orders: no one task succeeds or times out
         table["deliveries_per_hour"] = pd.Series({c: deliveries_per_hour(r, shift) for c, r in g}) / table["episodes"]
         table = table[["episodes", "robots", "deliveries_per_hour", "collisions", "idle_time_s", "detours"]]
