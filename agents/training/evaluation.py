@@ -80,7 +80,7 @@ def random_floor_env(seed: int, folder, build):
         except (LayoutError, EnvConfigError):
             continue
     raise EnvConfigError(f"none of {RANDOM_FLOOR_DRAWS} floors drawn from seed {seed} builds and holds the fleet; "
-                         f"use fewer robots (random floors hold about 20 to 60)")
+                         f"use fewer robots")
 
 
 def evaluate_rule(name: str, cfg, seeds, **env_options) -> pd.DataFrame:

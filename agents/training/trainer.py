@@ -5,6 +5,7 @@ throughput) all start runs through `train`."""
 from __future__ import annotations
 
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +17,7 @@ from agents.training import checkpoint
 from agents.training.config import ConfigError, make_config, make_env
 from agents.training.local import train_in_process
 from agents.training.run import Progress, Run, WorkerFailure
+from agents.training.worker import training_floors
 
 
 def default_name(cfg) -> str:
@@ -87,6 +89,9 @@ def _train(cfg, out: Path, progress, learner_state, tensorboard, quiet: bool) ->
     probe.close()
     if cfg.robots_max:  # the largest fleet a training episode may draw must fit the floor too
         make_env(cfg, num_robots=cfg.robots_max).close()
+    if cfg.random_floors:  # and the random floors must hold it (the workers draw them again)
+        with tempfile.TemporaryDirectory(prefix="training-floors-") as folder:
+            training_floors(cfg, folder)
     learner = make_learner(cfg, obs_size, device=cfg.device)
     if learner_state is not None:
         learner.load_state_dict(learner_state)

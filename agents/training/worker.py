@@ -21,10 +21,11 @@ import pandas as pd
 
 from agents.controllers.policy import stack
 from agents.learners import action_type, make_learner
-from agents.training.config import make_env, validation_options
+from agents.training.config import ConfigError, make_env, validation_options
 from agents.training.evaluation import greedy_episodes, random_floor_env
 from agents.training.seeds import TRAIN_FLOOR_SEED_BASE, train_seed
 from analysis.metrics import deliveries_per_hour
+from sumo_env import ConfigError as EnvConfigError
 from sumo_env import SimulationError
 
 
@@ -125,8 +126,12 @@ def training_floors(cfg, folder: str) -> list[str]:
     robots = max(cfg.robots, cfg.robots_max)
     floors = []
     for k in range(cfg.random_floors):
-        name, env = random_floor_env(TRAIN_FLOOR_SEED_BASE + k, folder, lambda layout: make_env(
-            cfg, layout=layout, num_robots=robots))
+        try:
+            name, env = random_floor_env(TRAIN_FLOOR_SEED_BASE + k, folder, lambda layout: make_env(
+                cfg, layout=layout, num_robots=robots))
+        except EnvConfigError as exc:
+            raise ConfigError(f"random_floors={cfg.random_floors}: {exc} (training draws up to {robots}: lower "
+                              f"robots_max or robots, or set random_floors=0)") from None
         env.close()
         floors.append(str(Path(folder) / f"{name}.yaml"))
     return floors
