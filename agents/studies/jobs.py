@@ -19,7 +19,7 @@ import signal
 import sys
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -129,15 +129,29 @@ def run_all(jobs: list[Job], parallel: int, log_dir: Path, label: str) -> list[s
               bar_format="{desc} done |{bar}| {percentage:3.0f}% of the work, {elapsed} elapsed, {remaining} left")
     # processes are reused from job to job (each job closes its simulation), which saves
     # importing torch and SUMO again for every one of the many short evaluations
-    with bar, ProcessPoolExecutor(max_workers=parallel, mp_context=ctx, initializer=_end_with_the_runner) as pool:
-        futures = {pool.submit(run_job, j, str(log_dir)): j for j in todo}
-        try:
-            _collect(futures, bar, weight, label, log_dir, failed)
-        except KeyboardInterrupt:   # the jobs running are stopped; what is done stays done (atomic outputs)
-            _stop_pool(pool)
-            print(f"error: stopped (Ctrl-C); the {label} jobs finished are kept, the others were not written: "
-                  "run the same command again to go on", file=sys.stderr)
-            raise SystemExit(130) from None
+    # Ctrl-C is remembered as well as raised: a KeyboardInterrupt that lands inside the
+    # executor's own machinery (starting a job process) can be lost there, and the flag,
+    # checked twice a second, still stops the run
+    stop = {"asked": False}
+    previous = signal.getsignal(signal.SIGINT)
+
+    def ask_stop(signum, frame):
+        stop["asked"] = True
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, ask_stop)
+    try:
+        with bar, ProcessPoolExecutor(max_workers=parallel, mp_context=ctx, initializer=_end_with_the_runner) as pool:
+            try:
+                futures = {pool.submit(run_job, j, str(log_dir)): j for j in todo}
+                _collect(futures, bar, weight, label, log_dir, failed, stop)
+            except KeyboardInterrupt:   # the jobs running are stopped; what is done stays done (atomic outputs)
+                _stop_pool(pool)
+                print(f"error: stopped (Ctrl-C); the {label} jobs finished are kept, the others were not written: "
+                      "run the same command again to go on", file=sys.stderr)
+                raise SystemExit(130) from None
+    finally:
+        signal.signal(signal.SIGINT, previous)
     return failed
 
 
@@ -157,10 +171,22 @@ def _stop_pool(pool):
             process.kill()
 
 
-def _collect(futures: dict, bar, weight: dict, label: str, log_dir: Path, failed: list):
+def _finished(futures: dict, stop: dict):
+    """The futures as they finish (those finishing together in the order submitted), with a
+    KeyboardInterrupt as soon as `stop` says Ctrl-C was pressed."""
+    order = {fut: k for k, fut in enumerate(futures)}
+    pending = set(futures)
+    while pending:
+        if stop["asked"]:
+            raise KeyboardInterrupt
+        done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+        yield from sorted(done, key=order.get)
+
+
+def _collect(futures: dict, bar, weight: dict, label: str, log_dir: Path, failed: list, stop: dict):
     """run_all's loop over the jobs as they finish: a line and a step of the bar for each,
     and the names of those that failed added to `failed`."""
-    for k, fut in enumerate(as_completed(futures), 1):
+    for k, fut in enumerate(_finished(futures, stop), 1):
         job = futures[fut]
         try:
             _, seconds = fut.result()
