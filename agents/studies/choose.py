@@ -54,13 +54,12 @@ def shift_job(name, policy, robots, seed, shift, output) -> None:
     the safety setting of `policy` (name TRACKING): its deliveries an hour and more."""
     import torch
 
-    from agents.controllers.rules import TrackingController
-    from agents.training.evaluation import evaluate, evaluate_controller, load_policy
+    from agents.training.evaluation import evaluate, evaluate_rule, load_policy
     from analysis.metrics import deliveries_per_hour
     torch.set_num_threads(1)
     learner, cfg, payload = load_policy(policy, **env_options(robots, shift))
     if name == TRACKING:
-        records = evaluate_controller(TrackingController(), cfg, [seed])
+        records = evaluate_rule("tracking", cfg, [seed])
     else:
         records = evaluate(learner, cfg, [seed], payload["obs_size"])
     row = {"candidate": name, "robots": robots, "seed": seed,

@@ -168,12 +168,11 @@ def episodes_job(policy: str, robots: int, obstacles: str, episodes: int, seed_b
                  output: str, controller: str = "policy") -> None:
     """Greedy test episodes of a trained policy (or of the tracking controller with the
     policy's environment settings): one row per episode."""
-    from agents.controllers.rules import TrackingController
-    from agents.training.evaluation import evaluate, evaluate_controller
+    from agents.training.evaluation import evaluate, evaluate_rule
     learner, cfg, payload = _policy(policy, robots, obstacles)
     seeds = list(range(seed_base, seed_base + episodes))
     if controller == "tracking":
-        records = evaluate_controller(TrackingController(), cfg, seeds)
+        records = evaluate_rule("tracking", cfg, seeds)
     else:
         records = evaluate(learner, cfg, seeds, payload["obs_size"])
     table = per_episode(records, ["seed"])

@@ -25,14 +25,12 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from agents.studies.jobs import EPISODE_VERSION, Job, run_all
 from agents.training.seeds import TEST_SEED_BASE
 from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
-from networks.random_floor import random_layout
 
 SEED_BASE = TEST_SEED_BASE + 400_000   # test seeds of their own
 # bump when episode_row's columns change: rows written in an older layout are run again
@@ -57,17 +55,11 @@ SIZES = {"full": Size((20, 40, 80, 160), 5, 2, 20, 2, 1800.0),
 
 def random_env(seed: int, folder: Path, **options):
     """The environment of random floor `seed`: floors are drawn until one builds and holds
-    its fleet (10 to 60 robots), as the test does."""
+    its fleet (10 to 60 robots, drawn with the floor), as the test does."""
     import sumo_env
-    from networks.layout import LayoutError
-    rng = np.random.default_rng(seed)
-    for _ in range(20):
-        try:
-            layout = random_layout(rng, f"random{seed}", folder)
-            return sumo_env.parallel_env(layout=layout, num_robots=int(rng.integers(10, 61)), seed=0, **options)
-        except (LayoutError, sumo_env.ConfigError):
-            continue
-    raise RuntimeError(f"no random floor could be built from seed {seed}")
+    from agents.training.evaluation import random_floor_env
+    return random_floor_env(seed, folder, lambda layout, rng: sumo_env.parallel_env(
+        layout=layout, num_robots=int(rng.integers(10, 61)), seed=0, **options))[1]
 
 
 def plan(size: Size, root: Path) -> list[Job]:

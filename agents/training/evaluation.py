@@ -70,13 +70,14 @@ RANDOM_FLOOR_DRAWS = 20   # floors drawn from one seed before giving up on it
 
 def random_floor_env(seed: int, folder, build):
     """The first floor drawn from `seed` (networks.random_floor) that builds and on which
-    `build(layout)` can make its environment (the fleet fits): (layout name, environment)."""
+    `build(layout, rng)` can make its environment (the fleet fits; `rng` is the floors'
+    generator, for a build that draws its fleet too): (layout name, environment)."""
     rng = np.random.default_rng(seed)
     name = f"random{seed}"
     for _ in range(RANDOM_FLOOR_DRAWS):
         layout = random_layout(rng, name, Path(folder))
         try:
-            return name, build(layout)
+            return name, build(layout, rng)
         except (LayoutError, EnvConfigError):
             continue
     raise EnvConfigError(f"none of {RANDOM_FLOOR_DRAWS} floors drawn from seed {seed} builds and holds the fleet; "
@@ -99,7 +100,7 @@ def evaluate_on_random_floors(learner, cfg, seeds, obs_size: int, baselines=()) 
     frames = []
     for seed in seeds:
         with tempfile.TemporaryDirectory(prefix="random-floor-") as folder:
-            floor, env = random_floor_env(seed, folder, lambda layout: make_env(cfg, layout=layout))
+            floor, env = random_floor_env(seed, folder, lambda layout, _: make_env(cfg, layout=layout))
             layout = str(Path(folder) / f"{floor}.yaml")
             try:
                 check_observation(env, cfg, obs_size)
@@ -137,15 +138,6 @@ def rule_controller(name: str, cfg, **env_options):
 def policy_controller(learner, cfg, name: str | None = None, **env_options):
     """A trained policy as a controller, in the environment its config describes."""
     return PolicyController(learner, name or cfg.algo, cfg.safety), make_env(cfg, **env_options)
-
-
-def evaluate_controller(controller, cfg, seeds) -> pd.DataFrame:
-    """A non-learning controller on the same seeds and floor as a policy."""
-    env = rule_env(cfg, controller.safety)
-    try:
-        return run_episodes(env, controller, seeds)
-    finally:
-        env.close()
 
 
 def episode_with_paths(controller, cfg, layout: str, robots: int, seed: int, **env_options):

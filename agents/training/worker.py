@@ -127,7 +127,7 @@ def training_floors(cfg, folder: str) -> list[str]:
     floors = []
     for k in range(cfg.random_floors):
         try:
-            name, env = random_floor_env(TRAIN_FLOOR_SEED_BASE + k, folder, lambda layout: make_env(
+            name, env = random_floor_env(TRAIN_FLOOR_SEED_BASE + k, folder, lambda layout, _: make_env(
                 cfg, layout=layout, num_robots=robots))
         except EnvConfigError as exc:
             raise ConfigError(f"random_floors={cfg.random_floors}: {exc} (training draws up to {robots}: lower "
