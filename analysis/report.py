@@ -199,9 +199,10 @@ def fig10(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
             "below the paper's 0.9" + (": below 0, its Q values predict the return worse than the mean return "
                                        "would, " if d["mean"].max() < 0 else "; ")
             + f"they are off by {_fmt(_value(agg, 'bias', algo='ddqn', robots=int(d['robots'].max())), 1)} on "
-              "average (the bias table). A likely reason: Q is learned from a zero start by bootstrapping through a slowly moving "
-              "target (tau 0.01) over a horizon of about 100 steps, while the returns grow as the policy "
-              "improves; a short training leaves it lagging behind the returns the final greedy policy collects."))])
+              "average (the bias table). What moves it is the Huber loss's delta (the recipe's `huber_delta`): with "
+              "rewards of +10, +20 and -20 a delta of 1 makes most TD errors a push of constant size, and Q lags the "
+              "returns; what a larger delta leaves is mostly the near-robot penalties and collisions no observation "
+              "foresees (README, \"Huber delta 10\")."))])
     return agg, text
 
 

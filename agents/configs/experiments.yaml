@@ -15,5 +15,5 @@ lr: 0.0003
 # Q values lagged the returns by 17 on average (R^2 -0.44 for the bundled policy on 5
 # validation episodes at 8 robots); the bundled recipe with delta 10 fit them with R^2
 # 0.72 / 0.69 (best / last policy), with the same best validation success, 0.95 (README,
-# "Observations", on leg_ahead and Huber delta).
+# "Observation", "Huber delta 10").
 huber_delta: 10.0
