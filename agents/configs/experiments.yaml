@@ -10,10 +10,3 @@ reward: shaped
 obstacles: fixed
 workers: 0
 lr: 0.0003
-# The Huber loss's delta: 10 instead of the learners' default 1. With rewards of +10, +20 and
-# -20 a delta of 1 turns most TD errors into a constant-size push (an L1 loss), and the
-# Q values lagged the returns by 17 on average (R^2 -0.44 for the bundled policy on 5
-# validation episodes at 8 robots); the bundled recipe with delta 10 fit them with R^2
-# 0.72 / 0.69 (best / last policy), with the same best validation success, 0.95 (README,
-# "Observation", "Huber delta 10").
-huber_delta: 10.0
