@@ -13,7 +13,7 @@ from agents.controllers.rules import TrackingController
 from agents.evaluate import main as evaluate_main
 from agents.training import checkpoint, evaluation
 from agents.training.config import ConfigError, make_config, make_env, read_config_file
-from agents.training.run import exploration
+from agents.training.run import exploration, lr_scale
 from agents.training.seeds import TEST_SEED_BASE
 from agents.training.worker import NStepAccumulator
 from analysis.metrics import deliveries_per_hour
@@ -227,6 +227,20 @@ def test_exploration_schedules():
     assert [exploration(cfg, 0, 1, e) for e in (0, 5, 10, 50)] == pytest.approx([1.0, 0.55, 0.1, 0.1])
     # several workers: Ape-X, eps_i = 0.4^(1 + 7 i / (N - 1)), fixed for the run
     assert [exploration(cfg, i, 3, 99) for i in range(3)] == pytest.approx([0.4, 0.4 ** 4.5, 0.4 ** 8])
+
+
+def test_learning_rate_falls_linearly_to_lr_decay_and_is_constant_by_default():
+    from agents.learners import make_learner
+    cfg = make_config(overrides={"lr": 0.001, "lr_decay": 0.1, "episodes": 100})
+    assert [lr_scale(cfg, e) for e in (0, 50, 100, 120)] == pytest.approx([1.0, 0.55, 0.1, 0.1])
+    assert {lr_scale(make_config(overrides={"episodes": 100}), e) for e in (0, 37, 100)} == {1.0}
+    for algo in ("ddqn", "td3"):
+        learner = make_learner(make_config(overrides={"algo": algo, "lr": 0.001, "actor_lr": 0.0004}), 8)
+        learner.scale_lr(0.5)
+        optimizers = [learner.optimizer] if algo == "ddqn" else [learner.critic_optimizer, learner.actor_optimizer]
+        assert [g["lr"] for o in optimizers for g in o.param_groups] == pytest.approx([0.0005, 0.0002][:len(optimizers)])
+    with pytest.raises(ConfigError, match="lr_decay"):
+        make_config(overrides={"lr_decay": 0.0})
 
 
 def test_held_random_actions_last_their_drawn_duration_while_allowed():

@@ -41,6 +41,12 @@ class ActorCriticLearner(SharedPolicy):
         self.updates = 0
         self.last_actor_loss = float("nan")
 
+    def scale_lr(self, scale: float):
+        """Set both learning rates to their config's value x `scale` (the training's lr_decay schedule)."""
+        for optimizer, lr in ((self.actor_optimizer, self.cfg.actor_lr), (self.critic_optimizer, self.cfg.lr)):
+            for group in optimizer.param_groups:
+                group["lr"] = lr * scale
+
     # ------------------------------------------------------------------ acting
     def act(self, obs: np.ndarray, mask: np.ndarray, explore: float, rng: np.random.Generator) -> np.ndarray:
         """mu(s) plus Gaussian noise of std `explore`, clipped to [-1, 1]."""

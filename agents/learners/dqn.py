@@ -85,6 +85,11 @@ class DQNLearner(SharedPolicy):
         self.updates = 0
         self._gradient = None   # the compiled gradient (`compile: true`), built at the first update
 
+    def scale_lr(self, scale: float):
+        """Set the learning rate to cfg.lr x `scale` (the training's lr_decay schedule)."""
+        for group in self.optimizer.param_groups:
+            group["lr"] = self.cfg.lr * scale
+
     # ------------------------------------------------------------------ acting
     def act(self, obs: np.ndarray, mask: np.ndarray, explore: float, rng: np.random.Generator) -> np.ndarray:
         """Epsilon-greedy over the allowed actions; `explore` is epsilon."""

@@ -70,6 +70,8 @@ class TrainConfig:
     n_step: int = 3                   # n-step returns, as in Ape-X
     batch_size: int = 120
     lr: float = 0.001
+    lr_decay: float = 1.0             # the learning rate falls linearly to lr x lr_decay by the run's last episode
+                                      # (1: constant), so that late updates move the policy less
     optimizer: str = "rmsprop"        # rmsprop (the paper) or adam
     optimizer_eps: float = 0.01       # RMSprop's floor on the gradient scale (as in Mnih et al. 2015)
     tau: float = 0.01                 # soft target update per learner step
@@ -132,7 +134,7 @@ CHOICES = {
 # (low, high) inclusive bounds; None = unbounded
 BOUNDS = {
     "robots": (1, None), "robots_max": (0, None), "random_floors": (0, 1000), "random_floor_share": (0.0, 1.0), "episodes": (1, None), "seed": (0, 2**31 - 1), "occupancy_patch": (0, 64),
-    "gamma": (1e-6, 1.0), "n_step": (1, 100), "batch_size": (1, None), "lr": (1e-8, 1.0), "optimizer_eps": (1e-12, 1.0), "tau": (1e-6, 1.0),
+    "gamma": (1e-6, 1.0), "n_step": (1, 100), "batch_size": (1, None), "lr": (1e-8, 1.0), "lr_decay": (1e-6, 1.0), "optimizer_eps": (1e-12, 1.0), "tau": (1e-6, 1.0),
     "target_period": (1, None), "grad_clip": (0.0, None), "huber_delta": (1e-6, None),
     "replay_capacity": (1, None), "replay_shards": (0, 256), "alpha": (0.0, 1.0), "beta_start": (0.0, 1.0),
     "learning_starts": (0, None), "updates_per_step": (0.0, 64.0), "explore_start": (0.0, 1.0),

@@ -31,7 +31,7 @@ from ray.exceptions import RayActorError
 
 from agents.learners import action_spec, make_learner
 from agents.learners.replay import make_replay
-from agents.training.run import WorkerFailure, beta, exploration, validation_seeds
+from agents.training.run import WorkerFailure, beta, exploration, lr_scale, validation_seeds
 from agents.training.config import ConfigError, make_env, validation_options
 from agents.training.evaluation import greedy_episodes
 from agents.training.worker import RolloutWorker
@@ -405,6 +405,7 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
                 continue
             shard_restarts_in_a_row[s] = 0
             batch = {k: np.array(v) for k, v in batch.items()}  # Ray hands out read-only arrays
+            learner.scale_lr(lr_scale(cfg, p.episodes))
             info = learner.update(batch)
             shards[s].update_priorities.remote(batch["index"], info["td_error"])
             run.learner_step(info)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from agents.learners import action_spec
 from agents.learners.replay import make_replay
-from agents.training.run import Run, beta, exploration, validation_seeds
+from agents.training.run import Run, beta, exploration, lr_scale, validation_seeds
 from agents.training.worker import RolloutWorker
 
 
@@ -31,6 +31,7 @@ def train_in_process(cfg, run: Run, learner, bar) -> None:
             if len(replay) >= max(cfg.learning_starts, cfg.batch_size):
                 owed += steps * cfg.updates_per_step
                 b = beta(cfg, p.episodes)
+                learner.scale_lr(lr_scale(cfg, p.episodes))
                 while owed >= 1:
                     sample = replay.sample(cfg.batch_size, b)
                     info = learner.update(sample)

@@ -78,6 +78,11 @@ def beta(cfg, episodes_done: int) -> float:
     return cfg.beta_start + (1.0 - cfg.beta_start) * min(1.0, episodes_done / cfg.episodes)
 
 
+def lr_scale(cfg, episodes_done: int) -> float:
+    """The learning rate's factor: 1 at the start, falling linearly to lr_decay at the run's end."""
+    return 1.0 + (cfg.lr_decay - 1.0) * min(1.0, episodes_done / cfg.episodes)
+
+
 def validation_seeds(cfg) -> list[int]:
     return [VALIDATION_SEED_BASE + k for k in range(cfg.eval_episodes)]
 
