@@ -9,8 +9,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from agents.studies.experiments import EVALUATED, SIZES, run
+from agents.studies.experiments import EVALUATED, RECIPE, SIZES, run
 from agents.studies.jobs import add_study_arguments, exit_code
+from agents.training.config import ConfigError, make_config, read_config_file
 from networks.cli import ArgumentParser, DefaultsHelpFormatter
 
 
@@ -21,13 +22,23 @@ def main(argv=None) -> int:
     p.add_argument("--runs", help="where training runs and evaluations go "
                                   "(default runs/experiments or runs/experiments-quick)")
     p.add_argument("--reports", help="where the per-experiment CSVs go (default reports or reports/quick)")
+    p.add_argument("--recipe", help="the training recipe every run shares, a config file as agents.train --config "
+                                    "takes (default agents/configs/experiments.yaml); give another --runs and "
+                                    "--reports with it, so that its runs and figures stay apart")
     p.add_argument("--only", nargs="+", choices=EVALUATED,
                    help="run these experiments' evaluations only, with the training they need (table3-bound "
                         "needs none); the report is then rebuilt from every experiment's CSVs in --reports")
     args = p.parse_args(argv)
+    recipe = Path(args.recipe) if args.recipe else RECIPE
+    try:
+        make_config(read_config_file(recipe))
+    except ConfigError as exc:
+        print(f"error: --recipe: {exc}", file=sys.stderr)
+        return 2
     root = Path(args.runs or ("runs/experiments-quick" if args.quick else "runs/experiments"))
     failed = run(SIZES["quick" if args.quick else "full"], root,
-                 Path(args.reports or ("reports/quick" if args.quick else "reports")), args.jobs, args.only)
+                 Path(args.reports or ("reports/quick" if args.quick else "reports")), args.jobs, args.only,
+                 recipe)
     return exit_code(failed, "jobs", root / "logs")
 
 

@@ -214,6 +214,10 @@ CASES = [
      "truncated or corrupt", "{out}"),
     # experiments and reports
     ("experiments-zero-jobs", ["agents.experiments", "--jobs", "0", "--runs", "{out}"], "--jobs 0", "{out}"),
+    ("experiments-recipe-missing", ["agents.experiments", "--recipe", "{tmp}/none.yaml", "--runs", "{out}"],
+     "--recipe: config file", "{out}"),
+    ("experiments-recipe-unknown-key", ["agents.experiments", "--recipe", "{tmp}/unknown-key.yaml", "--runs", "{out}"],
+     "learning_rat", "{out}"),
     ("compare-zero-jobs", ["agents.compare", "--jobs", "0", "--runs", "{out}", "--reports", "{out}"], "--jobs 0",
      "{out}"),
     ("compare-truncated-checkpoint", ["agents.compare", "--quick", "--checkpoint", "{tmp}/truncated.pt", "--runs",

@@ -54,6 +54,12 @@ def test_plan_trains_three_seeds_of_everything_and_evaluates_only_trained_polici
         else:
             assert str(Path(job.kwargs()["policy"]).parent) in folders
     assert len({j.output for j in trains + evals}) == len(trains) + len(evals)
+    # every training and the free-flow bound read the recipe: the default one, or the one given
+    assert {j.kwargs()["recipe"] for j in trains} == {str(experiments.RECIPE)}
+    other = tmp_path / "other.yaml"
+    trains, evals = experiments.plan(size, tmp_path, other)
+    assert {j.kwargs()["recipe"] for j in trains} == {str(other)}
+    assert [j.kwargs()["recipe"] for j in evals if j.name.startswith("table3-bound")] == [str(other)]
 
 
 def test_the_free_flow_bound_is_the_slowest_robots_task_alone_and_no_fleet_beats_it(tmp_path):
@@ -220,9 +226,11 @@ def test_report_on_an_empty_folder_says_what_to_run(tmp_path, capsys):
     assert not (tmp_path / "summary.md").exists()
 
 
-def test_committed_summary_is_what_the_committed_csvs_give(tmp_path):
-    """reports/summary.md in the repository is rebuilt, number for number, from its CSVs."""
-    src = REPO / "reports"
+@pytest.mark.parametrize("folder", ["reports", "reports/huber10"])
+def test_committed_summary_is_what_the_committed_csvs_give(tmp_path, folder):
+    """reports/summary.md in the repository (and the delta-10 run's beside it) is rebuilt,
+    number for number, from its CSVs."""
+    src = REPO / folder
     if not (src / "summary.md").exists():
         pytest.skip("no committed experiment results")
     # the paper's experiments, and the comparisons the report finds beside them (compare-<name>/)
@@ -232,7 +240,8 @@ def test_committed_summary_is_what_the_committed_csvs_give(tmp_path):
                 (tmp_path / exp).mkdir(exist_ok=True)
                 shutil.copy(src / exp / name, tmp_path / exp / name)
     assert report.main(["--reports", str(tmp_path)]) == 0
-    assert (tmp_path / "summary.md").read_text() == (src / "summary.md").read_text()
+    # (a summary names its own folder where it says what is not run yet)
+    assert (tmp_path / "summary.md").read_text().replace(str(tmp_path), folder) == (src / "summary.md").read_text()
 
 
 def test_bench_writes_its_figures_and_rerunning_a_part_keeps_the_others(tmp_path):

@@ -78,8 +78,8 @@ def eval_folder(root: Path) -> Path:
     return root / f"eval-e{EPISODE_VERSION}"
 
 
-def plan(size: Size, root: Path) -> tuple[list[Job], list[Job]]:
-    """(training jobs, evaluation jobs) of every experiment."""
+def plan(size: Size, root: Path, recipe: Path = RECIPE) -> tuple[list[Job], list[Job]]:
+    """(training jobs, evaluation jobs) of every experiment, every run trained with `recipe`."""
     trains = {}
     for seed in size.seeds:
         for robots in FIG7_ROBOTS:
@@ -91,7 +91,7 @@ def plan(size: Size, root: Path) -> tuple[list[Job], list[Job]]:
         folder = run_folder(root, algo, robots, seed)
         train_jobs.append(Job(f"train {algo} {robots}r s{seed}", "agents.studies.experiments:train_job", str(folder / "done"),
                               (("algo", algo), ("robots", robots), ("seed", seed), ("folder", str(folder)),
-                               ("size", size)), cost=2 + cost))
+                               ("size", size), ("recipe", str(recipe))), cost=2 + cost))
     evals = []
     ev = eval_folder(root)
     for seed in size.seeds:
@@ -132,15 +132,15 @@ def plan(size: Size, root: Path) -> tuple[list[Job], list[Job]]:
     evals.append(Job("table3-bound free-flow", "agents.studies.experiments:free_flow_job",
                      str(ev / "table3-bound" / "free_flow.csv"),
                      (("robots", 4), ("obstacles", "fixed"), ("episodes", size.table3_episodes * n),
-                      ("seed_base", TABLE3_SEED_BASE)), cost=0.1))
+                      ("seed_base", TABLE3_SEED_BASE), ("recipe", str(recipe))), cost=0.1))
     evals.append(Job("fig13_14 paths", "agents.studies.experiments:paths_job", str(ev / "fig13_14" / "paths.csv"),
                      (("policy", policy0), ("out", str(ev / "fig13_14"))), cost=0.2))
     return train_jobs, evals
 
 
 # ---------------------------------------------------------------------------- job bodies
-def train_job(algo: str, robots: int, seed: int, folder: str, size: Size, output: str) -> None:
-    """Train one run, or continue it from its checkpoint; `output` (its `done` file) marks it complete."""
+def train_job(algo: str, robots: int, seed: int, folder: str, size: Size, output: str, recipe: str = str(RECIPE)) -> None:
+    """Train one run with `recipe`, or continue it from its checkpoint; `output` (its `done` file) marks it complete."""
     from agents.training.config import make_config, read_config_file
     from agents.training.trainer import train
     folder = Path(folder)
@@ -149,7 +149,7 @@ def train_job(algo: str, robots: int, seed: int, folder: str, size: Size, output
     resume = (folder / "checkpoint.pt").is_file()
     if not resume and folder.exists():
         shutil.rmtree(folder)  # stopped before its first checkpoint: nothing to continue from
-    code = train(make_config(read_config_file(RECIPE), given), folder, resume=resume, given=frozenset(given),
+    code = train(make_config(read_config_file(recipe), given), folder, resume=resume, given=frozenset(given),
                  quiet=True)
     if code != 0:
         raise RuntimeError(f"training {folder} exited with {code}")
@@ -182,13 +182,14 @@ def episodes_job(policy: str, robots: int, obstacles: str, episodes: int, seed_b
     write_csv_atomic(table, Path(output))
 
 
-def free_flow_job(robots: int, obstacles: str, episodes: int, seed_base: int, output: str) -> None:
+def free_flow_job(robots: int, obstacles: str, episodes: int, seed_base: int, output: str,
+                  recipe: str = str(RECIPE)) -> None:
     """Table 3's bound, per test episode: no fleet can finish before its slowest robot could
     alone (its start -> K -> M at full speed plus both dwells, as the environment reckons the
     deadlines from). It depends on the seed only, not on the controller, so it is read at
     reset in the recipe's environment, which every table3 episode shares."""
     from agents.training.config import make_config, make_env, read_config_file
-    env = make_env(make_config(read_config_file(RECIPE), {"robots": robots, "obstacles": obstacles}))
+    env = make_env(make_config(read_config_file(recipe), {"robots": robots, "obstacles": obstacles}))
     try:
         rows = []
         for seed in range(seed_base, seed_base + episodes):
@@ -309,10 +310,10 @@ def gather(size: Size, root: Path, reports: Path) -> list[str]:
     return gathered
 
 
-def run(size: Size, root: Path, reports: Path, parallel: int, only=None) -> list[str]:
-    """Train, evaluate, gather and draw every experiment (or those of `only`, by the first
-    word of their jobs' names, with the training they need); the names of the jobs that failed."""
-    train_jobs, eval_jobs = plan(size, root)
+def run(size: Size, root: Path, reports: Path, parallel: int, only=None, recipe: Path = RECIPE) -> list[str]:
+    """Train (with `recipe`), evaluate, gather and draw every experiment (or those of `only`, by
+    the first word of their jobs' names, with the training they need); the names of the jobs that failed."""
+    train_jobs, eval_jobs = plan(size, root, recipe)
     if only:
         eval_jobs = [j for j in eval_jobs if j.name.split()[0] in only]
         needed = {str(Path(v).parent) for j in eval_jobs for k, v in j.args if k == "policy"}
