@@ -37,8 +37,15 @@ COLUMNS = """columns:
              (held_share = grants_per_h x s_per_grant / 3600); robot_wait_s: robot-seconds
              robots waited for it, summed over robots, per episode; longest_wait_s
   stations   orders over all episodes; services_per_h: loads (pick-up) or unloads (drop-off)
-             an hour; delivered_share: of its orders, those delivered (in a shift: by its end;
-             empty for a station without orders)"""
+             an hour; serving_per_h: the same from its first service to its last;
+             delivered_share: of its orders, those delivered (in a shift: by its end; empty
+             for a station without orders). One task per robot only: missed_at_pickup and
+             missed_after_pickup: its missed orders that lost their time at the pick-up
+             (loaded too late to make the deadline at full speed, or never) or after it;
+             entry_schedule_late (exit_schedule_late, pick-ups): robots left late by a
+             schedule passing one robot at a time onto (off) the station's aisle at that
+             junction's s_per_grant, in deadline order, from the earliest each could get
+             there alone; 0: that junction alone could have passed every order in time"""
 
 
 class HelpFormatter(DefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):

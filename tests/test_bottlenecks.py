@@ -75,3 +75,31 @@ def test_bad_flags_and_an_unwritable_csv_folder_stop_before_the_run_in_one_line(
         assert bad.returncode == 2 and len(lines) == 1 and says in lines[0], (extra, bad.stderr)
         assert bad.stdout == "", extra   # refused before any episode ran
     assert list((tmp_path / "taken").iterdir()) == [tmp_path / "taken" / "stations.csv"]
+
+
+def test_a_deadline_order_schedule_passes_robots_one_at_a_time():
+    from agents.studies.bottlenecks import schedule_late
+    # one robot every 5 s from t=0: the second due by 5 makes it, the third (also due by 5) not
+    assert schedule_late([(0.0, 0.0), (0.0, 5.0), (0.0, 5.0)], 5.0) == 1
+    # deadline order, not arrival order: the one due by 6 goes before the one due by 100
+    assert schedule_late([(0.0, 100.0), (0.0, 6.0), (0.0, 11.0)], 5.0) == 0
+    # nobody waits before the earliest it could get there; a faster junction leaves nobody late
+    assert schedule_late([(20.0, 20.0), (0.0, 1.0)], 10.0) == 0 and schedule_late([(20.0, 20.0), (0.0, 1.0)], 21.0) == 1
+    assert schedule_late([(0.0, 0.0), (0.0, 5.0), (0.0, 5.0)], 2.5) == 0
+    assert schedule_late([], 5.0) == 0 and np.isnan(schedule_late([(0.0, 1.0)], float("nan")))
+
+
+def test_missed_orders_are_booked_at_the_pick_up_or_after_it():
+    # no slack at all: every robot that meets anyone on the way misses its deadline
+    env = sumo_env.parallel_env(layout="tiny", num_robots=4, seed=0, safety="shield", deadline_factor=1.0,
+                                deadline_slack=0.0)
+    try:
+        tables = run(env, [1_500_500_000, 1_500_500_001], top=5)
+    finally:
+        env.close()
+    k = tables["stations"].set_index("station").loc["K1"]
+    missed = round(k["orders"] * (1 - k["delivered_share"]))
+    assert missed > 0 and k["missed_at_pickup"] + k["missed_after_pickup"] == missed
+    m = tables["stations"].set_index("station").loc["M1"]
+    assert m["missed_at_pickup"] is pd.NA and m["exit_schedule_late"] is pd.NA
+    assert k["entry_schedule_late"] >= 0 and k["exit_schedule_late"] >= 0

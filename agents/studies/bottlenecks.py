@@ -7,14 +7,26 @@ the holder's rear has left) cannot pass 3600. Run with the tracking controller (
 its shortest way), per junction: grants an hour, the share of the episode it was held, the
 seconds a grant lasts, and the robot-seconds robots waited for it; per station: services an
 hour (loads at a pick-up, unloads at a drop-off) and the share of its orders delivered.
+
+Whether a station's own junctions are what make orders late: per station and episode, a
+schedule that lets one robot at a time onto the station's aisle through its entry junction
+(and, at a pick-up, off it through its exit junction) at that junction's measured seconds a
+grant, in deadline order, from the earliest each robot could get there driving alone
+(`schedule_late`). When it leaves nobody late, that junction's capacity alone does not
+explain the missed orders: the time went in queues elsewhere. Each missed order of a
+pick-up is also booked where it lost its time: at the pick-up (loaded too late to reach its
+drop-off in time even at full speed, or never loaded) or after it.
 """
 from __future__ import annotations
+
+import heapq
 
 import numpy as np
 import pandas as pd
 
 from agents.controllers.episode import run_episode
 from agents.controllers.rules import TrackingController
+from sumo_env.fleet import free_time
 
 
 def episode_tables(env, seed: int) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
@@ -25,16 +37,94 @@ def episode_tables(env, seed: int) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataF
                              columns=["junction", "grants", "held_s", "held_share", "robot_wait_s", "longest_wait_s"])
     tasks = pd.DataFrame(env.task_records())
     lay = env.layout
+    hold = junctions.set_index("junction")
+    hold = (hold["held_s"] / hold["grants"].where(hold["grants"] > 0)).to_dict()
+    windows = {} if env.lifelong else arrival_windows(env)
     stations = []
     for kind, names, column, done in (("pick-up", lay.pickups, "pickup", "picked_up"),
                                       ("drop-off", lay.dropoffs, "dropoff", "delivered")):
         for name in names:
             mine = tasks[tasks[column] == name]
-            stations.append({"station": name, "kind": kind, "orders": len(mine), "services": int(mine[done].notna().sum()),
-                             "delivered": int(mine["delivered"].notna().sum())})
+            served = mine[done].dropna()
+            row = {"station": name, "kind": kind, "orders": len(mine), "services": len(served),
+                   "delivered": int(mine["delivered"].notna().sum()),
+                   "serving_s": float(served.max() - served.min()) if len(served) > 1 else 0.0,
+                   "missed_at_pickup": np.nan, "missed_after_pickup": np.nan,
+                   "entry_schedule_late": np.nan, "exit_schedule_late": np.nan}
+            if not env.lifelong:
+                fl, edge = env.floor, env.floor.stations[name].edge
+                entry, leave = fl.node_ids[fl.from_node[edge]], fl.node_ids[fl.to_node[edge]]
+                row["entry_schedule_late"] = schedule_late(windows[name, "entry"], hold.get(entry, np.nan))
+                if kind == "pick-up":
+                    row["exit_schedule_late"] = schedule_late(windows[name, "exit"], hold.get(leave, np.nan))
+                    at_pickup = lost_at_pickup(env, mine)
+                    row["missed_at_pickup"] = int(at_pickup.sum())
+                    row["missed_after_pickup"] = int((mine["delivered"].isna() & ~at_pickup).sum())
+            stations.append(row)
     stations = pd.DataFrame(stations)
     records["duration_s"] = float(env.time)
     return records, junctions, stations
+
+
+def arrival_windows(env) -> dict[tuple[str, str], list[tuple[float, float]]]:
+    """For each station's entry junction (onto the station's aisle; key (station, "entry")) and
+    each pick-up's exit junction (off its aisle; (station, "exit")), per robot that must cross
+    it to serve there: (the earliest its front can reach the junction's far side, or at the
+    exit its near side, driving alone at full speed, the latest it may and still meet its
+    deadline at full speed). The latest is the earliest plus the robot's slack, its deadline
+    less its free time."""
+    fl, lay, routes = env.floor, env.layout, env.fleet.routes
+    v = lay.robot.max_speed
+    out = {(name, side): [] for name in fl.station_names for side in ("entry", "exit")}
+    for r in env.fleet.robots:
+        start = env.starts[r.index]
+        slack = r.deadline - free_time(lay, r.task_distance)
+        k, m = fl.stations[r.pickup], fl.stations[r.dropoff]
+        if not (start.edge == k.edge and start.pos < k.end):   # else it starts on K's aisle, before K
+            to_k = routes.distance(routes.station_index(r.pickup), np.array([start.edge]), np.array([start.pos]))[0]
+            out[r.pickup, "entry"].append(((to_k - k.end) / v, (to_k - k.end) / v + slack))
+        to_k = (r.task_distance - r.leg_distance) / v   # to K's stop, then on to the aisle's end
+        leave = to_k + lay.load_time + (fl.length[k.edge] - k.end) / v
+        if r.leg_distance >= fl.length[k.edge] - k.end:   # else M lies ahead on K's aisle
+            out[r.pickup, "exit"].append((leave, leave + slack))
+        if r.leg_distance >= m.end:   # else K lies on M's aisle, before M
+            reach = (r.task_distance - r.leg_distance) / v + lay.load_time + (r.leg_distance - m.end) / v
+            out[r.dropoff, "entry"].append((reach, reach + slack))
+    return out
+
+
+def schedule_late(windows: list[tuple[float, float]], hold_s: float) -> float:
+    """Robots left late by a schedule that passes one robot every `hold_s` seconds through a
+    junction, in deadline order: each waits until its `windows` earliest, and one whose
+    latest has passed is late (and gives up its turn). 0: that junction alone, at that rate,
+    could pass them all in time (NaN when the junction never granted)."""
+    if not windows:
+        return 0
+    if not np.isfinite(hold_s):
+        return np.nan
+    windows = sorted(windows)
+    t, j, due, late = 0.0, 0, [], 0
+    while j < len(windows) or due:
+        if not due:
+            t = max(t, windows[j][0])
+        while j < len(windows) and windows[j][0] <= t:
+            heapq.heappush(due, windows[j][1])
+            j += 1
+        latest = heapq.heappop(due)
+        if t > latest:
+            late += 1
+        else:
+            t += hold_s
+    return late
+
+
+def lost_at_pickup(env, orders: pd.DataFrame) -> pd.Series:
+    """Of `orders` (task records of one pick-up), the missed ones that lost their time at the
+    pick-up: never loaded, or loaded too late to reach the drop-off by the deadline at full speed."""
+    lay, robots = env.layout, env.fleet.robots
+    leg = orders["task"].map(lambda k: robots[k].leg_distance)
+    in_time = orders["picked_up"] + leg / lay.robot.max_speed + lay.unload_time <= orders["deadline"]
+    return orders["delivered"].isna() & ~in_time
 
 
 def junction_table(junctions: pd.DataFrame, total_s: float, episodes: int, top: int,
@@ -59,8 +149,14 @@ def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
     the share of its orders delivered."""
     g = stations.groupby(["station", "kind"], sort=False)
     out = pd.DataFrame({"orders": g["orders"].sum(), "services_per_h": g["services"].sum() / total_s * 3600.0,
-                        "delivered_share": g["delivered"].sum() / g["orders"].sum().replace(0, np.nan)})
-    return out.reset_index()
+                        "serving_per_h": g["services"].sum() / g["serving_s"].sum().replace(0, np.nan) * 3600.0,
+                        "delivered_share": g["delivered"].sum() / g["orders"].sum().replace(0, np.nan),
+                        "missed_at_pickup": g["missed_at_pickup"].sum(min_count=1),
+                        "missed_after_pickup": g["missed_after_pickup"].sum(min_count=1),
+                        "entry_schedule_late": g["entry_schedule_late"].sum(min_count=1),
+                        "exit_schedule_late": g["exit_schedule_late"].sum(min_count=1)})
+    counts = [c for c in out if c.startswith(("missed", "entry", "exit"))]
+    return out.astype({c: "Int64" for c in counts}).reset_index()
 
 
 def run(env, seeds, top: int = 10, by: str = "held_share") -> dict[str, pd.DataFrame]:
