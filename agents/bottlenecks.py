@@ -26,6 +26,7 @@ from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError
 from sumo_env import ConfigError, SimulationError
 from sumo_env.admission import ADMISSION_RADIUS
+from sumo_env.env import ZONE_ORDERS
 
 MAX_SHIFT_S = 86400.0
 TABLES = ("junctions", "stations", "episodes")
@@ -98,6 +99,9 @@ def main(argv=None) -> int:
     p.add_argument("--admission", type=whole_number("--admission", minimum=0), default=0,
                    help="the shield's station admission: at most this many robots bound for a station "
                         f"within {ADMISSION_RADIUS:.0f} m of it, the others wait (0: off)")
+    p.add_argument("--zone-order", choices=ZONE_ORDERS, default="arrival",
+                   help="the shield's queue at a junction: first come, first served, or least slack "
+                        "(the robot nearest to missing its deadline) first")
     p.add_argument("--csv", help="folder to write junctions.csv, stations.csv and episodes.csv to")
     args = p.parse_args(argv)
     if args.shift is not None and not args.lifelong:
@@ -109,7 +113,8 @@ def main(argv=None) -> int:
     options = dict(lifelong=True, max_time=shift) if args.lifelong else {}
     try:
         env = sumo_env.parallel_env(layout=args.layout, num_robots=args.robots, seed=0, safety="shield",
-                                    obstacles=args.obstacles, station_admission=args.admission, **options)
+                                    obstacles=args.obstacles, station_admission=args.admission,
+                                    zone_order=args.zone_order, **options)
     except (ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -125,6 +130,7 @@ def main(argv=None) -> int:
     what = f"{shift:.0f}-s shifts" if args.lifelong else "one task per robot"
     try:
         admission = f" with station admission {args.admission}" if args.admission else ""
+        admission += ", least slack first at junctions" if args.zone_order == "slack" else ""
         print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, tracking under the shield{admission}")
         print(tables["episodes"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
         print(f"\njunctions by {args.by}, the top {args.top}:")

@@ -50,6 +50,7 @@ __all__ = ["AGVFleetEnv", "ConfigError", "SimulationError", "OBS_FEATURES", "OBS
 
 SUMO_ERRORS = (TraCIException, FatalTraCIError, TraciException, TraciFatalError)  # libsumo's and TraCI's
 SAFETY = ("none", "shield", "sumo")  # sumo: SUMO's own right of way, no zones (for comparison)
+ZONE_ORDERS = ("arrival", "slack")  # the shield's queue at a junction (sumo_env/zones.py)
 REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")
 OBSTACLE_MODES = ("fixed", "random")
@@ -82,7 +83,7 @@ class AGVFleetEnv(ParallelEnv):
                  occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
                  backend="auto", demand="stream", route_actions="compass",
                  junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0,
-                 near_robot_weight=1.0, exit_traffic=False, leg_ahead=False):
+                 near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, zone_order="arrival"):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -107,6 +108,10 @@ class AGVFleetEnv(ParallelEnv):
             raise ConfigError(f"station_admission={station_admission!r} is a rule of the shield; "
                               "use safety='shield' or drop station_admission")
         self.station_admission = int(station_admission)
+        self.zone_order = _choice("zone_order", zone_order, ZONE_ORDERS)
+        if self.zone_order != "arrival" and self.safety != "shield":
+            raise ConfigError(f"zone_order={zone_order!r} is a rule of the shield; "
+                              "use safety='shield' or drop zone_order")
         if isinstance(collision_penalty, bool) or not isinstance(collision_penalty, (int, float)) or collision_penalty > 0:
             raise ConfigError(f"collision_penalty={collision_penalty!r} must be a number of at most 0 "
                               f"(the shaped reward's event for a collision; default {FAILURE_PENALTY})")
@@ -308,7 +313,7 @@ class AGVFleetEnv(ParallelEnv):
                                     self.collision_penalty, self.near_robot_weight)
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
         admission = Admission(self.routes, n, self.station_admission) if self.station_admission else None
-        self._zones = (Zones(fl, lay.robot, self.step_length, n, self.stranded_after, admission)
+        self._zones = (Zones(fl, lay.robot, self.step_length, n, self.stranded_after, admission, self.zone_order)
                        if self.safety == "shield" else None)
         self._colours = PhaseColours() if self.render_mode == "human" else None
 
@@ -348,6 +353,8 @@ class AGVFleetEnv(ParallelEnv):
         zones = self._zones
         before = fleet.phases(live)   # the phases as the actions were chosen
         if zones is not None:
+            if self.zone_order == "slack":
+                zones.slack[live] = fleet.slack(st, live, self.time)
             zones.update(st, fleet.arrays, live, before, self.time, self._detour)
         apply_actions(simulation, fleet, st, live, actions, self.action_type, zones, self._observer.route_order,
                       before)

@@ -168,6 +168,19 @@ class Fleet:
         """The shortest way from `edge` to the robot's next station."""
         return self.routes.path(self.target_index(robot), edge)
 
+    def slack(self, st: dict, idx: np.ndarray, time: float) -> np.ndarray:
+        """Per robot of `idx`: the seconds its task can still lose and make its deadline, that
+        is the deadline less `time` less what it still needs driving alone at full speed (to
+        its station, then to the drop-off if it has not loaded yet) with its dwells. The
+        shield's zone_order="slack" lets the least of it go first."""
+        lay = self.layout
+        v = lay.robot.max_speed
+        before = self.arrays.phase[idx] <= PHASES.index(LOADING)   # to K or loading there
+        target = self.stations_of[idx, np.where(before, 0, 1)]
+        rest = (self.routes.distance(target, st["edge"][idx], st["pos"][idx]) / v + lay.unload_time
+                + np.where(before, lay.load_time + self.leg_distances[idx] / v, 0.0))
+        return self.deadlines[idx] - time - rest
+
     def phases(self, idx) -> dict[str, np.ndarray]:
         """What the per-step computations need to know of robots `idx`: whether each is
         loaded, dwelling at a station, being docked, done, parked waiting for an order

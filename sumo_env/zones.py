@@ -7,7 +7,13 @@ also leave. Under safety="shield" every junction is such a zone:
   - a robot asks for the junction ahead when it is one step short of the point where it
     would have to start braking for it (so a grant costs a moving robot no speed, and the
     junction is held no longer than the robot needs to cross it); the time it first asked
-    is its place in the junction's queue (ties: the lower robot index first);
+    is its place in the junction's queue (ties: the lower robot index first). With
+    zone_order="slack" the queue is ordered by slack instead: the robot whose deadline is
+    nearest after the time it still needs driving alone goes first (ties: who asked first,
+    then the lower index), as a fleet manager that dispatches by transport orders'
+    deadlines would; a robot with time to spare waits behind one about to be late (and
+    none waits for ever behind newcomers: a waiting robot's slack falls a second every
+    second, while a robot takes an order with at least deadline_slack of it);
   - a free junction goes to the first robot in its queue that is the front robot of its
     lane (one behind it could not enter anyway) and whose exit aisle has room for it
     to clear the junction: nobody's body within robot length + min gap of the exit's
@@ -21,7 +27,7 @@ also leave. Under safety="shield" every junction is such a zone:
     and releases the junction in the first step its rear has left it (positions are read once a
     1 s step, so a margin beyond that would often keep it held a whole step longer).
 
-Why no cycle of waits can form at a junction: a robot inside a junction never waits, since
+Why no cycle of waits can form at a junction (whatever the queue's order): a robot inside a junction never waits, since
 it entered only with room on its exit and only it is there; so every wait is a robot on an
 aisle waiting either for the junction's holder, who is crossing and will leave, or for room
 on its exit aisle. Waits for room can close a cycle only when a ring of aisles is full
@@ -75,8 +81,10 @@ class Zones:
     time spent waiting, longest single wait and number of grants per robot."""
 
     def __init__(self, floor, robot_spec, step_length: float, n: int, stranded_after: float = 60.0,
-                 admission=None):
+                 admission=None, order: str = "arrival"):
         self.floor, self.dt = floor, step_length
+        self.order = order                            # the queue's order: "arrival" or "slack"
+        self.slack = np.zeros(n)                      # with "slack": each robot's seconds to spare (Fleet.slack)
         self.admission = admission                    # admission.Admission, or None: nobody held back
         self.length, self.gap, self.decel = robot_spec.length, robot_spec.min_gap, robot_spec.decel
         self.accel, self.max_speed = robot_spec.accel, robot_spec.max_speed
@@ -107,7 +115,8 @@ class Zones:
         """Release, ask, grant and cap for the robots `live`, before their actions are
         applied (`view`: their phases, as Fleet.phases gives them; `arrays`: the fleet's
         RobotArrays, for the routes). `set_route(i, d)` re-routes robot i through direction
-        d at the junction ahead; True if it could."""
+        d at the junction ahead; True if it could. With order "slack", `self.slack` must hold
+        each live robot's seconds to spare this step (Fleet.slack; the environment sets it)."""
         fl = self.floor
         edge = st["edge"]
         adm = self.admission
@@ -119,7 +128,7 @@ class Zones:
             self.holder, self.held, self.approach, self.exit, self.asked, self.asked_at, self.cap, self.detour_edge,
             self.wait_time, self.longest_wait, self.grants, self.junction_grants, self.junction_wait,
             self.junction_longest, self.junction_held, float(time), self.dt, self.length, self.gap, self.decel,
-            self.accel, self.max_speed, self.crossing_time)
+            self.accel, self.max_speed, self.crossing_time, self.order == "slack", self.slack)
         if len(still):
             detours = self.detours
             self._break_cycles(st, arrays, live, ~view["done"], view["docking"], still, time, set_route)
@@ -310,7 +319,7 @@ def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, 
 def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, route_head, route_next,
            length, to_node, holder, held, approach, exit_of, asked, asked_at, cap, detour_edge, wait_time,
            longest_wait, grants, junction_grants, junction_wait, junction_longest, junction_held, time, dt,
-           robot_length, gap, decel, accel, max_speed, crossing_time):
+           robot_length, gap, decel, accel, max_speed, crossing_time, by_slack, slack):
     """Zones.update's release, asks, grants, caps and wait records in one pass, as the
     module docstring gives the rules (the zone state arrays are updated in place; `done`,
     `dwelling` and `docking` are per robot of `live`, as Fleet.phases gives them).
@@ -376,9 +385,11 @@ def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, rout
         return waiting, waiting, np.zeros(0, dtype=np.bool_), on_floor
     room = _room(edge, pos, speed, there, there_docking, exit_of, length.shape[0], robot_length, gap, crossing_time)
     exits = np.where(route_head[waiting] == edge[waiting], route_next[waiting], -1)
-    # first come, first served; ties by the lower index
+    # first come, first served; ties by the lower index (by_slack: least slack first, ties so)
     order = np.argsort(waiting, kind="mergesort")
     order = order[np.argsort(asked_at[waiting[order]], kind="mergesort")]
+    if by_slack:
+        order = order[np.argsort(slack[waiting[order]], kind="mergesort")]
     for k in order:
         i, f = waiting[k], exits[k]
         j = asked[i]

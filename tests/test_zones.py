@@ -1,6 +1,6 @@
 """Zone control under the shield (sumo_env/zones.py): one robot in a junction at a time,
-granted first come first served, only with room to leave, and no gridlock, on constructed
-cases and on floors generated at random."""
+granted first come first served (or least slack first), only with room to leave, and no
+gridlock, on constructed cases and on floors generated at random."""
 import numpy as np
 import pytest
 import yaml
@@ -276,3 +276,44 @@ def test_the_gridlock_watch_sees_the_exit_a_detour_gave(tmp_path, monkeypatch):
     monkeypatch.setattr(zones.Zones, "update", keeping_arrays)
     _, _, detours = ring_episode(tmp_path, monkeypatch, break_after=10.0)
     assert detours >= 1 and seen["steps"] > 0 and seen["detoured"] >= 1
+
+
+def test_least_slack_first_grants_the_robot_nearest_to_its_deadline(tmp_path):
+    """zone_order="slack" on the four-way case: of the robots waiting for the centre, each
+    grant goes to the one with the least slack (deadline less the time it still needs), so
+    the order differs from first come, first served; still one robot in it at a time."""
+    layout = write_layout(tmp_path, "cross", grid={"columns": 3, "rows": 3, "spacing": 16.0},
+                          pickups={"K1": [[2, 2], [2, 1]]}, dropoffs={"M1": [[0, 0], [0, 1]]},
+                          robots={"A": [[0, 1], [1, 1]], "B": [[2, 1], [1, 1]], "C": [[1, 0], [1, 1]],
+                                  "D": [[1, 2], [1, 1]]})
+    orders = {}
+    for order in ("arrival", "slack"):
+        env = sumo_env.parallel_env(layout=layout, num_robots=4, seed=0, safety="shield", zone_order=order)
+        chosen = []
+
+        def check(*_):
+            z = env._zones
+            centre = int(env.floor.to_node[env.floor.index["x0y1-x1y1"]])
+            holder = int(z.holder[centre])
+            waiting = np.flatnonzero(z.asked == centre)
+            if holder >= 0 and (not chosen or chosen[-1] != holder):
+                chosen.append(holder)
+                if order == "slack" and len(waiting):
+                    assert z.slack[holder] <= z.slack[waiting].min() + 1e-9
+
+        try:
+            records, watch = run_watched(env, TrackingController(), 2_000_000_000)
+            run_episode(env, TrackingController(), 2_000_000_000, on_step=check)
+        finally:
+            env.close()
+        assert records["success"].all() and not records["collision"].any() and watch.max_inside == 1
+        orders[order] = chosen[:4]
+    assert sorted(orders["slack"]) == sorted(orders["arrival"]) == [0, 1, 2, 3]
+    assert orders["slack"] != orders["arrival"], orders
+
+
+def test_zone_order_is_checked_in_one_line():
+    for kwargs, says in ((dict(safety="shield", zone_order="fastest"), "zone_order='fastest' is unknown"),
+                         (dict(safety="none", zone_order="slack"), "rule of the shield")):
+        with pytest.raises(sumo_env.ConfigError, match=says):
+            sumo_env.parallel_env(layout="tiny", num_robots=2, seed=0, **kwargs)

@@ -41,6 +41,8 @@ class TrainConfig:
                                       # weights: fine-tuning, e.g. an 8-robot policy on dense fleets or another floor
     # environment (see sumo_env.env.AGVFleetEnv)
     safety: str = "none"
+    zone_order: str = "arrival"       # under safety=shield, a junction's queue: arrival (first come, first
+                                      # served) or slack (least slack to the deadline first; sumo_env/zones.py)
     reward: str = "shaped"
     obstacles: str = "fixed"
     allocator: str = "optimal"
@@ -126,7 +128,7 @@ class TrainConfig:
 CHOICES = {
     "algo": ALGOS, "safety": ("none", "shield", "sumo"), "reward": ("paper", "shaped"),
     "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
-    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ("compass", "ranked", "shortest"), "q_head": ("factored", "joint"),
+    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ("compass", "ranked", "shortest"), "zone_order": ("arrival", "slack"), "q_head": ("factored", "joint"),
     "demand": ("saturated", "stream"),
     "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
     "device": ("auto", "cpu", "cuda"),
@@ -325,6 +327,7 @@ def validation_shift(cfg) -> float:
 def make_env(cfg, **overrides):
     """The environment a config trains in; `overrides` are environment options on top."""
     options = dict(layout=cfg.layout, num_robots=cfg.robots, safety=cfg.safety, reward=cfg.reward,
+                   zone_order=cfg.zone_order,
                    obstacles=cfg.obstacles, allocator=cfg.allocator,
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
                    route_actions=cfg.route_actions, junction_windows=cfg.junction_windows,
