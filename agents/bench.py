@@ -23,12 +23,18 @@ from agents.studies import bench, env_bench
 from agents.studies.jobs import whole_number
 from analysis.episodes import write_csv_atomic
 from networks.cli import ArgumentParser
+from networks.layout import LayoutError
+from sumo_env import ConfigError
+from sumo_env.env import ZONE_ORDERS
 
 
 def step_table(args) -> int:
-    print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} {'ratio':>6} {'robots acting':>14} {'us/robot':>9}")
-    for n in args.robots:
-        r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety, args.backend, args.repeats)
+    for k, n in enumerate(args.robots):
+        r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety, args.backend, args.repeats,
+                              args.zone_order)
+        if k == 0:   # after the first measurement: a bad option stops before anything is printed
+            print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} "
+                  f"{'ratio':>6} {'robots acting':>14} {'us/robot':>9}")
         print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
               f"{r['bare_step_ms']:>10.2f} {r['overhead']:>6.2f} {r['mean_robots']:>14.1f} {r['us_per_robot_step']:>9.1f}"
               + (f"   ratios {r['ratios']}" if args.repeats > 1 else ""))
@@ -60,6 +66,8 @@ def main(argv=None) -> int:
     step.add_argument("--seed", type=int, default=0)
     step.add_argument("--safety", default="shield", choices=["none", "shield", "sumo"])
     step.add_argument("--backend", default="auto", choices=["auto", "libsumo", "traci"])
+    step.add_argument("--zone-order", default="arrival", choices=list(ZONE_ORDERS),
+                      help="under the shield, a junction's queue: first come, first served, or least slack first")
     step.add_argument("--repeats", type=whole_number("--repeats"), default=1,
                       help="env and bare runs, alternating in one process; the medians are shown")
     step.add_argument("--profile", action="store_true", help="also print cProfile's hottest functions of env.step")
@@ -67,7 +75,11 @@ def main(argv=None) -> int:
                       help="also split env.step's CPU time into SUMO's step, the subscription read and ours")
     args = p.parse_args(argv)
     if args.robots:
-        return step_table(args)
+        try:
+            return step_table(args)
+        except (ConfigError, LayoutError) as exc:   # a bad fleet size, layout or option: one line
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
     parts = args.only or ["environment", "learner", "memory", "planner"] + ([] if args.quick else ["collection", "learning"])
     out = Path(args.out or ("reports/quick/bench/bench.csv" if args.quick else "reports/bench/bench.csv"))
     start = time.perf_counter()

@@ -271,3 +271,15 @@ def test_step_split_adds_up_and_counts_sumo_in_both_loops(capsys):
     assert r["floor"] == pytest.approx((r["sumo_step_ms"] + r["read_ms"]) / r["bare_ms"])
     assert bench.main(["--robots", "3", "--layout", "tiny", "--steps", "10", "--split"]) == 0
     assert "with nothing of ours" in capsys.readouterr().out
+
+
+def test_the_step_benchmark_refuses_a_bad_option_in_one_line(capsys):
+    """`python -m agents.bench --robots N` with an option the environment refuses: one
+    error line, exit 2, and no table begun."""
+    from agents import bench
+    assert bench.main(["--robots", "3", "--layout", "tiny", "--steps", "5", "--safety", "none",
+                       "--zone-order", "slack"]) == 2
+    out = capsys.readouterr()
+    assert out.out == "" and out.err.strip().count("\n") == 0 and "rule of the shield" in out.err
+    assert bench.main(["--robots", "3", "--layout", "tiny", "--steps", "5", "--zone-order", "slack"]) == 0
+    assert "tiny" in capsys.readouterr().out

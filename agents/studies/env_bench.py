@@ -86,13 +86,14 @@ def time_bare(env, steps: int, seed: int) -> float:
 
 
 def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "shield",
-            backend: str = "auto", repeats: int = 1) -> dict:
+            backend: str = "auto", repeats: int = 1, zone_order: str = "arrival") -> dict:
     """env and bare timed `repeats` times, alternating, in one environment (so one SUMO):
     on a noisy machine the figures are the medians over the pairs, and the ratio is the
     median of the pairs' own ratios (`ratios`). One untimed env run goes first: numba loads
     each compiled kernel from its cache at its first call in a process, a one-off cost of
-    milliseconds that is not a step's."""
-    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety, backend=backend)
+    milliseconds that is not a step's. `zone_order` is the shield's queue order (its cost)."""
+    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety, backend=backend,
+                                zone_order=zone_order)
     pairs = []
     try:
         t = time.perf_counter()
@@ -106,7 +107,8 @@ def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "
         env.close()
     env_s, bare_s = (float(np.median(x)) for x in zip(*pairs))
     ratios = [e / b for e, b in pairs]
-    return {"layout": layout, "robots": robots, "safety": safety, "steps": done, "reset_s": reset_s,
+    return {"layout": layout, "robots": robots, "safety": safety, "zone_order": zone_order, "steps": done,
+            "reset_s": reset_s,
             "env_step_ms": 1000 * env_s, "bare_step_ms": 1000 * bare_s, "overhead": float(np.median(ratios)),
             "ratios": [round(r, 3) for r in ratios], "mean_robots": acting,
             "us_per_robot_step": 1e6 * env_s / max(acting, 1e-9)}
