@@ -29,6 +29,7 @@ from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError, load_layout
 from sumo_env import ConfigError as EnvConfigError
 from sumo_env import SimulationError
+from sumo_env.env import ZONE_ORDERS
 
 
 def default_out(checkpoint_path: Path) -> Path:
@@ -74,6 +75,8 @@ def main(argv=None) -> int:
                    "(lifelong) or one always waiting (saturated) (default: as trained)")
     p.add_argument("--shift", type=float, help="seconds per shift, with --mode lifelong or saturated "
                    "(default: as trained, 1800)")
+    p.add_argument("--zone-order", choices=ZONE_ORDERS, help="under the shield, a junction's queue: first come, "
+                   "first served (arrival) or least slack first (slack); tracking beside it too (default: as trained)")
     p.add_argument("--out", help="CSV to write (default: evaluate.csv in the checkpoint's run folder, "
                                  "else reports/eval/<name>.csv)")
     args = p.parse_args(argv)
@@ -86,7 +89,8 @@ def main(argv=None) -> int:
             raise ConfigError(f"--layout {args.layout} and --floors random both choose the floor; give one of them")
         torch.set_num_threads(1)
         learner, cfg, payload = load_policy(args.checkpoint, robots=args.robots, layout=args.layout,
-                                            obstacles=args.obstacles, **shift_options(args.mode, args.shift))
+                                            obstacles=args.obstacles, zone_order=args.zone_order,
+                                            **shift_options(args.mode, args.shift))
         seeds = list(range(args.seed, args.seed + args.episodes))
         out = Path(args.out) if args.out else default_out(Path(args.checkpoint))
         if problem := file_problem(out, "--out"):
@@ -107,7 +111,8 @@ def main(argv=None) -> int:
     write_csv_atomic(records, out)
     shifts = f", {cfg.demand} shifts of {cfg.shift:g} s" if cfg.lifelong else ""
     floors = f"{args.episodes} random floors" if args.floors == "random" else cfg.layout
-    print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}, "
+    order = ", least slack first at junctions" if cfg.zone_order == "slack" else ""
+    print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}{order}, "
           f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}\n")
     layout = None if args.floors == "random" else load_layout(cfg.layout)   # random floors: a layout each
     print(comparison(records, cfg.shift if cfg.lifelong else None, layout).to_string(float_format=lambda v: f"{v:.3f}"))

@@ -1,6 +1,8 @@
 """Zone control under the shield (sumo_env/zones.py): one robot in a junction at a time,
 granted first come first served (or least slack first), only with room to leave, and no
 gridlock, on constructed cases and on floors generated at random."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 import yaml
@@ -317,3 +319,35 @@ def test_zone_order_is_checked_in_one_line():
                          (dict(safety="none", zone_order="slack"), "rule of the shield")):
         with pytest.raises(sumo_env.ConfigError, match=says):
             sumo_env.parallel_env(layout="tiny", num_robots=2, seed=0, **kwargs)
+
+
+def test_a_policy_trained_with_least_slack_first_is_compared_with_rules_in_their_own_settings():
+    """zone_order is the shield's: tracking beside a slack-trained policy queues by slack too,
+    and the planner, which runs without the shield, has no queue order to be refused."""
+    from agents.training.config import make_config, make_env
+    from agents.training.evaluation import rule_controller
+    cfg = make_config({"layout": "tiny", "robots": 2, "safety": "shield", "zone_order": "slack"})
+    for name, order in (("tracking", "slack"), ("planner", "arrival")):
+        _, env = rule_controller(name, cfg)
+        try:
+            assert env.zone_order == order
+        finally:
+            env.close()
+    with pytest.raises(sumo_env.ConfigError, match="rule of the shield"):
+        make_env(make_config({"layout": "tiny", "robots": 2, "zone_order": "slack"}))
+
+
+def test_a_policy_is_evaluated_under_least_slack_first_beside_tracking(tmp_path, capsys):
+    """`agents.evaluate --zone-order slack` runs the shield policy and tracking with the
+    junction queue by slack; on a policy trained without the shield it is refused in one line."""
+    import pandas as pd
+    from agents import evaluate
+    out, pretrained = tmp_path / "ev.csv", Path(__file__).resolve().parents[1] / "agents" / "pretrained"
+    assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
+                          "--zone-order", "slack", "--baseline", "tracking", "--out", str(out)]) == 0
+    assert "least slack first" in capsys.readouterr().out
+    assert set(pd.read_csv(out)["controller"]) == {"ddqn", "tracking"}
+    assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-paper.pt"), "--robots", "4", "--episodes", "1",
+                          "--zone-order", "slack", "--out", str(tmp_path / "no.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "rule of the shield" in err and err.strip().count("\n") == 0 and not (tmp_path / "no.csv").exists()

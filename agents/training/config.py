@@ -336,4 +336,6 @@ def make_env(cfg, **overrides):
     if cfg.lifelong:
         options.update(lifelong=True, demand=cfg.demand, max_time=cfg.shift)
     options.update(overrides)
+    if "safety" in overrides and options["safety"] != "shield":
+        options["zone_order"] = "arrival"   # the queue order is the shield's: a controller run without it has none
     return sumo_env.parallel_env(**options)
