@@ -27,10 +27,10 @@ also leave. Under safety="shield" every junction is such a zone:
     and releases the junction in the first step its rear has left it (positions are read once a
     1 s step, so a margin beyond that would often keep it held a whole step longer).
 
-Why no cycle of waits can form at a junction (whatever the queue's order): a robot inside a junction never waits, since
-it entered only with room on its exit and only it is there; so every wait is a robot on an
-aisle waiting either for the junction's holder, who is crossing and will leave, or for room
-on its exit aisle. Waits for room can close a cycle only when a ring of aisles is full
+Why no cycle of waits can form at a junction (whatever the queue's order): a robot inside a
+junction never waits, since it entered only with room on its exit and only it is there; so
+every wait is a robot on an aisle waiting either for the junction's holder, who is crossing
+and will leave, or for room on its exit aisle. Waits for room can close a cycle only when a ring of aisles is full
 bumper to bumper, each front robot waiting for the next aisle (on our floors typically round
 a station: robots leaving it wait for an aisle full of robots coming round to enter it).
 Such a cycle is detected (gridlock.py follows every standing robot's chain of waits) and,
