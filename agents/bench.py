@@ -27,12 +27,31 @@ from networks.layout import LayoutError
 from sumo_env import ConfigError
 from sumo_env.env import ZONE_ORDERS
 
+ORDER_NAMES = {"arrival": "first come, first served", "slack": "least slack first"}
+
+
+# the step benchmark's options: flag, default, help (their defaults are filled in after parsing,
+# so that one given without --robots can be refused instead of silently ignored)
+STEP_OPTIONS = [
+    ("--layout", "paper", "layout name or file"),
+    ("--steps", 200, "steps per run"),
+    ("--seed", 0, "the episode's seed"),
+    ("--safety", "shield", "safety layer"),
+    ("--backend", "auto", "SUMO's binding"),
+    ("--zone-order", "arrival", "under the shield, a junction's queue: first come, first served, or least slack first"),
+    ("--repeats", 1, "env and bare runs, alternating in one process; the medians are shown"),
+]
+STEP_KINDS = {"--steps": dict(type=int), "--seed": dict(type=int), "--safety": dict(choices=["none", "shield", "sumo"]),
+              "--backend": dict(choices=["auto", "libsumo", "traci"]), "--zone-order": dict(choices=list(ZONE_ORDERS)),
+              "--repeats": dict(type=whole_number("--repeats"))}
+
 
 def step_table(args) -> int:
     for k, n in enumerate(args.robots):
         r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety, args.backend, args.repeats,
                               args.zone_order)
         if k == 0:   # after the first measurement: a bad option stops before anything is printed
+            print(f"safety {args.safety}" + (f", {ORDER_NAMES[args.zone_order]} at junctions" if args.safety == "shield" else ""))
             print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} "
                   f"{'ratio':>6} {'robots acting':>14} {'us/robot':>9}")
         print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
@@ -43,13 +62,13 @@ def step_table(args) -> int:
         print(f"\nwhere a step goes (CPU ms, medians of {runs}): SUMO's step and the subscription read inside "
               "env.step, the rest (ours); the bare loop's step")
         for n in args.robots:
-            r = env_bench.split(args.layout, n, args.steps, args.seed, args.safety, runs)
+            r = env_bench.split(args.layout, n, args.steps, args.seed, args.safety, runs, args.zone_order)
             print(f"{args.layout:>8} {n:>5} robots: env {r['env_ms']:.3f} = SUMO step {r['sumo_step_ms']:.3f} "
                   f"+ read {r['read_ms']:.3f} + ours {r['ours_ms']:.3f}; bare {r['bare_ms']:.3f} "
                   f"(SUMO step {r['bare_step_ms']:.3f}); ratio {r['ratio']:.2f}, with nothing of ours {r['floor']:.2f}")
     if args.profile:
         for n in args.robots:
-            env_bench.profile(args.layout, n, args.steps, args.seed, args.safety)
+            env_bench.profile(args.layout, n, args.steps, args.seed, args.safety, zone_order=args.zone_order)
     return 0
 
 
@@ -59,22 +78,29 @@ def main(argv=None) -> int:
     p.add_argument("--out", help="CSV to write (default reports/bench/bench.csv, "
                                  "with --quick reports/quick/bench/bench.csv)")
     p.add_argument("--only", nargs="+", choices=bench.PARTS, help="run only these parts")
-    step = p.add_argument_group("the step benchmark alone")
+    step = p.add_argument_group("the step benchmark alone (with --robots)")
     step.add_argument("--robots", type=int, nargs="+", help="fleet sizes; runs only the step benchmark")
-    step.add_argument("--layout", default="paper")
-    step.add_argument("--steps", type=int, default=200)
-    step.add_argument("--seed", type=int, default=0)
-    step.add_argument("--safety", default="shield", choices=["none", "shield", "sumo"])
-    step.add_argument("--backend", default="auto", choices=["auto", "libsumo", "traci"])
-    step.add_argument("--zone-order", default="arrival", choices=list(ZONE_ORDERS),
-                      help="under the shield, a junction's queue: first come, first served, or least slack first")
-    step.add_argument("--repeats", type=whole_number("--repeats"), default=1,
-                      help="env and bare runs, alternating in one process; the medians are shown")
+    for flag, default, extra in STEP_OPTIONS:
+        step.add_argument(flag, default=None, help=f"{extra} (default: {default})", **STEP_KINDS.get(flag, {}))
     step.add_argument("--profile", action="store_true", help="also print cProfile's hottest functions of env.step")
     step.add_argument("--split", action="store_true",
                       help="also split env.step's CPU time into SUMO's step, the subscription read and ours")
     args = p.parse_args(argv)
+    given = [flag for flag, _, _ in STEP_OPTIONS if getattr(args, flag[2:].replace("-", "_")) is not None]
+    given += [flag for flag in ("--profile", "--split") if getattr(args, flag[2:])]
+    for flag, default, _ in STEP_OPTIONS:
+        key = flag[2:].replace("-", "_")
+        if getattr(args, key) is None:
+            setattr(args, key, default)
+    if not args.robots and given:
+        print(f"error: {' '.join(given)} belong{'s' if len(given) == 1 else ''} to the step benchmark; "
+              f"add --robots N (the fleet sizes), or drop {'it' if len(given) == 1 else 'them'} for the whole suite", file=sys.stderr)
+        return 2
     if args.robots:
+        if args.zone_order != "arrival" and args.safety != "shield":
+            print(f"error: --zone-order {args.zone_order} orders the shield's junction queues, which --safety "
+                  f"{args.safety} has none; use --safety shield or drop --zone-order", file=sys.stderr)
+            return 2
         try:
             return step_table(args)
         except (ConfigError, LayoutError) as exc:   # a bad fleet size, layout or option: one line

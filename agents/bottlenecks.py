@@ -142,8 +142,10 @@ def main(argv=None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     if args.csv:
         try:
-            for name in TABLES:
-                write_csv_atomic(tables[name], Path(args.csv) / f"{name}.csv")
+            settings = dict(layout=env.layout.name, robots=args.robots, lifelong=args.lifelong,
+                            station_admission=args.admission, zone_order=args.zone_order)
+            for name in TABLES:   # each row says how its episodes ran
+                write_csv_atomic(tables[name].assign(**settings), Path(args.csv) / f"{name}.csv")
         except OSError as exc:
             print(f"error: could not write the tables to {args.csv} ({exc.strerror or exc}); give another folder",
                   file=sys.stderr)

@@ -21,7 +21,7 @@ import pandas as pd
 import torch
 
 from agents.training import checkpoint
-from agents.training.config import ConfigError
+from agents.training.config import ConfigError, make_config
 from agents.training.evaluation import comparison, evaluate, evaluate_on_random_floors, evaluate_rule, load_policy
 from agents.training.seeds import TEST_SEED_BASE
 from analysis.episodes import file_problem, write_csv_atomic
@@ -89,8 +89,13 @@ def main(argv=None) -> int:
             raise ConfigError(f"--layout {args.layout} and --floors random both choose the floor; give one of them")
         torch.set_num_threads(1)
         learner, cfg, payload = load_policy(args.checkpoint, robots=args.robots, layout=args.layout,
-                                            obstacles=args.obstacles, zone_order=args.zone_order,
-                                            **shift_options(args.mode, args.shift))
+                                            obstacles=args.obstacles, **shift_options(args.mode, args.shift))
+        if args.zone_order and args.zone_order != cfg.zone_order:
+            if cfg.safety != "shield":
+                raise ConfigError(f"--zone-order {args.zone_order} orders the shield's junction queues, and "
+                                  f"{args.checkpoint} was trained with safety {cfg.safety}; drop --zone-order or "
+                                  "evaluate a policy trained under the shield (agents/pretrained/ddqn-shield.pt)")
+            cfg = make_config(cfg.to_dict(), {"zone_order": args.zone_order})
         seeds = list(range(args.seed, args.seed + args.episodes))
         out = Path(args.out) if args.out else default_out(Path(args.checkpoint))
         if problem := file_problem(out, "--out"):
@@ -113,7 +118,12 @@ def main(argv=None) -> int:
     floors = f"{args.episodes} random floors" if args.floors == "random" else cfg.layout
     order = ", least slack first at junctions" if cfg.zone_order == "slack" else ""
     print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}{order}, "
-          f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}\n")
+          f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}")
+    beside = {"tracking": "tracking under the shield" + (" (least slack first)" if order else ""),
+              "planner": "the planner on its own reservations"}
+    if args.baseline:
+        print("beside it: " + "; ".join(beside[name] for name in dict.fromkeys(args.baseline)))
+    print()
     layout = None if args.floors == "random" else load_layout(cfg.layout)   # random floors: a layout each
     print(comparison(records, cfg.shift if cfg.lifelong else None, layout).to_string(float_format=lambda v: f"{v:.3f}"))
     print(f"\nwrote {out}")

@@ -28,7 +28,7 @@ def parse_args(argv):
     p.add_argument("--ray-address", dest="ray_address", metavar="auto|HOST:PORT",
                    help="join this Ray cluster (with --workers N) instead of starting a local Ray")
     p.add_argument("--seed", type=int, help="run seed (default 0)")
-    p.add_argument("--config", help="YAML file with any config keys (see agents/config.py)")
+    p.add_argument("--config", help="YAML file with any config keys (see agents/training/config.py)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override any config key, e.g. --set lr=0.0005 (repeatable)")
     p.add_argument("--out", help="run folder (default runs/<algo>-<layout>-<robots>r-s<seed>)")

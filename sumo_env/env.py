@@ -111,7 +111,7 @@ class AGVFleetEnv(ParallelEnv):
         self.zone_order = _choice("zone_order", zone_order, ZONE_ORDERS)
         if self.zone_order != "arrival" and self.safety != "shield":
             raise ConfigError(f"zone_order={zone_order!r} is a rule of the shield; "
-                              "use safety='shield' or drop zone_order")
+                              "use safety='shield' or zone_order='arrival'")
         if isinstance(collision_penalty, bool) or not isinstance(collision_penalty, (int, float)) or collision_penalty > 0:
             raise ConfigError(f"collision_penalty={collision_penalty!r} must be a number of at most 0 "
                               f"(the shaped reward's event for a collision; default {FAILURE_PENALTY})")

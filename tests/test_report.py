@@ -280,6 +280,21 @@ def test_the_step_benchmark_refuses_a_bad_option_in_one_line(capsys):
     assert bench.main(["--robots", "3", "--layout", "tiny", "--steps", "5", "--safety", "none",
                        "--zone-order", "slack"]) == 2
     out = capsys.readouterr()
-    assert out.out == "" and out.err.strip().count("\n") == 0 and "rule of the shield" in out.err
+    assert out.out == "" and out.err.strip().count("\n") == 0 and "use --safety shield or drop --zone-order" in out.err
+    assert bench.main(["--robots", "3", "--layout", "tiny", "--steps", "5", "--layout", "no-such-floor"]) == 2
+    out = capsys.readouterr()
+    assert out.out == "" and out.err.strip().count("\n") == 0 and "no-such-floor" in out.err
     assert bench.main(["--robots", "3", "--layout", "tiny", "--steps", "5", "--zone-order", "slack"]) == 0
-    assert "tiny" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "tiny" in out and "least slack first" in out
+
+
+def test_step_benchmark_options_without_robots_are_refused(tmp_path, capsys):
+    """An option of the step benchmark given without --robots would be ignored by the whole
+    suite: refused in one line, exit 2, nothing written."""
+    from agents import bench
+    out = tmp_path / "bench.csv"
+    assert bench.main(["--quick", "--only", "learner", "--zone-order", "slack", "--split", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.strip().count("\n") == 0 and "--zone-order --split belong to the step benchmark" in err
+    assert not out.exists()

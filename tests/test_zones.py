@@ -333,8 +333,9 @@ def test_a_policy_trained_with_least_slack_first_is_compared_with_rules_in_their
             assert env.zone_order == order
         finally:
             env.close()
-    with pytest.raises(sumo_env.ConfigError, match="rule of the shield"):
-        make_env(make_config({"layout": "tiny", "robots": 2, "zone_order": "slack"}))
+    from agents.training.config import ConfigError
+    with pytest.raises(ConfigError, match="safety=none has none; use safety=shield or zone_order=arrival"):
+        make_config({"layout": "tiny", "robots": 2, "zone_order": "slack"})
 
 
 def test_a_policy_is_evaluated_under_least_slack_first_beside_tracking(tmp_path, capsys):
@@ -346,8 +347,11 @@ def test_a_policy_is_evaluated_under_least_slack_first_beside_tracking(tmp_path,
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
                           "--zone-order", "slack", "--baseline", "tracking", "--out", str(out)]) == 0
     assert "least slack first" in capsys.readouterr().out
-    assert set(pd.read_csv(out)["controller"]) == {"ddqn", "tracking"}
+    rows = pd.read_csv(out)
+    assert set(rows["controller"]) == {"ddqn", "tracking"}
+    assert set(rows["safety"]) == {"shield"} and set(rows["zone_order"]) == {"slack"}   # the rows say how they ran
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-paper.pt"), "--robots", "4", "--episodes", "1",
                           "--zone-order", "slack", "--out", str(tmp_path / "no.csv")]) == 2
     err = capsys.readouterr().err
-    assert "rule of the shield" in err and err.strip().count("\n") == 0 and not (tmp_path / "no.csv").exists()
+    assert "trained with safety none; drop --zone-order" in err and err.strip().count("\n") == 0
+    assert not (tmp_path / "no.csv").exists()

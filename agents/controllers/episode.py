@@ -9,8 +9,8 @@ def run_episode(env, controller, seed: int, on_step=None) -> pd.DataFrame:
     none is left. `on_step(observations, actions, rewards, terminations, truncations)`, if
     given, sees every step (fig. 10's value fit, animation frames).
 
-    Returns the environment's episode records with the controller's name, the seed and
-    the episode's reward per robot step."""
+    Returns the environment's episode records with the controller's name, the seed, the
+    episode's reward per robot step, its safety and (under the shield) its zone order."""
     observations, _ = env.reset(seed=int(seed))
     reward_sum, robot_steps = 0.0, 0
     while env.agents:
@@ -25,6 +25,8 @@ def run_episode(env, controller, seed: int, on_step=None) -> pd.DataFrame:
     records.insert(0, "seed", int(seed))
     records.insert(0, "controller", controller.name)
     records["reward_per_step"] = reward_sum / max(robot_steps, 1)
+    records["safety"] = env.safety   # and the shield's queue order: rows of differently run episodes stay apart
+    records["zone_order"] = env.zone_order if env.safety == "shield" else ""
     return records
 
 

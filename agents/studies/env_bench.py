@@ -119,11 +119,11 @@ def scaling_exponent(robots, step_ms) -> float:
     return float(np.polyfit(np.log(robots), np.log(step_ms), 1)[0])
 
 
-def profile(layout: str, robots: int, steps: int, seed: int, safety: str, top: int = 18):
+def profile(layout: str, robots: int, steps: int, seed: int, safety: str, top: int = 18, zone_order: str = "arrival"):
     """cProfile of env.step alone (actions are chosen outside it), by cumulative time."""
     import cProfile
     import pstats
-    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety)
+    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety, zone_order=zone_order)
     prof = cProfile.Profile()
     try:
         obs, _ = env.reset(seed=seed)
@@ -141,12 +141,13 @@ def profile(layout: str, robots: int, steps: int, seed: int, safety: str, top: i
     pstats.Stats(prof).sort_stats("cumulative").print_stats(top)
 
 
-def split(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "shield", repeats: int = 3) -> dict:
+def split(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "shield", repeats: int = 3,
+          zone_order: str = "arrival") -> dict:
     """Where an env.step's time goes, in CPU time of this process (less sensitive than wall
     time to other jobs): SUMO's own step and the subscription read inside env.step, the
     rest (ours), and the bare loop's SUMO step; medians of `repeats` alternating runs, in ms.
     `floor` is the ratio env / bare that would be left with nothing of ours."""
-    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety)
+    env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety, zone_order=zone_order)
     runs = []
     try:
         env.reset(seed=seed)

@@ -194,6 +194,9 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.robots_max and cfg.robots_max < cfg.robots:
         raise ConfigError(f"robots_max={cfg.robots_max} is below robots={cfg.robots}; give the largest fleet "
                           "to train with, or 0 for a fixed fleet")
+    if cfg.zone_order != "arrival" and cfg.safety != "shield":
+        raise ConfigError(f"zone_order={cfg.zone_order} orders the queues of the shield's junctions, which "
+                          f"safety={cfg.safety} has none; use safety=shield or zone_order=arrival")
     if cfg.reward == "paper" and cfg.near_robot_weight != 1.0:
         raise ConfigError(f"near_robot_weight={cfg.near_robot_weight} weighs a term of the shaped reward; "
                           "use reward=shaped or drop near_robot_weight")
