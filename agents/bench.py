@@ -30,20 +30,23 @@ from sumo_env.env import ZONE_ORDERS
 ORDER_NAMES = {"arrival": "first come, first served", "slack": "least slack first"}
 
 
-# the step benchmark's options: flag, default, help (their defaults are filled in after parsing,
-# so that one given without --robots can be refused instead of silently ignored)
+# the step benchmark's options: flag, default, help, argparse keywords. Their defaults are filled
+# in after parsing, so that one given without --robots is refused instead of silently ignored.
 STEP_OPTIONS = [
-    ("--layout", "paper", "layout name or file"),
-    ("--steps", 200, "steps per run"),
-    ("--seed", 0, "the episode's seed"),
-    ("--safety", "shield", "safety layer"),
-    ("--backend", "auto", "SUMO's binding"),
-    ("--zone-order", "arrival", "under the shield, a junction's queue: first come, first served, or least slack first"),
-    ("--repeats", 1, "env and bare runs, alternating in one process; the medians are shown"),
+    ("--layout", "paper", "layout name or file", {}),
+    ("--steps", 200, "steps per run", dict(type=int)),
+    ("--seed", 0, "the episode's seed", dict(type=int)),
+    ("--safety", "shield", "safety layer", dict(choices=["none", "shield", "sumo"])),
+    ("--backend", "auto", "SUMO's binding", dict(choices=["auto", "libsumo", "traci"])),
+    ("--zone-order", "arrival", "under the shield, a junction's queue: first come, first served, or least slack first",
+     dict(choices=list(ZONE_ORDERS))),
+    ("--repeats", 1, "env and bare runs, alternating in one process; the medians are shown",
+     dict(type=whole_number("--repeats"))),
 ]
-STEP_KINDS = {"--steps": dict(type=int), "--seed": dict(type=int), "--safety": dict(choices=["none", "shield", "sumo"]),
-              "--backend": dict(choices=["auto", "libsumo", "traci"]), "--zone-order": dict(choices=list(ZONE_ORDERS)),
-              "--repeats": dict(type=whole_number("--repeats"))}
+
+
+def _key(flag: str) -> str:
+    return flag[2:].replace("-", "_")
 
 
 def step_table(args) -> int:
@@ -80,21 +83,21 @@ def main(argv=None) -> int:
     p.add_argument("--only", nargs="+", choices=bench.PARTS, help="run only these parts")
     step = p.add_argument_group("the step benchmark alone (with --robots)")
     step.add_argument("--robots", type=int, nargs="+", help="fleet sizes; runs only the step benchmark")
-    for flag, default, extra in STEP_OPTIONS:
-        step.add_argument(flag, default=None, help=f"{extra} (default: {default})", **STEP_KINDS.get(flag, {}))
+    for flag, default, text, kinds in STEP_OPTIONS:
+        step.add_argument(flag, default=None, help=f"{text} (default: {default})", **kinds)
     step.add_argument("--profile", action="store_true", help="also print cProfile's hottest functions of env.step")
     step.add_argument("--split", action="store_true",
                       help="also split env.step's CPU time into SUMO's step, the subscription read and ours")
     args = p.parse_args(argv)
-    given = [flag for flag, _, _ in STEP_OPTIONS if getattr(args, flag[2:].replace("-", "_")) is not None]
-    given += [flag for flag in ("--profile", "--split") if getattr(args, flag[2:])]
-    for flag, default, _ in STEP_OPTIONS:
-        key = flag[2:].replace("-", "_")
-        if getattr(args, key) is None:
-            setattr(args, key, default)
+    given = [flag for flag, *_ in STEP_OPTIONS if getattr(args, _key(flag)) is not None]
+    given += [flag for flag in ("--profile", "--split") if getattr(args, _key(flag))]
+    for flag, default, *_ in STEP_OPTIONS:
+        if getattr(args, _key(flag)) is None:
+            setattr(args, _key(flag), default)
     if not args.robots and given:
-        print(f"error: {' '.join(given)} belong{'s' if len(given) == 1 else ''} to the step benchmark; "
-              f"add --robots N (the fleet sizes), or drop {'it' if len(given) == 1 else 'them'} for the whole suite", file=sys.stderr)
+        one = len(given) == 1
+        print(f"error: {' '.join(given)} belong{'s' if one else ''} to the step benchmark; add --robots N "
+              f"(the fleet sizes), or drop {'it' if one else 'them'} for the whole suite", file=sys.stderr)
         return 2
     if args.robots:
         if args.zone_order != "arrival" and args.safety != "shield":
