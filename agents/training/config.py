@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 
 import sumo_env
+from sumo_env.env import ZONE_ORDERS
 from agents.learners import action_type
 
 ALGOS = ("ddqn", "dqn", "ddpg", "td3")
@@ -128,7 +129,7 @@ class TrainConfig:
 CHOICES = {
     "algo": ALGOS, "safety": ("none", "shield", "sumo"), "reward": ("paper", "shaped"),
     "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
-    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ("compass", "ranked", "shortest"), "zone_order": ("arrival", "slack"), "q_head": ("factored", "joint"),
+    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ("compass", "ranked", "shortest"), "zone_order": ZONE_ORDERS, "q_head": ("factored", "joint"),
     "demand": ("saturated", "stream"),
     "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
     "device": ("auto", "cpu", "cuda"),
