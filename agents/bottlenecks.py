@@ -1,7 +1,8 @@
 """Where a floor saturates: python -m agents.bottlenecks [--layout L] [--robots N]
 
-Runs the tracking controller under the shield (one robot in a junction at a time) for
-`--episodes` episodes and prints the junctions held the longest share of the time, with
+Runs the tracking controller (`--controller tracking-balanced`: tracking that spreads
+equally short ways by the exits' traffic) under the shield (one robot in a junction at a
+time) for `--episodes` episodes and prints the junctions held the longest share of the time, with
 their grants an hour and the seconds a grant lasts, and each station's services an hour and
 the share of its orders delivered (agents/studies/bottlenecks.py). A junction held most of
 the time is the queue that caps the floor: add an aisle around it, move a station, or run
@@ -18,6 +19,7 @@ import tempfile
 from pathlib import Path
 
 import sumo_env
+from agents.controllers.rules import BalancedTrackingController, TrackingController
 from agents.studies.bottlenecks import run
 from agents.studies.jobs import whole_number
 from agents.training.seeds import SPARE_VALIDATION_SEED_BASE, TEST_SEED_BASE
@@ -102,6 +104,9 @@ def main(argv=None) -> int:
     p.add_argument("--zone-order", choices=ZONE_ORDERS, default="arrival",
                    help="the shield's queue at a junction: first come, first served, or least slack "
                         "(the robot nearest to missing its deadline) first")
+    p.add_argument("--controller", choices=("tracking", "tracking-balanced"), default="tracking",
+                   help="tracking (each robot on its shortest way, ties in a fixed order), or tracking "
+                        "that takes the least full of equally short exits")
     p.add_argument("--csv", help="folder to write junctions.csv, stations.csv and episodes.csv to")
     args = p.parse_args(argv)
     if args.shift is not None and not args.lifelong:
@@ -111,6 +116,8 @@ def main(argv=None) -> int:
         return 2
     shift = args.shift or 1800.0
     options = dict(lifelong=True, max_time=shift) if args.lifelong else {}
+    if args.controller == "tracking-balanced":
+        options.update(BalancedTrackingController.env_options)
     try:
         env = sumo_env.parallel_env(layout=args.layout, num_robots=args.robots, seed=0, safety="shield",
                                     obstacles=args.obstacles, station_admission=args.admission,
@@ -119,8 +126,9 @@ def main(argv=None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     base = SPARE_VALIDATION_SEED_BASE if args.seeds == "validation" else TEST_SEED_BASE
+    controller = BalancedTrackingController(env) if args.controller == "tracking-balanced" else TrackingController()
     try:
-        tables = run(env, range(base, base + args.episodes), args.top, args.by)
+        tables = run(env, range(base, base + args.episodes), args.top, args.by, controller)
     except SimulationError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
@@ -131,7 +139,8 @@ def main(argv=None) -> int:
     try:
         admission = f" with station admission {args.admission}" if args.admission else ""
         admission += ", least slack first at junctions" if args.zone_order == "slack" else ""
-        print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, tracking under the shield{admission}")
+        who = "balanced tracking" if args.controller == "tracking-balanced" else "tracking"
+        print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, {who} under the shield{admission}")
         print(tables["episodes"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
         print(f"\njunctions by {args.by}, the top {args.top}:")
         print(tables["junctions"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
@@ -143,7 +152,7 @@ def main(argv=None) -> int:
     if args.csv:
         try:
             settings = dict(layout=env.layout.name, robots=args.robots, lifelong=args.lifelong,
-                            station_admission=args.admission, zone_order=args.zone_order)
+                            station_admission=args.admission, zone_order=args.zone_order, controller=args.controller)
             for name in TABLES:   # each row says how its episodes ran
                 write_csv_atomic(tables[name].assign(**settings), Path(args.csv) / f"{name}.csv")
         except OSError as exc:

@@ -3,7 +3,8 @@
 Runs `--episodes` episodes on the held-out test seeds (from 2,000,000,000 up; training
 episodes never use seeds above 10^9) and writes one row per robot and episode: the
 environment's episode record (outcome, success, collisions, completion and idle time,
-reward terms). `--baseline tracking` (under the shield) and/or `planner` (on its own
+reward terms). `--baseline tracking` (under the shield), `tracking-balanced` (the same,
+spreading equally short ways by the exits' traffic) and/or `planner` (on its own
 reservations) runs those controllers on the same seeds as well, so they can be compared
 robot for robot. `--mode saturated` (an order always waiting) or `--mode lifelong` (a
 Poisson stream of orders) evaluates in shifts of `--shift` seconds instead, and the table
@@ -68,9 +69,9 @@ def main(argv=None) -> int:
                    help="every episode on the layout, or each on a floor drawn at random from its seed")
     p.add_argument("--obstacles", choices=("fixed", "random"), help="obstacle placement (default: as trained)")
     p.add_argument("--seed", type=int, default=TEST_SEED_BASE, help="first evaluation seed")
-    p.add_argument("--baseline", nargs="+", choices=("tracking", "planner"), default=[],
-                   help="also run these controllers on the same seeds (tracking under the shield, the "
-                   "reservation planner on its own reservations)")
+    p.add_argument("--baseline", nargs="+", choices=("tracking", "tracking-balanced", "planner"), default=[],
+                   help="also run these controllers on the same seeds (tracking under the shield, balanced "
+                   "tracking under the shield, the reservation planner on its own reservations)")
     p.add_argument("--mode", choices=EVAL_MODES, help="one task per robot, or shifts with a stream of orders "
                    "(lifelong) or one always waiting (saturated) (default: as trained)")
     p.add_argument("--shift", type=float, help="seconds per shift, with --mode lifelong or saturated "
@@ -120,6 +121,7 @@ def main(argv=None) -> int:
     print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}{order}, "
           f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}")
     beside = {"tracking": "tracking under the shield" + (" (least slack first)" if order else ""),
+              "tracking-balanced": "balanced tracking under the shield" + (" (least slack first)" if order else ""),
               "planner": "the planner on its own reservations"}
     if args.baseline:
         print("beside it: " + "; ".join(beside[name] for name in dict.fromkeys(args.baseline)))

@@ -195,12 +195,13 @@ class AGVFleetEnv(ParallelEnv):
         self._observer = Observer(self.floor, self.layout, self.sensor_range, self.occupancy_patch,
                                   self.patch_cell, action_type, mask_key, self.route_actions, junction_windows,
                                   exit_traffic, leg_ahead)
+        # the observation vector's named features, in order (the occupancy patch, if any, follows)
+        self.feature_names = (tuple(OBS_FEATURES) + (JUNCTION_WINDOW_FEATURES if junction_windows else ())
+                              + self.zone_features + (EXIT_TRAFFIC_FEATURES if exit_traffic else ())
+                              + (LEG_AHEAD_FEATURES if leg_ahead else ()))
         self._obs_space = spaces.Dict({
-            "observation": spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE + len(self.zone_features)
-                                                              + (len(JUNCTION_WINDOW_FEATURES) if junction_windows else 0)
-                                                              + (len(EXIT_TRAFFIC_FEATURES) if exit_traffic else 0)
-                                                              + (len(LEG_AHEAD_FEATURES) if leg_ahead else 0)
-                                                              + 2 * self.occupancy_patch ** 2,), dtype=np.float32),
+            "observation": spaces.Box(-np.inf, np.inf, shape=(len(self.feature_names) + 2 * self.occupancy_patch ** 2,),
+                                      dtype=np.float32),
             mask_key: spaces.Box(0, 1, shape=(mask_size,), dtype=np.int8),
         })
         self._act_space = act.discrete_space() if action_type == "discrete" else act.continuous_space()

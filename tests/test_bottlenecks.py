@@ -45,15 +45,17 @@ def test_a_shift_counts_deliveries_an_hour():
 
 def test_it_prints_and_writes_its_tables_and_refuses_a_bad_layout_in_one_line(tmp_path):
     cmd = [sys.executable, "-m", "agents.bottlenecks", "--layout", "tiny", "--robots", "2", "--episodes", "1"]
-    done = subprocess.run(cmd + ["--csv", str(tmp_path / "out")], cwd=REPO, capture_output=True, text=True,
-                          timeout=120)
+    done = subprocess.run(cmd + ["--controller", "tracking-balanced", "--csv", str(tmp_path / "out")], cwd=REPO,
+                          capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert "junctions by held_share" in done.stdout and "stations:" in done.stdout
+    assert "balanced tracking under the shield" in done.stdout
     assert set(pd.read_csv(tmp_path / "out" / "stations.csv")["station"]) == {"K1", "M1"}
     for name in ("episodes", "junctions", "stations"):   # every row says how its episodes ran
         rows = pd.read_csv(tmp_path / "out" / f"{name}.csv")
         assert (rows["layout"] == "tiny").all() and (rows["robots"] == 2).all()
         assert (rows["zone_order"] == "arrival").all() and (rows["station_admission"] == 0).all()
+        assert (rows["controller"] == "tracking-balanced").all()
     bad = subprocess.run(cmd[:3] + ["--layout", "nowhere", "--csv", str(tmp_path / "bad")], cwd=REPO,
                          capture_output=True, text=True, timeout=120)
     lines = [line for line in bad.stderr.splitlines() if line.strip()]

@@ -327,10 +327,11 @@ def test_a_policy_trained_with_least_slack_first_is_compared_with_rules_in_their
     from agents.training.config import make_config, make_env
     from agents.training.evaluation import rule_controller
     cfg = make_config({"layout": "tiny", "robots": 2, "safety": "shield", "zone_order": "slack"})
-    for name, order in (("tracking", "slack"), ("planner", "arrival")):
+    for name, order in (("tracking", "slack"), ("tracking-balanced", "slack"), ("planner", "arrival")):
         _, env = rule_controller(name, cfg)
         try:
             assert env.zone_order == order
+            assert env.exit_traffic == (name == "tracking-balanced")   # the balanced one reads the exits' traffic
         finally:
             env.close()
     from agents.training.config import ConfigError
@@ -345,10 +346,10 @@ def test_a_policy_is_evaluated_under_least_slack_first_beside_tracking(tmp_path,
     from agents import evaluate
     out, pretrained = tmp_path / "ev.csv", Path(__file__).resolve().parents[1] / "agents" / "pretrained"
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
-                          "--zone-order", "slack", "--baseline", "tracking", "--out", str(out)]) == 0
-    assert "least slack first" in capsys.readouterr().out
+                          "--zone-order", "slack", "--baseline", "tracking", "tracking-balanced", "--out", str(out)]) == 0
+    assert "balanced tracking under the shield (least slack first)" in capsys.readouterr().out
     rows = pd.read_csv(out)
-    assert set(rows["controller"]) == {"ddqn", "tracking"}
+    assert set(rows["controller"]) == {"ddqn", "tracking", "tracking-balanced"}
     assert set(rows["safety"]) == {"shield"} and set(rows["zone_order"]) == {"slack"}   # the rows say how they ran
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-paper.pt"), "--robots", "4", "--episodes", "1",
                           "--zone-order", "slack", "--out", str(tmp_path / "no.csv")]) == 2

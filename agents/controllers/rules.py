@@ -1,4 +1,4 @@
-"""The two non-learning controllers. Both act only on what the environment observes, so
+"""The non-learning controllers. They act only on what the environment observes, so
 every comparison (tracking, rules, learners) runs through one code path: `act(obs)`.
 """
 from __future__ import annotations
@@ -33,6 +33,46 @@ class TrackingController:
     def act(self, observations: dict) -> dict:
         return {agent: encode(ACCELERATE, KEEP, shortest_direction(o["observation"], o["action_mask"]))
                 for agent, o in observations.items()}
+
+
+TIE = 0.5   # aisle lengths: exits whose way on is within this of the shortest count as equally short
+
+
+class BalancedTrackingController:
+    """Tracking with a fleet manager's load balancing: each robot follows a shortest way at
+    full speed and waits whenever the way ahead is occupied, but where several exits of the
+    coming junction are equally short (within TIE aisle lengths) it takes the one whose aisle
+    is least full (occupancy x (1 + share standing), the environment's exit_traffic
+    features); ties of that, the shorter way, then tracking's order. On a grid most ways
+    have equally short twins, and tracking's fixed order sends every robot of one station
+    down the same aisles. Needs an environment with exit_traffic=True and compass route
+    actions; run it under the shield."""
+
+    name = "tracking-balanced"
+    safety = "shield"
+    env_options = {"exit_traffic": True}
+
+    def __init__(self, env):
+        if not getattr(env, "exit_traffic", False) or env.route_actions != "compass":
+            raise ValueError("tracking-balanced reads the exits' traffic by compass way: build its environment "
+                             "with exit_traffic=True and route_actions='compass'")
+        names = {name: i for i, name in enumerate(env.feature_names)}
+        self._occupancy = [names[f"exit_{k}_occupancy"] for k in range(4)]
+        self._standing = [names[f"exit_{k}_standing"] for k in range(4)]
+
+    def act(self, observations: dict) -> dict:
+        out = {}
+        for agent, o in observations.items():
+            vec = o["observation"]
+            route_ok = o["action_mask"].reshape(4, 3, 4)[0, 0].astype(bool)
+            detour = np.where(route_ok, vec[ROUTE_DETOURS], np.inf)
+            equal = route_ok & (detour <= detour.min() + TIE)
+            load = vec[self._occupancy] * (1.0 + vec[self._standing])
+            # least full first, then the shorter way, then the lower slot (np.lexsort: last key first)
+            order = np.lexsort((np.arange(4), detour, np.where(equal, load, np.inf)))
+            route = int(order[0]) if equal.any() else shortest_direction(vec, o["action_mask"])
+            out[agent] = encode(ACCELERATE, KEEP, route)
+        return out
 
 
 # The paper's Table 1: rows = quadrant of robot i (as seen from robot i-1), columns =
@@ -101,4 +141,5 @@ class QuadrantRuleController:
         return out
 
 
-CONTROLLERS = {"tracking": TrackingController, "quadrant_rules": QuadrantRuleController}
+CONTROLLERS = {"tracking": TrackingController, "tracking-balanced": BalancedTrackingController,
+               "quadrant_rules": QuadrantRuleController}

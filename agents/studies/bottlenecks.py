@@ -29,10 +29,11 @@ from agents.controllers.rules import TrackingController
 from sumo_env.fleet import free_time
 
 
-def episode_tables(env, seed: int) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
-    """One tracking episode of `env` (safety="shield") on `seed`: (robot records with the
-    seed and the episode's length in s, junction records, station rows)."""
-    records = run_episode(env, TrackingController(), seed)
+def episode_tables(env, seed: int, controller=None) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """One episode of `env` (safety="shield") on `seed` under `controller` (tracking when not
+    given): (robot records with the seed and the episode's length in s, junction records,
+    station rows)."""
+    records = run_episode(env, controller or TrackingController(), seed)
     junctions = pd.DataFrame(env.junction_records(),
                              columns=["junction", "grants", "held_s", "held_share", "robot_wait_s", "longest_wait_s"])
     tasks = pd.DataFrame(env.task_records())
@@ -159,10 +160,11 @@ def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
     return out.astype({c: "Int64" for c in counts}).reset_index()
 
 
-def run(env, seeds, top: int = 10, by: str = "held_share") -> dict[str, pd.DataFrame]:
-    """Tracking episodes of `env` on `seeds`: {"junctions", "stations", "episodes"} tables
-    (per episode its success, or in a lifelong shift its deliveries an hour)."""
-    parts = [episode_tables(env, s) for s in seeds]
+def run(env, seeds, top: int = 10, by: str = "held_share", controller=None) -> dict[str, pd.DataFrame]:
+    """Episodes of `env` on `seeds` under `controller` (tracking when not given): {"junctions",
+    "stations", "episodes"} tables (per episode its success, or in a lifelong shift its
+    deliveries an hour)."""
+    parts = [episode_tables(env, s, controller) for s in seeds]
     records, junctions, stations = (pd.concat(p, ignore_index=True) for p in zip(*parts))
     g = records.groupby("seed")
     if env.lifelong:   # a shift: deliveries an hour (every robot's task is cut at the shift's end)

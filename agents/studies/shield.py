@@ -10,7 +10,9 @@ zone control on every floor issue 14 names, one row per episode.
             admission (station_admission=ADMISSION, sumo_env/admission.py).
 paper, large, random and lifelong run twice on the same seeds: with each junction's queue
 first come, first served (zone_order "arrival", the default) and least slack first
-("slack", sumo_env/zones.py).
+("slack", sumo_env/zones.py); and all of that again with balanced tracking (the
+"controller" column: "tracking-balanced" takes the least full of equally short exits,
+agents/controllers/rules.py).
 Collisions are counted twice: by the environment and from SUMO's own --collision-output
 file, which must agree. A robot is "stranded" when it stood still a minute or more while
 holding a task (the watchdog); "stranded in a gridlock" when, for a minute or more, the
@@ -38,7 +40,8 @@ from analysis.metrics import lifelong_summary
 SEED_BASE = TEST_SEED_BASE + 400_000   # test seeds of their own
 # bump when episode_row's columns change: rows written in an older layout are run again
 # (in a folder of their own), not mixed with new ones
-ROWS_VERSION = 5
+ROWS_VERSION = 6
+CONTROLLERS = ("tracking", "tracking-balanced")
 ADMISSION = 8   # the station admission limit of the *-admission rows, chosen on a validation episode (README)
 
 
@@ -69,26 +72,31 @@ def plan(size: Size, root: Path) -> list[Job]:
     from sumo_env.env import ZONE_ORDERS
     jobs = []
 
-    def add(setting, layout, obstacles, robots, seed, mode="one-task", cost=1.0, admission=0, order="arrival"):
-        name = f"{setting}-{layout}-{obstacles}-{robots}r-{seed}" + ("" if order == "arrival" else f"-{order}")
+    def add(setting, layout, obstacles, robots, seed, mode="one-task", cost=1.0, admission=0, order="arrival",
+            controller="tracking"):
+        name = (f"{setting}-{layout}-{obstacles}-{robots}r-{seed}" + ("" if order == "arrival" else f"-{order}")
+                + ("" if controller == "tracking" else f"-{controller}"))
         out = root / f"episodes-v{ROWS_VERSION}-e{EPISODE_VERSION}" / f"{name}.csv"
-        jobs.append(Job(f"shield {setting} {layout} {obstacles} {robots}r {seed} {order}", "agents.studies.shield:episode_job",
+        jobs.append(Job(f"shield {setting} {layout} {obstacles} {robots}r {seed} {order} {controller}",
+                        "agents.studies.shield:episode_job",
                         str(out), (("setting", setting), ("layout", layout), ("obstacles", obstacles),
                                    ("robots", robots), ("seed", seed), ("mode", mode), ("shift", size.shift),
-                                   ("admission", admission), ("order", order)),
+                                   ("admission", admission), ("order", order), ("controller", controller)),
                         cost=cost))
-    for order in ZONE_ORDERS:
-        for obstacles in ("fixed", "random"):
-            for robots in size.paper_robots:
-                for k in range(size.paper_seeds):
-                    add("paper", "paper", obstacles, robots, SEED_BASE + k, cost=robots / 40, order=order)
-        for k in range(size.large_episodes):
-            add("large", "large", "fixed", 1000, SEED_BASE + k, cost=40, order=order)
-        for k in range(size.random_floors):
-            add("random", "random", "fixed", 0, SEED_BASE + 1000 + k, cost=0.5, order=order)
-        for k in range(size.shifts):
-            add("lifelong", "paper", "fixed", 40, SEED_BASE + 2000 + k, mode="lifelong", cost=size.shift / 300,
-                order=order)
+    for controller in CONTROLLERS:
+        for order in ZONE_ORDERS:
+            for obstacles in ("fixed", "random"):
+                for robots in size.paper_robots:
+                    for k in range(size.paper_seeds):
+                        add("paper", "paper", obstacles, robots, SEED_BASE + k, cost=robots / 40, order=order,
+                            controller=controller)
+            for k in range(size.large_episodes):
+                add("large", "large", "fixed", 1000, SEED_BASE + k, cost=40, order=order, controller=controller)
+            for k in range(size.random_floors):
+                add("random", "random", "fixed", 0, SEED_BASE + 1000 + k, cost=0.5, order=order, controller=controller)
+            for k in range(size.shifts):
+                add("lifelong", "paper", "fixed", 40, SEED_BASE + 2000 + k, mode="lifelong", cost=size.shift / 300,
+                    order=order, controller=controller)
     for k in range(size.large_episodes):   # the same episodes with station admission
         add("large-admission", "large", "fixed", 1000, SEED_BASE + k, cost=40, admission=ADMISSION)
     for k in range(size.paper_seeds):
@@ -103,14 +111,16 @@ def sumo_collisions(path: Path) -> int:
     return sum(1 for c in ET.parse(path).getroot().iter("collision"))
 
 
-def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission=0, order="arrival") -> dict:
+def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission=0, order="arrival",
+                controller="tracking") -> dict:
     import sumo_env
     from agents.controllers.episode import run_episode
-    from agents.controllers.rules import TrackingController
+    from agents.controllers.rules import BalancedTrackingController, TrackingController
+    balanced = controller == "tracking-balanced"
     with tempfile.TemporaryDirectory(prefix="shield-") as tmp:
         collisions_file = Path(tmp) / "collisions.xml"
         options = dict(safety="shield", collision_output=str(collisions_file), station_admission=admission,
-                       zone_order=order)
+                       zone_order=order, **(BalancedTrackingController.env_options if balanced else {}))
         if mode == "lifelong":
             options.update(lifelong=True, max_time=shift)
         if setting == "random":
@@ -119,7 +129,7 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
             env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=0, obstacles=obstacles, **options)
         try:
             start = time.perf_counter()
-            records = run_episode(env, TrackingController(), seed)
+            records = run_episode(env, BalancedTrackingController(env) if balanced else TrackingController(), seed)
             wall = time.perf_counter() - start
             tasks = pd.DataFrame(env.task_records())
             junctions = pd.DataFrame(env.junction_records())
@@ -127,8 +137,9 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
         finally:
             env.close()
         sumo_count = sumo_collisions(collisions_file)
-    row = {"setting": setting, "layout": layout, "obstacles": obstacles, "mode": mode, "robots": robots,
-           "seed": seed, "admission": admission, "zone_order": order, "collisions": int(records["collision"].sum()), "sumo_collisions": sumo_count,
+    row = {"setting": setting, "controller": controller, "layout": layout, "obstacles": obstacles, "mode": mode,
+           "robots": robots, "seed": seed, "admission": admission, "zone_order": order,
+           "collisions": int(records["collision"].sum()), "sumo_collisions": sumo_count,
            "stranded": int(records["stranded"].sum()), "stranded_in_gridlock": int(records["stranded_in_gridlock"].sum()),
            "gridlock_time": float(records["gridlock_time"].mean()), "zone_wait_time": float(records["zone_wait_time"].mean()),
            "longest_zone_wait": float(records["longest_zone_wait"].max()),
@@ -147,15 +158,16 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
     return row
 
 
-def episode_job(setting, layout, obstacles, robots, seed, mode, shift, output, admission=0, order="arrival") -> None:
-    row = episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission, order)
+def episode_job(setting, layout, obstacles, robots, seed, mode, shift, output, admission=0, order="arrival",
+                controller="tracking") -> None:
+    row = episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission, order, controller)
     write_csv_atomic(pd.DataFrame([row]), Path(output))
 
 
 def summary(table: pd.DataFrame) -> pd.DataFrame:
-    """Per setting and queue order: episodes, collisions (environment and SUMO), the worst episode's
+    """Per setting, controller and queue order: episodes, collisions (environment and SUMO), the worst episode's
     success, the mean success, stranded robots, the longest zone wait."""
-    keys = ["setting", "zone_order", "mode", "obstacles", "robots"]
+    keys = ["setting", "controller", "zone_order", "mode", "obstacles", "robots"]
     g = table.groupby(keys, sort=False)
     out = g.agg(episodes=("seed", "size"), collisions=("collisions", "sum"), sumo_collisions=("sumo_collisions", "sum"),
                 success_mean=("success_rate", "mean"), success_min=("success_rate", "min"),
@@ -168,7 +180,9 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
         out["deliveries_per_hour"] = g["deliveries_per_hour"].mean()
     out = out.reset_index()
     out["zone_order"] = pd.Categorical(out["zone_order"], ["arrival", "slack"])
-    return out.sort_values(["setting", "obstacles", "robots", "zone_order"], kind="stable").reset_index(drop=True)
+    out["controller"] = pd.Categorical(out["controller"], CONTROLLERS)
+    return out.sort_values(["setting", "obstacles", "robots", "controller", "zone_order"],
+                           kind="stable").reset_index(drop=True)
 
 
 def run(size: Size, root: Path, reports: Path, parallel: int) -> tuple[list[str], pd.DataFrame | None]:

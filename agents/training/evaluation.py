@@ -12,7 +12,7 @@ import pandas as pd
 from agents.controllers.episode import run_episode, run_episodes
 from agents.controllers.planner import ReservationPlanner
 from agents.controllers.policy import PolicyController
-from agents.controllers.rules import TrackingController
+from agents.controllers.rules import BalancedTrackingController, TrackingController
 from agents.learners import make_learner
 from agents.training import checkpoint
 from agents.training.config import make_config, make_env
@@ -121,16 +121,21 @@ RULE_ENV_OPTIONS = {"action_type": "discrete", "occupancy_patch": 0, "route_acti
 
 def rule_env(cfg, controller_safety: str, **options):
     """The environment a non-learning controller runs in beside a policy: the policy's
-    floor and robots, the controller's own safety and RULE_ENV_OPTIONS."""
-    return make_env(cfg, safety=controller_safety, **RULE_ENV_OPTIONS, **options)
+    floor and robots, the controller's own safety and RULE_ENV_OPTIONS (`options` may
+    override them)."""
+    return make_env(cfg, safety=controller_safety, **{**RULE_ENV_OPTIONS, **options})
 
 
 def rule_controller(name: str, cfg, **env_options):
-    """A non-learning controller by name ("tracking" or "planner") and the environment it
-    runs in, with the safety it is meant for: tracking under the shield, the planner on its
-    own reservations (safety "none")."""
+    """A non-learning controller by name ("tracking", "tracking-balanced" or "planner") and
+    the environment it runs in, with the safety it is meant for: tracking under the shield
+    (the balanced one seeing the exits' traffic), the planner on its own reservations
+    (safety "none")."""
     if name == "tracking":
         return TrackingController(), rule_env(cfg, TrackingController.safety, **env_options)
+    if name == "tracking-balanced":
+        env = rule_env(cfg, BalancedTrackingController.safety, **{**env_options, **BalancedTrackingController.env_options})
+        return BalancedTrackingController(env), env
     env = rule_env(cfg, ReservationPlanner.safety, **env_options)
     return ReservationPlanner(env), env
 
