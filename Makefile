@@ -73,7 +73,7 @@ compare: $(STAMP)
 	$(PY) -m agents.compare $(if $(QUICK),--quick) --layout $(LAYOUT) --jobs $(JOBS) $(if $(CHECKPOINT),--checkpoint $(CHECKPOINT)) $(ARGS)
 	$(PY) -m analysis.report --reports $(if $(QUICK),reports/quick,reports)
 
-# Watch one episode in sumo-gui: make gui [LAYOUT=paper] [CONTROLLER=tracking|planner | CHECKPOINT=F]
+# Watch one episode in sumo-gui: make gui [LAYOUT=paper] [CONTROLLER=tracking|tracking-balanced|planner | CHECKPOINT=F]
 # [ARGS="--robots 40"]; needs a display (or: xvfb-run -a make gui ARGS="--screenshot shot.png")
 gui: $(STAMP)
 	$(PY) -m agents.gui --layout $(LAYOUT) $(if $(CHECKPOINT),--checkpoint $(CHECKPOINT),$(if $(CONTROLLER),--controller $(CONTROLLER))) $(ARGS)

@@ -1,5 +1,5 @@
 """`make animate RUN=runs/<name>`: one episode as an animated GIF, for a person who would
-rather watch than read a CSV. python -m agents.animate --checkpoint F | --controller tracking|planner
+rather watch than read a CSV. python -m agents.animate --checkpoint F | --controller tracking|tracking-balanced|planner
 
 Robots are drawn on the floor (aisles, K, M, Z) coloured by the state of their task: blue
 driving to the pick-up, cyan loading, orange driving to the drop-off, yellow unloading.
@@ -19,7 +19,7 @@ from PIL import Image
 from agents.controllers.episode import run_episode
 from agents.training import checkpoint
 from agents.training.config import ConfigError, make_config
-from agents.training.evaluation import load_policy, policy_controller, rule_controller
+from agents.training.evaluation import RULE_CONTROLLERS, load_policy, policy_controller, rule_controller
 from analysis.episodes import replace_atomic
 from networks.cli import ArgumentParser
 from networks.layout import LayoutError
@@ -78,7 +78,7 @@ def main(argv=None) -> int:
     who = p.add_mutually_exclusive_group(required=True)
     who.add_argument("--run", help="a run folder (its best_policy.pt)")
     who.add_argument("--checkpoint", help="a policy file")
-    who.add_argument("--controller", choices=("tracking", "planner"), help="a fixed controller instead of a policy")
+    who.add_argument("--controller", choices=RULE_CONTROLLERS, help="a fixed controller instead of a policy")
     p.add_argument("--layout", help="layout (default: as trained, or paper)")
     p.add_argument("--robots", type=int, help="robots (default: as trained, or 8)")
     p.add_argument("--seed", type=int, default=0, help="episode seed")

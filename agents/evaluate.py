@@ -23,7 +23,8 @@ import torch
 
 from agents.training import checkpoint
 from agents.training.config import ConfigError, make_config
-from agents.training.evaluation import comparison, evaluate, evaluate_on_random_floors, evaluate_rule, load_policy
+from agents.training.evaluation import (RULE_CONTROLLERS, comparison, evaluate, evaluate_on_random_floors, evaluate_rule,
+                                       load_policy)
 from agents.training.seeds import TEST_SEED_BASE
 from analysis.episodes import file_problem, write_csv_atomic
 from networks.cli import ArgumentParser, DefaultsHelpFormatter
@@ -69,7 +70,7 @@ def main(argv=None) -> int:
                    help="every episode on the layout, or each on a floor drawn at random from its seed")
     p.add_argument("--obstacles", choices=("fixed", "random"), help="obstacle placement (default: as trained)")
     p.add_argument("--seed", type=int, default=TEST_SEED_BASE, help="first evaluation seed")
-    p.add_argument("--baseline", nargs="+", choices=("tracking", "tracking-balanced", "planner"), default=[],
+    p.add_argument("--baseline", nargs="+", choices=RULE_CONTROLLERS, default=[],
                    help="also run these controllers on the same seeds (tracking under the shield, balanced "
                    "tracking under the shield, the reservation planner on its own reservations)")
     p.add_argument("--mode", choices=EVAL_MODES, help="one task per robot, or shifts with a stream of orders "

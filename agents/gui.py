@@ -1,4 +1,4 @@
-"""Watch a fleet in sumo-gui: python -m agents.gui [--layout paper] [--controller tracking|planner | --checkpoint F]
+"""Watch a fleet in sumo-gui: python -m agents.gui [--layout paper] [--controller tracking|tracking-balanced|planner | --checkpoint F]
 
 One episode in a sumo-gui window sized to show the whole floor, robots coloured by task
 phase (blue to the pick-up, cyan loading, orange to the drop-off, yellow unloading, pink
@@ -17,7 +17,7 @@ import torch
 from agents.controllers.episode import run_episode
 from agents.training import checkpoint
 from agents.training.config import ConfigError, make_config
-from agents.training.evaluation import load_policy, policy_controller, rule_controller
+from agents.training.evaluation import RULE_CONTROLLERS, load_policy, policy_controller, rule_controller
 from networks.cli import ArgumentParser
 from networks.layout import LayoutError
 from sumo_env import ConfigError as EnvConfigError
@@ -40,7 +40,7 @@ class Screenshot:
 def main(argv=None) -> int:
     p = ArgumentParser(prog="python -m agents.gui", description=__doc__.split("\n")[0])
     who = p.add_mutually_exclusive_group()
-    who.add_argument("--controller", choices=("tracking", "planner"), default="tracking")
+    who.add_argument("--controller", choices=RULE_CONTROLLERS, default="tracking")
     who.add_argument("--checkpoint", help="a trained policy instead of a fixed controller")
     p.add_argument("--layout", help="layout (default: paper, or as the policy was trained)")
     p.add_argument("--robots", type=int, help="robots (default 8, or as trained)")

@@ -19,8 +19,10 @@ import pandas as pd  # noqa: E402
 from analysis.episodes import replace_atomic  # noqa: E402
 
 NAMES = {"ddqn": "Double-DQN (proposed)", "dqn": "DQN", "ddpg": "DDPG", "td3": "TD3", "tracking": "tracking",
+         "tracking-balanced": "balanced tracking",
          "planner": "reservation planner", "ddqn-shield": "Double-DQN under the shield"}
 COLOURS = {"ddqn": "tab:blue", "dqn": "tab:orange", "ddpg": "tab:green", "td3": "tab:red", "tracking": "0.35",
+           "tracking-balanced": "tab:brown",
            "planner": "tab:purple", "ddqn-shield": "tab:cyan"}
 
 

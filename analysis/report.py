@@ -356,7 +356,7 @@ def compare(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
              (pick("lifelong", "throughput_per_h"), "demand-limited: deliveries per hour", "throughput (1/h)"),
              (pick("one-task", "idle_time"), "one task per robot: idle time", "idle time per robot (s)")]
     figures.panels([p for p in shown if len(p[0])], "robots", "controller",
-                   f"Tracking, reservation planner and Double-DQN on {layout}", folder / "compare.png")
+                   f"{_names(raw['controller'])} on {layout}", folder / "compare.png")
     counts = "; ".join(_counts(raw[raw["mode"] == m], label) for m, label in (("one-task", "one-task"),) + SHIFTS)
     lines = [f"Each cell is the mean [95% interval] over the episodes of a setting ({counts}).", ""]
     rows = [("One task per robot: success rate", "one-task", "success_rate", 2),
@@ -381,6 +381,14 @@ def compare(raw: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, str]:
             lines += [f"{title}:", "", _pivot(part, metric, "controller", "robots", digits), ""]
     lines.append(_compare_sentence(agg))
     return agg, "\n".join(lines)
+
+
+def _names(controllers: pd.Series) -> str:
+    """'a, b and c': the controllers of a comparison, in the legend's order (figures.NAMES)."""
+    known = list(figures.NAMES)
+    present = sorted(set(map(str, controllers)), key=lambda c: (known.index(c) if c in known else len(known), c))
+    names = [figures.label(c) for c in present]
+    return ", ".join(names[:-1]) + " and " + names[-1] if len(names) > 1 else "".join(names)
 
 
 def _counts(part: pd.DataFrame, mode: str) -> str:
@@ -414,7 +422,7 @@ EXPERIMENTS = [
     ("fig12", "Fig. 12: generalisation, obstacles placed at random"),
     ("fig13_14", "Fig. 13-14: the map and the paths of A and D"),
     ("table3", "Table 3: completion and idle time, 4 robots"),
-    ("compare", "Comparison: tracking, reservation planner and Double-DQN, one-task and lifelong"),
+    ("compare", "Comparison: tracking, balanced tracking, reservation planner and Double-DQN, one-task and lifelong"),
 ]
 
 

@@ -12,7 +12,8 @@ def test_compare_runs_on_a_named_layout(tmp_path):
                          "--runs", str(tmp_path / "runs"), "--reports", str(tmp_path / "reports")]) == 0
     table = pd.read_csv(tmp_path / "reports" / "quick" / "compare-tiny" / "episodes.csv")
     assert set(table["layout"]) == {"tiny"} and set(table["robots"]) == {2}
-    assert set(table["mode"]) == set(MODES) and set(table["controller"]) == {"tracking", "planner", "ddqn", "ddqn-shield"}
+    assert set(table["mode"]) == set(MODES) and set(table["controller"]) == {"tracking", "tracking-balanced", "planner", "ddqn",
+                                                                                "ddqn-shield"}
     assert (table.loc[table["controller"] == "ddqn-shield", "collisions"] == 0).all()   # run under the shield
     saturated = table[table["mode"] == "saturated"]
     assert (saturated["queue_time"] == 0).all() and (saturated["delivered"] >= 2).all()

@@ -1,4 +1,4 @@
-"""Tracking, the reservation planner and the trained Double-DQN on one floor
+"""Tracking, balanced tracking, the reservation planner and the trained Double-DQN on one floor
 (`python -m agents.compare [--quick] [--layout paper] [--robots 4 8 ...] [--jobs 2] [--checkpoint F]`).
 
 Runs the controllers on a floor (`paper` unless --layout names another) with 4 to
@@ -12,7 +12,9 @@ Runs the controllers on a floor (`paper` unless --layout names another) with 4 t
   saturated  the same shift with an order always waiting (demand="saturated": a robot that
              delivers gets a new order at once), so deliveries an hour measure what the floor
              carries under each controller, its capacity.
-Each controller runs as it is meant to: tracking under the shield's zone control, the planner and
+"tracking-balanced" is tracking that takes the least full of equally short exits
+(agents/controllers/rules.py), what a fleet manager's load balancing adds to fixed routes.
+Each controller runs as it is meant to: tracking (both) under the shield's zone control, the planner and
 Double-DQN on their own (safety "none"; the planner keeps robots apart by its
 reservations, the learner by what it learned). Double-DQN is the bundled policy
 (agents/pretrained/ddqn-paper.pt, trained with 8 robots) unless --checkpoint names another.
@@ -39,7 +41,7 @@ from agents.training.seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
 from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
 
-CONTROLLERS = ("tracking", "planner", "ddqn", "ddqn-shield")
+CONTROLLERS = ("tracking", "tracking-balanced", "planner", "ddqn", "ddqn-shield")
 LEARNED = ("ddqn", "ddqn-shield")   # the controllers that are a trained policy
 ROBOTS = (4, 8, 20, 40, 80, 160)
 MODES = ("one-task", "lifelong", "saturated")

@@ -126,6 +126,9 @@ def rule_env(cfg, controller_safety: str, **options):
     return make_env(cfg, safety=controller_safety, **{**RULE_ENV_OPTIONS, **options})
 
 
+RULE_CONTROLLERS = ("tracking", "tracking-balanced", "planner")   # the names rule_controller knows
+
+
 def rule_controller(name: str, cfg, **env_options):
     """A non-learning controller by name ("tracking", "tracking-balanced" or "planner") and
     the environment it runs in, with the safety it is meant for: tracking under the shield
