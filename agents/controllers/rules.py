@@ -61,18 +61,21 @@ class BalancedTrackingController:
         self._standing = [names[f"exit_{k}_standing"] for k in range(4)]
 
     def act(self, observations: dict) -> dict:
-        out = {}
-        for agent, o in observations.items():
-            vec = o["observation"]
-            route_ok = o["action_mask"].reshape(4, 3, 4)[0, 0].astype(bool)
-            detour = np.where(route_ok, vec[ROUTE_DETOURS], np.inf)
-            equal = route_ok & (detour <= detour.min() + TIE)
-            load = vec[self._occupancy] * (1.0 + vec[self._standing])
-            # least full first, then the shorter way, then the lower slot (np.lexsort: last key first)
-            order = np.lexsort((np.arange(4), detour, np.where(equal, load, np.inf)))
-            route = int(order[0]) if equal.any() else shortest_direction(vec, o["action_mask"])
-            out[agent] = encode(ACCELERATE, KEEP, route)
-        return out
+        """All robots at once: of the exits within TIE of the shortest way, the least full,
+        then the shorter way, then the lower slot."""
+        if not observations:
+            return {}
+        agents = list(observations)
+        vec = np.stack([observations[a]["observation"] for a in agents])
+        route_ok = np.stack([observations[a]["action_mask"] for a in agents]).reshape(-1, 4, 3, 4)[:, 0, 0].astype(bool)
+        detour = np.where(route_ok, vec[:, ROUTE_DETOURS], np.inf)
+        equal = route_ok & (detour <= detour.min(axis=1, keepdims=True) + TIE)
+        load = np.where(equal, vec[:, self._occupancy] * (1.0 + vec[:, self._standing]), np.inf)
+        least = equal & (load == load.min(axis=1, keepdims=True))
+        shortest = np.where(least, detour, np.inf)
+        pick = least & (shortest == shortest.min(axis=1, keepdims=True))
+        route = np.argmax(pick, axis=1)   # the first slot left; 0 for a robot with no exit (as tracking)
+        return {a: encode(ACCELERATE, KEEP, int(r)) for a, r in zip(agents, route)}
 
 
 # The paper's Table 1: rows = quadrant of robot i (as seen from robot i-1), columns =
