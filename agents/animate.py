@@ -74,7 +74,7 @@ def policy_file(run: Path) -> Path:
 
 
 def main(argv=None) -> int:
-    p = ArgumentParser(prog="python -m agents.animate", description=__doc__.split("\n")[0])
+    p = ArgumentParser(prog="python -m agents.animate", description=" ".join(__doc__.split("\n\n")[0].split()))
     who = p.add_mutually_exclusive_group(required=True)
     who.add_argument("--run", help="a run folder (its best_policy.pt)")
     who.add_argument("--checkpoint", help="a policy file")
@@ -84,7 +84,8 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0, help="episode seed")
     p.add_argument("--every", type=int, default=4, help="steps between frames")
     p.add_argument("--fps", type=float, default=10.0, help="frames per second of the GIF")
-    p.add_argument("--max-frames", type=int, default=400, help="stop adding frames after this many")
+    p.add_argument("--max-frames", type=int, default=400, help="frames taken along the way, at most this many (the "
+                   "episode's last frame follows them)")
     p.add_argument("--out", help="GIF to write (default: episode.gif in the run folder, else reports/animations/)")
     args = p.parse_args(argv)
     if args.every < 1 or args.fps <= 0 or args.max_frames < 2:

@@ -151,8 +151,10 @@ def main(argv=None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     if args.csv:
         try:
-            settings = dict(layout=env.layout.name, robots=args.robots, lifelong=args.lifelong,
-                            station_admission=args.admission, zone_order=args.zone_order, controller=args.controller)
+            settings = dict(layout=env.layout.name, robots=args.robots, obstacles=args.obstacles,
+                            lifelong=args.lifelong, shift_s=shift if args.lifelong else float("nan"),
+                            seeds=args.seeds, station_admission=args.admission, zone_order=args.zone_order,
+                            controller=args.controller)
             for name in TABLES:   # each row says how its episodes ran
                 write_csv_atomic(tables[name].assign(**settings), Path(args.csv) / f"{name}.csv")
         except OSError as exc:

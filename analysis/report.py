@@ -422,7 +422,7 @@ EXPERIMENTS = [
     ("fig12", "Fig. 12: generalisation, obstacles placed at random"),
     ("fig13_14", "Fig. 13-14: the map and the paths of A and D"),
     ("table3", "Table 3: completion and idle time, 4 robots"),
-    ("compare", "Comparison: tracking, balanced tracking, reservation planner and Double-DQN, one-task and lifelong"),
+    ("compare", "Comparison: tracking, reservation planner and Double-DQN, one-task and lifelong"),
 ]
 
 
@@ -474,8 +474,9 @@ def build(reports) -> list[str]:
     reports = Path(reports)
     sections, built = [], []
     # comparisons on other floors than paper (make compare LAYOUT=...), each in compare-<layout>/
-    others = [(f.name, f"Comparison on {f.name.removeprefix('compare-')}: tracking, reservation planner and "
-                       "Double-DQN") for f in sorted(reports.glob("compare-*")) if (f / "episodes.csv").exists()]
+    others = [(f.name, f"Comparison on {f.name.removeprefix('compare-')}: "
+                       + _names(pd.read_csv(f / "episodes.csv", usecols=["controller"])["controller"]))
+              for f in sorted(reports.glob("compare-*")) if (f / "episodes.csv").exists()]
     for exp, title in EXPERIMENTS + others:
         folder = reports / exp
         needed = folder / ("paths.csv" if exp == "fig13_14" else "episodes.csv")
@@ -483,6 +484,8 @@ def build(reports) -> list[str]:
             maker = "make compare" if exp == "compare" else "make experiments"
             sections.append(f"## {title}\n\nNot run yet: `{maker}` writes {needed}.\n")
             continue
+        if exp == "compare":   # named by the controllers it holds
+            title = f"Comparison: {_names(pd.read_csv(needed, usecols=['controller'])['controller'])}, one-task and lifelong"
         text = build_one(exp, folder)
         pngs = sorted(p.name for p in folder.glob("*.png"))
         images = "\n".join(f"![{exp}]({exp}/{p})" for p in pngs)

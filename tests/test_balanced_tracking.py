@@ -72,10 +72,14 @@ def test_of_equally_short_exits_the_least_full_is_taken(make_env):
 
 
 def test_it_needs_the_exits_traffic_by_compass_way(make_env):
-    for options in ({}, {"exit_traffic": True, "route_actions": "ranked"}):
+    for options, says in (({}, "with exit_traffic=True "), ({"exit_traffic": True, "route_actions": "ranked"},
+                                                            "with route_actions='compass' "),
+                          ({"route_actions": "ranked"}, "with exit_traffic=True and route_actions='compass' ")):
         env = make_env(layout="tiny", num_robots=1, seed=0, safety="shield", **options)
-        with pytest.raises(ValueError, match="exit_traffic=True and route_actions='compass'"):
+        with pytest.raises(ValueError, match=says + r"\(BalancedTrackingController.env_options gives them\)"):
             BalancedTrackingController(env)
+    BalancedTrackingController(make_env(layout="tiny", num_robots=1, seed=0, safety="shield",
+                                        **BalancedTrackingController.env_options))
 
 
 def test_balanced_tracking_spreads_a_fleet_without_a_collision(make_env):

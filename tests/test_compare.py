@@ -18,6 +18,11 @@ def test_compare_runs_on_a_named_layout(tmp_path):
     saturated = table[table["mode"] == "saturated"]
     assert (saturated["queue_time"] == 0).all() and (saturated["delivered"] >= 2).all()
     assert not (tmp_path / "reports" / "quick" / "compare").exists()   # paper's results are left alone
+    from analysis.report import build
+    build(tmp_path / "reports" / "quick")   # the summary's heading names the controllers that ran there
+    summary = (tmp_path / "reports" / "quick" / "summary.md").read_text()
+    assert ("## Comparison on tiny: Double-DQN (proposed), tracking, balanced tracking, reservation planner and "
+            "Double-DQN under the shield") in summary
 
 
 def test_full_compare_covers_4_to_160_robots_and_five_shifts_per_setting(tmp_path):

@@ -43,19 +43,22 @@ class BalancedTrackingController:
     full speed and waits whenever the way ahead is occupied, but where several exits of the
     coming junction are equally short (within TIE aisle lengths) it takes the one whose aisle
     is least full (occupancy x (1 + share standing), the environment's exit_traffic
-    features); ties of that, the shorter way, then tracking's order. On a grid most ways
+    features); ties of that, the shorter way, then tracking's order. It takes no way more
+    than TIE longer than the shortest (a real detour on a grid is two aisles). On a grid most ways
     have equally short twins, and tracking's fixed order sends every robot of one station
     down the same aisles. Needs an environment with exit_traffic=True and compass route
     actions; run it under the shield."""
 
     name = "tracking-balanced"
     safety = "shield"
-    env_options = {"exit_traffic": True}
+    env_options = {"exit_traffic": True, "route_actions": "compass"}   # what its environment needs
 
     def __init__(self, env):
-        if not getattr(env, "exit_traffic", False) or env.route_actions != "compass":
-            raise ValueError("tracking-balanced reads the exits' traffic by compass way: build its environment "
-                             "with exit_traffic=True and route_actions='compass'")
+        missing = [f"{key}={value!r}" for key, value in (("exit_traffic", True), ("route_actions", "compass"))
+                   if getattr(env, key, None) != value]
+        if missing:
+            raise ValueError(f"tracking-balanced reads the exits' traffic by compass way: build its environment "
+                             f"with {' and '.join(missing)} (BalancedTrackingController.env_options gives them)")
         names = {name: i for i, name in enumerate(env.feature_names)}
         self._occupancy = [names[f"exit_{k}_occupancy"] for k in range(4)]
         self._standing = [names[f"exit_{k}_standing"] for k in range(4)]
