@@ -146,6 +146,3 @@ class QuadrantRuleController:
             out[agent] = encode(speed, lane, route)
         return out
 
-
-CONTROLLERS = {"tracking": TrackingController, "tracking-balanced": BalancedTrackingController,
-               "quadrant_rules": QuadrantRuleController}
