@@ -145,4 +145,3 @@ class QuadrantRuleController:
                     speed = DECELERATE
             out[agent] = encode(speed, lane, route)
         return out
-
