@@ -48,7 +48,11 @@ COLUMNS = """columns:
              entry_schedule_late (exit_schedule_late, pick-ups): robots left late by a
              schedule passing one robot at a time onto (off) the station's aisle at that
              junction's s_per_grant, in deadline order, from the earliest each could get
-             there alone; 0: that junction alone could have passed every order in time"""
+             there alone; 0: that junction alone could have passed every order in time;
+             at_once: robots it loads or unloads at once while it serves anyone;
+             starved_share: of the time it had work in reach (a robot served there, or
+             one bound for it standing on its aisle), the share it served nobody (robots
+             queued behind a served one waiting to leave cannot start their dwell)"""
 
 
 class HelpFormatter(DefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):

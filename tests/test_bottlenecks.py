@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 import sumo_env
-from agents.studies.bottlenecks import run
+from agents.studies.bottlenecks import StationWatch, episode_tables, run
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -110,3 +110,39 @@ def test_missed_orders_are_booked_at_the_pick_up_or_after_it():
     m = tables["stations"].set_index("station").loc["M1"]
     assert m["missed_at_pickup"] is pd.NA and m["exit_schedule_late"] is pd.NA
     assert k["entry_schedule_late"] >= 0 and k["exit_schedule_late"] >= 0
+
+
+def test_a_station_is_starved_when_nobody_dwells_there_while_a_robot_bound_for_it_stands_on_its_aisle(monkeypatch):
+    env = sumo_env.parallel_env(layout="tiny", num_robots=2, seed=0, safety="shield")
+    try:
+        env.reset(seed=1_500_500_000)
+        k1 = env.floor.stations["K1"].edge
+        watch = StationWatch(env)
+        state = {"phase": ["loading", "to_pickup"], "pickup": ["K1", "K1"], "dropoff": ["M1", "M1"],
+                 "edge": np.array([k1, k1]), "internal": np.array([False, False]), "speed": np.array([0.0, 0.0])}
+        steps = [("loading", 0.0),      # one loads, one stands behind it: served, not starved
+                 ("to_dropoff", 0.0),   # the first left, the second stands short of the load point: starved
+                 ("to_dropoff", 1.0),   # the second drives up to it: neither
+                 ("to_dropoff", 0.0)]   # and stands again: starved
+        for first, second_speed in steps:
+            monkeypatch.setattr(env, "fleet_state", lambda f=first, v=second_speed: {
+                **state, "phase": [f, "to_pickup"], "speed": np.array([0.0, v])})
+            watch.step()
+        row = watch.row("K1")
+    finally:
+        env.close()
+    assert row == {"serving_steps": 1, "served_robot_steps": 1, "starved_steps": 2}
+
+
+def test_robots_served_count_each_dwell_step_of_each_robot():
+    env = sumo_env.parallel_env(layout="tiny", num_robots=3, seed=0, safety="shield")
+    try:
+        _, _, stations = episode_tables(env, 1_500_500_000)
+        dwell = {"K1": env.layout.load_time, "M1": env.layout.unload_time}
+        dt = env.step_length
+    finally:
+        env.close()
+    stations = stations.set_index("station")
+    for name, seconds in dwell.items():
+        assert stations.loc[name, "served_robot_steps"] == stations.loc[name, "orders"] * seconds / dt
+        assert stations.loc[name, "serving_steps"] <= stations.loc[name, "served_robot_steps"]

@@ -16,6 +16,13 @@ grant, in deadline order, from the earliest each robot could get there driving a
 explain the missed orders: the time went in queues elsewhere. Each missed order of a
 pick-up is also booked where it lost its time: at the pick-up (loaded too late to reach its
 drop-off in time even at full speed, or never loaded) or after it.
+
+How a station serves, step by step (StationWatch): the robots it loads or unloads at once
+while it serves anyone, and the share of the time it had work in reach (a robot serving
+there, or one bound for it standing on its aisle) in which it served nobody. A station's robots
+queue in its lane: one that has been served and waits to leave holds back those behind
+it, which cannot start their dwell short of the load point, so a station starved this way
+serves in batches however many robots wait for it.
 """
 from __future__ import annotations
 
@@ -26,14 +33,16 @@ import pandas as pd
 
 from agents.controllers.episode import run_episode
 from agents.controllers.rules import TrackingController
-from sumo_env.fleet import free_time
+from sumo_env.fleet import LOADING, TO_DROPOFF, TO_PICKUP, UNLOADING, free_time
+from sumo_env.observation import STANDING
 
 
 def episode_tables(env, seed: int, controller=None) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """One episode of `env` (safety="shield") on `seed` under `controller` (tracking when not
     given): (robot records with the seed and the episode's length in s, junction records,
     station rows)."""
-    records = run_episode(env, controller or TrackingController(), seed)
+    watch = StationWatch(env)
+    records = run_episode(env, controller or TrackingController(), seed, on_step=watch.step)
     junctions = pd.DataFrame(env.junction_records(),
                              columns=["junction", "grants", "held_s", "held_share", "robot_wait_s", "longest_wait_s"])
     tasks = pd.DataFrame(env.task_records())
@@ -51,7 +60,8 @@ def episode_tables(env, seed: int, controller=None) -> tuple[pd.DataFrame, pd.Da
                    "delivered": int(mine["delivered"].notna().sum()),
                    "serving_s": float(served.max() - served.min()) if len(served) > 1 else 0.0,
                    "missed_at_pickup": np.nan, "missed_after_pickup": np.nan,
-                   "entry_schedule_late": np.nan, "exit_schedule_late": np.nan}
+                   "entry_schedule_late": np.nan, "exit_schedule_late": np.nan,
+                   **watch.row(name)}
             if not env.lifelong:
                 fl, edge = env.floor, env.floor.stations[name].edge
                 entry, leave = fl.node_ids[fl.from_node[edge]], fl.node_ids[fl.to_node[edge]]
@@ -65,6 +75,43 @@ def episode_tables(env, seed: int, controller=None) -> tuple[pd.DataFrame, pd.Da
     stations = pd.DataFrame(stations)
     records["duration_s"] = float(env.time)
     return records, junctions, stations
+
+
+class StationWatch:
+    """Per station, over an episode's steps: steps it served someone (`serving_steps`), robots
+    served summed over those steps (`served_robot_steps`), and steps it served nobody while a
+    robot bound for it stood on its aisle (`starved_steps`), read from the fleet manager's view
+    (env.fleet_state) after every step."""
+
+    def __init__(self, env):
+        self.env = env
+        names = env.floor.station_names
+        self.index = {name: k for k, name in enumerate(names)}
+        self.edge = np.array([env.floor.stations[name].edge for name in names], dtype=np.int64)
+        self.serving, self.served, self.starved = (np.zeros(len(names), dtype=np.int64) for _ in range(3))
+
+    def step(self, *_):
+        fs = self.env.fleet_state()
+        phase = np.asarray(fs["phase"])
+        to_k, to_m = phase == TO_PICKUP, phase == TO_DROPOFF
+        at_k, at_m = phase == LOADING, phase == UNLOADING
+        station = np.array([self.index[k] if (a or b) else self.index[m] if (c or d) else -1
+                            for k, m, a, b, c, d in zip(fs["pickup"], fs["dropoff"], to_k, at_k, to_m, at_m)],
+                           dtype=np.int64)
+        dwelling = (at_k | at_m) & (station >= 0)
+        count = np.bincount(station[dwelling], minlength=len(self.edge))
+        bound = (to_k | to_m) & (station >= 0)
+        standing = (bound & ~fs["internal"] & (fs["speed"] < STANDING)
+                    & (fs["edge"] == self.edge[np.maximum(station, 0)]))
+        waiting = np.bincount(station[standing], minlength=len(self.edge)) > 0
+        self.serving += count > 0
+        self.served += count
+        self.starved += (count == 0) & waiting
+
+    def row(self, name: str) -> dict:
+        k = self.index[name]
+        return {"serving_steps": int(self.serving[k]), "served_robot_steps": int(self.served[k]),
+                "starved_steps": int(self.starved[k])}
 
 
 def arrival_windows(env) -> dict[tuple[str, str], list[tuple[float, float]]]:
@@ -146,8 +193,9 @@ def junction_table(junctions: pd.DataFrame, total_s: float, episodes: int, top: 
 
 
 def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
-    """Per station over episodes of `total_s` seconds in all: orders, services an hour, and
-    the share of its orders delivered."""
+    """Per station over episodes of `total_s` seconds in all: orders, services an hour, the
+    share of its orders delivered, where its missed orders lost their time, and how it
+    served (robots at once, the share of its time with work in reach that it served nobody)."""
     g = stations.groupby(["station", "kind"], sort=False)
     out = pd.DataFrame({"orders": g["orders"].sum(), "services_per_h": g["services"].sum() / total_s * 3600.0,
                         "serving_per_h": g["services"].sum() / g["serving_s"].sum().replace(0, np.nan) * 3600.0,
@@ -155,7 +203,10 @@ def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
                         "missed_at_pickup": g["missed_at_pickup"].sum(min_count=1),
                         "missed_after_pickup": g["missed_after_pickup"].sum(min_count=1),
                         "entry_schedule_late": g["entry_schedule_late"].sum(min_count=1),
-                        "exit_schedule_late": g["exit_schedule_late"].sum(min_count=1)})
+                        "exit_schedule_late": g["exit_schedule_late"].sum(min_count=1),
+                        "at_once": g["served_robot_steps"].sum() / g["serving_steps"].sum().replace(0, np.nan),
+                        "starved_share": g["starved_steps"].sum()
+                        / (g["serving_steps"].sum() + g["starved_steps"].sum()).replace(0, np.nan)})
     counts = [c for c in out if c.startswith(("missed", "entry", "exit"))]
     return out.astype({c: "Int64" for c in counts}).reset_index()
 
