@@ -41,46 +41,45 @@ def episodes_logged(out: Path) -> int:
     return max(0, len(path.read_text().splitlines()) - 1) if path.exists() else 0
 
 
-def train_and_kill(out: Path, actor: str) -> tuple[int, str, pd.DataFrame]:
-    """A 2-worker Ray training of 8 episodes in which, after two episodes, one of its own
-    `ray::<actor>` processes is SIGKILLed (other runs' Ray processes are left alone);
-    returns the exit code, stderr and the run's metrics."""
+def kill_own(trainer: psutil.Process, actor: str):
+    """SIGKILL one of the trainer's own `ray::<actor>` processes (other runs' Ray processes
+    are left alone)."""
+    victims = [p for p in psutil.process_iter(["cmdline"])
+               if any(f"ray::{actor}" in part for part in (p.info["cmdline"] or []))
+               and trainer in _ancestors(p)]
+    assert victims, f"no Ray {actor} process found"
+    victims[0].send_signal(signal.SIGKILL)
+
+
+def test_sigkilled_rollout_worker_and_replay_shard_are_replaced_and_no_episode_is_lost_or_doubled(tmp_path):
+    """One 2-worker Ray training of 8 episodes takes both faults: after two episodes one of its
+    rollout workers is SIGKILLed, after four one of its replay shards. The worker is
+    replaced and no episode is lost or recorded twice; the shard is replaced empty and its
+    transitions are counted as lost."""
+    out = tmp_path / "ray"
     proc = subprocess.Popen(train_command(out, "--episodes", "8", "--workers", "2", "--set", "eval_every=0",
                                           "--set", "learning_starts=100", "--set", "collect_steps=50"),
                             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        wait_for(lambda: episodes_logged(out) >= 2, 300, "two episodes")
         trainer = psutil.Process(proc.pid)
-        victims = [p for p in psutil.process_iter(["cmdline"])
-                   if any(f"ray::{actor}" in part for part in (p.info["cmdline"] or []))
-                   and trainer in _ancestors(p)]
-        assert victims, f"no Ray {actor} process found"
-        victims[0].send_signal(signal.SIGKILL)
+        wait_for(lambda: episodes_logged(out) >= 2, 300, "two episodes")
+        kill_own(trainer, "RemoteWorker")
+        wait_for(lambda: episodes_logged(out) >= 4, 300, "four episodes")
+        kill_own(trainer, "ReplayShard")
         _, stderr = proc.communicate(timeout=600)
     finally:
         if proc.poll() is None:
             proc.kill()
-    return proc.returncode, stderr, pd.read_csv(out / "metrics.csv")
-
-
-def test_sigkilled_rollout_worker_is_replaced_and_no_episode_is_lost_or_doubled(tmp_path):
-    code, stderr, metrics = train_and_kill(tmp_path / "ray", "RemoteWorker")
-    assert code == 0, stderr
+    assert proc.returncode == 0, stderr
     assert "starting a replacement" in stderr
+    assert "replay shard" in stderr and "starting an empty replacement" in stderr
+    metrics = pd.read_csv(out / "metrics.csv")
     assert list(metrics["episode"]) == list(range(1, 9))
     assert not metrics.duplicated(["worker", "seed"]).any()  # no episode recorded twice
-    assert checkpoint.load(tmp_path / "ray" / "checkpoint.pt")["progress"]["worker_restarts"] == 1
-
-
-def test_sigkilled_replay_shard_is_replaced_and_its_transitions_are_counted_as_lost(tmp_path):
-    code, stderr, metrics = train_and_kill(tmp_path / "shard", "ReplayShard")
-    assert code == 0, stderr
-    assert "replay shard" in stderr and "starting an empty replacement" in stderr
-    assert list(metrics["episode"]) == list(range(1, 9))
-    assert not metrics.duplicated(["worker", "seed"]).any()
     assert metrics["replay_lost"].iloc[0] == 0 and metrics["replay_lost"].is_monotonic_increasing
-    progress = checkpoint.load(tmp_path / "shard" / "checkpoint.pt")["progress"]
-    assert progress["replay_lost"] > 0 and progress["worker_restarts"] == 0
+    progress = checkpoint.load(out / "checkpoint.pt")["progress"]
+    assert progress["worker_restarts"] == 1
+    assert progress["replay_lost"] > 0
     assert metrics["replay_lost"].iloc[-1] <= progress["replay_lost"]
 
 
