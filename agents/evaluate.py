@@ -18,6 +18,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import torch
 
@@ -79,6 +80,9 @@ def main(argv=None) -> int:
                    "(default: as trained, 1800)")
     p.add_argument("--zone-order", choices=ZONE_ORDERS, help="under the shield, a junction's queue: first come, "
                    "first served (arrival) or least slack first (slack); tracking beside it too (default: as trained)")
+    p.add_argument("--route-actions", choices=("ranked", "balanced"),
+                   help="for a policy trained with ranked (or balanced) route actions: rank the exits by the way "
+                   "on (ranked) or, of equally short ways, the least full first (balanced) (default: as trained)")
     p.add_argument("--out", help="CSV to write (default: evaluate.csv in the checkpoint's run folder, "
                                  "else reports/eval/<name>.csv)")
     args = p.parse_args(argv)
@@ -98,6 +102,12 @@ def main(argv=None) -> int:
                                   f"{args.checkpoint} was trained with safety {cfg.safety}; drop --zone-order or "
                                   "evaluate a policy trained under the shield (agents/pretrained/ddqn-shield.pt)")
             cfg = make_config(cfg.to_dict(), {"zone_order": args.zone_order})
+        if args.route_actions and args.route_actions != cfg.route_actions:
+            if cfg.route_actions not in ("ranked", "balanced"):
+                raise ConfigError(f"--route-actions {args.route_actions} re-ranks the exits of a policy trained with "
+                                  f"ranked route actions, and {args.checkpoint} was trained with "
+                                  f"{cfg.route_actions} ones; drop --route-actions")
+            cfg = make_config(cfg.to_dict(), {"route_actions": args.route_actions})
         seeds = list(range(args.seed, args.seed + args.episodes))
         out = Path(args.out) if args.out else default_out(Path(args.checkpoint))
         if problem := file_problem(out, "--out"):
@@ -114,12 +124,15 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("error: stopped (Ctrl-C); no table was written", file=sys.stderr)
         return 130
+    if args.route_actions:   # the rows say how the policy ranked its exits (the rule controllers: by compass)
+        records["route_actions"] = np.where(records["controller"] == cfg.algo, cfg.route_actions, "compass")
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(records, out)
     shifts = f", {cfg.demand} shifts of {cfg.shift:g} s" if cfg.lifelong else ""
     floors = f"{args.episodes} random floors" if args.floors == "random" else cfg.layout
     order = ", least slack first at junctions" if cfg.zone_order == "slack" else ""
-    print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}{order}, "
+    ranks = ", equally short ways least full first" if cfg.route_actions == "balanced" else ""
+    print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}{order}{ranks}, "
           f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}")
     beside = {"tracking": "tracking under the shield" + (" (least slack first)" if order else ""),
               "tracking-balanced": "balanced tracking under the shield" + (" (least slack first)" if order else ""),

@@ -13,7 +13,12 @@ Discrete index = speed * 12 + lane * 4 + route, with
          route_actions="shortest" the observation and the action layout are ranked's,
          but only rank 0 is allowed (and any route command takes the shortest way): the
          robots keep to their shortest ways, as tracking does, and a policy chooses only
-         speeds and lanes.
+         speeds and lanes. With route_actions="balanced" the exits are ranked as with
+         "ranked", except that those whose way on is within BALANCE_TIE aisle lengths of
+         the shortest count as equally short and come first, the least full first (see
+         balanced_exits): rank 0 is then balanced tracking's choice, so a policy that
+         keeps to rank 0 spreads equally short ways over the aisles as a fleet
+         manager's load balancing does.
 Continuous vector in [-1, 1]^6 (for DDPG and TD3), the same controls:
   [0] acceleration: +1 full acceleration, -1 full deceleration
   [1] lane: above +1/3 left, below -1/3 right, otherwise keep
@@ -32,9 +37,11 @@ CONTINUOUS_SIZE = 6
 # What an action index means, stored in checkpoints: a policy trained on another layout of
 # actions would turn the wrong way, so loading it is refused (agents/training/checkpoint.py).
 ACTION_LAYOUT = "speed4-lane3-route4:compass-slots"
-ROUTE_ACTIONS = ("compass", "ranked", "shortest")
+ROUTE_ACTIONS = ("compass", "ranked", "shortest", "balanced")
+# balanced ranks by the way on too (ties within BALANCE_TIE by traffic): the same layout as ranked
 ACTION_LAYOUTS = {"compass": ACTION_LAYOUT, "ranked": "speed4-lane3-route4:ranked-by-way",
-                  "shortest": "speed4-lane3-route4:ranked-by-way"}
+                  "shortest": "speed4-lane3-route4:ranked-by-way", "balanced": "speed4-lane3-route4:ranked-by-way"}
+BALANCE_TIE = 0.5   # aisle lengths: exits whose way on is within this of the shortest count as equally short
 # tie order among exits with equally short ways, by the turn relative to the robot's aisle
 # (slot minus heading slot, mod 4: 0 straight, 1 right, 2 back, 3 left): straight, right, left, back
 _TURN_PREFERENCE = np.array([0, 1, 3, 2])
@@ -61,6 +68,23 @@ def ranked_exits(through: np.ndarray, exists: np.ndarray, heading_slot: np.ndarr
     centimetres = np.where(np.isfinite(through), np.round(np.minimum(through, 1e9) * 100.0), 1e12)
     key = np.where(exists, centimetres, 2e12) * 4 + _TURN_PREFERENCE[turn]
     return np.argsort(key, axis=1, kind="stable")
+
+
+def balanced_exits(through: np.ndarray, exists: np.ndarray, heading_slot: np.ndarray, load: np.ndarray,
+                   tie: float) -> np.ndarray:
+    """(n, 4) route slots by rank for route_actions="balanced": first the exits whose way on
+    is within `tie` m of the shortest, the least full first (`load`, (n, 4): the exit aisle's
+    occupancy x (1 + the share of its robots standing)), ties by the way on; then the other
+    exits as ranked_exits orders them. Ties left: straight, right, left, back."""
+    heading_slot = np.asarray(heading_slot, dtype=np.int64)
+    turn = _TURN_PREFERENCE[(np.arange(4)[None, :] - heading_slot[:, None]) % 4]
+    way = exists & np.isfinite(through)
+    best = np.min(np.where(way, through, np.inf), axis=1, keepdims=True)
+    equal = way & (through <= best + tie)
+    group = np.where(equal, 0, np.where(way, 1, np.where(exists, 2, 3)))
+    centimetres = np.where(way, np.round(np.minimum(through, 1e9) * 100.0), 0.0)
+    by_load = np.where(equal, load, 0.0)
+    return np.lexsort((turn, centimetres, by_load, group), axis=-1)
 
 
 def decode_continuous(vec: np.ndarray, route_ok: np.ndarray):

@@ -283,12 +283,17 @@ class Observer:
             vec[:, col:col + 2] = zones.features(idx, time)
             col += 2
         route_ok = fl.out[edge] >= 0
-        order = act.ranked_exits(through, route_ok, fl.direction[edge]) if self.route_actions != "compass" else None
-        if self.exit_traffic:   # by route action: compass slot, or rank
+        if self.exit_traffic or self.route_actions == "balanced":
             # on an aisle, not parked for want of an order (a SUMO parking stop leaves the lane free)
             counted = ~internal & ~view["waiting"]
             occupancy, standing = exit_traffic(edge, fl.out, edge[counted], st["speed"][idx[counted]], fl.lanes,
                                                fl.length, float(rb.length + rb.min_gap))
+        if self.route_actions == "balanced":
+            order = act.balanced_exits(through, route_ok, fl.direction[edge], occupancy * (1.0 + standing),
+                                       act.BALANCE_TIE * sp)
+        else:
+            order = act.ranked_exits(through, route_ok, fl.direction[edge]) if self.route_actions != "compass" else None
+        if self.exit_traffic:   # by route action: compass slot, or rank
             if order is not None:
                 occupancy, standing = (np.take_along_axis(a, order, axis=1) for a in (occupancy, standing))
             vec[:, col:col + 4], vec[:, col + 4:col + 8] = occupancy, standing

@@ -6,7 +6,7 @@ import pytest
 from agents.training.config import make_config
 from agents.training.evaluation import rule_env
 from sumo_env import OBS_FEATURES
-from sumo_env.actions import ACTION_LAYOUTS, encode, ranked_exits
+from sumo_env.actions import ACTION_LAYOUTS, balanced_exits, encode, ranked_exits
 
 DETOURS = [OBS_FEATURES.index(f"route_detour_{d}") for d in ("north", "east", "south", "west")]
 NORTH, EAST, SOUTH, WEST = range(4)
@@ -113,3 +113,50 @@ def test_shortest_route_actions_see_what_ranked_ones_see_but_keep_to_the_shortes
     for step in shortest:
         for observation, mask in step.values():
             assert not mask.reshape(4, 3, 4)[..., 1:].any()
+
+
+def test_balanced_ranks_put_the_least_full_of_equally_short_ways_first():
+    inf = np.inf
+    tie = 14.0   # m: half a 28-m aisle
+    through = np.array([[50.0, 30.0, inf, 36.0],    # heading north: west is within the tie of east
+                        [40.0, 40.0, 40.0, 40.0],   # heading east: all equal, loads decide
+                        [30.0, 30.0, 100.0, 5.0],   # west has no aisle; south is no way within the tie
+                        [30.0, 30.0, 30.0, inf]])   # equal loads: ranked's order (way, then straight first)
+    exists = np.array([[True, True, False, True], [True] * 4, [True, True, True, False], [True] * 4])
+    heading = np.array([NORTH, EAST, SOUTH, NORTH])
+    load = np.array([[0.0, 0.8, 6.0, 0.1],
+                     [0.5, 0.0, 1.2, 0.5],
+                     [0.9, 0.2, 0.0, 6.0],
+                     [0.0, 0.0, 0.0, 0.0]])
+    order = balanced_exits(through, exists, heading, load, tie)
+    assert order[0].tolist() == [WEST, EAST, NORTH, SOUTH]   # west (0.1) before east (0.8), then by way
+    assert order[1].tolist() == [EAST, NORTH, WEST, SOUTH]   # east 0.0; north (left) before west (back), both 0.5
+    assert order[2].tolist() == [EAST, NORTH, SOUTH, WEST]   # the empty south is 70 m longer: not a tie
+    assert order[3].tolist() == ranked_exits(through, exists, heading)[3].tolist()
+
+
+def test_balanced_rank_zero_spreads_a_fleet_and_delivers_under_the_shield(make_env):
+    """Every robot on rank 0: with balanced ranks the robots of a 40-robot episode take other
+    exits than with ranked ones somewhere, never a way longer than the tie, and all deliver
+    without a collision; a ranked policy's checkpoint runs with either ranking."""
+    assert ACTION_LAYOUTS["balanced"] == ACTION_LAYOUTS["ranked"]
+    taken = {}
+    for route_actions in ("ranked", "balanced"):
+        env = make_env(layout="paper", num_robots=40, seed=0, route_actions=route_actions, safety="shield")
+        obs, _ = env.reset(seed=1_500_700_002)
+        turns = []
+        while env.agents:
+            order = env._observer.route_order
+            for agent, o in obs.items():
+                i = env.agent_index[agent]
+                detour = o["observation"][DETOURS]
+                compass = env.floor.out[env._state["edge"][i]] >= 0
+                if compass.any() and np.isfinite(detour[compass]).any():
+                    assert detour[order[i, 0]] <= detour[compass].min() + 0.5 + 1e-6
+                turns.append(int(order[i, 0]))
+            obs, _, _, _, _ = env.step({a: encode(0, 0, 0) for a in env.agents})
+            obs = {a: obs[a] for a in env.agents}
+        records = env.episode_records()
+        assert all(r["outcome"] == "delivered" for r in records) and not any(r["collision"] for r in records)
+        taken[route_actions] = turns
+    assert taken["ranked"] != taken["balanced"]

@@ -356,3 +356,22 @@ def test_a_policy_is_evaluated_under_least_slack_first_beside_tracking(tmp_path,
     err = capsys.readouterr().err
     assert "trained with safety none; drop --zone-order" in err and err.strip().count("\n") == 0
     assert not (tmp_path / "no.csv").exists()
+
+
+def test_a_ranked_policy_is_evaluated_with_balanced_ranks_and_a_compass_one_is_refused(tmp_path, capsys):
+    """`agents.evaluate --route-actions balanced` ranks the shield policy's exits with equally
+    short ways least full first, and the rows say so; a policy whose route actions are compass
+    ways cannot be re-ranked: one line, exit 2, nothing written."""
+    import pandas as pd
+    from agents import evaluate
+    out, pretrained = tmp_path / "ev.csv", Path(__file__).resolve().parents[1] / "agents" / "pretrained"
+    assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
+                          "--route-actions", "balanced", "--baseline", "tracking", "--out", str(out)]) == 0
+    assert "equally short ways least full first" in capsys.readouterr().out
+    rows = pd.read_csv(out).set_index("controller")["route_actions"]
+    assert set(rows["ddqn"]) == {"balanced"} and set(rows["tracking"]) == {"compass"}
+    assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-paper.pt"), "--robots", "4", "--episodes", "1",
+                          "--route-actions", "balanced", "--out", str(tmp_path / "no.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "trained with compass ones; drop --route-actions" in err and err.strip().count("\n") == 0
+    assert not (tmp_path / "no.csv").exists()

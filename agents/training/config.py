@@ -15,6 +15,7 @@ import yaml
 
 import sumo_env
 from sumo_env.env import ZONE_ORDERS
+from sumo_env.actions import ROUTE_ACTIONS
 from agents.learners import action_type
 
 ALGOS = ("ddqn", "dqn", "ddpg", "td3")
@@ -50,7 +51,8 @@ class TrainConfig:
     occupancy_patch: int = 0          # cells per side of the local occupancy grid; 0 = off
     route_actions: str = "compass"    # compass: the route action names the exit's way (N, E, S, W); ranked: its
                                       # rank by the way on to the target (0 the shortest; sumo_env/actions.py);
-                                      # shortest: ranked's observation, but robots keep to their shortest ways
+                                      # shortest: ranked's observation, but robots keep to their shortest ways;
+                                      # balanced: ranked, but equally short ways least full first
     junction_windows: bool = False    # two more observation features: when the junction ahead is clear of
                                       # robots from other aisles, and the slack to the next (observation.py)
     exit_traffic: bool = False        # eight more observation features: how full each aisle leaving the
@@ -129,7 +131,7 @@ class TrainConfig:
 CHOICES = {
     "algo": ALGOS, "safety": ("none", "shield", "sumo"), "reward": ("paper", "shaped"),
     "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
-    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ("compass", "ranked", "shortest"), "zone_order": ZONE_ORDERS, "q_head": ("factored", "joint"),
+    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ROUTE_ACTIONS, "zone_order": ZONE_ORDERS, "q_head": ("factored", "joint"),
     "demand": ("saturated", "stream"),
     "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
     "device": ("auto", "cpu", "cuda"),
