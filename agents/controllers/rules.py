@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from sumo_env import OBS_FEATURES
-from sumo_env.actions import encode
+from sumo_env.actions import BALANCE_TIE, encode
 
 _F = {name: i for i, name in enumerate(OBS_FEATURES)}
 ROUTE_DETOURS = [_F[f"route_detour_{d}"] for d in ("north", "east", "south", "west")]
@@ -35,7 +35,7 @@ class TrackingController:
                 for agent, o in observations.items()}
 
 
-TIE = 0.5   # aisle lengths: exits whose way on is within this of the shortest count as equally short
+TIE = BALANCE_TIE   # aisle lengths: exits whose way on is within this of the shortest count as equally short
 
 
 class BalancedTrackingController:
