@@ -34,6 +34,7 @@ from networks.build import build_network
 from networks.layout import LayoutError, load_layout
 from sumo_env import actions as act
 from sumo_env.admission import Admission
+from sumo_env.station_lanes import StationLanes
 from sumo_env.control import apply_actions
 from sumo_env.fleet import DONE, Fleet, Robot, free_time
 from sumo_env.floor import Floor, Routes
@@ -83,7 +84,8 @@ class AGVFleetEnv(ParallelEnv):
                  occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
                  backend="auto", demand="stream", route_actions="compass",
                  junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0,
-                 near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, zone_order="arrival"):
+                 near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, zone_order="arrival",
+                 station_lanes=False):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -108,6 +110,12 @@ class AGVFleetEnv(ParallelEnv):
             raise ConfigError(f"station_admission={station_admission!r} is a rule of the shield; "
                               "use safety='shield' or drop station_admission")
         self.station_admission = int(station_admission)
+        if not isinstance(station_lanes, bool):
+            raise ConfigError(f"station_lanes={station_lanes!r} must be true or false")
+        if station_lanes and self.safety != "shield":
+            raise ConfigError("station_lanes=True is a rule of the shield (it keeps robots out of the stations' "
+                              "lane); use safety='shield' or drop station_lanes")
+        self.station_lanes = station_lanes
         self.zone_order = _choice("zone_order", zone_order, ZONE_ORDERS)
         if self.zone_order != "arrival" and self.safety != "shield":
             raise ConfigError(f"zone_order={zone_order!r} is a rule of the shield; "
@@ -210,6 +218,7 @@ class AGVFleetEnv(ParallelEnv):
         self._renderer = None
         self.fleet = None
         self._zones = None
+        self._lanes_kept = None   # station_lanes.StationLanes, with station_lanes
         self._colours = None
 
     # ------------------------------------------------------------------ spaces
@@ -313,6 +322,7 @@ class AGVFleetEnv(ParallelEnv):
         self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed,
                                     self.collision_penalty, self.near_robot_weight)
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
+        self._lanes_kept = StationLanes(fl, fleet.station_edge, n) if self.station_lanes else None
         admission = Admission(self.routes, n, self.station_admission) if self.station_admission else None
         self._zones = (Zones(fl, lay.robot, self.step_length, n, self.stranded_after, admission, self.zone_order)
                        if self.safety == "shield" else None)
@@ -334,7 +344,8 @@ class AGVFleetEnv(ParallelEnv):
         self._state = empty_state(n)
         simulation.read_state(self._state, fleet.robots, everyone)
         fleet.dock(self._state, everyone)
-        obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, everyone, self._zones)
+        obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, everyone, self._zones,
+                                     kept_out=self._kept_out(everyone))
         self._ledger.remaining = self._ledger.remaining_steps(fleet, self._state, everyone)
         infos = {a: {"phase": r.phase, "pickup": r.pickup, "dropoff": r.dropoff, "deadline": r.deadline}
                  for a, r in zip(self.agents, fleet.robots)}
@@ -358,7 +369,7 @@ class AGVFleetEnv(ParallelEnv):
                 zones.slack[live] = fleet.slack(st, live, self.time)
             zones.update(st, fleet.arrays, live, before, self.time, self._detour)
         apply_actions(simulation, fleet, st, live, actions, self.action_type, zones, self._observer.route_order,
-                      before)
+                      before, self._lanes_kept.kept_out if self._lanes_kept is not None else None)
         sim.simulationStep()
         self.time = sim.simulation.getTime() - self.t0
         simulation.read_state(st, robots, live)
@@ -376,7 +387,7 @@ class AGVFleetEnv(ParallelEnv):
         truncate = self.time >= self.max_time - 1e-9
 
         observer = self._observer
-        obs = observer.observe(st, fleet, self.obstacles, self.time, live, zones, view)
+        obs = observer.observe(st, fleet, self.obstacles, self.time, live, zones, view, self._kept_out(live, view))
         rewards, infos = self._ledger.step(fleet, st, live, ev, observer.last_nearest, observer.last_target_distance)
         # the live robots are self.agents, in the same order
         terminations = dict.fromkeys(self.agents, False)
@@ -396,6 +407,17 @@ class AGVFleetEnv(ParallelEnv):
             sim.vehicle.remove(r.name)
         self.agents = [a for a in self.agents if not (terminations[a] or truncations[a])] if finished else list(self.agents)
         return obs, rewards, terminations, truncations, infos
+
+    def _kept_out(self, live: np.ndarray, view: dict | None = None):
+        """With station_lanes, who the shield keeps out of the station lane from now until
+        the next step (per robot of the fleet, station_lanes.py); None without it."""
+        kept = self._lanes_kept
+        if kept is None:
+            return None
+        fleet = self.fleet
+        kept.update(self._state, live, fleet.phases(live) if view is None else view, fleet.arrays.route_head,
+                    fleet.arrays.route_next)
+        return kept.kept_out
 
     def _detour(self, i: int, direction: int) -> bool:
         """Send robot i through `direction` at the junction ahead and on to its target from

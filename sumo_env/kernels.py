@@ -242,7 +242,7 @@ def discrete_targets(command, speed, idx, up, down, stop):
 
 @njit(cache=True)
 def drive_commands(target, lane_cmd, route_cmd, idx, edge, speed_limit, max_speed, cap, internal, lane, lanes,
-                   exits, route_head, route_next, docking, acting, locked, order):
+                   exits, route_head, route_next, docking, acting, locked, order, kept_out):
     """What control.apply_actions sends SUMO for robots `idx` (on aisles `edge`): the speed
     (the command's `target` within 0 and the aisle's limit, under the zone `cap`), whether
     to send it (not while SUMO docks the robot or it dwells), the lane to change to (-1:
@@ -252,7 +252,9 @@ def drive_commands(target, lane_cmd, route_cmd, idx, edge, speed_limit, max_spee
     aisles out of its junction ahead) per aisle; the rest per robot of `idx`. `order`:
     (n, 4) slot of each rank for ranked route actions, or (0, 4) for compass ones. A robot
     re-routes when it is on the next aisle of its route already (it moved on), or chose a
-    turn that exists and differs from its route's (unless `locked`)."""
+    turn that exists and differs from its route's (unless `locked`). A robot `kept_out` of
+    the station lane (per robot of the fleet, station_lanes.py) moves left from lane 0
+    whatever it asked, and not right from lane 1."""
     n = target.shape[0]
     speed = np.empty(n)
     send_speed = np.zeros(n, dtype=np.bool_)
@@ -269,9 +271,11 @@ def drive_commands(target, lane_cmd, route_cmd, idx, edge, speed_limit, max_spee
         send_speed[k] = acting[k] and not docking[k]
         on_aisle = acting[k] and not internal[i]
         if on_aisle and not docking[k] and not locked[k]:
-            if lane_cmd[k] == 1 and lane[i] < lanes[e] - 1:
+            if kept_out[i] and lane[i] == 0 and lanes[e] > 1:
+                lane_to[k] = 1
+            elif lane_cmd[k] == 1 and lane[i] < lanes[e] - 1:
                 lane_to[k] = lane[i] + 1
-            elif lane_cmd[k] == 2 and lane[i] > 0:
+            elif lane_cmd[k] == 2 and lane[i] > 0 and not (kept_out[i] and lane[i] == 1):
                 lane_to[k] = lane[i] - 1
         d = order[k, route_cmd[k]] if ranked else route_cmd[k]
         chosen_ok = exits[e, d] >= 0
@@ -342,12 +346,14 @@ def junction_ahead(idx, edge, pos, internal, speed, length, from_node, to_node):
 
 
 @njit(cache=True)
-def discrete_masks(idx, edge, lane, internal, lanes, docking, dwelling, route_ok):
+def discrete_masks(idx, edge, lane, internal, lanes, docking, dwelling, route_ok, kept_out):
     """actions.masks of robots `idx` (on aisles `edge`), compiled: (n, 48) int8, 1 where the
     speed command, the lane move and the route are allowed (speed index * 12 + lane * 4 +
     route). A lane move needs the robot on an aisle, not docking or dwelling, and a lane
-    that way; only "accelerate" is allowed while docking or dwelling (SUMO brakes then).
-    `lane` and `internal` are per robot of the fleet, `lanes` per aisle."""
+    that way; only "accelerate" is allowed while docking or dwelling (SUMO brakes then). A
+    robot `kept_out` of the station lane may not move right from lane 1 (in lane 0 the
+    shield moves it left whatever it asks, like a speed cap: station_lanes.py). `lane`,
+    `internal` and `kept_out` are per robot of the fleet, `lanes` per aisle."""
     n = idx.shape[0]
     m = np.zeros((n, 48), dtype=np.int8)
     for k in range(n):
@@ -355,7 +361,7 @@ def discrete_masks(idx, edge, lane, internal, lanes, docking, dwelling, route_ok
         free = not docking[k] and not dwelling[k]
         changeable = free and not internal[i]
         left_ok = changeable and lane[i] < lanes[edge[k]] - 1
-        right_ok = changeable and lane[i] > 0
+        right_ok = changeable and lane[i] > 0 and not (kept_out[i] and lane[i] == 1)
         for s in range(4):
             if s > 0 and not free:
                 break

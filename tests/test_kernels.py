@@ -159,7 +159,7 @@ def test_step_kernels_are_their_numpy_formulas(seed):
     route_ok = rng.random((len(idx), 4)) < 0.6
     changeable = ~internal[idx] & ~docking & ~dwelling
     np.testing.assert_array_equal(
-        kernels.discrete_masks(idx, edge, lane, internal, lanes, docking, dwelling, route_ok),
+        kernels.discrete_masks(idx, edge, lane, internal, lanes, docking, dwelling, route_ok, np.zeros(n_all, dtype=bool)),
         act.masks(changeable & (lane[idx] < lanes[edge] - 1), changeable & (lane[idx] > 0), route_ok,
                   speed_free=~docking & ~dwelling))
 

@@ -10,9 +10,11 @@ zone control on every floor issue 14 names, one row per episode.
             admission (station_admission=ADMISSION, sumo_env/admission.py).
 paper, large, random and lifelong run twice on the same seeds: with each junction's queue
 first come, first served (zone_order "arrival", the default) and least slack first
-("slack", sumo_env/zones.py); and all of that again with balanced tracking (the
+("slack", sumo_env/zones.py); all of that again with balanced tracking (the
 "controller" column: "tracking-balanced" takes the least full of equally short exits,
-agents/controllers/rules.py).
+agents/controllers/rules.py); and everything so far once more with the shield's station
+lanes (the "station_lanes" column: robots that do not dock at a station are kept out of
+its lane, sumo_env/station_lanes.py).
 Collisions are counted twice: by the environment and from SUMO's own --collision-output
 file, which must agree. A robot is "stranded" when it stood still a minute or more while
 holding a task (the watchdog); "stranded in a gridlock" when, for a minute or more, the
@@ -24,6 +26,8 @@ spent waiting for it: where the floor's capacity ran out.
 """
 from __future__ import annotations
 
+import functools
+import itertools
 import tempfile
 import time
 import xml.etree.ElementTree as ET
@@ -40,7 +44,7 @@ from analysis.metrics import lifelong_summary
 SEED_BASE = TEST_SEED_BASE + 400_000   # test seeds of their own
 # bump when episode_row's columns change: rows written in an older layout are run again
 # (in a folder of their own), not mixed with new ones
-ROWS_VERSION = 6
+ROWS_VERSION = 7
 CONTROLLERS = ("tracking", "tracking-balanced")
 ADMISSION = 8   # the station admission limit of the *-admission rows, chosen on a validation episode (README)
 
@@ -73,30 +77,31 @@ def plan(size: Size, root: Path) -> list[Job]:
     jobs = []
 
     def add(setting, layout, obstacles, robots, seed, mode="one-task", cost=1.0, admission=0, order="arrival",
-            controller="tracking"):
+            controller="tracking", lanes=False):
         name = (f"{setting}-{layout}-{obstacles}-{robots}r-{seed}" + ("" if order == "arrival" else f"-{order}")
-                + ("" if controller == "tracking" else f"-{controller}"))
+                + ("" if controller == "tracking" else f"-{controller}") + ("-station-lanes" if lanes else ""))
         out = root / f"episodes-v{ROWS_VERSION}-e{EPISODE_VERSION}" / f"{name}.csv"
-        jobs.append(Job(f"shield {setting} {layout} {obstacles} {robots}r {seed} {order} {controller}",
+        jobs.append(Job(f"shield {setting} {layout} {obstacles} {robots}r {seed} {order} {controller}"
+                        + (" station-lanes" if lanes else ""),
                         "agents.studies.shield:episode_job",
                         str(out), (("setting", setting), ("layout", layout), ("obstacles", obstacles),
                                    ("robots", robots), ("seed", seed), ("mode", mode), ("shift", size.shift),
-                                   ("admission", admission), ("order", order), ("controller", controller)),
+                                   ("admission", admission), ("order", order), ("controller", controller),
+                                   ("station_lanes", lanes)),
                         cost=cost))
-    for controller in CONTROLLERS:
-        for order in ZONE_ORDERS:
-            for obstacles in ("fixed", "random"):
-                for robots in size.paper_robots:
-                    for k in range(size.paper_seeds):
-                        add("paper", "paper", obstacles, robots, SEED_BASE + k, cost=robots / 40, order=order,
-                            controller=controller)
-            for k in range(size.large_episodes):
-                add("large", "large", "fixed", 1000, SEED_BASE + k, cost=40, order=order, controller=controller)
-            for k in range(size.random_floors):
-                add("random", "random", "fixed", 0, SEED_BASE + 1000 + k, cost=0.5, order=order, controller=controller)
-            for k in range(size.shifts):
-                add("lifelong", "paper", "fixed", 40, SEED_BASE + 2000 + k, mode="lifelong", cost=size.shift / 300,
-                    order=order, controller=controller)
+    for controller, order, lanes in itertools.product(CONTROLLERS, ZONE_ORDERS, (False, True)):
+        add_setting = functools.partial(add, order=order, controller=controller, lanes=lanes)
+        for obstacles in ("fixed", "random"):
+            for robots in size.paper_robots:
+                for k in range(size.paper_seeds):
+                    add_setting("paper", "paper", obstacles, robots, SEED_BASE + k, cost=robots / 40)
+        for k in range(size.large_episodes):
+            add_setting("large", "large", "fixed", 1000, SEED_BASE + k, cost=40)
+        for k in range(size.random_floors):
+            add_setting("random", "random", "fixed", 0, SEED_BASE + 1000 + k, cost=0.5)
+        for k in range(size.shifts):
+            add_setting("lifelong", "paper", "fixed", 40, SEED_BASE + 2000 + k, mode="lifelong",
+                        cost=size.shift / 300)
     for k in range(size.large_episodes):   # the same episodes with station admission
         add("large-admission", "large", "fixed", 1000, SEED_BASE + k, cost=40, admission=ADMISSION)
     for k in range(size.paper_seeds):
@@ -112,7 +117,7 @@ def sumo_collisions(path: Path) -> int:
 
 
 def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission=0, order="arrival",
-                controller="tracking") -> dict:
+                controller="tracking", station_lanes=False) -> dict:
     import sumo_env
     from agents.controllers.episode import run_episode
     from agents.controllers.rules import BalancedTrackingController, TrackingController
@@ -120,7 +125,8 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
     with tempfile.TemporaryDirectory(prefix="shield-") as tmp:
         collisions_file = Path(tmp) / "collisions.xml"
         options = dict(safety="shield", collision_output=str(collisions_file), station_admission=admission,
-                       zone_order=order, **(BalancedTrackingController.env_options if balanced else {}))
+                       zone_order=order, station_lanes=station_lanes,
+                       **(BalancedTrackingController.env_options if balanced else {}))
         if mode == "lifelong":
             options.update(lifelong=True, max_time=shift)
         if setting == "random":
@@ -139,6 +145,7 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
         sumo_count = sumo_collisions(collisions_file)
     row = {"setting": setting, "controller": controller, "layout": layout, "obstacles": obstacles, "mode": mode,
            "robots": robots, "seed": seed, "admission": admission, "zone_order": order,
+           "station_lanes": bool(station_lanes),
            "collisions": int(records["collision"].sum()), "sumo_collisions": sumo_count,
            "stranded": int(records["stranded"].sum()), "stranded_in_gridlock": int(records["stranded_in_gridlock"].sum()),
            "gridlock_time": float(records["gridlock_time"].mean()), "zone_wait_time": float(records["zone_wait_time"].mean()),
@@ -159,15 +166,16 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
 
 
 def episode_job(setting, layout, obstacles, robots, seed, mode, shift, output, admission=0, order="arrival",
-                controller="tracking") -> None:
-    row = episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission, order, controller)
+                controller="tracking", station_lanes=False) -> None:
+    row = episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission, order, controller,
+                      station_lanes)
     write_csv_atomic(pd.DataFrame([row]), Path(output))
 
 
 def summary(table: pd.DataFrame) -> pd.DataFrame:
-    """Per setting, controller and queue order: episodes, collisions (environment and SUMO), the worst episode's
+    """Per setting, controller, queue order and station lanes: episodes, collisions (environment and SUMO), the worst episode's
     success, the mean success, stranded robots, the longest zone wait."""
-    keys = ["setting", "controller", "zone_order", "mode", "obstacles", "robots"]
+    keys = ["setting", "controller", "zone_order", "station_lanes", "mode", "obstacles", "robots"]
     g = table.groupby(keys, sort=False)
     out = g.agg(episodes=("seed", "size"), collisions=("collisions", "sum"), sumo_collisions=("sumo_collisions", "sum"),
                 success_mean=("success_rate", "mean"), success_min=("success_rate", "min"),
@@ -181,7 +189,7 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
     out = out.reset_index()
     out["zone_order"] = pd.Categorical(out["zone_order"], ["arrival", "slack"])
     out["controller"] = pd.Categorical(out["controller"], CONTROLLERS)
-    return out.sort_values(["setting", "obstacles", "robots", "controller", "zone_order"],
+    return out.sort_values(["setting", "obstacles", "robots", "station_lanes", "controller", "zone_order"],
                            kind="stable").reset_index(drop=True)
 
 
