@@ -108,6 +108,8 @@ def main(argv=None) -> int:
     p.add_argument("--zone-order", choices=ZONE_ORDERS, default="arrival",
                    help="the shield's queue at a junction: first come, first served, or least slack "
                         "(the robot nearest to missing its deadline) first")
+    p.add_argument("--station-lanes", action="store_true",
+                   help="the shield keeps robots not on their way to dock out of the stations' lane (lane 0)")
     p.add_argument("--controller", choices=("tracking", "tracking-balanced"), default="tracking",
                    help="tracking (each robot on its shortest way, ties in a fixed order), or tracking "
                         "that takes the least full of equally short exits")
@@ -125,7 +127,7 @@ def main(argv=None) -> int:
     try:
         env = sumo_env.parallel_env(layout=args.layout, num_robots=args.robots, seed=0, safety="shield",
                                     obstacles=args.obstacles, station_admission=args.admission,
-                                    zone_order=args.zone_order, **options)
+                                    zone_order=args.zone_order, station_lanes=args.station_lanes, **options)
     except (ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -143,6 +145,7 @@ def main(argv=None) -> int:
     try:
         admission = f" with station admission {args.admission}" if args.admission else ""
         admission += ", least slack first at junctions" if args.zone_order == "slack" else ""
+        admission += ", station lanes kept for docking" if args.station_lanes else ""
         who = "balanced tracking" if args.controller == "tracking-balanced" else "tracking"
         print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, {who} under the shield{admission}")
         print(tables["episodes"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
@@ -158,7 +161,7 @@ def main(argv=None) -> int:
             settings = dict(layout=env.layout.name, robots=args.robots, obstacles=args.obstacles,
                             lifelong=args.lifelong, shift_s=shift if args.lifelong else float("nan"),
                             seeds=args.seeds, station_admission=args.admission, zone_order=args.zone_order,
-                            controller=args.controller)
+                            station_lanes=args.station_lanes, controller=args.controller)
             for name in TABLES:   # each row says how its episodes ran
                 write_csv_atomic(tables[name].assign(**settings), Path(args.csv) / f"{name}.csv")
         except OSError as exc:

@@ -1,0 +1,179 @@
+"""The shield's station lanes (sumo_env/station_lanes.py): robots not on their way to dock
+are kept out of lane 0, the lane beside the stations."""
+import types
+
+import numpy as np
+import pytest
+
+import sumo_env
+from agents.controllers.episode import run_episode
+from agents.controllers.rules import TrackingController
+from agents.training.config import ConfigError as TrainConfigError
+from agents.training.config import make_config
+from sumo_env import ConfigError
+from sumo_env import actions as act
+from sumo_env import kernels
+from sumo_env.env import AGVFleetEnv
+from sumo_env.station_lanes import StationLanes
+
+SEED = 2_000_000_011
+
+
+def view_of(n, target, docking=(), dwelling=(), done=(), waiting=()):
+    flags = {k: np.isin(np.arange(n), v) for k, v in
+             (("docking", docking), ("dwelling", dwelling), ("done", done), ("waiting", waiting))}
+    return {"target": np.asarray(target), **flags}
+
+
+def test_who_is_kept_out_of_the_station_lane():
+    """Aisles 0-3 of two lanes, aisle 4 of one; station 0 on aisle 1, station 1 on aisle 3.
+    Kept out: a robot whose station is neither on its aisle nor on the one it turns into."""
+    floor = types.SimpleNamespace(lanes=np.array([2, 2, 2, 2, 1]))
+    lanes = StationLanes(floor, np.array([1, 3]), 9)
+    #            0  1  2  3  4  5  6  7  8
+    edge = np.array([0, 1, 0, 0, 4, 0, 0, 0, 2])
+    target = [1, 0, 0, 1, 1, 1, 1, 1, 0]
+    route_head = edge.copy()
+    route_next = np.array([2, 2, 1, 2, 0, 2, 2, 2, 3])
+    internal = np.zeros(9, dtype=bool)
+    internal[5] = True
+    st = {"edge": edge, "internal": internal}
+    lanes.update(st, np.arange(9), view_of(9, target, docking=[6], dwelling=[7]), route_head, route_next)
+    # 0: far from its station -> kept out; 1: on its station's aisle; 2: turns into it next;
+    # 3: far -> kept out; 4: one-lane aisle; 5: in a junction; 6: docking; 7: dwelling;
+    # 8: turns into another station's aisle, its own is elsewhere -> kept out
+    np.testing.assert_array_equal(lanes.kept_out, [1, 0, 0, 1, 0, 0, 0, 0, 1])
+    # robots not in idx keep what they had; a parked robot (waiting for an order) is not kept out
+    lanes.update(st, np.array([0]), view_of(1, [-1], waiting=[0]), route_head, route_next)
+    np.testing.assert_array_equal(lanes.kept_out, [0, 0, 0, 1, 0, 0, 0, 0, 1])
+
+
+def test_a_kept_out_robot_moves_left_and_never_right_into_lane_0():
+    """The compiled commands: in lane 0 a kept-out robot changes left whatever it asks
+    (unless it holds its junction); in lane 1 it cannot move right; others do as asked."""
+    n = 5
+    idx, edge = np.arange(n), np.zeros(n, dtype=np.int64)
+    lane = np.array([0, 0, 1, 1, 0])
+    kept = np.array([True, True, True, False, True])
+    lane_cmd = np.array([0, 2, 2, 2, 0])   # keep, right, right, right, keep
+    locked = np.array([False, False, False, False, True])
+    exits = np.array([[1, -1, -1, -1]])
+    out = kernels.drive_commands(np.ones(n), lane_cmd, np.zeros(n, dtype=np.int64), idx, edge, np.array([1.0]), 1.0,
+                                 np.full(n, np.inf), np.zeros(n, dtype=bool), lane, np.array([2]), exits,
+                                 np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64), np.zeros(n, dtype=bool),
+                                 np.ones(n, dtype=bool), locked, np.zeros((0, 4), dtype=np.int64), kept)
+    np.testing.assert_array_equal(out[2], [1, 1, -1, 0, -1])
+    masks = kernels.discrete_masks(idx, edge, lane, np.zeros(n, dtype=bool), np.array([2]), np.zeros(n, dtype=bool),
+                                   np.zeros(n, dtype=bool), np.ones((n, 4), dtype=bool), kept).reshape(n, 4, 3, 4)
+    right = masks[:, :, act.LANES.index("right"), :].any(axis=(1, 2))
+    keep = masks[:, :, act.LANES.index("keep"), :].all(axis=(1, 2))
+    np.testing.assert_array_equal(right, [False, False, False, True, False])
+    assert keep.all()   # the routes stay readable from the "keep lane" actions
+
+
+def lane_zero_share(station_lanes: bool):
+    """Of the robot-steps of robots on an aisle of two lanes whose station is neither on it
+    nor on the aisle ahead (and that neither dock nor dwell), the share spent in lane 0; and
+    the episode's records."""
+    env = sumo_env.parallel_env(layout="paper", num_robots=40, seed=0, safety="shield", station_lanes=station_lanes)
+    fleet_steps, in_lane_0 = [0], [0]
+
+    def on_step(*_):
+        st, fleet = env._state, env.fleet
+        live = np.array([env.agent_index[a] for a in env.agents], dtype=np.int64)
+        if not len(live):
+            return
+        view = fleet.phases(live)
+        edge = st["edge"][live]
+        own = fleet.station_edge[np.maximum(view["target"], 0)]
+        ahead = np.where(fleet.arrays.route_head[live] == edge, fleet.arrays.route_next[live], -1)
+        far = (~view["docking"] & ~view["dwelling"] & ~view["done"] & ~st["internal"][live]
+               & (edge != own) & (ahead != own))
+        fleet_steps[0] += int(far.sum())
+        in_lane_0[0] += int((far & (st["lane"][live] == 0)).sum())
+
+    try:
+        records = run_episode(env, TrackingController(), SEED, on_step)
+    finally:
+        env.close()
+    return in_lane_0[0] / fleet_steps[0], records
+
+
+def test_with_station_lanes_robots_drive_past_stations_in_the_travel_lane():
+    """Tracking keeps its lane: without the option, the robots that have docked once drive
+    on in lane 0. With it, robots far from their station leave lane 0 within a step or two,
+    and every robot is still delivered without a collision."""
+    without, _ = lane_zero_share(False)
+    share, records = lane_zero_share(True)
+    assert without > 0.3
+    assert share < 0.05
+    assert not records["collision"].any() and records["success"].all()
+
+
+@pytest.mark.parametrize("options, words", [(dict(station_lanes=1), "true or false"),
+                                            (dict(station_lanes=True, safety="none"), "safety='shield'")])
+def test_a_wrong_station_lanes_is_refused_in_one_line(options, words):
+    with pytest.raises(ConfigError, match=words) as err:
+        sumo_env.parallel_env(layout="tiny", num_robots=2, **{"safety": "shield", **options})
+    assert "\n" not in str(err.value)
+
+
+def test_a_training_config_passes_station_lanes_to_its_environment():
+    from agents.training.config import make_env
+    cfg = make_config({"safety": "shield", "station_lanes": True, "layout": "tiny", "robots": 2})
+    env = make_env(cfg)
+    try:
+        assert isinstance(env, AGVFleetEnv) and env.station_lanes
+    finally:
+        env.close()
+    with pytest.raises(TrainConfigError, match="station_lanes=true") as err:
+        make_config({"station_lanes": True})
+    assert "\n" not in str(err.value)
+
+
+def test_the_shield_policy_and_tracking_are_evaluated_with_station_lanes(tmp_path, capsys):
+    """`agents.evaluate --station-lanes` runs the shield policy and tracking beside it with the
+    stations' lane kept for docking, and the rows say so; on a policy trained without the
+    shield it is refused in one line, nothing written."""
+    from pathlib import Path
+
+    import pandas as pd
+
+    from agents import evaluate
+    out, pretrained = tmp_path / "ev.csv", Path(__file__).resolve().parents[1] / "agents" / "pretrained"
+    assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
+                          "--station-lanes", "--baseline", "tracking", "planner", "--out", str(out)]) == 0
+    assert "station lanes kept for docking" in capsys.readouterr().out
+    rows = pd.read_csv(out).groupby("controller")["station_lanes"].agg(set)
+    assert rows["ddqn"] == {True} and rows["tracking"] == {True} and rows["planner"] == {False}
+    assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-paper.pt"), "--robots", "4", "--episodes", "1",
+                          "--station-lanes", "--out", str(tmp_path / "no.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "trained with safety none; drop --station-lanes" in err and err.strip().count("\n") == 0
+    assert not (tmp_path / "no.csv").exists()
+
+
+def test_bottlenecks_runs_with_station_lanes_and_its_rows_say_so(tmp_path, capsys):
+    import pandas as pd
+
+    from agents.bottlenecks import main as bottlenecks
+    assert bottlenecks(["--layout", "tiny", "--robots", "4", "--episodes", "1", "--station-lanes",
+                        "--csv", str(tmp_path)]) == 0
+    assert "station lanes kept for docking" in capsys.readouterr().out
+    assert set(pd.read_csv(tmp_path / "episodes.csv")["station_lanes"]) == {True}
+
+
+@pytest.mark.parametrize("k", range(4))
+def test_with_station_lanes_tracking_never_collides_on_random_floors(tmp_path, k):
+    """Random floors of 1 to 3 lanes with the station lanes: the robots moved out of lane 0
+    change lanes only as SUMO's safe lane change allows, so still no collision, and never
+    two robots in a junction (the zones' Watch checks that at every step)."""
+    from agents.studies.shield import random_env
+    from test_zones import run_watched
+    env = random_env(1000 + k, tmp_path, safety="shield", station_lanes=True)
+    try:
+        records, watch = run_watched(env, TrackingController(), 2_000_000_000 + k)
+    finally:
+        env.close()
+    assert not records["collision"].any(), records[records["collision"]].to_string()
+    assert watch.max_inside <= 1
