@@ -11,8 +11,9 @@ only to dock; with this option the shield does the same:
 
   - a robot whose own station (the one it drives to) is neither on its aisle nor on the
     aisle its route turns into at the junction ahead is kept out of lane 0: in lane 0 it
-    is moved one lane left (SUMO's safe lane change, asked for again each step until it is
-    made), and from lane 1 it may not move right, whatever its controller asks;
+    is moved one lane left (SUMO's safe lane change, for which it slows down to find a gap,
+    asked for again each step until it is made), and from lane 1 it may not move right,
+    whatever its controller asks;
   - a robot docking, dwelling or parked, one whose station is that near, and one in a
     junction are not kept out (a robot holding its junction keeps its lane, zones.py, and
     moves over on the next aisle); docking then takes it into lane 0 (fleet.py);
