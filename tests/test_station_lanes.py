@@ -162,18 +162,3 @@ def test_bottlenecks_runs_with_station_lanes_and_its_rows_say_so(tmp_path, capsy
     assert "station lanes kept for docking" in capsys.readouterr().out
     assert set(pd.read_csv(tmp_path / "episodes.csv")["station_lanes"]) == {True}
 
-
-@pytest.mark.parametrize("k", range(4))
-def test_with_station_lanes_tracking_never_collides_on_random_floors(tmp_path, k):
-    """Random floors of 1 to 3 lanes with the station lanes: the robots moved out of lane 0
-    change lanes only as SUMO's safe lane change allows, so still no collision, and never
-    two robots in a junction (the zones' Watch checks that at every step)."""
-    from agents.studies.shield import random_env
-    from test_zones import run_watched
-    env = random_env(1000 + k, tmp_path, safety="shield", station_lanes=True)
-    try:
-        records, watch = run_watched(env, TrackingController(), 2_000_000_000 + k)
-    finally:
-        env.close()
-    assert not records["collision"].any(), records[records["collision"]].to_string()
-    assert watch.max_inside <= 1

@@ -236,13 +236,15 @@ def test_a_full_station_queue_keeps_junctions_clear(tmp_path):
     assert records["gridlock_time"].sum() == 0  # a queue behind a station is not a gridlock
 
 
-@pytest.mark.parametrize("k", range(20))
-def test_tracking_under_the_shield_never_collides_on_random_floors(tmp_path, k):
+@pytest.mark.parametrize("k, station_lanes", [(k, False) for k in range(20)] + [(k, True) for k in range(4)])
+def test_tracking_under_the_shield_never_collides_on_random_floors(tmp_path, k, station_lanes):
     """20 floors drawn at random, 1-3 lanes, aisles removed, 1-2 pick-ups and drop-offs,
     10-60 robots: no collision, never two robots in a junction, nobody in a junction it
-    does not hold (Watch checks the last two at every step)."""
+    does not hold (Watch checks the last two at every step). Four of them again with the
+    station lanes (station_lanes.py), whose robots moved out of lane 0 change lanes only
+    as SUMO's safe lane change allows."""
     from agents.studies.shield import random_env
-    env = random_env(1000 + k, tmp_path, safety="shield")
+    env = random_env(1000 + k, tmp_path, safety="shield", station_lanes=station_lanes)
     try:
         records, watch = run_watched(env, TrackingController(), 2_000_000_000 + k)
     finally:
