@@ -34,7 +34,6 @@ from networks.build import build_network
 from networks.layout import LayoutError, load_layout
 from sumo_env import actions as act
 from sumo_env.admission import Admission
-from sumo_env.station_lanes import StationLanes
 from sumo_env.control import apply_actions
 from sumo_env.fleet import DONE, Fleet, Robot, free_time
 from sumo_env.floor import Floor, Routes
@@ -44,6 +43,7 @@ from sumo_env.observation import (EXIT_TRAFFIC_FEATURES, JUNCTION_WINDOW_FEATURE
 from sumo_env.records import Records
 from sumo_env.rewards import FAILURE_PENALTY, RewardLedger
 from sumo_env.simulation import BACKENDS, Simulation, SimulationError, empty_state, simulation_error
+from sumo_env.station_lanes import StationLanes
 from sumo_env.tasks import ALLOCATORS
 from sumo_env.zones import ZONE_FEATURES, Zones
 
