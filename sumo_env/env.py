@@ -218,7 +218,7 @@ class AGVFleetEnv(ParallelEnv):
         self._renderer = None
         self.fleet = None
         self._zones = None
-        self._lanes_kept = None   # station_lanes.StationLanes, with station_lanes
+        self._lanes_kept = None   # station_lanes.StationLanes: who is kept out of the station lane
         self._colours = None
 
     # ------------------------------------------------------------------ spaces
@@ -322,7 +322,7 @@ class AGVFleetEnv(ParallelEnv):
         self._ledger = RewardLedger(self.reward_mode, n, self.step_length, lay.robot.max_speed,
                                     self.collision_penalty, self.near_robot_weight)
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
-        self._lanes_kept = StationLanes(fl, fleet.station_edge, n) if self.station_lanes else None
+        self._lanes_kept = StationLanes(fl, fleet.station_edge, n, self.station_lanes)
         admission = Admission(self.routes, n, self.station_admission) if self.station_admission else None
         self._zones = (Zones(fl, lay.robot, self.step_length, n, self.stranded_after, admission, self.zone_order)
                        if self.safety == "shield" else None)
@@ -344,8 +344,8 @@ class AGVFleetEnv(ParallelEnv):
         self._state = empty_state(n)
         simulation.read_state(self._state, fleet.robots, everyone)
         fleet.dock(self._state, everyone)
-        obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, everyone, self._zones,
-                                     kept_out=self._kept_out(everyone))
+        obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, everyone,
+                                     self._kept_out(everyone), self._zones)
         self._ledger.remaining = self._ledger.remaining_steps(fleet, self._state, everyone)
         infos = {a: {"phase": r.phase, "pickup": r.pickup, "dropoff": r.dropoff, "deadline": r.deadline}
                  for a, r in zip(self.agents, fleet.robots)}
@@ -368,8 +368,8 @@ class AGVFleetEnv(ParallelEnv):
             if self.zone_order == "slack":
                 zones.slack[live] = fleet.slack(st, live, self.time)
             zones.update(st, fleet.arrays, live, before, self.time, self._detour)
-        apply_actions(simulation, fleet, st, live, actions, self.action_type, zones, self._observer.route_order,
-                      before, self._lanes_kept.kept_out if self._lanes_kept is not None else None)
+        apply_actions(simulation, fleet, st, live, actions, self.action_type, self._lanes_kept.kept_out, zones,
+                      self._observer.route_order, before)
         sim.simulationStep()
         self.time = sim.simulation.getTime() - self.t0
         simulation.read_state(st, robots, live)
@@ -387,7 +387,7 @@ class AGVFleetEnv(ParallelEnv):
         truncate = self.time >= self.max_time - 1e-9
 
         observer = self._observer
-        obs = observer.observe(st, fleet, self.obstacles, self.time, live, zones, view, self._kept_out(live, view))
+        obs = observer.observe(st, fleet, self.obstacles, self.time, live, self._kept_out(live, view), zones, view)
         rewards, infos = self._ledger.step(fleet, st, live, ev, observer.last_nearest, observer.last_target_distance)
         # the live robots are self.agents, in the same order
         terminations = dict.fromkeys(self.agents, False)
@@ -408,15 +408,13 @@ class AGVFleetEnv(ParallelEnv):
         self.agents = [a for a in self.agents if not (terminations[a] or truncations[a])] if finished else list(self.agents)
         return obs, rewards, terminations, truncations, infos
 
-    def _kept_out(self, live: np.ndarray, view: dict | None = None):
-        """With station_lanes, who the shield keeps out of the station lane from now until
-        the next step (per robot of the fleet, station_lanes.py); None without it."""
-        kept = self._lanes_kept
-        if kept is None:
-            return None
-        fleet = self.fleet
-        kept.update(self._state, live, fleet.phases(live) if view is None else view, fleet.arrays.route_head,
-                    fleet.arrays.route_next)
+    def _kept_out(self, live: np.ndarray, view: dict | None = None) -> np.ndarray:
+        """Who the shield keeps out of the station lane from now until the next step, per
+        robot of the fleet (station_lanes.py; nobody without station_lanes)."""
+        kept, fleet = self._lanes_kept, self.fleet
+        if kept.on:
+            kept.update(self._state, live, fleet.phases(live) if view is None else view, fleet.arrays.route_head,
+                        fleet.arrays.route_next)
         return kept.kept_out
 
     def _detour(self, i: int, direction: int) -> bool:

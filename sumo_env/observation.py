@@ -239,11 +239,11 @@ class Observer:
         leave = arrive + np.minimum(left / np.maximum(st["speed"][idx], 0.1), 60.0)
         return junction_windows(node, approach, arrive, leave)
 
-    def observe(self, st: dict, fleet, obstacles, time: float, idx, zones=None, view=None, kept_out=None) -> dict:
+    def observe(self, st: dict, fleet, obstacles, time: float, idx, kept_out, zones=None, view=None) -> dict:
         """{agent: {"observation": vector, mask key: mask}} for robots `idx`; with the
         shield's `zones`, their ZONE_FEATURES follow OBS_FEATURES. `view`: Fleet.phases(idx),
-        when the caller has it. `kept_out` (per robot of the fleet): robots the shield keeps
-        out of the station lane, whose lane moves the masks restrict (station_lanes.py)."""
+        when the caller has it. `kept_out` (per robot of the fleet): the robots the shield
+        keeps out of the station lane, whose lane moves the masks restrict (station_lanes.py)."""
         fl, rb = self.floor, self.layout.robot
         if len(idx) == 0:
             return {}
@@ -321,7 +321,7 @@ class Observer:
             self.route_order[idx] = order
         if self.action_type == "discrete":   # actions.masks, compiled
             mask = kernels.discrete_masks(idx, edge, st["lane"], st["internal"], fl.lanes, docking, dwelling, route_ok,
-                                          kept_out if kept_out is not None else np.zeros(len(fleet.names), dtype=bool))
+                                          kept_out)
         else:
             mask = route_ok.astype(np.int8)
         names, key = fleet.names, self.mask_key

@@ -31,16 +31,19 @@ import numpy as np
 
 
 class StationLanes:
-    """Who is kept out of the station lane, per robot of the fleet, as last observed."""
+    """Who is kept out of the station lane, per robot of the fleet, as last observed; with
+    the option off (`on` False) nobody ever is."""
 
-    def __init__(self, floor, station_edge: np.ndarray, n: int):
-        self.lanes = floor.lanes
+    def __init__(self, floor, station_edge: np.ndarray, n: int, on: bool):
+        self.on, self.lanes = on, floor.lanes
         self.station_edge = np.asarray(station_edge, dtype=np.int64)   # the aisle of each station
         self.kept_out = np.zeros(n, dtype=bool)
 
     def update(self, st: dict, idx: np.ndarray, view: dict, route_head: np.ndarray, route_next: np.ndarray):
         """Who of robots `idx` (their phases `view`, as Fleet.phases gives them) is kept out
         of lane 0 until the next step; the others of the fleet keep what they had."""
+        if not self.on:
+            return
         edge = st["edge"][idx]
         target = view["target"]
         own = np.where(target >= 0, self.station_edge[np.maximum(target, 0)], -1)   # its station's aisle

@@ -29,7 +29,7 @@ def test_who_is_kept_out_of_the_station_lane():
     """Aisles 0-3 of two lanes, aisle 4 of one; station 0 on aisle 1, station 1 on aisle 3.
     Kept out: a robot whose station is neither on its aisle nor on the one it turns into."""
     floor = types.SimpleNamespace(lanes=np.array([2, 2, 2, 2, 1]))
-    lanes = StationLanes(floor, np.array([1, 3]), 9)
+    lanes = StationLanes(floor, np.array([1, 3]), 9, on=True)
     #            0  1  2  3  4  5  6  7  8
     edge = np.array([0, 1, 0, 0, 4, 0, 0, 0, 2])
     target = [1, 0, 0, 1, 1, 1, 1, 1, 0]
