@@ -143,8 +143,8 @@ def main(argv=None) -> int:
     floors = f"{args.episodes} random floors" if args.floors == "random" else cfg.layout
     order = ", least slack first at junctions" if cfg.zone_order == "slack" else ""
     ranks = ", equally short ways least full first" if cfg.route_actions == "balanced" else ""
-    ranks += ", station lanes kept for docking" if cfg.station_lanes else ""
-    print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}{order}{ranks}, "
+    lanes = ", station lanes kept for docking" if cfg.station_lanes else ""
+    print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}{order}{ranks}{lanes}, "
           f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}")
     beside = {"tracking": "tracking under the shield" + (" (least slack first)" if order else ""),
               "tracking-balanced": "balanced tracking under the shield" + (" (least slack first)" if order else ""),
