@@ -17,15 +17,15 @@ from sumo_env import kernels
 _NO_ORDER = np.zeros((0, 4), dtype=np.int64)  # compass route actions: no rank order
 
 
-def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, action_type: str, kept_out,
+def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, action_type: str, station_lanes,
                   zones=None, route_order=None, view=None):
     """Send `actions` (agent name -> action) of the live robots to SUMO, before the step.
     Robots dwelling at a station do nothing; those being docked keep SUMO's speed. Under
     the shield's `zones`, a speed is never above the robot's zone cap, and a robot whose
     turn is locked (it holds the junction ahead) keeps its route. With ranked route
     actions, `route_order` (robots, 4) gives the slot of each rank, as last observed.
-    `view`: Fleet.phases(live), when the caller has it. `kept_out` (per robot of the fleet,
-    as last observed): the robots the shield keeps out of the station lane (station_lanes.py)."""
+    `view`: Fleet.phases(live), when the caller has it. `station_lanes`: the shield's
+    StationLanes, who it keeps out of the station lane and who it lets in, as last observed."""
     sim, fl, robots, names = simulation.sumo, simulation.floor, fleet.robots, fleet.names
     rb, step_length = fleet.layout.robot, simulation.step_length
     agents = [names[i] for i in live.tolist() if names[i] in actions]
@@ -59,7 +59,7 @@ def apply_actions(simulation, fleet, st: dict, live: np.ndarray, actions: dict, 
     speed, send_speed, lane_to, reroute, first = kernels.drive_commands(
         target, lane_cmd, route_cmd, idx, edge, fl.speed, float(rb.max_speed), cap, st["internal"], st["lane"],
         fl.lanes, fl.out, fleet.arrays.route_head, fleet.arrays.route_next, docking, acting, locked,
-        order if order is not None else _NO_ORDER, kept_out)
+        order if order is not None else _NO_ORDER, station_lanes.kept_out, station_lanes.let_in)
     set_speed, sent = sim.vehicle.setSpeed, simulation.sent_speed
     if zones is not None:   # robots SUMO docks get the cap through setSpeed
         zones.cap_docking(set_speed, agents, idx, docking & acting, cap[idx])

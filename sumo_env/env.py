@@ -218,7 +218,7 @@ class AGVFleetEnv(ParallelEnv):
         self._renderer = None
         self.fleet = None
         self._zones = None
-        self._lanes_kept = None   # station_lanes.StationLanes: who is kept out of the station lane
+        self._lanes_kept = None   # station_lanes.StationLanes: who is kept out of the station lane, who let in
         self._colours = None
 
     # ------------------------------------------------------------------ spaces
@@ -368,7 +368,7 @@ class AGVFleetEnv(ParallelEnv):
             if self.zone_order == "slack":
                 zones.slack[live] = fleet.slack(st, live, self.time)
             zones.update(st, fleet.arrays, live, before, self.time, self._detour)
-        apply_actions(simulation, fleet, st, live, actions, self.action_type, self._lanes_kept.kept_out, zones,
+        apply_actions(simulation, fleet, st, live, actions, self.action_type, self._lanes_kept, zones,
                       self._observer.route_order, before)
         sim.simulationStep()
         self.time = sim.simulation.getTime() - self.t0
@@ -414,7 +414,7 @@ class AGVFleetEnv(ParallelEnv):
         kept, fleet = self._lanes_kept, self.fleet
         if kept.on:
             kept.update(self._state, live, fleet.phases(live) if view is None else view, fleet.arrays.route_head,
-                        fleet.arrays.route_next)
+                        fleet.arrays.route_next, self._zones.gridlock.now)
         return kept.kept_out
 
     def _detour(self, i: int, direction: int) -> bool:

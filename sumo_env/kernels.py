@@ -242,7 +242,7 @@ def discrete_targets(command, speed, idx, up, down, stop):
 
 @njit(cache=True)
 def drive_commands(target, lane_cmd, route_cmd, idx, edge, speed_limit, max_speed, cap, internal, lane, lanes,
-                   exits, route_head, route_next, docking, acting, locked, order, kept_out):
+                   exits, route_head, route_next, docking, acting, locked, order, kept_out, let_in):
     """What control.apply_actions sends SUMO for robots `idx` (on aisles `edge`): the speed
     (the command's `target` within 0 and the aisle's limit, under the zone `cap`), whether
     to send it (not while SUMO docks the robot or it dwells), the lane to change to (-1:
@@ -254,7 +254,8 @@ def drive_commands(target, lane_cmd, route_cmd, idx, edge, speed_limit, max_spee
     re-routes when it is on the next aisle of its route already (it moved on), or chose a
     turn that exists and differs from its route's (unless `locked`). A robot `kept_out` of
     the station lane (per robot of the fleet, station_lanes.py) moves left from lane 0
-    whatever it asked, and not right from lane 1."""
+    whatever it asked, and not right from lane 1; one `let_in` to it to leave a
+    gridlock (the same) moves right whatever it asked."""
     n = target.shape[0]
     speed = np.empty(n)
     send_speed = np.zeros(n, dtype=np.bool_)
@@ -273,6 +274,8 @@ def drive_commands(target, lane_cmd, route_cmd, idx, edge, speed_limit, max_spee
         if on_aisle and not docking[k] and not locked[k]:
             if kept_out[i] and lane[i] == 0 and lanes[e] > 1:
                 lane_to[k] = 1
+            elif let_in[i] and lane[i] > 0:
+                lane_to[k] = lane[i] - 1
             elif lane_cmd[k] == 1 and lane[i] < lanes[e] - 1:
                 lane_to[k] = lane[i] + 1
             elif lane_cmd[k] == 2 and lane[i] > 0 and not (kept_out[i] and lane[i] == 1):

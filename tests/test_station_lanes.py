@@ -15,6 +15,7 @@ from sumo_env import actions as act
 from sumo_env import kernels
 from sumo_env.env import AGVFleetEnv
 from sumo_env.station_lanes import StationLanes
+from sumo_env.zones import BREAK_AFTER
 
 SEED = 2_000_000_011
 
@@ -38,14 +39,32 @@ def test_who_is_kept_out_of_the_station_lane():
     internal = np.zeros(9, dtype=bool)
     internal[5] = True
     st = {"edge": edge, "internal": internal}
-    lanes.update(st, np.arange(9), view_of(9, target, docking=[6], dwelling=[7]), route_head, route_next)
+    lanes.update(st, np.arange(9), view_of(9, target, docking=[6], dwelling=[7]), route_head, route_next, np.zeros(9))
     # 0: far from its station -> kept out; 1: on its station's aisle; 2: turns into it next;
     # 3: far -> kept out; 4: one-lane aisle; 5: in a junction; 6: docking; 7: dwelling;
     # 8: turns into another station's aisle, its own is elsewhere -> kept out
     np.testing.assert_array_equal(lanes.kept_out, [1, 0, 0, 1, 0, 0, 0, 0, 1])
     # robots not in idx keep what they had; a parked robot (waiting for an order) is not kept out
-    lanes.update(st, np.array([0]), view_of(1, [-1], waiting=[0]), route_head, route_next)
+    lanes.update(st, np.array([0]), view_of(1, [-1], waiting=[0]), route_head, route_next, np.zeros(9))
     np.testing.assert_array_equal(lanes.kept_out, [0, 0, 0, 1, 0, 0, 0, 0, 1])
+    assert not lanes.let_in.any()
+
+
+def test_a_robot_kept_out_is_let_in_while_it_stands_in_a_gridlock():
+    """Robots 0-2 far from their station on aisle 0; 0 has stood BREAK_AFTER s in a cycle of
+    waits, 1 a second less, 2 stood in one long but its station is on the aisle ahead (it
+    is not kept out). 0 is let in; once it is out of the cycle it is kept out again."""
+    floor = types.SimpleNamespace(lanes=np.array([2, 2, 2]))
+    lanes = StationLanes(floor, np.array([2, 1]), 3, on=True)
+    st = {"edge": np.array([0, 0, 0]), "internal": np.zeros(3, dtype=bool)}
+    route_head, route_next = np.array([0, 0, 0]), np.array([1, 1, 1])
+    view = view_of(3, [0, 0, 1])
+    lanes.update(st, np.arange(3), view, route_head, route_next, np.array([BREAK_AFTER, BREAK_AFTER - 1, 60.0]))
+    np.testing.assert_array_equal(lanes.let_in, [1, 0, 0])
+    np.testing.assert_array_equal(lanes.kept_out, [0, 1, 0])
+    lanes.update(st, np.arange(3), view, route_head, route_next, np.zeros(3))   # it moved
+    np.testing.assert_array_equal(lanes.let_in, [0, 0, 0])
+    np.testing.assert_array_equal(lanes.kept_out, [1, 1, 0])
 
 
 def test_a_kept_out_robot_moves_left_and_never_right_into_lane_0():
@@ -61,7 +80,8 @@ def test_a_kept_out_robot_moves_left_and_never_right_into_lane_0():
     out = kernels.drive_commands(np.ones(n), lane_cmd, np.zeros(n, dtype=np.int64), idx, edge, np.array([1.0]), 1.0,
                                  np.full(n, np.inf), np.zeros(n, dtype=bool), lane, np.array([2]), exits,
                                  np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64), np.zeros(n, dtype=bool),
-                                 np.ones(n, dtype=bool), locked, np.zeros((0, 4), dtype=np.int64), kept)
+                                 np.ones(n, dtype=bool), locked, np.zeros((0, 4), dtype=np.int64), kept,
+                                 np.zeros(n, dtype=bool))
     np.testing.assert_array_equal(out[2], [1, 1, -1, 0, -1])
     masks = kernels.discrete_masks(idx, edge, lane, np.zeros(n, dtype=bool), np.array([2]), np.zeros(n, dtype=bool),
                                    np.zeros(n, dtype=bool), np.ones((n, 4), dtype=bool), kept).reshape(n, 4, 3, 4)
@@ -69,6 +89,23 @@ def test_a_kept_out_robot_moves_left_and_never_right_into_lane_0():
     keep = masks[:, :, act.LANES.index("keep"), :].all(axis=(1, 2))
     np.testing.assert_array_equal(right, [False, False, False, True, False])
     assert keep.all()   # the routes stay readable from the "keep lane" actions
+
+
+def test_a_robot_let_in_moves_right_whatever_it_asks():
+    """Let into the station lane: from lane 1 it changes right when it asked to keep or to
+    move left; in lane 0, holding its junction or inside one it does not move."""
+    n = 5
+    idx, edge = np.arange(n), np.zeros(n, dtype=np.int64)
+    lane = np.array([1, 1, 0, 1, 1])
+    internal = np.array([False, False, False, False, True])
+    lane_cmd = np.array([0, 1, 0, 0, 0])   # keep, left, keep, keep, keep
+    locked = np.array([False, False, False, True, False])
+    out = kernels.drive_commands(np.ones(n), lane_cmd, np.zeros(n, dtype=np.int64), idx, edge, np.array([1.0]), 1.0,
+                                 np.full(n, np.inf), internal, lane, np.array([2]), np.array([[1, -1, -1, -1]]),
+                                 np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64), np.zeros(n, dtype=bool),
+                                 np.ones(n, dtype=bool), locked, np.zeros((0, 4), dtype=np.int64),
+                                 np.zeros(n, dtype=bool), np.ones(n, dtype=bool))
+    np.testing.assert_array_equal(out[2], [0, 0, -1, -1, -1])
 
 
 def lane_zero_share(station_lanes: bool):

@@ -42,9 +42,9 @@ from analysis.episodes import write_csv_atomic
 from analysis.metrics import lifelong_summary
 
 SEED_BASE = TEST_SEED_BASE + 400_000   # test seeds of their own
-# bump when episode_row's columns change: rows written in an older layout are run again
+# bump when episode_row's columns, or what a setting does, change: rows written before are run again
 # (in a folder of their own), not mixed with new ones
-ROWS_VERSION = 7
+ROWS_VERSION = 8
 CONTROLLERS = ("tracking", "tracking-balanced")
 ADMISSION = 8   # the station admission limit of the *-admission rows, chosen on a validation episode (README)
 
