@@ -34,7 +34,9 @@ MAX_SHIFT_S = 86400.0
 TABLES = ("junctions", "stations", "episodes")
 COLUMNS = """columns:
   episodes   success (share of robots delivered) or, in a shift, deliveries_per_h;
-             collisions; zone_wait_s and idle_s, per robot (mean); duration_s
+             collisions; gridlocked: robots stranded in a gridlock (a minute or more in a
+             cycle of waits, sumo_env/gridlock.py); zone_wait_s and idle_s, per robot
+             (mean); duration_s
   junctions  grants_per_h: grants an hour; held_share: share of the time held (1: never
              free); s_per_grant: seconds from a grant until the holder's rear has left
              (held_share = grants_per_h x s_per_grant / 3600); robot_wait_s: robot-seconds

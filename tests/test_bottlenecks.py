@@ -20,7 +20,7 @@ def test_the_tables_add_up_to_the_episodes_records():
         env.close()
     episodes, junctions, stations = tables["episodes"], tables["junctions"], tables["stations"]
     hours = episodes["duration_s"].sum() / 3600.0
-    assert len(episodes) == 2 and (episodes["success"] == 1.0).all()
+    assert len(episodes) == 2 and (episodes["success"] == 1.0).all() and (episodes["gridlocked"] == 0).all()
     # a junction is held one grant at a time: grants an hour x seconds a grant = the share held
     assert ((junctions["held_share"] > 0) & (junctions["held_share"] <= 1)).all()
     np.testing.assert_allclose(junctions["grants_per_h"] * junctions["s_per_grant"] / 3600.0, junctions["held_share"])

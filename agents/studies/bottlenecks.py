@@ -222,8 +222,9 @@ def run(env, seeds, top: int = 10, by: str = "held_share", controller=None) -> d
         outcome = (g["deliveries"].sum() / g["duration_s"].first() * 3600.0).rename("deliveries_per_h")
     else:
         outcome = g["success"].mean()
-    episodes = pd.concat([outcome, g.agg(collisions=("collision", "sum"), zone_wait_s=("zone_wait_time", "mean"),
-                                         idle_s=("idle_time", "mean"), duration_s=("duration_s", "first"))],
+    episodes = pd.concat([outcome, g.agg(collisions=("collision", "sum"), gridlocked=("stranded_in_gridlock", "sum"),
+                                         zone_wait_s=("zone_wait_time", "mean"), idle_s=("idle_time", "mean"),
+                                         duration_s=("duration_s", "first"))],
                          axis=1).reset_index()
     total_s = float(episodes["duration_s"].sum())
     return {"junctions": junction_table(junctions, total_s, len(episodes), top, by),
