@@ -171,8 +171,10 @@ RING = ["x0y0-x1y0", "x1y0-x1y1", "x1y1-x0y1", "x0y1-x0y0"]   # counter-clockwis
 
 class PackedRing(Circling):
     """Circling, after its first step has packed every robot onto the ring round the
-    block, in lane 0, bumper to bumper: each aisle of the ring is full and its front robot
-    waits for room on the next one, a cycle no grant can undo."""
+    block, in lane `lane` (0 unless told), bumper to bumper: each aisle of the ring is full
+    and its front robot waits for room on the next one, a cycle no grant can undo."""
+
+    lane = 0
 
     def act(self, observations):
         env = self.env
@@ -182,8 +184,8 @@ class PackedRing(Circling):
             places = [(e, p) for e in RING for p in np.arange(1.6, fl.length[fl.index[e]] - 0.3, 2.0)]
             assert len(places) == len(env.robots)
             for r, (e, p) in zip(env.robots, places):
-                x, y = fl.lane_point(fl.index[e], 0, float(p))
-                sim.vehicle.moveToXY(r.name, e, 0, float(x), float(y), keepRoute=0)
+                x, y = fl.lane_point(fl.index[e], self.lane, float(p))
+                sim.vehicle.moveToXY(r.name, e, self.lane, float(x), float(y), keepRoute=0)
             sim.simulationStep()
             for r, (e, _) in zip(env.robots, places):
                 k = RING.index(e)
@@ -192,17 +194,23 @@ class PackedRing(Circling):
         return super().act(observations)
 
 
-def ring_episode(tmp_path, monkeypatch, break_after):
+def ring_episode(tmp_path, monkeypatch, break_after, station_lanes=False):
+    """The packed ring (in lane 1 with station_lanes, where nobody's station is on it: all
+    are kept out of lane 0); the breaker and the station lanes' let-in after `break_after` s."""
+    import sumo_env.station_lanes as station_lanes_module
     import sumo_env.zones as zones
     monkeypatch.setattr(zones, "BREAK_AFTER", break_after)
+    monkeypatch.setattr(station_lanes_module, "BREAK_AFTER", break_after)
     layout = write_layout(tmp_path, "ring", grid={"columns": 2, "rows": 2, "spacing": 12.0},
                           aisles={"lanes": 2, "lane_width": 1.0, "speed": 1.0},
                           pickups={"K1": [[0, 0], [0, 1]]}, dropoffs={"M1": [[1, 1], [1, 0]]},
                           robots={"A": [[1, 0], [0, 0]]}, extra_starts={"spacing": 2.0})
     env = sumo_env.parallel_env(layout=layout, num_robots=16, seed=0, safety="shield", max_time=300,
-                                stranded_after=60.0)
+                                stranded_after=60.0, station_lanes=station_lanes)
+    controller = PackedRing(env)
+    controller.lane = 1 if station_lanes else 0
     try:
-        records, watch = run_watched(env, PackedRing(env), 2_000_000_000)
+        records, watch = run_watched(env, controller, 2_000_000_000)
         return records, watch, env._zones.detours
     finally:
         env.close()
@@ -219,6 +227,18 @@ def test_a_ring_of_robots_around_a_block_is_found_and_broken(tmp_path, monkeypat
     assert detours >= 1
     assert not records["stranded"].any(), records[["robot", "longest_standstill"]].to_string()
     assert not records["stranded_in_gridlock"].any()
+    assert not records["collision"].any() and watch.max_inside == 1
+
+
+def test_with_station_lanes_a_ring_in_lane_1_is_found_and_broken(tmp_path, monkeypatch):
+    """The packed ring in lane 1, every robot kept out of lane 0 (nobody's station is on
+    it). With the breaker and the let-in off the robots stand for good; with both on
+    (after 10 s) the ring moves again and nobody collides. (Here the breaker does it: all
+    robots of the ring are let into the empty lane 0 at once, where it stands as full.)"""
+    records, _, detours = ring_episode(tmp_path, monkeypatch, break_after=1e9, station_lanes=True)
+    assert detours == 0 and records["stranded_in_gridlock"].all()
+    records, watch, detours = ring_episode(tmp_path, monkeypatch, break_after=10.0, station_lanes=True)
+    assert not records["stranded_in_gridlock"].any(), records[["robot", "longest_standstill"]].to_string()
     assert not records["collision"].any() and watch.max_inside == 1
 
 
