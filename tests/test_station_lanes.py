@@ -26,6 +26,19 @@ def view_of(n, target, docking=(), dwelling=(), done=(), waiting=()):
     return {"target": np.asarray(target), **flags}
 
 
+def lane_commands(lane, lane_cmd, locked, kept_out, let_in, internal=None):
+    """The lanes kernels.drive_commands sends robots 0..n-1 to (-1: none), all on aisle 0 of
+    two lanes, acting, none docking, at full speed."""
+    n = len(lane)
+    internal = np.zeros(n, dtype=bool) if internal is None else internal
+    out = kernels.drive_commands(np.ones(n), lane_cmd, np.zeros(n, dtype=np.int64), np.arange(n),
+                                 np.zeros(n, dtype=np.int64), np.array([1.0]), 1.0, np.full(n, np.inf), internal, lane,
+                                 np.array([2]), np.array([[1, -1, -1, -1]]), np.zeros(n, dtype=np.int64),
+                                 np.ones(n, dtype=np.int64), np.zeros(n, dtype=bool), np.ones(n, dtype=bool), locked,
+                                 np.zeros((0, 4), dtype=np.int64), kept_out, let_in)
+    return out[2]
+
+
 def test_who_is_kept_out_of_the_station_lane():
     """Aisles 0-3 of two lanes, aisle 4 of one; station 0 on aisle 1, station 1 on aisle 3.
     Kept out: a robot whose station is neither on its aisle nor on the one it turns into."""
@@ -76,13 +89,8 @@ def test_a_kept_out_robot_moves_left_and_never_right_into_lane_0():
     kept = np.array([True, True, True, False, True])
     lane_cmd = np.array([0, 2, 2, 2, 0])   # keep, right, right, right, keep
     locked = np.array([False, False, False, False, True])
-    exits = np.array([[1, -1, -1, -1]])
-    out = kernels.drive_commands(np.ones(n), lane_cmd, np.zeros(n, dtype=np.int64), idx, edge, np.array([1.0]), 1.0,
-                                 np.full(n, np.inf), np.zeros(n, dtype=bool), lane, np.array([2]), exits,
-                                 np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64), np.zeros(n, dtype=bool),
-                                 np.ones(n, dtype=bool), locked, np.zeros((0, 4), dtype=np.int64), kept,
-                                 np.zeros(n, dtype=bool))
-    np.testing.assert_array_equal(out[2], [1, 1, -1, 0, -1])
+    np.testing.assert_array_equal(lane_commands(lane, lane_cmd, locked, kept, np.zeros(n, dtype=bool)),
+                                  [1, 1, -1, 0, -1])
     masks = kernels.discrete_masks(idx, edge, lane, np.zeros(n, dtype=bool), np.array([2]), np.zeros(n, dtype=bool),
                                    np.zeros(n, dtype=bool), np.ones((n, 4), dtype=bool), kept).reshape(n, 4, 3, 4)
     right = masks[:, :, act.LANES.index("right"), :].any(axis=(1, 2))
@@ -91,22 +99,16 @@ def test_a_kept_out_robot_moves_left_and_never_right_into_lane_0():
     assert keep.all()   # the routes stay readable from the "keep lane" actions
 
 
-def test_a_robot_let_in_moves_right_whatever_it_asks():
-    """Let into the station lane: from lane 1 it changes right when it asked to keep or to
-    move left; in lane 0, holding its junction or inside one it does not move."""
-    n = 5
-    idx, edge = np.arange(n), np.zeros(n, dtype=np.int64)
-    lane = np.array([1, 1, 0, 1, 1])
-    internal = np.array([False, False, False, False, True])
-    lane_cmd = np.array([0, 1, 0, 0, 0])   # keep, left, keep, keep, keep
-    locked = np.array([False, False, False, True, False])
-    out = kernels.drive_commands(np.ones(n), lane_cmd, np.zeros(n, dtype=np.int64), idx, edge, np.array([1.0]), 1.0,
-                                 np.full(n, np.inf), internal, lane, np.array([2]), np.array([[1, -1, -1, -1]]),
-                                 np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64), np.zeros(n, dtype=bool),
-                                 np.ones(n, dtype=bool), locked, np.zeros((0, 4), dtype=np.int64),
-                                 np.zeros(n, dtype=bool), np.ones(n, dtype=bool))
-    np.testing.assert_array_equal(out[2], [0, 0, -1, -1, -1])
-
+@pytest.mark.parametrize("lane, asked, locked, internal, lane_to", [
+    (1, "keep", False, False, 0), (1, "left", False, False, 0),   # moved right whatever it asked
+    (0, "keep", False, False, -1),                                # already in lane 0
+    (1, "keep", True, False, -1), (1, "keep", False, True, -1),   # holding its junction, inside one
+])
+def test_a_robot_let_in_moves_right_whatever_it_asks(lane, asked, locked, internal, lane_to):
+    """Let into the station lane to leave a gridlock, a robot changes right from lane 1."""
+    one = np.ones(1, dtype=bool)
+    assert lane_commands(np.array([lane]), np.array([act.LANES.index(asked)]), locked & one, ~one, one,
+                         internal & one).tolist() == [lane_to]
 
 def lane_zero_share(station_lanes: bool):
     """Of the robot-steps of robots on an aisle of two lanes whose station is neither on it
