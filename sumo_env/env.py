@@ -410,7 +410,8 @@ class AGVFleetEnv(ParallelEnv):
 
     def _kept_out(self, live: np.ndarray, view: dict | None = None) -> np.ndarray:
         """Who the shield keeps out of the station lane from now until the next step, per
-        robot of the fleet (station_lanes.py; nobody without station_lanes)."""
+        robot of the fleet (station_lanes.py; nobody without station_lanes). Brings the
+        robots let into it to leave a gridlock up to date too, for the next apply_actions."""
         kept, fleet = self._lanes_kept, self.fleet
         if kept.on:
             kept.update(self._state, live, fleet.phases(live) if view is None else view, fleet.arrays.route_head,

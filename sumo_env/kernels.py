@@ -254,8 +254,8 @@ def drive_commands(target, lane_cmd, route_cmd, idx, edge, speed_limit, max_spee
     re-routes when it is on the next aisle of its route already (it moved on), or chose a
     turn that exists and differs from its route's (unless `locked`). A robot `kept_out` of
     the station lane (per robot of the fleet, station_lanes.py) moves left from lane 0
-    whatever it asked, and not right from lane 1; one `let_in` to it to leave a
-    gridlock (the same) moves right whatever it asked."""
+    whatever it asked, and not right from lane 1; a robot `let_in` to it to leave a
+    gridlock (the same) moves one lane right whatever it asked."""
     n = target.shape[0]
     speed = np.empty(n)
     send_speed = np.zeros(n, dtype=np.bool_)

@@ -19,7 +19,9 @@ only to dock; with this option the shield does the same:
     right into lane 0 (SUMO's safe lane change again); once it moves it is kept out again.
     Why: with lane 0 kept free, the robots of a ring of queues round a pick-up all stand in
     lane 1; the ring holds half the robots it held before and the zones' breaker (zones.py)
-    may find no exit with room, while lane 0 beside the ring stands half empty;
+    may find no exit with room, while lane 0 beside the ring stands half empty (a ring
+    that stands whole in lane 1 moves over whole and stands as full in lane 0: there the
+    breaker ends it, tests/test_zones.py);
   - a robot docking, dwelling or parked, one whose station is that near, and one in a
     junction are neither kept out nor let in (a robot holding its junction keeps its lane,
     zones.py, and moves over on the next aisle); docking takes it into lane 0 (fleet.py);
