@@ -112,6 +112,8 @@ def main(argv=None) -> int:
                         "(the robot nearest to missing its deadline) first")
     p.add_argument("--station-lanes", action="store_true",
                    help="the shield keeps robots not on their way to dock out of the stations' lane (lane 0)")
+    p.add_argument("--exit-first", action="store_true",
+                   help="the shield lets a robot just served at a station go first at the junction at its aisle's end")
     p.add_argument("--controller", choices=("tracking", "tracking-balanced"), default="tracking",
                    help="tracking (each robot on its shortest way, ties in a fixed order), or tracking "
                         "that takes the least full of equally short exits")
@@ -129,7 +131,8 @@ def main(argv=None) -> int:
     try:
         env = sumo_env.parallel_env(layout=args.layout, num_robots=args.robots, seed=0, safety="shield",
                                     obstacles=args.obstacles, station_admission=args.admission,
-                                    zone_order=args.zone_order, station_lanes=args.station_lanes, **options)
+                                    zone_order=args.zone_order, station_lanes=args.station_lanes,
+                                    exit_first=args.exit_first, **options)
     except (ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -148,6 +151,7 @@ def main(argv=None) -> int:
         admission = f" with station admission {args.admission}" if args.admission else ""
         admission += ", least slack first at junctions" if args.zone_order == "slack" else ""
         admission += ", station lanes kept for docking" if args.station_lanes else ""
+        admission += ", robots leaving a station first" if args.exit_first else ""
         who = "balanced tracking" if args.controller == "tracking-balanced" else "tracking"
         print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, {who} under the shield{admission}")
         print(tables["episodes"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
@@ -163,7 +167,8 @@ def main(argv=None) -> int:
             settings = dict(layout=env.layout.name, robots=args.robots, obstacles=args.obstacles,
                             lifelong=args.lifelong, shift_s=shift if args.lifelong else float("nan"),
                             seeds=args.seeds, station_admission=args.admission, zone_order=args.zone_order,
-                            station_lanes=args.station_lanes, controller=args.controller)
+                            station_lanes=args.station_lanes, exit_first=args.exit_first,
+                            controller=args.controller)
             for name in TABLES:   # each row says how its episodes ran
                 write_csv_atomic(tables[name].assign(**settings), Path(args.csv) / f"{name}.csv")
         except OSError as exc:

@@ -44,6 +44,7 @@ def default_out(checkpoint_path: Path) -> Path:
 
 
 EVAL_MODES = ("one-task", "lifelong", "saturated")
+SHIELD_RULES = (("--station-lanes", "station_lanes"), ("--exit-first", "exit_first"))   # flag, config key
 
 
 def shift_options(mode: str | None, shift: float | None) -> dict:
@@ -83,6 +84,9 @@ def main(argv=None) -> int:
     p.add_argument("--station-lanes", action="store_true",
                    help="under the shield, keep robots not on their way to dock out of the stations' lane; "
                         "tracking beside it too (default: as trained)")
+    p.add_argument("--exit-first", action="store_true",
+                   help="under the shield, a robot just served at a station goes first at the junction at its "
+                        "aisle's end; tracking beside it too (default: as trained)")
     p.add_argument("--route-actions", choices=("ranked", "balanced"),
                    help="for a policy trained with ranked (or balanced) route actions: rank the exits by the way "
                    "on (ranked) or, of equally short ways, the least full first (balanced) (default: as trained)")
@@ -105,12 +109,13 @@ def main(argv=None) -> int:
                                   f"{args.checkpoint} was trained with safety {cfg.safety}; drop --zone-order or "
                                   "evaluate a policy trained under the shield (agents/pretrained/ddqn-shield.pt)")
             cfg = make_config(cfg.to_dict(), {"zone_order": args.zone_order})
-        if args.station_lanes and not cfg.station_lanes:
-            if cfg.safety != "shield":
-                raise ConfigError(f"--station-lanes is a rule of the shield, and {args.checkpoint} was trained with "
-                                  f"safety {cfg.safety}; drop --station-lanes or evaluate a policy trained under the "
-                                  "shield (agents/pretrained/ddqn-shield.pt)")
-            cfg = make_config(cfg.to_dict(), {"station_lanes": True})
+        for flag, key in SHIELD_RULES:
+            if getattr(args, key) and not getattr(cfg, key):
+                if cfg.safety != "shield":
+                    raise ConfigError(f"{flag} is a rule of the shield, and {args.checkpoint} was trained with "
+                                      f"safety {cfg.safety}; drop {flag} or evaluate a policy trained under the "
+                                      "shield (agents/pretrained/ddqn-shield.pt)")
+                cfg = make_config(cfg.to_dict(), {key: True})
         if args.route_actions and args.route_actions != cfg.route_actions:
             if cfg.route_actions not in ("ranked", "balanced"):
                 raise ConfigError(f"--route-actions {args.route_actions} re-ranks the exits of a policy trained with "
@@ -135,8 +140,9 @@ def main(argv=None) -> int:
         return 130
     if args.route_actions:   # the rows say how the policy ranked its exits (the rule controllers: by compass)
         records["route_actions"] = np.where(records["controller"] == cfg.algo, cfg.route_actions, "compass")
-    if args.station_lanes:   # the rows run under the shield say it kept the stations' lane for docking
-        records["station_lanes"] = records["safety"] == "shield"
+    for _, key in SHIELD_RULES:   # the rows run under the shield say it kept that rule
+        if getattr(args, key):
+            records[key] = records["safety"] == "shield"
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(records, out)
     shifts = f", {cfg.demand} shifts of {cfg.shift:g} s" if cfg.lifelong else ""
@@ -144,6 +150,7 @@ def main(argv=None) -> int:
     order = ", least slack first at junctions" if cfg.zone_order == "slack" else ""
     ranks = ", equally short ways least full first" if cfg.route_actions == "balanced" else ""
     lanes = ", station lanes kept for docking" if cfg.station_lanes else ""
+    lanes += ", robots leaving a station first" if cfg.exit_first else ""
     print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}{order}{ranks}{lanes}, "
           f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}")
     beside = {"tracking": "tracking under the shield" + (" (least slack first)" if order else ""),

@@ -85,7 +85,7 @@ class AGVFleetEnv(ParallelEnv):
                  backend="auto", demand="stream", route_actions="compass",
                  junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0,
                  near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, zone_order="arrival",
-                 station_lanes=False):
+                 station_lanes=False, exit_first=False):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -116,6 +116,12 @@ class AGVFleetEnv(ParallelEnv):
             raise ConfigError("station_lanes=True is a rule of the shield (it keeps robots out of the stations' "
                               "lane); use safety='shield' or drop station_lanes")
         self.station_lanes = station_lanes
+        if not isinstance(exit_first, bool):
+            raise ConfigError(f"exit_first={exit_first!r} must be true or false")
+        if exit_first and self.safety != "shield":
+            raise ConfigError("exit_first=True is a rule of the shield (robots leaving a station go first at its "
+                              "junctions); use safety='shield' or drop exit_first")
+        self.exit_first = exit_first
         self.zone_order = _choice("zone_order", zone_order, ZONE_ORDERS)
         if self.zone_order != "arrival" and self.safety != "shield":
             raise ConfigError(f"zone_order={zone_order!r} is a rule of the shield; "
@@ -324,8 +330,8 @@ class AGVFleetEnv(ParallelEnv):
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
         self._lanes_kept = StationLanes(fl, fleet.station_edge, n, self.station_lanes)
         admission = Admission(self.routes, n, self.station_admission) if self.station_admission else None
-        self._zones = (Zones(fl, lay.robot, self.step_length, n, self.stranded_after, admission, self.zone_order)
-                       if self.safety == "shield" else None)
+        self._zones = (Zones(fl, lay.robot, self.step_length, n, self.stranded_after, admission, self.zone_order,
+                             self.exit_first) if self.safety == "shield" else None)
         self._colours = PhaseColours() if self.render_mode == "human" else None
 
         simulation = self._simulation

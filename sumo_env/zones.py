@@ -41,6 +41,19 @@ through another exit that has room, and re-routed from there.
 SUMO's own right of way is left to the zones (speed mode 23 instead of 31); its safe
 car-following still keeps the distance on aisles, and lane changes stay SUMO's safe ones.
 
+With the option exit_first a robot that has just loaded or unloaded and still stands on its
+station's aisle goes first at the junction ahead, before the robots that asked earlier
+(among such robots, and among the others, the queue's order holds). Why: a station's robots
+queue in its lane and leave it through the one junction at the aisle's end, and SUMO starts
+a robot's dwell only at its stop position, so a served robot that waits there for the
+through traffic holds back the robots behind it, and the station serves nobody meanwhile
+(the reservation planner's exit_priority gives such robots the same precedence). It
+changes no argument above: the order of a queue plays no part in why no cycle can form. A
+station lets out only the robots it has served, so with one task per robot nobody waits for
+ever behind them; in a shift, a station served without pause could hold up the other ways
+into its exit junction as long as it is fed (a bound this rule does not give: the longest
+zone waits of agents.shield's lifelong rows say what it comes to).
+
 With the option station_admission (admission.py) the zones also hold robots back from a
 busy station; their waits join the chains the gridlock watch follows.
 
@@ -81,9 +94,12 @@ class Zones:
     time spent waiting, longest single wait and number of grants per robot."""
 
     def __init__(self, floor, robot_spec, step_length: float, n: int, stranded_after: float = 60.0,
-                 admission=None, order: str = "arrival"):
+                 admission=None, order: str = "arrival", exit_first: bool = False):
         self.floor, self.dt = floor, step_length
         self.order = order                            # the queue's order: "arrival" or "slack"
+        self.exit_first = exit_first                  # robots leaving a station go first
+        self.served_on = -np.ones(n, dtype=np.int64)  # the station aisle a robot was served on, until it leaves it
+        self.leaving = np.zeros(n, dtype=bool)        # served there and not dwelling: goes first (exit_first)
         self.slack = np.zeros(n)                      # with "slack": each robot's seconds to spare (Fleet.slack)
         self.admission = admission                    # admission.Admission, or None: nobody held back
         self.length, self.gap, self.decel = robot_spec.length, robot_spec.min_gap, robot_spec.decel
@@ -122,13 +138,15 @@ class Zones:
         adm = self.admission
         if adm is not None:   # held robots that stood too long in a cycle of waits go on
             adm.admit(np.flatnonzero(adm.held & (self.gridlock.now >= BREAK_AFTER)))
+        if self.exit_first:
+            self._leaving(edge, live, view)
         still, still_exits, room, on_floor = _grant(
             edge, st["pos"], st["internal"], st["speed"], st["lane"], live, view["done"], view["dwelling"],
             view["docking"], arrays.route_head, arrays.route_next, fl.length, fl.to_node,
             self.holder, self.held, self.approach, self.exit, self.asked, self.asked_at, self.cap, self.detour_edge,
             self.wait_time, self.longest_wait, self.grants, self.junction_grants, self.junction_wait,
             self.junction_longest, self.junction_held, float(time), self.dt, self.length, self.gap, self.decel,
-            self.accel, self.max_speed, self.crossing_time, self.order == "slack", self.slack)
+            self.accel, self.max_speed, self.crossing_time, self.order == "slack", self.slack, self.leaving)
         if len(still):
             detours = self.detours
             self._break_cycles(st, arrays, live, ~view["done"], view["docking"], still, time, set_route)
@@ -140,6 +158,17 @@ class Zones:
             self.cap[held] = 0.0
             adm.book(self.dt)
         self._watch(st, live, on_floor, view, room if len(room) else None, still, still_exits, held_back)
+
+    def _leaving(self, edge: np.ndarray, live: np.ndarray, view: dict):
+        """Bring `leaving` up to date: robots dwelling at a station are served on its aisle,
+        and leave it when they are on another (a robot turning round onto it again is not
+        leaving)."""
+        served = self.served_on
+        dwelling = live[view["dwelling"] & ~view["done"]]
+        served[dwelling] = edge[dwelling]
+        served[(served >= 0) & (served != edge)] = -1
+        self.leaving[:] = served >= 0
+        self.leaving[dwelling] = False
 
     def _watch(self, st, live, on_floor, view, room, waiting, exits, held_back):
         """Who waits for whom at the junctions (the holder, or whoever fills the exit) and at
@@ -319,7 +348,7 @@ def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, 
 def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, route_head, route_next,
            length, to_node, holder, held, approach, exit_of, asked, asked_at, cap, detour_edge, wait_time,
            longest_wait, grants, junction_grants, junction_wait, junction_longest, junction_held, time, dt,
-           robot_length, gap, decel, accel, max_speed, crossing_time, by_slack, slack):
+           robot_length, gap, decel, accel, max_speed, crossing_time, by_slack, slack, leaving):
     """Zones.update's release, asks, grants, caps and wait records in one pass, as the
     module docstring gives the rules (the zone state arrays are updated in place; `done`,
     `dwelling` and `docking` are per robot of `live`, as Fleet.phases gives them).
@@ -385,12 +414,7 @@ def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, rout
         return waiting, waiting, np.zeros(0, dtype=np.bool_), on_floor
     room = _room(edge, pos, speed, there, there_docking, exit_of, length.shape[0], robot_length, gap, crossing_time)
     exits = np.where(route_head[waiting] == edge[waiting], route_next[waiting], -1)
-    # first come, first served; ties by the lower index (by_slack: least slack first, ties so)
-    order = np.argsort(waiting, kind="mergesort")
-    order = order[np.argsort(asked_at[waiting[order]], kind="mergesort")]
-    if by_slack:
-        order = order[np.argsort(slack[waiting[order]], kind="mergesort")]
-    for k in order:
+    for k in queue_order(waiting, asked_at, by_slack, slack, leaving):
         i, f = waiting[k], exits[k]
         j = asked[i]
         if holder[j] >= 0 or not front[i] or (f >= 0 and not room[f]):
@@ -412,6 +436,19 @@ def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, rout
         junction_longest[asked[i]] = max(junction_longest[asked[i]], waited)
     _book_held(holder, junction_held, dt)
     return still, still_exits, room, on_floor
+
+
+@njit(cache=True)
+def queue_order(waiting, asked_at, by_slack, slack, leaving):
+    """The order in which robots `waiting` are considered for their junctions (positions in
+    `waiting`): first come, first served, ties by the lower index; by_slack: least slack
+    first, ties so; robots `leaving` a station before all others, in that order among
+    themselves (all False without exit_first)."""
+    order = np.argsort(waiting, kind="mergesort")
+    order = order[np.argsort(asked_at[waiting[order]], kind="mergesort")]
+    if by_slack:
+        order = order[np.argsort(slack[waiting[order]], kind="mergesort")]
+    return order[np.argsort(~leaving[waiting[order]], kind="mergesort")]
 
 
 @njit(cache=True)
