@@ -14,7 +14,9 @@ first come, first served (zone_order "arrival", the default) and least slack fir
 "controller" column: "tracking-balanced" takes the least full of equally short exits,
 agents/controllers/rules.py); and everything so far once more with the shield's station
 lanes (the "station_lanes" column: robots that do not dock at a station are kept out of
-its lane, sumo_env/station_lanes.py).
+its lane, sumo_env/station_lanes.py); and all of that once more with robots leaving a
+station first (the "exit_first" column: a robot just served goes first at the junction at
+its station aisle's end, sumo_env/zones.py).
 Collisions are counted twice: by the environment and from SUMO's own --collision-output
 file, which must agree. A robot is "stranded" when it stood still a minute or more while
 holding a task (the watchdog); "stranded in a gridlock" when, for a minute or more, the
@@ -44,7 +46,7 @@ from analysis.metrics import lifelong_summary
 SEED_BASE = TEST_SEED_BASE + 400_000   # test seeds of their own
 # bump when episode_row's columns, or what a setting does, change: rows written before are run again
 # (in a folder of their own), not mixed with new ones
-ROWS_VERSION = 8
+ROWS_VERSION = 9
 CONTROLLERS = ("tracking", "tracking-balanced")
 ADMISSION = 8   # the station admission limit of the *-admission rows, chosen on a validation episode (README)
 
@@ -77,20 +79,21 @@ def plan(size: Size, root: Path) -> list[Job]:
     jobs = []
 
     def add(setting, layout, obstacles, robots, seed, mode="one-task", cost=1.0, admission=0, order="arrival",
-            controller="tracking", lanes=False):
+            controller="tracking", lanes=False, first=False):
         name = (f"{setting}-{layout}-{obstacles}-{robots}r-{seed}" + ("" if order == "arrival" else f"-{order}")
-                + ("" if controller == "tracking" else f"-{controller}") + ("-station-lanes" if lanes else ""))
+                + ("" if controller == "tracking" else f"-{controller}") + ("-station-lanes" if lanes else "")
+                + ("-exit-first" if first else ""))
         out = root / f"episodes-v{ROWS_VERSION}-e{EPISODE_VERSION}" / f"{name}.csv"
         jobs.append(Job(f"shield {setting} {layout} {obstacles} {robots}r {seed} {order} {controller}"
-                        + (" station-lanes" if lanes else ""),
+                        + (" station-lanes" if lanes else "") + (" exit-first" if first else ""),
                         "agents.studies.shield:episode_job",
                         str(out), (("setting", setting), ("layout", layout), ("obstacles", obstacles),
                                    ("robots", robots), ("seed", seed), ("mode", mode), ("shift", size.shift),
                                    ("admission", admission), ("order", order), ("controller", controller),
-                                   ("station_lanes", lanes)),
+                                   ("station_lanes", lanes), ("exit_first", first)),
                         cost=cost))
-    for controller, order, lanes in itertools.product(CONTROLLERS, ZONE_ORDERS, (False, True)):
-        add_setting = functools.partial(add, order=order, controller=controller, lanes=lanes)
+    for controller, order, lanes, first in itertools.product(CONTROLLERS, ZONE_ORDERS, (False, True), (False, True)):
+        add_setting = functools.partial(add, order=order, controller=controller, lanes=lanes, first=first)
         for obstacles in ("fixed", "random"):
             for robots in size.paper_robots:
                 for k in range(size.paper_seeds):
@@ -117,7 +120,7 @@ def sumo_collisions(path: Path) -> int:
 
 
 def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission=0, order="arrival",
-                controller="tracking", station_lanes=False) -> dict:
+                controller="tracking", station_lanes=False, exit_first=False) -> dict:
     import sumo_env
     from agents.controllers.episode import run_episode
     from agents.controllers.rules import BalancedTrackingController, TrackingController
@@ -125,7 +128,7 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
     with tempfile.TemporaryDirectory(prefix="shield-") as tmp:
         collisions_file = Path(tmp) / "collisions.xml"
         options = dict(safety="shield", collision_output=str(collisions_file), station_admission=admission,
-                       zone_order=order, station_lanes=station_lanes,
+                       zone_order=order, station_lanes=station_lanes, exit_first=exit_first,
                        **(BalancedTrackingController.env_options if balanced else {}))
         if mode == "lifelong":
             options.update(lifelong=True, max_time=shift)
@@ -145,7 +148,7 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
         sumo_count = sumo_collisions(collisions_file)
     row = {"setting": setting, "controller": controller, "layout": layout, "obstacles": obstacles, "mode": mode,
            "robots": robots, "seed": seed, "admission": admission, "zone_order": order,
-           "station_lanes": bool(station_lanes),
+           "station_lanes": bool(station_lanes), "exit_first": bool(exit_first),
            "collisions": int(records["collision"].sum()), "sumo_collisions": sumo_count,
            "stranded": int(records["stranded"].sum()), "stranded_in_gridlock": int(records["stranded_in_gridlock"].sum()),
            "gridlock_time": float(records["gridlock_time"].mean()), "zone_wait_time": float(records["zone_wait_time"].mean()),
@@ -166,16 +169,16 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
 
 
 def episode_job(setting, layout, obstacles, robots, seed, mode, shift, output, admission=0, order="arrival",
-                controller="tracking", station_lanes=False) -> None:
+                controller="tracking", station_lanes=False, exit_first=False) -> None:
     row = episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission, order, controller,
-                      station_lanes)
+                      station_lanes, exit_first)
     write_csv_atomic(pd.DataFrame([row]), Path(output))
 
 
 def summary(table: pd.DataFrame) -> pd.DataFrame:
-    """Per setting, controller, queue order and station lanes: episodes, collisions (environment and SUMO), the worst episode's
+    """Per setting, controller, queue order, station lanes and exit first: episodes, collisions (environment and SUMO), the worst episode's
     success, the mean success, stranded robots, the longest zone wait."""
-    keys = ["setting", "controller", "zone_order", "station_lanes", "mode", "obstacles", "robots"]
+    keys = ["setting", "controller", "zone_order", "station_lanes", "exit_first", "mode", "obstacles", "robots"]
     g = table.groupby(keys, sort=False)
     out = g.agg(episodes=("seed", "size"), collisions=("collisions", "sum"), sumo_collisions=("sumo_collisions", "sum"),
                 success_mean=("success_rate", "mean"), success_min=("success_rate", "min"),
@@ -189,7 +192,7 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
     out = out.reset_index()
     out["zone_order"] = pd.Categorical(out["zone_order"], ["arrival", "slack"])
     out["controller"] = pd.Categorical(out["controller"], CONTROLLERS)
-    return out.sort_values(["setting", "obstacles", "robots", "station_lanes", "controller", "zone_order"],
+    return out.sort_values(["setting", "obstacles", "robots", "exit_first", "station_lanes", "controller", "zone_order"],
                            kind="stable").reset_index(drop=True)
 
 
