@@ -110,18 +110,10 @@ class AGVFleetEnv(ParallelEnv):
             raise ConfigError(f"station_admission={station_admission!r} is a rule of the shield; "
                               "use safety='shield' or drop station_admission")
         self.station_admission = int(station_admission)
-        if not isinstance(station_lanes, bool):
-            raise ConfigError(f"station_lanes={station_lanes!r} must be true or false")
-        if station_lanes and self.safety != "shield":
-            raise ConfigError("station_lanes=True is a rule of the shield (it keeps robots out of the stations' "
-                              "lane); use safety='shield' or drop station_lanes")
-        self.station_lanes = station_lanes
-        if not isinstance(exit_first, bool):
-            raise ConfigError(f"exit_first={exit_first!r} must be true or false")
-        if exit_first and self.safety != "shield":
-            raise ConfigError("exit_first=True is a rule of the shield (robots leaving a station go first at its "
-                              "junctions); use safety='shield' or drop exit_first")
-        self.exit_first = exit_first
+        self.station_lanes = self._shield_rule("station_lanes", station_lanes,
+                                               "it keeps robots out of the stations' lane")
+        self.exit_first = self._shield_rule("exit_first", exit_first,
+                                            "robots leaving a station go first at its junctions")
         self.zone_order = _choice("zone_order", zone_order, ZONE_ORDERS)
         if self.zone_order != "arrival" and self.safety != "shield":
             raise ConfigError(f"zone_order={zone_order!r} is a rule of the shield; "
@@ -233,6 +225,14 @@ class AGVFleetEnv(ParallelEnv):
 
     def action_space(self, agent):
         return self._act_space
+
+    def _shield_rule(self, name: str, value, what: str) -> bool:
+        """A true-or-false option that is a rule of the shield, checked in one line."""
+        if not isinstance(value, bool):
+            raise ConfigError(f"{name}={value!r} must be true or false")
+        if value and self.safety != "shield":
+            raise ConfigError(f"{name}=True is a rule of the shield ({what}); use safety='shield' or drop {name}")
+        return value
 
     # ------------------------------------------------------------------ what other code reads
     @property
