@@ -91,15 +91,3 @@ def test_exit_first_is_the_shields_and_checked_in_one_line():
             sumo_env.parallel_env(layout="tiny", num_robots=2, seed=0, **kwargs)
     with pytest.raises(ConfigError, match="safety=none has none; use safety=shield or exit_first=false"):
         make_config({"layout": "tiny", "robots": 2, "safety": "none", "exit_first": True})
-
-
-def test_a_policy_trained_without_the_shield_is_not_evaluated_with_exit_first(tmp_path, capsys):
-    from pathlib import Path
-
-    from agents import evaluate
-    pretrained = Path(__file__).resolve().parent.parent / "agents" / "pretrained"
-    out = tmp_path / "eval.csv"
-    assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-paper.pt"), "--robots", "4", "--episodes", "1",
-                          "--exit-first", "--out", str(out)]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "--exit-first is a rule of the shield" in err and not out.exists()

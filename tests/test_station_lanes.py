@@ -170,10 +170,16 @@ def test_a_training_config_passes_station_lanes_to_its_environment():
     assert "\n" not in str(err.value)
 
 
-def test_the_shield_policy_and_tracking_are_evaluated_with_station_lanes(tmp_path, capsys):
-    """`agents.evaluate --station-lanes` runs the shield policy and tracking beside it with the
-    stations' lane kept for docking, and the rows say so; on a policy trained without the
-    shield it is refused in one line, nothing written."""
+SHIELD_RULES = [("--station-lanes", "station_lanes", "station lanes kept for docking"),
+                ("--exit-first", "exit_first", "robots leaving a station first")]   # flag, column, says
+
+
+@pytest.mark.parametrize("flag, column, says", SHIELD_RULES)
+def test_the_shield_policy_and_tracking_are_evaluated_with_a_rule_of_the_shield(tmp_path, capsys, flag, column,
+                                                                                 says):
+    """`agents.evaluate --station-lanes` (and `--exit-first`, zones.py) runs the shield
+    policy and tracking beside it with that rule, and the rows say so; on a policy trained
+    without the shield it is refused in one line, nothing written."""
     from pathlib import Path
 
     import pandas as pd
@@ -181,23 +187,22 @@ def test_the_shield_policy_and_tracking_are_evaluated_with_station_lanes(tmp_pat
     from agents import evaluate
     out, pretrained = tmp_path / "ev.csv", Path(__file__).resolve().parents[1] / "agents" / "pretrained"
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
-                          "--station-lanes", "--baseline", "tracking", "planner", "--out", str(out)]) == 0
-    assert "station lanes kept for docking" in capsys.readouterr().out
-    rows = pd.read_csv(out).groupby("controller")["station_lanes"].agg(set)
+                          flag, "--baseline", "tracking", "planner", "--out", str(out)]) == 0
+    assert says in capsys.readouterr().out
+    rows = pd.read_csv(out).groupby("controller")[column].agg(set)
     assert rows["ddqn"] == {True} and rows["tracking"] == {True} and rows["planner"] == {False}
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-paper.pt"), "--robots", "4", "--episodes", "1",
-                          "--station-lanes", "--out", str(tmp_path / "no.csv")]) == 2
+                          flag, "--out", str(tmp_path / "no.csv")]) == 2
     err = capsys.readouterr().err
-    assert "trained with safety none; drop --station-lanes" in err and err.strip().count("\n") == 0
+    assert f"trained with safety none; drop {flag}" in err and err.strip().count("\n") == 0
     assert not (tmp_path / "no.csv").exists()
 
 
-def test_bottlenecks_runs_with_station_lanes_and_its_rows_say_so(tmp_path, capsys):
+@pytest.mark.parametrize("flag, column, says", SHIELD_RULES)
+def test_bottlenecks_runs_with_a_rule_of_the_shield_and_its_rows_say_so(tmp_path, capsys, flag, column, says):
     import pandas as pd
 
     from agents.bottlenecks import main as bottlenecks
-    assert bottlenecks(["--layout", "tiny", "--robots", "4", "--episodes", "1", "--station-lanes",
-                        "--csv", str(tmp_path)]) == 0
-    assert "station lanes kept for docking" in capsys.readouterr().out
-    assert set(pd.read_csv(tmp_path / "episodes.csv")["station_lanes"]) == {True}
-
+    assert bottlenecks(["--layout", "tiny", "--robots", "4", "--episodes", "1", flag, "--csv", str(tmp_path)]) == 0
+    assert says in capsys.readouterr().out
+    assert set(pd.read_csv(tmp_path / "episodes.csv")[column]) == {True}
