@@ -114,6 +114,9 @@ def main(argv=None) -> int:
                    help="the shield keeps robots not on their way to dock out of the stations' lane (lane 0)")
     p.add_argument("--exit-first", action="store_true",
                    help="the shield lets a robot just served at a station go first at the junction at its aisle's end")
+    p.add_argument("--station-entry", action="store_true",
+                   help="the shield makes each station's entry a zone: one robot docks through it at a time, "
+                        "into a free bay")
     p.add_argument("--controller", choices=("tracking", "tracking-balanced"), default="tracking",
                    help="tracking (each robot on its shortest way, ties in a fixed order), or tracking "
                         "that takes the least full of equally short exits")
@@ -132,7 +135,7 @@ def main(argv=None) -> int:
         env = sumo_env.parallel_env(layout=args.layout, num_robots=args.robots, seed=0, safety="shield",
                                     obstacles=args.obstacles, station_admission=args.admission,
                                     zone_order=args.zone_order, station_lanes=args.station_lanes,
-                                    exit_first=args.exit_first, **options)
+                                    exit_first=args.exit_first, station_entry=args.station_entry, **options)
     except (ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -152,6 +155,7 @@ def main(argv=None) -> int:
         admission += ", least slack first at junctions" if args.zone_order == "slack" else ""
         admission += ", station lanes kept for docking" if args.station_lanes else ""
         admission += ", robots leaving a station first" if args.exit_first else ""
+        admission += ", station entries as zones" if args.station_entry else ""
         who = "balanced tracking" if args.controller == "tracking-balanced" else "tracking"
         print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, {who} under the shield{admission}")
         print(tables["episodes"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
@@ -168,6 +172,7 @@ def main(argv=None) -> int:
                             lifelong=args.lifelong, shift_s=shift if args.lifelong else float("nan"),
                             seeds=args.seeds, station_admission=args.admission, zone_order=args.zone_order,
                             station_lanes=args.station_lanes, exit_first=args.exit_first,
+                            station_entry=args.station_entry,
                             controller=args.controller)
             for name in TABLES:   # each row says how its episodes ran
                 write_csv_atomic(tables[name].assign(**settings), Path(args.csv) / f"{name}.csv")

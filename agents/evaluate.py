@@ -44,7 +44,8 @@ def default_out(checkpoint_path: Path) -> Path:
 
 
 EVAL_MODES = ("one-task", "lifelong", "saturated")
-SHIELD_RULES = (("--station-lanes", "station_lanes"), ("--exit-first", "exit_first"))   # flag, config key
+SHIELD_RULES = (("--station-lanes", "station_lanes"), ("--exit-first", "exit_first"),
+                ("--station-entry", "station_entry"))   # flag, config key
 
 
 def shift_options(mode: str | None, shift: float | None) -> dict:
@@ -87,6 +88,9 @@ def main(argv=None) -> int:
     p.add_argument("--exit-first", action="store_true",
                    help="under the shield, a robot just served at a station goes first at the junction at its "
                         "aisle's end; tracking beside it too (default: as trained)")
+    p.add_argument("--station-entry", action="store_true",
+                   help="under the shield, a robot docks only when it holds its station's entry, one at a time, "
+                        "into a free bay; tracking beside it too (default: as trained)")
     p.add_argument("--route-actions", choices=("ranked", "balanced"),
                    help="for a policy trained with ranked (or balanced) route actions: rank the exits by the way "
                    "on (ranked) or, of equally short ways, the least full first (balanced) (default: as trained)")
@@ -151,6 +155,7 @@ def main(argv=None) -> int:
     ranks = ", equally short ways least full first" if cfg.route_actions == "balanced" else ""
     lanes = ", station lanes kept for docking" if cfg.station_lanes else ""
     lanes += ", robots leaving a station first" if cfg.exit_first else ""
+    lanes += ", station entries as zones" if cfg.station_entry else ""
     print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}{order}{ranks}{lanes}, "
           f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}")
     beside = {"tracking": "tracking under the shield" + (" (least slack first)" if order else ""),

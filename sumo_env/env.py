@@ -43,6 +43,7 @@ from sumo_env.observation import (EXIT_TRAFFIC_FEATURES, JUNCTION_WINDOW_FEATURE
 from sumo_env.records import Records
 from sumo_env.rewards import FAILURE_PENALTY, RewardLedger
 from sumo_env.simulation import BACKENDS, Simulation, SimulationError, empty_state, simulation_error
+from sumo_env.station_entry import StationEntries
 from sumo_env.station_lanes import StationLanes
 from sumo_env.tasks import ALLOCATORS
 from sumo_env.zones import ZONE_FEATURES, Zones
@@ -85,7 +86,7 @@ class AGVFleetEnv(ParallelEnv):
                  backend="auto", demand="stream", route_actions="compass",
                  junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0,
                  near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, zone_order="arrival",
-                 station_lanes=False, exit_first=False):
+                 station_lanes=False, exit_first=False, station_entry=False):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -114,6 +115,8 @@ class AGVFleetEnv(ParallelEnv):
                                                "it keeps robots out of the stations' lane")
         self.exit_first = self._shield_rule("exit_first", exit_first,
                                             "robots leaving a station go first at its junctions")
+        self.station_entry = self._shield_rule("station_entry", station_entry,
+                                               "a robot docks only when it holds the station's entry")
         self.zone_order = _choice("zone_order", zone_order, ZONE_ORDERS)
         if self.zone_order != "arrival" and self.safety != "shield":
             raise ConfigError(f"zone_order={zone_order!r} is a rule of the shield; "
@@ -330,8 +333,10 @@ class AGVFleetEnv(ParallelEnv):
         self._records = Records(n, self.step_length, self.lifelong, self.stranded_after, self.record_paths)
         self._lanes_kept = StationLanes(fl, fleet.station_edge, n, self.station_lanes)
         admission = Admission(self.routes, n, self.station_admission) if self.station_admission else None
+        entries = (StationEntries(fl, fleet.station_edge, lay.robot, self.step_length, n)
+                   if self.station_entry else None)
         self._zones = (Zones(fl, lay.robot, self.step_length, n, self.stranded_after, admission, self.zone_order,
-                             self.exit_first) if self.safety == "shield" else None)
+                             self.exit_first, entries) if self.safety == "shield" else None)
         self._colours = PhaseColours() if self.render_mode == "human" else None
 
         simulation = self._simulation
@@ -349,7 +354,7 @@ class AGVFleetEnv(ParallelEnv):
         everyone = np.arange(n)
         self._state = empty_state(n)
         simulation.read_state(self._state, fleet.robots, everyone)
-        fleet.dock(self._state, everyone)
+        fleet.dock(self._state, everyone, allowed=entries.allowed if entries is not None else None)
         obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, everyone,
                                      self._kept_out(everyone), self._zones)
         self._ledger.remaining = self._ledger.remaining_steps(fleet, self._state, everyone)
@@ -387,7 +392,8 @@ class AGVFleetEnv(ParallelEnv):
         view = fleet.phases(live)
         self._records.update(st, robots, live, view, self.time)
         self._records.count_detours(st, live, view, self.routes)
-        fleet.dock(st, live, view)   # (and brings view's "docking" up to date)
+        entries = zones.entries if zones is not None else None
+        fleet.dock(st, live, view, entries.allowed if entries is not None else None)   # (and view's "docking")
         if self._colours is not None:  # sumo-gui: robots coloured by phase
             self._colours.update(sim, robots, live)
         truncate = self.time >= self.max_time - 1e-9

@@ -263,10 +263,12 @@ class Fleet:
             simulation.sumo.vehicle.setSpeed(r.name, -1)  # hand the speed back to SUMO
             simulation.sent_speed[r.index] = np.nan
 
-    def dock(self, st: dict, idx: np.ndarray, view: dict | None = None):
+    def dock(self, st: dict, idx: np.ndarray, view: dict | None = None, allowed: np.ndarray | None = None):
         """Set the SUMO stop at the station when a robot is on the station's aisle ahead of it
         with room to brake; it then keeps to the station lane (lane actions masked). A `view`
-        handed in (Fleet.phases(idx)) is kept up to date: its "docking" afterwards."""
+        handed in (Fleet.phases(idx)) is kept up to date: its "docking" afterwards. With
+        `allowed` (per robot of the fleet: it holds its station's entry, station_entry.py)
+        only those robots start docking."""
         fl, lay, sim = self.floor, self.layout, self.simulation.sumo
         rb = lay.robot
         view = self.phases(idx) if view is None else view
@@ -282,7 +284,7 @@ class Fleet:
                     self.docking(r, "")  # left the station's aisle (done, or overshot: try again)
                 continue
             braking = st["speed"][i] ** 2 / (2 * rb.decel) + 0.5
-            if st["pos"][i] + braking > station.end:
+            if st["pos"][i] + braking > station.end or (allowed is not None and not allowed[i]):
                 continue
             dwell = lay.load_time if r.phase == TO_PICKUP else lay.unload_time
             if r.route[0] != station.edge or len(r.route) < 2:

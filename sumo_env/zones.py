@@ -94,7 +94,7 @@ class Zones:
     time spent waiting, longest single wait and number of grants per robot."""
 
     def __init__(self, floor, robot_spec, step_length: float, n: int, stranded_after: float = 60.0,
-                 admission=None, order: str = "arrival", exit_first: bool = False):
+                 admission=None, order: str = "arrival", exit_first: bool = False, entries=None):
         self.floor, self.dt = floor, step_length
         self.order = order                            # the queue's order: "arrival" or "slack"
         self.exit_first = exit_first                  # robots leaving a station go first
@@ -102,6 +102,7 @@ class Zones:
         self.leaving = np.zeros(n, dtype=bool)        # served there and not dwelling: goes first (exit_first)
         self.slack = np.zeros(n)                      # with "slack": each robot's seconds to spare (Fleet.slack)
         self.admission = admission                    # admission.Admission, or None: nobody held back
+        self.entries = entries                        # station_entry.StationEntries, or None: docking is SUMO's
         self.length, self.gap, self.decel = robot_spec.length, robot_spec.min_gap, robot_spec.decel
         self.accel, self.max_speed = robot_spec.accel, robot_spec.max_speed
         # the longest a robot needs from the stop line until its rear has left a junction
@@ -157,6 +158,10 @@ class Zones:
             held, held_back = adm.update(st, live, view, self.held)
             self.cap[held] = 0.0
             adm.book(self.dt)
+        if self.entries is not None:   # robots waiting for a station's entry wait for whoever is in it
+            self.entries.update(st, live, view, time, self.cap)
+            blocker = self.entries.blocker
+            held_back = blocker if adm is None else np.where(held_back >= 0, held_back, blocker)
         self._watch(st, live, on_floor, view, room if len(room) else None, still, still_exits, held_back)
 
     def _leaving(self, edge: np.ndarray, live: np.ndarray, view: dict):
@@ -253,6 +258,8 @@ class Zones:
                "stranded_in_gridlock": bool(self.stranded_after > 0 and g.longest[i] >= self.stranded_after)}
         if self.admission is not None:
             out["admission_wait_time"] = float(self.admission.wait_time[i])
+        if self.entries is not None:
+            out.update(self.entries.record(i))
         return out
 
 

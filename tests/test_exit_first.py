@@ -3,7 +3,6 @@ station goes before the robots that asked earlier at the junction at its aisle's
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 import sumo_env
 from agents.controllers.episode import run_episode
@@ -81,13 +80,3 @@ def test_with_exit_first_robots_that_have_loaded_go_before_those_that_asked_earl
         assert watch.max_inside == 1
     assert counts[True]["leaving"] > 0
     assert counts[True]["overtaking"] > counts[False]["overtaking"], counts
-
-
-def test_exit_first_is_the_shields_and_checked_in_one_line():
-    from agents.training.config import ConfigError, make_config
-    for kwargs, says in ((dict(safety="shield", exit_first="yes"), "exit_first='yes' must be true or false"),
-                         (dict(safety="none", exit_first=True), "rule of the shield")):
-        with pytest.raises(sumo_env.ConfigError, match=says):
-            sumo_env.parallel_env(layout="tiny", num_robots=2, seed=0, **kwargs)
-    with pytest.raises(ConfigError, match="safety=none has none; use safety=shield or exit_first=false"):
-        make_config({"layout": "tiny", "robots": 2, "safety": "none", "exit_first": True})

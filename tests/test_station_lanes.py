@@ -149,29 +149,32 @@ def test_with_station_lanes_robots_drive_past_stations_in_the_travel_lane():
     assert not records["collision"].any() and records["success"].all()
 
 
-@pytest.mark.parametrize("options, words", [(dict(station_lanes=1), "true or false"),
-                                            (dict(station_lanes=True, safety="none"), "safety='shield'")])
-def test_a_wrong_station_lanes_is_refused_in_one_line(options, words):
+SHIELD_RULES = [("--station-lanes", "station_lanes", "station lanes kept for docking"),
+                ("--exit-first", "exit_first", "robots leaving a station first"),
+                ("--station-entry", "station_entry", "station entries as zones")]   # flag, column, says
+RULE_KEYS = [column for _, column, _ in SHIELD_RULES]
+
+
+@pytest.mark.parametrize("key", RULE_KEYS)
+@pytest.mark.parametrize("value, safety, words", [(1, "shield", "true or false"), (True, "none", "safety='shield'")])
+def test_a_wrong_rule_of_the_shield_is_refused_in_one_line(key, value, safety, words):
     with pytest.raises(ConfigError, match=words) as err:
-        sumo_env.parallel_env(layout="tiny", num_robots=2, **{"safety": "shield", **options})
+        sumo_env.parallel_env(layout="tiny", num_robots=2, safety=safety, **{key: value})
     assert "\n" not in str(err.value)
 
 
-def test_a_training_config_passes_station_lanes_to_its_environment():
+@pytest.mark.parametrize("key", RULE_KEYS)
+def test_a_training_config_passes_a_rule_of_the_shield_to_its_environment(key):
     from agents.training.config import make_env
-    cfg = make_config({"safety": "shield", "station_lanes": True, "layout": "tiny", "robots": 2})
+    cfg = make_config({"safety": "shield", key: True, "layout": "tiny", "robots": 2})
     env = make_env(cfg)
     try:
-        assert isinstance(env, AGVFleetEnv) and env.station_lanes
+        assert isinstance(env, AGVFleetEnv) and getattr(env, key)
     finally:
         env.close()
-    with pytest.raises(TrainConfigError, match="station_lanes=true") as err:
-        make_config({"station_lanes": True})
+    with pytest.raises(TrainConfigError, match=f"{key}=true") as err:
+        make_config({key: True})
     assert "\n" not in str(err.value)
-
-
-SHIELD_RULES = [("--station-lanes", "station_lanes", "station lanes kept for docking"),
-                ("--exit-first", "exit_first", "robots leaving a station first")]   # flag, column, says
 
 
 @pytest.mark.parametrize("flag, column, says", SHIELD_RULES)

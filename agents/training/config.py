@@ -49,6 +49,8 @@ class TrainConfig:
                                       # its lane (sumo_env/station_lanes.py)
     exit_first: bool = False          # under safety=shield, a robot just served at a station goes first at the
                                       # junction at its aisle's end (sumo_env/zones.py)
+    station_entry: bool = False       # under safety=shield, a robot docks only when it holds its station's entry,
+                                      # one robot at a time, into a free bay (sumo_env/station_entry.py)
     reward: str = "shaped"
     obstacles: str = "fixed"
     allocator: str = "optimal"
@@ -210,6 +212,9 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.exit_first and cfg.safety != "shield":
         raise ConfigError(f"exit_first=true lets robots out of the stations first at the shield's junctions, which "
                           f"safety={cfg.safety} has none; use safety=shield or exit_first=false")
+    if cfg.station_entry and cfg.safety != "shield":
+        raise ConfigError(f"station_entry=true makes the stations' entries zones of the shield, which "
+                          f"safety={cfg.safety} has not; use safety=shield or station_entry=false")
     if cfg.reward == "paper" and cfg.near_robot_weight != 1.0:
         raise ConfigError(f"near_robot_weight={cfg.near_robot_weight} weighs a term of the shaped reward; "
                           "use reward=shaped or drop near_robot_weight")
@@ -344,6 +349,7 @@ def make_env(cfg, **overrides):
     """The environment a config trains in; `overrides` are environment options on top."""
     options = dict(layout=cfg.layout, num_robots=cfg.robots, safety=cfg.safety, reward=cfg.reward,
                    zone_order=cfg.zone_order, station_lanes=cfg.station_lanes, exit_first=cfg.exit_first,
+                   station_entry=cfg.station_entry,
                    obstacles=cfg.obstacles, allocator=cfg.allocator,
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
                    route_actions=cfg.route_actions, junction_windows=cfg.junction_windows,
@@ -356,4 +362,5 @@ def make_env(cfg, **overrides):
         options["zone_order"] = "arrival"   # the queue order is the shield's: a controller run without it has none
         options["station_lanes"] = False    # and so are the station lanes
         options["exit_first"] = False       # and letting robots out of the stations first
+        options["station_entry"] = False    # and the stations' entries as zones
     return sumo_env.parallel_env(**options)
