@@ -4,7 +4,8 @@ Tracking under zone control on paper (20-160 robots, fixed and random obstacles)
 large (1000 robots), on 20 random floors and in lifelong shifts at 40 robots, and large
 (1000) and paper (160) again with the station admission; paper, large, random and
 lifelong each with the junction queue first come, first served and least slack first, and
-with tracking and balanced tracking, each without and with the station lanes; collisions
+with tracking and balanced tracking, each without and with the station lanes, and all of
+that without and with robots leaving a station first (exit first); collisions
 from the environment and from SUMO's own collision output side by side
 (agents/studies/shield.py). Writes reports/shield/episodes.csv and summary.csv
 (reports/quick/shield/ with --quick) and prints the summary. Resumable.
