@@ -53,8 +53,6 @@ class StationEntries:
         self.allowed = np.zeros(n, dtype=bool)        # holds its station's entry: may be docked
         self.blocker = -np.ones(n, dtype=np.int64)    # whom a waiting robot waits for (-1 none)
         self.wait_time = np.zeros(n)                  # s waited for entries, in all, per robot
-        self.grants = np.zeros(m, dtype=np.int64)
-        self.station_wait = np.zeros(m)               # robot-seconds waited, per station
 
     def update(self, st: dict, live: np.ndarray, view: dict, time: float, cap: np.ndarray):
         """Release, ask, grant and cap for the robots `live` (`view`: Fleet.phases(live));
@@ -111,7 +109,6 @@ class StationEntries:
             if self.holder[s] < 0 and count[s] < self.bays[s]:
                 self.holder[s], self.allowed[i] = i, True
                 self.asked[i] = -1
-                self.grants[s] += 1
                 count[s] += 1
         self.blocker[:] = -1
         for i in order:
@@ -121,7 +118,6 @@ class StationEntries:
             cap[i] = min(cap[i], stopping_speed(self.start[s] - pos[i] - STOP_MARGIN, self.decel, self.dt))
             self.blocker[i] = self.holder[s] if self.holder[s] >= 0 else front[s]
             self.wait_time[i] += self.dt
-            self.station_wait[s] += self.dt
 
     def record(self, i: int) -> dict:
         return {"entry_wait_time": float(self.wait_time[i])}
