@@ -55,7 +55,8 @@ into its exit junction as long as it is fed (a bound this rule does not give: th
 zone waits of agents.shield's lifelong rows say what it comes to).
 
 With the option station_admission (admission.py) the zones also hold robots back from a
-busy station; their waits join the chains the gridlock watch follows.
+busy station, and with station_entry (station_entry.py) from a station's entry until it is
+theirs; both kinds of wait join the chains the gridlock watch follows.
 
 Each step's release, asks, grants and caps (`_grant`), the room per aisle (`_room`) and the
 chain of waits (`_waits`) are compiled with numba, over the zone state's arrays in place; only

@@ -26,6 +26,12 @@ class ConfigError(ValueError):
     """A wrong training option; the message names it and says how to fix it."""
 
 
+# the shield's true-or-false rules (training keys), and what each does
+SHIELD_RULES = {"station_lanes": "keeps robots out of the stations' lane",
+                "exit_first": "lets robots out of the stations first at the junctions",
+                "station_entry": "makes the stations' entries zones"}
+
+
 @dataclass
 class TrainConfig:
     # what to train, where
@@ -206,15 +212,10 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.zone_order != "arrival" and cfg.safety != "shield":
         raise ConfigError(f"zone_order={cfg.zone_order} orders the queues of the shield's junctions, which "
                           f"safety={cfg.safety} has none; use safety=shield or zone_order=arrival")
-    if cfg.station_lanes and cfg.safety != "shield":
-        raise ConfigError(f"station_lanes=true keeps robots out of the stations' lane under the shield, which "
-                          f"safety={cfg.safety} has not; use safety=shield or station_lanes=false")
-    if cfg.exit_first and cfg.safety != "shield":
-        raise ConfigError(f"exit_first=true lets robots out of the stations first at the shield's junctions, which "
-                          f"safety={cfg.safety} has none; use safety=shield or exit_first=false")
-    if cfg.station_entry and cfg.safety != "shield":
-        raise ConfigError(f"station_entry=true makes the stations' entries zones of the shield, which "
-                          f"safety={cfg.safety} has not; use safety=shield or station_entry=false")
+    for key, what in SHIELD_RULES.items():
+        if getattr(cfg, key) and cfg.safety != "shield":
+            raise ConfigError(f"{key}=true {what} under the shield, which safety={cfg.safety} has not; "
+                              f"use safety=shield or {key}=false")
     if cfg.reward == "paper" and cfg.near_robot_weight != 1.0:
         raise ConfigError(f"near_robot_weight={cfg.near_robot_weight} weighs a term of the shaped reward; "
                           "use reward=shaped or drop near_robot_weight")
@@ -360,7 +361,5 @@ def make_env(cfg, **overrides):
     options.update(overrides)
     if "safety" in overrides and options["safety"] != "shield":
         options["zone_order"] = "arrival"   # the queue order is the shield's: a controller run without it has none
-        options["station_lanes"] = False    # and so are the station lanes
-        options["exit_first"] = False       # and letting robots out of the stations first
-        options["station_entry"] = False    # and the stations' entries as zones
+        options.update(dict.fromkeys(SHIELD_RULES, False))   # and so are its true-or-false rules
     return sumo_env.parallel_env(**options)
