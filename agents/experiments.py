@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from agents.studies.experiments import EVALUATED, RECIPE, SIZES, run
+from agents.studies.experiments import CONTROLLERS, EVALUATED, RECIPE, SIZES, run
 from agents.studies.jobs import add_study_arguments, exit_code
 from agents.training.config import ConfigError, make_config, read_config_file
 from networks.cli import ArgumentParser, DefaultsHelpFormatter
@@ -28,6 +28,10 @@ def main(argv=None) -> int:
     p.add_argument("--only", nargs="+", choices=EVALUATED,
                    help="run these experiments' evaluations only, with the training they need (table3-bound "
                         "needs none); the report is then rebuilt from every experiment's CSVs in --reports")
+    p.add_argument("--controllers", nargs="+", choices=CONTROLLERS,
+                   help="run these controllers' evaluations only, with the training they need (tracking needs "
+                        "none); their rows in --reports are replaced and the other controllers' rows stay, e.g. "
+                        "--controllers tracking after a change to the shield")
     args = p.parse_args(argv)
     recipe = Path(args.recipe) if args.recipe else RECIPE
     try:
@@ -38,7 +42,7 @@ def main(argv=None) -> int:
     root = Path(args.runs or ("runs/experiments-quick" if args.quick else "runs/experiments"))
     failed = run(SIZES["quick" if args.quick else "full"], root,
                  Path(args.reports or ("reports/quick" if args.quick else "reports")), args.jobs, args.only,
-                 recipe)
+                 recipe, args.controllers)
     return exit_code(failed, "jobs", root / "logs")
 
 

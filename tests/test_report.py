@@ -51,6 +51,8 @@ def test_plan_trains_three_seeds_of_everything_and_evaluates_only_trained_polici
     for job in evals:
         if job.name.startswith("table3-bound"):   # the free-flow bound needs no policy
             assert "policy" not in job.kwargs() and job.kwargs()["seed_base"] == experiments.TABLE3_SEED_BASE
+        elif experiments.job_controller(job) == "tracking":   # nor does tracking: it runs on the recipe's floor
+            assert "policy" not in job.kwargs() and job.kwargs()["recipe"] == str(experiments.RECIPE)
         else:
             assert str(Path(job.kwargs()["policy"]).parent) in folders
     assert len({j.output for j in trains + evals}) == len(trains) + len(evals)
@@ -60,6 +62,34 @@ def test_plan_trains_three_seeds_of_everything_and_evaluates_only_trained_polici
     trains, evals = experiments.plan(size, tmp_path, other)
     assert {j.kwargs()["recipe"] for j in trains} == {str(other)}
     assert [j.kwargs()["recipe"] for j in evals if j.name.startswith("table3-bound")] == [str(other)]
+
+
+def test_a_rerun_of_tracking_alone_trains_nothing_and_keeps_the_learners_rows(tmp_path, monkeypatch):
+    """`--controllers tracking` (after a change to the shield): only tracking's evaluations
+    run, no training, and gathering replaces tracking's rows in the reports while the
+    learners' rows already there stay."""
+    size = experiments.SIZES["quick"]
+    ran = []
+    monkeypatch.setattr(experiments, "run_all", lambda jobs, *a: ran.append([j.name for j in jobs]) or [])
+    monkeypatch.setattr("analysis.report.build", lambda reports: [])
+    reports, root = tmp_path / "reports", tmp_path / "runs"
+    old = pd.DataFrame({"controller": ["ddqn", "ddqn", "tracking"], "train_seed": [0, 1, np.nan],
+                        "seed": [5, 5, 5], "robots": 20, "success_rate": [0.5, 0.6, 0.7]})
+    (reports / "fig11").mkdir(parents=True)
+    old.to_csv(reports / "fig11" / "episodes.csv", index=False)
+    new = experiments.eval_folder(root) / "fig11"
+    new.mkdir(parents=True)
+    pd.DataFrame({"controller": ["tracking"], "seed": [5], "robots": 20, "success_rate": [0.9]}).to_csv(
+        new / "tracking-20r.csv", index=False)
+    pd.DataFrame({"controller": ["ddqn"], "train_seed": [0], "seed": [5], "robots": 20,
+                  "success_rate": [0.1]}).to_csv(new / "ddqn-s0-20r.csv", index=False)   # not rerun: ignored
+    assert experiments.run(size, root, reports, 1, only=["fig11", "table3"], controllers=["tracking"]) == []
+    trained, evaluated = ran
+    assert trained == [] and evaluated and all(name.split()[1] == "tracking" for name in evaluated)
+    assert {name.split()[0] for name in evaluated} == {"fig11", "table3"}
+    table = pd.read_csv(reports / "fig11" / "episodes.csv")
+    assert sorted(zip(table["controller"], table["success_rate"])) == [("ddqn", 0.5), ("ddqn", 0.6), ("tracking", 0.9)]
+    assert not (reports / "fig7").exists()
 
 
 def test_the_free_flow_bound_is_the_slowest_robots_task_alone_and_no_fleet_beats_it(tmp_path):
@@ -256,7 +286,9 @@ def test_bench_writes_its_figures_and_rerunning_a_part_keeps_the_others(tmp_path
     assert set(table["section"]) == {"memory", "learner", "replay"}
     assert (table["figure"] == "kept").sum() == 1
     learner = table[table["section"] == "learner"]
-    assert learner["figure"].str.contains("updates per second").any() and (learner["value"] > 0).all()
+    rates = learner[learner["figure"].str.contains("per second")]   # (a difference of two timings may be < 0)
+    assert rates["figure"].str.contains("updates per second").any() and (rates["value"] > 0).all()
+    assert learner["value"].notna().all()
     assert table["command"].notna().all()
 
 

@@ -46,6 +46,7 @@ CAPACITY_SEED_BASE = TEST_SEED_BASE + 100_000
 TABLE3_SEED_BASE = TEST_SEED_BASE + 200_000
 # what --only can pick: the experiments made of evaluations (fig7-9 are the training runs themselves)
 EVALUATED = ("fig10", "fig11", "fig12", "fig13_14", "table3", "table3-bound")
+CONTROLLERS = LEARNERS + ("tracking",)   # what --controllers can pick
 
 
 @dataclass(frozen=True)
@@ -116,19 +117,20 @@ def plan(size: Size, root: Path, recipe: Path = RECIPE) -> tuple[list[Job], list
                                   ("labels", (("controller", "ddqn"), ("train_seed", seed)))), cost=robots / 40))
     policy0 = str(run_folder(root, "ddqn", 8, size.seeds[0]) / "best_policy.pt")
     # the tracking controller learns nothing: one set of episodes per setting, as many as
-    # all the learner's seeds together, so both rows rest on the same number of episodes
+    # all the learner's seeds together, so both rows rest on the same number of episodes;
+    # it runs on the recipe's floor and needs no training
     n = len(size.seeds)
     for exp, obstacles in (("fig11", "fixed"), ("fig12", "random")):
         for robots in CAPACITY_ROBOTS:
-            evals.append(Job(f"{exp} tracking {robots}r", "agents.studies.experiments:episodes_job", str(ev / exp / f"tracking-{robots}r.csv"),
-                             (("policy", policy0), ("robots", robots), ("obstacles", obstacles),
+            evals.append(Job(f"{exp} tracking {robots}r", "agents.studies.experiments:tracking_job", str(ev / exp / f"tracking-{robots}r.csv"),
+                             (("recipe", str(recipe)), ("robots", robots), ("obstacles", obstacles),
                               ("episodes", size.capacity_episodes * n), ("seed_base", CAPACITY_SEED_BASE),
-                              ("controller", "tracking"), ("labels", (("controller", "tracking"),))),
+                              ("labels", (("controller", "tracking"),))),
                              cost=robots / 40))
-    evals.append(Job("table3 tracking", "agents.studies.experiments:episodes_job", str(ev / "table3" / "tracking.csv"),
-                     (("policy", policy0), ("robots", 4), ("obstacles", "fixed"),
+    evals.append(Job("table3 tracking", "agents.studies.experiments:tracking_job", str(ev / "table3" / "tracking.csv"),
+                     (("recipe", str(recipe)), ("robots", 4), ("obstacles", "fixed"),
                       ("episodes", size.table3_episodes * n), ("seed_base", TABLE3_SEED_BASE),
-                      ("controller", "tracking"), ("labels", (("controller", "tracking"),))), cost=0.5))
+                      ("labels", (("controller", "tracking"),))), cost=0.5))
     evals.append(Job("table3-bound free-flow", "agents.studies.experiments:free_flow_job",
                      str(ev / "table3-bound" / "free_flow.csv"),
                      (("robots", 4), ("obstacles", "fixed"), ("episodes", size.table3_episodes * n),
@@ -165,16 +167,25 @@ def _policy(policy: str, robots: int, obstacles: str | None = None):
 
 
 def episodes_job(policy: str, robots: int, obstacles: str, episodes: int, seed_base: int, labels: tuple,
-                 output: str, controller: str = "policy") -> None:
-    """Greedy test episodes of a trained policy (or of the tracking controller with the
-    policy's environment settings): one row per episode."""
-    from agents.training.evaluation import evaluate, evaluate_rule
+                 output: str) -> None:
+    """Greedy test episodes of a trained policy: one row per episode."""
+    from agents.training.evaluation import evaluate
     learner, cfg, payload = _policy(policy, robots, obstacles)
-    seeds = list(range(seed_base, seed_base + episodes))
-    if controller == "tracking":
-        records = evaluate_rule("tracking", cfg, seeds)
-    else:
-        records = evaluate(learner, cfg, seeds, payload["obs_size"])
+    records = evaluate(learner, cfg, list(range(seed_base, seed_base + episodes)), payload["obs_size"])
+    _write_episodes(records, cfg, labels, output)
+
+
+def tracking_job(recipe: str, robots: int, obstacles: str, episodes: int, seed_base: int, labels: tuple,
+                 output: str) -> None:
+    """Test episodes of the tracking controller under the shield, on the floor and with the
+    rewards of `recipe` (those the learners beside it train with): one row per episode."""
+    from agents.training.config import make_config, read_config_file
+    from agents.training.evaluation import evaluate_rule
+    cfg = make_config(read_config_file(recipe), {"robots": robots, "obstacles": obstacles})
+    _write_episodes(evaluate_rule("tracking", cfg, list(range(seed_base, seed_base + episodes))), cfg, labels, output)
+
+
+def _write_episodes(records: pd.DataFrame, cfg, labels: tuple, output: str) -> None:
     table = per_episode(records, ["seed"])
     table.insert(1, "obstacles", cfg.obstacles)
     for k, (key, value) in enumerate(labels):
@@ -264,9 +275,12 @@ def _concat(files) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
-def gather(size: Size, root: Path, reports: Path) -> list[str]:
+def gather(size: Size, root: Path, reports: Path, controllers=None) -> list[str]:
     """Copy what the figures need from the runs into reports/<experiment>/episodes.csv
-    (and the map and paths of fig13_14); returns the experiments gathered."""
+    (and the map and paths of fig13_14); returns the experiments gathered. With
+    `controllers`, only their rows of fig10-12 and table3 are replaced: the other
+    controllers' rows already in reports stay as they are (a rerun of tracking alone after
+    a change to the shield keeps the learners' rows without training them again)."""
     def runs(algos, robots_list):
         for seed in size.seeds:
             for algo in algos:
@@ -293,6 +307,10 @@ def gather(size: Size, root: Path, reports: Path) -> list[str]:
     }
     for exp in ("fig10", "fig11", "fig12", "table3"):
         tables[exp] = _concat((eval_folder(root) / exp).glob("*.csv"))
+        if controllers and len(tables[exp]):
+            tables[exp] = _replace_rows(tables[exp], reports / exp / "episodes.csv", controllers)
+    if controllers:   # the learners' training curves are not these controllers' rows
+        tables = {exp: t for exp, t in tables.items() if exp not in ("fig7", "fig8", "fig9")}
     gathered = []
     for exp, table in tables.items():
         if len(table):
@@ -310,12 +328,33 @@ def gather(size: Size, root: Path, reports: Path) -> list[str]:
     return gathered
 
 
-def run(size: Size, root: Path, reports: Path, parallel: int, only=None, recipe: Path = RECIPE) -> list[str]:
+def _replace_rows(table: pd.DataFrame, report: Path, controllers) -> pd.DataFrame:
+    """`table`'s rows of `controllers`, after the rows of the others in the `report` on disk."""
+    who = "algo" if "algo" in table else "controller"
+    table = table[table[who].isin(controllers)]
+    if not report.exists():
+        return table
+    kept = pd.read_csv(report)
+    return pd.concat([kept[~kept[who].isin(controllers)], table], ignore_index=True)
+
+
+def job_controller(job: Job) -> str | None:
+    """The controller (or learner) an evaluation job runs, None for one of no controller's."""
+    labels = dict(dict(job.args).get("labels", ()))
+    return labels.get("controller", labels.get("algo"))
+
+
+def run(size: Size, root: Path, reports: Path, parallel: int, only=None, recipe: Path = RECIPE,
+        controllers=None) -> list[str]:
     """Train (with `recipe`), evaluate, gather and draw every experiment (or those of `only`, by
-    the first word of their jobs' names, with the training they need); the names of the jobs that failed."""
+    the first word of their jobs' names, and of `controllers`, with the training they need);
+    the names of the jobs that failed."""
     train_jobs, eval_jobs = plan(size, root, recipe)
     if only:
         eval_jobs = [j for j in eval_jobs if j.name.split()[0] in only]
+    if controllers:
+        eval_jobs = [j for j in eval_jobs if job_controller(j) in controllers]
+    if only or controllers:
         needed = {str(Path(v).parent) for j in eval_jobs for k, v in j.args if k == "policy"}
         train_jobs = [j for j in train_jobs if dict(j.args)["folder"] in needed]
     started = time.perf_counter()
@@ -325,7 +364,7 @@ def run(size: Size, root: Path, reports: Path, parallel: int, only=None, recipe:
     failed = run_all(train_jobs, parallel, root / "logs", "train")
     failed += run_all([j for j in eval_jobs if all(Path(v).exists() for k, v in j.args if k == "policy")],
                       parallel, root / "logs", "evaluate")
-    gathered = gather(size, root, reports)
+    gathered = gather(size, root, reports, controllers)
     print(f"gathered {', '.join(gathered) or 'nothing'} into {reports}/ in {time.perf_counter() - started:.0f} s")
     from analysis.report import build
     built = build(reports)
