@@ -38,7 +38,8 @@ STEP_OPTIONS = [
     ("--seed", 0, "the episode's seed", dict(type=int)),
     ("--safety", "shield", "safety layer", dict(choices=["none", "shield", "sumo"])),
     ("--backend", "auto", "SUMO's binding", dict(choices=["auto", "libsumo", "traci"])),
-    ("--zone-order", "arrival", "under the shield, a junction's queue: first come, first served, or least slack first",
+    ("--zone-order", "the shield's, slack", "under the shield, a junction's queue: first come, first served "
+     "(arrival), or least slack first (slack)",
      dict(choices=list(ZONE_ORDERS))),
     ("--repeats", 1, "env and bare runs, alternating in one process; the medians are shown",
      dict(type=whole_number("--repeats"))),
@@ -54,7 +55,9 @@ def step_table(args) -> int:
         r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety, args.backend, args.repeats,
                               args.zone_order)
         if k == 0:   # after the first measurement: a bad option stops before anything is printed
-            print(f"safety {args.safety}" + (f", {ORDER_NAMES[args.zone_order]} at junctions" if args.safety == "shield" else ""))
+            rules = (f", {ORDER_NAMES[r['zone_order']]} at junctions" + (", station lanes" if r["station_lanes"] else "")
+                     + (", exit first" if r["exit_first"] else ""))
+            print(f"safety {args.safety}" + (rules if args.safety == "shield" else ""))
             print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} "
                   f"{'ratio':>6} {'robots acting':>14} {'us/robot':>9}")
         print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "
@@ -92,7 +95,7 @@ def main(argv=None) -> int:
     given = [flag for flag, *_ in STEP_OPTIONS if getattr(args, _key(flag)) is not None]
     given += [flag for flag in ("--profile", "--split") if getattr(args, _key(flag))]
     for flag, default, *_ in STEP_OPTIONS:
-        if getattr(args, _key(flag)) is None:
+        if getattr(args, _key(flag)) is None and flag != "--zone-order":   # None: the shield's own order
             setattr(args, _key(flag), default)
     if not args.robots and given:
         one = len(given) == 1
@@ -100,7 +103,7 @@ def main(argv=None) -> int:
               f"(the fleet sizes), or drop {'it' if one else 'them'} for the whole suite", file=sys.stderr)
         return 2
     if args.robots:
-        if args.zone_order != "arrival" and args.safety != "shield":
+        if args.zone_order not in (None, "arrival") and args.safety != "shield":
             print(f"error: --zone-order {args.zone_order} orders the shield's junction queues, which --safety "
                   f"{args.safety} has none; use --safety shield or drop --zone-order", file=sys.stderr)
             return 2

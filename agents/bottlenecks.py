@@ -28,7 +28,7 @@ from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError
 from sumo_env import ConfigError, SimulationError
 from sumo_env.admission import ADMISSION_RADIUS
-from sumo_env.env import ZONE_ORDERS
+from sumo_env.env import SHIELD_DEFAULTS, ZONE_ORDERS
 
 MAX_SHIFT_S = 86400.0
 TABLES = ("junctions", "stations", "episodes")
@@ -107,16 +107,17 @@ def main(argv=None) -> int:
     p.add_argument("--admission", type=whole_number("--admission", minimum=0), default=0,
                    help="the shield's station admission: at most this many robots bound for a station "
                         f"within {ADMISSION_RADIUS:.0f} m of it, the others wait (0: off)")
-    p.add_argument("--zone-order", choices=ZONE_ORDERS, default="arrival",
+    p.add_argument("--zone-order", choices=ZONE_ORDERS, default=SHIELD_DEFAULTS["zone_order"],
                    help="the shield's queue at a junction: first come, first served, or least slack "
                         "(the robot nearest to missing its deadline) first")
-    p.add_argument("--station-lanes", action="store_true",
-                   help="the shield keeps robots not on their way to dock out of the stations' lane (lane 0)")
-    p.add_argument("--exit-first", action="store_true",
-                   help="the shield lets a robot just served at a station go first at the junction at its aisle's end")
-    p.add_argument("--station-entry", action="store_true",
+    p.add_argument("--station-lanes", action=argparse.BooleanOptionalAction, default=SHIELD_DEFAULTS["station_lanes"],
+                   help="the shield keeps robots not on their way to dock out of the stations' lane (lane 0), or not")
+    p.add_argument("--exit-first", action=argparse.BooleanOptionalAction, default=SHIELD_DEFAULTS["exit_first"],
+                   help="the shield lets a robot just served at a station go first at the junction at its aisle's "
+                        "end, or not")
+    p.add_argument("--station-entry", action=argparse.BooleanOptionalAction, default=SHIELD_DEFAULTS["station_entry"],
                    help="the shield makes each station's entry a zone: one robot docks through it at a time, "
-                        "into a free bay")
+                        "into a free bay (or not)")
     p.add_argument("--controller", choices=("tracking", "tracking-balanced"), default="tracking",
                    help="tracking (each robot on its shortest way, ties in a fixed order), or tracking "
                         "that takes the least full of equally short exits")
@@ -152,9 +153,10 @@ def main(argv=None) -> int:
     what = f"{shift:.0f}-s shifts" if args.lifelong else "one task per robot"
     try:
         admission = f" with station admission {args.admission}" if args.admission else ""
-        admission += ", least slack first at junctions" if args.zone_order == "slack" else ""
-        admission += ", station lanes kept for docking" if args.station_lanes else ""
-        admission += ", robots leaving a station first" if args.exit_first else ""
+        admission += (", least slack first at junctions" if args.zone_order == "slack"
+                      else ", first come first served at junctions")
+        admission += ", station lanes kept for docking" if args.station_lanes else ", no station lanes"
+        admission += ", robots leaving a station first" if args.exit_first else ", no exit first"
         admission += ", station entries as zones" if args.station_entry else ""
         who = "balanced tracking" if args.controller == "tracking-balanced" else "tracking"
         print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, {who} under the shield{admission}")

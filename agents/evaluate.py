@@ -15,6 +15,7 @@ stations of each kind), floors no training uses; rows name their floor.
 """
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -82,15 +83,15 @@ def main(argv=None) -> int:
                    "(default: as trained, 1800)")
     p.add_argument("--zone-order", choices=ZONE_ORDERS, help="under the shield, a junction's queue: first come, "
                    "first served (arrival) or least slack first (slack); tracking beside it too (default: as trained)")
-    p.add_argument("--station-lanes", action="store_true",
-                   help="under the shield, keep robots not on their way to dock out of the stations' lane; "
+    p.add_argument("--station-lanes", action=argparse.BooleanOptionalAction,
+                   help="under the shield, keep robots not on their way to dock out of the stations' lane, or not; "
                         "tracking beside it too (default: as trained)")
-    p.add_argument("--exit-first", action="store_true",
+    p.add_argument("--exit-first", action=argparse.BooleanOptionalAction,
                    help="under the shield, a robot just served at a station goes first at the junction at its "
-                        "aisle's end; tracking beside it too (default: as trained)")
-    p.add_argument("--station-entry", action="store_true",
+                        "aisle's end, or not; tracking beside it too (default: as trained)")
+    p.add_argument("--station-entry", action=argparse.BooleanOptionalAction,
                    help="under the shield, a robot docks only when it holds its station's entry, one at a time, "
-                        "into a free bay; tracking beside it too (default: as trained)")
+                        "into a free bay, or not; tracking beside it too (default: as trained)")
     p.add_argument("--route-actions", choices=("ranked", "balanced"),
                    help="for a policy trained with ranked (or balanced) route actions: rank the exits by the way "
                    "on (ranked) or, of equally short ways, the least full first (balanced) (default: as trained)")
@@ -114,12 +115,13 @@ def main(argv=None) -> int:
                                   "evaluate a policy trained under the shield (agents/pretrained/ddqn-shield.pt)")
             cfg = make_config(cfg.to_dict(), {"zone_order": args.zone_order})
         for flag, key in SHIELD_RULES:
-            if getattr(args, key) and not getattr(cfg, key):
+            given = getattr(args, key)
+            if given is not None and given != getattr(cfg, key):
                 if cfg.safety != "shield":
                     raise ConfigError(f"{flag} is a rule of the shield, and {args.checkpoint} was trained with "
                                       f"safety {cfg.safety}; drop {flag} or evaluate a policy trained under the "
                                       "shield (agents/pretrained/ddqn-shield.pt)")
-                cfg = make_config(cfg.to_dict(), {key: True})
+                cfg = make_config(cfg.to_dict(), {key: given})
         if args.route_actions and args.route_actions != cfg.route_actions:
             if cfg.route_actions not in ("ranked", "balanced"):
                 raise ConfigError(f"--route-actions {args.route_actions} re-ranks the exits of a policy trained with "
@@ -144,9 +146,9 @@ def main(argv=None) -> int:
         return 130
     if args.route_actions:   # the rows say how the policy ranked its exits (the rule controllers: by compass)
         records["route_actions"] = np.where(records["controller"] == cfg.algo, cfg.route_actions, "compass")
-    for _, key in SHIELD_RULES:   # the rows run under the shield say it kept that rule
-        if getattr(args, key):
-            records[key] = records["safety"] == "shield"
+    for _, key in SHIELD_RULES:   # the rows say whether the shield kept a rule given by its flag
+        if getattr(args, key) is not None:
+            records[key] = getattr(args, key) & (records["safety"] == "shield")
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(records, out)
     shifts = f", {cfg.demand} shifts of {cfg.shift:g} s" if cfg.lifelong else ""

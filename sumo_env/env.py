@@ -53,6 +53,13 @@ __all__ = ["AGVFleetEnv", "ConfigError", "SimulationError", "OBS_FEATURES", "OBS
 SUMO_ERRORS = (TraCIException, FatalTraCIError, TraciException, TraciFatalError)  # libsumo's and TraCI's
 SAFETY = ("none", "shield", "sumo")  # sumo: SUMO's own right of way, no zones (for comparison)
 ZONE_ORDERS = ("arrival", "slack")  # the shield's queue at a junction (sumo_env/zones.py)
+# The shield's rules when none is given: least slack first at the junctions, the stations'
+# lanes kept for docking and robots leaving a station first, the best of them on validation
+# seeds (README, "Exit first"); station entries as zones stay off (they cost success there).
+# Without the shield there is no rule to keep (SHIELD_OFF), and a policy saved before a rule
+# existed was trained without it (agents/training/checkpoint.py reads its missing keys so).
+SHIELD_DEFAULTS = {"zone_order": "slack", "station_lanes": True, "exit_first": True, "station_entry": False}
+SHIELD_OFF = {"zone_order": "arrival", "station_lanes": False, "exit_first": False, "station_entry": False}
 REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")
 OBSTACLE_MODES = ("fixed", "random")
@@ -85,8 +92,8 @@ class AGVFleetEnv(ParallelEnv):
                  occupancy_patch=0, patch_cell=1.0, stranded_after=60.0, lifelong=False, arrival_rate=None,
                  backend="auto", demand="stream", route_actions="compass",
                  junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0,
-                 near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, zone_order="arrival",
-                 station_lanes=False, exit_first=False, station_entry=False):
+                 near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, zone_order=None,
+                 station_lanes=None, exit_first=None, station_entry=None):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -111,6 +118,12 @@ class AGVFleetEnv(ParallelEnv):
             raise ConfigError(f"station_admission={station_admission!r} is a rule of the shield; "
                               "use safety='shield' or drop station_admission")
         self.station_admission = int(station_admission)
+        # a rule not given (None) is the shield's default under the shield, and off without it
+        rules = SHIELD_DEFAULTS if self.safety == "shield" else SHIELD_OFF
+        zone_order = rules["zone_order"] if zone_order is None else zone_order
+        station_lanes = rules["station_lanes"] if station_lanes is None else station_lanes
+        exit_first = rules["exit_first"] if exit_first is None else exit_first
+        station_entry = rules["station_entry"] if station_entry is None else station_entry
         self.station_lanes = self._shield_rule("station_lanes", station_lanes,
                                                "it keeps robots out of the stations' lane")
         self.exit_first = self._shield_rule("exit_first", exit_first,

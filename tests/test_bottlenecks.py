@@ -54,7 +54,7 @@ def test_it_prints_and_writes_its_tables_and_refuses_a_bad_layout_in_one_line(tm
     for name in ("episodes", "junctions", "stations"):   # every row says how its episodes ran
         rows = pd.read_csv(tmp_path / "out" / f"{name}.csv")
         assert (rows["layout"] == "tiny").all() and (rows["robots"] == 2).all()
-        assert (rows["zone_order"] == "arrival").all() and (rows["station_admission"] == 0).all()
+        assert (rows["zone_order"] == "slack").all() and rows["station_lanes"].all() and (rows["station_admission"] == 0).all()
         assert (rows["controller"] == "tracking-balanced").all() and (rows["obstacles"] == "fixed").all()
         assert (rows["seeds"] == "validation").all() and rows["shift_s"].isna().all() and not rows["lifelong"].any()
     bad = subprocess.run(cmd[:3] + ["--layout", "nowhere", "--csv", str(tmp_path / "bad")], cwd=REPO,

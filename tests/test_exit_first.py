@@ -37,7 +37,8 @@ def served_episode(exit_first: bool, seed: int = 2_000_000_001):
     off it since, not dwelling) and checked against the zones' flags. Returns the records,
     the watch and counts: the steps a robot was leaving, and the grants to a leaving robot
     while a robot that had asked before it still waited for that junction."""
-    env = sumo_env.parallel_env(layout="tiny", num_robots=12, seed=0, safety="shield", exit_first=exit_first)
+    env = sumo_env.parallel_env(layout="tiny", num_robots=12, seed=0, safety="shield", exit_first=exit_first,
+                                zone_order="arrival", station_lanes=False)   # the one rule, against none
     served_on, leaving = {}, set()   # robot -> the aisle it was served on; those leaving at the next step
     seen = {"leaving": 0, "overtaking": 0}
     holders = {}

@@ -93,8 +93,11 @@ def test_exit_traffic_leaves_out_robots_parked_for_want_of_an_order(make_env):
     """In a thin stream of orders robots park beside their aisle until called; SUMO's
     parking stop takes them off the lane, and the exit traffic counts what SUMO has on each
     exit's lanes, so a parked robot is not traffic (nor standing traffic)."""
+    # the case as it was built, with the shield's rules off: they change where robots stand,
+    # not what the exit traffic counts
     env = make_env(layout="tiny", num_robots=4, safety="shield", exit_traffic=True, route_actions="ranked",
-                   lifelong=True, demand="stream", arrival_rate=1.0, max_time=400)
+                   lifelong=True, demand="stream", arrival_rate=1.0, max_time=400, zone_order="arrival",
+                   station_lanes=False, exit_first=False)
     obs, _ = env.reset(seed=1_500_800_003)
     sumo, fl, rb = env._sumo, env.floor, env.layout.robot
     holds = np.maximum(fl.lanes * fl.length / (rb.length + rb.min_gap), 1.0)

@@ -23,7 +23,10 @@ before the through traffic due at its exit junction (issue 16) changed the plann
 columns to every robot record and changed nothing else; every robot at speed factor 1
 (SUMO's speedDev had drawn each a factor from 0.8 to 1.2) and junction crossings counted
 over all their internal lanes (a left turn's second lane had been left out of every
-distance, deadline and route cost) changed every episode. Such a change also bumps
+distance, deadline and route cost) changed every episode; the shield's rules by default
+(least slack first, station lanes, exit first; sumo_env.env.SHIELD_DEFAULTS) changed the
+tracking episodes and nothing else (with the rules off they are still those before it).
+Such a change also bumps
 agents.studies.jobs.EPISODE_VERSION, so that the studies run their episodes again. To
 rewrite them:
 

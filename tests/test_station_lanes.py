@@ -209,3 +209,8 @@ def test_bottlenecks_runs_with_a_rule_of_the_shield_and_its_rows_say_so(tmp_path
     assert bottlenecks(["--layout", "tiny", "--robots", "4", "--episodes", "1", flag, "--csv", str(tmp_path)]) == 0
     assert says in capsys.readouterr().out
     assert set(pd.read_csv(tmp_path / "episodes.csv")[column]) == {True}
+    # and --no-<rule> runs without it (station lanes and exit first are on by default)
+    assert bottlenecks(["--layout", "tiny", "--robots", "4", "--episodes", "1", "--no-" + flag[2:],
+                        "--csv", str(tmp_path)]) == 0
+    assert says not in capsys.readouterr().out
+    assert set(pd.read_csv(tmp_path / "episodes.csv")[column]) == {False}

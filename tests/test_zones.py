@@ -11,6 +11,7 @@ import sumo_env
 from agents.controllers.episode import run_episode
 from agents.controllers.rules import TrackingController
 from sumo_env.actions import encode
+from sumo_env.env import SHIELD_OFF
 from sumo_env.gridlock import blockers, gridlocked, rearmost
 from sumo_env.zones import stopping_speed
 
@@ -256,15 +257,15 @@ def test_a_full_station_queue_keeps_junctions_clear(tmp_path):
     assert records["gridlock_time"].sum() == 0  # a queue behind a station is not a gridlock
 
 
-@pytest.mark.parametrize("k, station_lanes", [(k, False) for k in range(20)] + [(k, True) for k in range(4)])
-def test_tracking_under_the_shield_never_collides_on_random_floors(tmp_path, k, station_lanes):
+@pytest.mark.parametrize("k, rules", [(k, {}) for k in range(20)] + [(k, SHIELD_OFF) for k in range(4)])
+def test_tracking_under_the_shield_never_collides_on_random_floors(tmp_path, k, rules):
     """20 floors drawn at random, 1-3 lanes, aisles removed, 1-2 pick-ups and drop-offs,
-    10-60 robots: no collision, never two robots in a junction, nobody in a junction it
-    does not hold (Watch checks the last two at every step). Four of them again with the
-    station lanes (station_lanes.py), whose robots moved out of lane 0 change lanes only
-    as SUMO's safe lane change allows."""
+    10-60 robots, under the shield with its rules (least slack first, station lanes, whose
+    robots moved out of lane 0 change lanes only as SUMO's safe lane change allows, and exit
+    first): no collision, never two robots in a junction, nobody in a junction it does not
+    hold (Watch checks the last two at every step). Four of them again with none of its rules."""
     from agents.studies.shield import random_env
-    env = random_env(1000 + k, tmp_path, safety="shield", station_lanes=station_lanes)
+    env = random_env(1000 + k, tmp_path, safety="shield", **rules)
     try:
         records, watch = run_watched(env, TrackingController(), 2_000_000_000 + k)
     finally:

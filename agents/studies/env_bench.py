@@ -86,15 +86,16 @@ def time_bare(env, steps: int, seed: int) -> float:
 
 
 def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "shield",
-            backend: str = "auto", repeats: int = 1, zone_order: str = "arrival") -> dict:
+            backend: str = "auto", repeats: int = 1, zone_order: str | None = None) -> dict:
     """env and bare timed `repeats` times, alternating, in one environment (so one SUMO):
     on a noisy machine the figures are the medians over the pairs, and the ratio is the
     median of the pairs' own ratios (`ratios`). One untimed env run goes first: numba loads
     each compiled kernel from its cache at its first call in a process, a one-off cost of
-    milliseconds that is not a step's. `zone_order` is the shield's queue order (its cost)."""
+    milliseconds that is not a step's. `zone_order` is the shield's queue order (its cost; None:
+    the shield's default)."""
     env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety, backend=backend,
                                 zone_order=zone_order)
-    pairs = []
+    pairs, rules = [], {"zone_order": env.zone_order, "station_lanes": env.station_lanes, "exit_first": env.exit_first}
     try:
         t = time.perf_counter()
         env.reset(seed=seed)
@@ -107,7 +108,7 @@ def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "
         env.close()
     env_s, bare_s = (float(np.median(x)) for x in zip(*pairs))
     ratios = [e / b for e, b in pairs]
-    return {"layout": layout, "robots": robots, "safety": safety, "zone_order": zone_order, "steps": done,
+    return {"layout": layout, "robots": robots, "safety": safety, **rules, "steps": done,
             "reset_s": reset_s,
             "env_step_ms": 1000 * env_s, "bare_step_ms": 1000 * bare_s, "overhead": float(np.median(ratios)),
             "ratios": [round(r, 3) for r in ratios], "mean_robots": acting,
@@ -119,7 +120,7 @@ def scaling_exponent(robots, step_ms) -> float:
     return float(np.polyfit(np.log(robots), np.log(step_ms), 1)[0])
 
 
-def profile(layout: str, robots: int, steps: int, seed: int, safety: str, top: int = 18, zone_order: str = "arrival"):
+def profile(layout: str, robots: int, steps: int, seed: int, safety: str, top: int = 18, zone_order: str | None = None):
     """cProfile of env.step alone (actions are chosen outside it), by cumulative time."""
     import cProfile
     import pstats
@@ -142,7 +143,7 @@ def profile(layout: str, robots: int, steps: int, seed: int, safety: str, top: i
 
 
 def split(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "shield", repeats: int = 3,
-          zone_order: str = "arrival") -> dict:
+          zone_order: str | None = None) -> dict:
     """Where an env.step's time goes, in CPU time of this process (less sensitive than wall
     time to other jobs): SUMO's own step and the subscription read inside env.step, the
     rest (ours), and the bare loop's SUMO step; medians of `repeats` alternating runs, in ms.

@@ -30,7 +30,8 @@ from tqdm import tqdm
 # keep their episodes and trainings in folders named by it, so a study started again after
 # such a change runs them again instead of reusing what the old simulation made.
 # 2: every robot at speed factor 1, junction crossings measured over all their internal lanes.
-EPISODE_VERSION = 2
+# 3: the shield's rules by default: least slack first, station lanes, exit first (sumo_env.env.SHIELD_DEFAULTS).
+EPISODE_VERSION = 3
 
 
 @dataclass(frozen=True)

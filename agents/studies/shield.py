@@ -9,8 +9,8 @@ zone control on every floor issue 14 names, one row per episode.
   *-admission  large at 1000 robots and paper at 160 again, with the shield's station
             admission (station_admission=ADMISSION, sumo_env/admission.py).
 paper, large, random and lifelong run twice on the same seeds: with each junction's queue
-first come, first served (zone_order "arrival", the default) and least slack first
-("slack", sumo_env/zones.py); all of that again with balanced tracking (the
+first come, first served (zone_order "arrival") and least slack first ("slack", the
+shield's default, sumo_env/zones.py); all of that again with balanced tracking (the
 "controller" column: "tracking-balanced" takes the least full of equally short exits,
 agents/controllers/rules.py); and everything so far once more with the shield's station
 lanes (the "station_lanes" column: robots that do not dock at a station are kept out of
@@ -129,6 +129,7 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
         collisions_file = Path(tmp) / "collisions.xml"
         options = dict(safety="shield", collision_output=str(collisions_file), station_admission=admission,
                        zone_order=order, station_lanes=station_lanes, exit_first=exit_first,
+                       station_entry=False,   # every rule named, whatever the shield's defaults
                        **(BalancedTrackingController.env_options if balanced else {}))
         if mode == "lifelong":
             options.update(lifelong=True, max_time=shift)

@@ -20,11 +20,15 @@ import torch
 
 from analysis.episodes import replace_atomic
 from sumo_env.actions import ACTION_LAYOUT, ACTION_LAYOUTS
+from sumo_env.env import SHIELD_OFF
 
 FORMAT = 1
 # Checkpoints written before the action layout was recorded were trained on this one: the
 # route slots north, east, south and west have meant the same on grids all along.
 LEGACY_ACTION_LAYOUT = ACTION_LAYOUT
+# A checkpoint whose config lacks one of the shield's rules was trained before the rule
+# existed, so without it (a rule not given would be the shield's default today).
+LEGACY_SHIELD_RULES = SHIELD_OFF
 
 
 class CheckpointError(ValueError):
@@ -113,6 +117,8 @@ def load(path, *, obs_size: int | None = None, algo: str | None = None, need_ful
         raise CheckpointError(f"checkpoint {path} expects observations of {payload['obs_size']} values but this "
                               f"environment gives {obs_size}; use the observation options it was trained with "
                               f"({observation_options(payload.get('config') or {})}) or retrain")
+    if isinstance(payload.get("config"), dict):
+        payload["config"] = {**LEGACY_SHIELD_RULES, **payload["config"]}
     if need_full and payload.get("policy_only"):
         raise CheckpointError(f"checkpoint {path} holds only a policy and cannot resume training; "
                               "resume from runs/<name>/checkpoint.pt")

@@ -14,7 +14,7 @@ from pathlib import Path
 import yaml
 
 import sumo_env
-from sumo_env.env import ZONE_ORDERS
+from sumo_env.env import SHIELD_DEFAULTS, SHIELD_OFF, ZONE_ORDERS
 from sumo_env.actions import ROUTE_ACTIONS
 from agents.learners import action_type
 
@@ -49,14 +49,16 @@ class TrainConfig:
                                       # weights: fine-tuning, e.g. an 8-robot policy on dense fleets or another floor
     # environment (see sumo_env.env.AGVFleetEnv)
     safety: str = "none"
-    zone_order: str = "arrival"       # under safety=shield, a junction's queue: arrival (first come, first
-                                      # served) or slack (least slack to the deadline first; sumo_env/zones.py)
-    station_lanes: bool = False       # under safety=shield, keep robots that do not dock at a station out of
-                                      # its lane (sumo_env/station_lanes.py)
-    exit_first: bool = False          # under safety=shield, a robot just served at a station goes first at the
-                                      # junction at its aisle's end (sumo_env/zones.py)
-    station_entry: bool = False       # under safety=shield, a robot docks only when it holds its station's entry,
-                                      # one robot at a time, into a free bay (sumo_env/station_entry.py)
+    # the shield's rules (sumo_env.env.SHIELD_DEFAULTS); one not given is the shield's default under
+    # safety=shield and off without it, and the config then holds what it became
+    zone_order: str | None = None     # a junction's queue: arrival (first come, first served) or slack (least
+                                      # slack to the deadline first; sumo_env/zones.py); the shield's: slack
+    station_lanes: bool | None = None  # keep robots that do not dock at a station out of its lane
+                                       # (sumo_env/station_lanes.py); the shield's: true
+    exit_first: bool | None = None    # a robot just served at a station goes first at the junction at its
+                                      # aisle's end (sumo_env/zones.py); the shield's: true
+    station_entry: bool | None = None  # a robot docks only when it holds its station's entry, one robot at a
+                                       # time, into a free bay (sumo_env/station_entry.py); the shield's: false
     reward: str = "shaped"
     obstacles: str = "fixed"
     allocator: str = "optimal"
@@ -308,9 +310,27 @@ def make_config(file_values: dict | None = None, overrides: dict | None = None) 
     values = {**algo_defaults(algo), **merged}
     cfg = TrainConfig()
     for key, value in values.items():
-        setattr(cfg, key, _coerce(key, value, FIELDS[key].default if FIELDS[key].default is not dataclasses.MISSING
-                                  else FIELDS[key].default_factory()))
-    return _check(cfg)
+        if key in SHIELD_DEFAULTS and value is None:
+            continue   # the shield's default, as when not given
+        setattr(cfg, key, _coerce(key, value, _default(key)))
+    return _check(_resolve_shield_rules(cfg))
+
+
+def _default(key: str):
+    """The default of `key`, whose type a given value is coerced to (a shield rule's: the shield's)."""
+    if key in SHIELD_DEFAULTS:
+        return SHIELD_DEFAULTS[key]
+    f = FIELDS[key]
+    return f.default if f.default is not dataclasses.MISSING else f.default_factory()
+
+
+def _resolve_shield_rules(cfg: TrainConfig) -> TrainConfig:
+    """The shield's rules not given: its defaults under the shield, off without it."""
+    rules = SHIELD_DEFAULTS if cfg.safety == "shield" else SHIELD_OFF
+    for key, value in rules.items():
+        if getattr(cfg, key) is None:
+            setattr(cfg, key, value)
+    return cfg
 
 
 def parse_sets(items) -> dict:
@@ -358,8 +378,9 @@ def make_env(cfg, **overrides):
                    collision_penalty=cfg.collision_penalty, near_robot_weight=cfg.near_robot_weight)
     if cfg.lifelong:
         options.update(lifelong=True, demand=cfg.demand, max_time=cfg.shift)
+    if overrides.get("safety", cfg.safety) != cfg.safety:
+        # a controller run under another safety than the config's (tracking beside a policy trained
+        # without the shield, say) keeps that safety's own rules: the shield's defaults, or none
+        options.update(dict.fromkeys(SHIELD_DEFAULTS))
     options.update(overrides)
-    if "safety" in overrides and options["safety"] != "shield":
-        options["zone_order"] = "arrival"   # the queue order is the shield's: a controller run without it has none
-        options.update(dict.fromkeys(SHIELD_RULES, False))   # and so are its true-or-false rules
     return sumo_env.parallel_env(**options)
