@@ -33,7 +33,7 @@ from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError, load_layout
 from sumo_env import ConfigError as EnvConfigError
 from sumo_env import SimulationError
-from sumo_env.env import ZONE_ORDERS
+from sumo_env.env import SHIELD_DEFAULTS, ZONE_ORDERS
 
 
 def default_out(checkpoint_path: Path) -> Path:
@@ -47,6 +47,14 @@ def default_out(checkpoint_path: Path) -> Path:
 EVAL_MODES = ("one-task", "lifelong", "saturated")
 SHIELD_RULES = (("--station-lanes", "station_lanes"), ("--exit-first", "exit_first"),
                 ("--station-entry", "station_entry"))   # flag, config key
+
+
+def shield_rules_text(rules: dict) -> str:
+    """The shield's rules in words, each after a comma (first come, first served if nothing else)."""
+    text = ", least slack first at junctions" if rules["zone_order"] == "slack" else ", first come first served"
+    text += ", station lanes kept for docking" if rules["station_lanes"] else ""
+    text += ", robots leaving a station first" if rules["exit_first"] else ""
+    return text + (", station entries as zones" if rules["station_entry"] else "")
 
 
 def shift_options(mode: str | None, shift: float | None) -> dict:
@@ -153,15 +161,14 @@ def main(argv=None) -> int:
     write_csv_atomic(records, out)
     shifts = f", {cfg.demand} shifts of {cfg.shift:g} s" if cfg.lifelong else ""
     floors = f"{args.episodes} random floors" if args.floors == "random" else cfg.layout
-    order = ", least slack first at junctions" if cfg.zone_order == "slack" else ""
     ranks = ", equally short ways least full first" if cfg.route_actions == "balanced" else ""
-    lanes = ", station lanes kept for docking" if cfg.station_lanes else ""
-    lanes += ", robots leaving a station first" if cfg.exit_first else ""
-    lanes += ", station entries as zones" if cfg.station_entry else ""
-    print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}{order}{ranks}{lanes}, "
+    print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}"
+          f"{shield_rules_text(vars(cfg)) if cfg.safety == 'shield' else ''}{ranks}, "
           f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}")
-    beside = {"tracking": "tracking under the shield" + (" (least slack first)" if order else ""),
-              "tracking-balanced": "balanced tracking under the shield" + (" (least slack first)" if order else ""),
+    # the rule controllers run under the policy's shield, or the shield's defaults beside a policy without it
+    rules = shield_rules_text(vars(cfg) if cfg.safety == "shield" else SHIELD_DEFAULTS)
+    beside = {"tracking": f"tracking under the shield ({rules[2:]})",
+              "tracking-balanced": f"balanced tracking under the shield ({rules[2:]})",
               "planner": "the planner on its own reservations"}
     if args.baseline:
         print("beside it: " + "; ".join(beside[name] for name in dict.fromkeys(args.baseline)))

@@ -370,7 +370,7 @@ def test_a_policy_is_evaluated_under_least_slack_first_beside_tracking(tmp_path,
     out, pretrained = tmp_path / "ev.csv", Path(__file__).resolve().parents[1] / "agents" / "pretrained"
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
                           "--zone-order", "slack", "--baseline", "tracking", "tracking-balanced", "--out", str(out)]) == 0
-    assert "balanced tracking under the shield (least slack first)" in capsys.readouterr().out
+    assert "balanced tracking under the shield (least slack first at junctions)" in capsys.readouterr().out
     rows = pd.read_csv(out)
     assert set(rows["controller"]) == {"ddqn", "tracking", "tracking-balanced"}
     assert set(rows["safety"]) == {"shield"} and set(rows["zone_order"]) == {"slack"}   # the rows say how they ran
