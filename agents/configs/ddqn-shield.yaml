@@ -6,10 +6,16 @@
 # takes 17 to 21 min on this 2-core machine; the README ("Learning under the shield") gives
 # what its runs deliver in saturated shifts against tracking under the shield. compile
 # makes it faster, but compiled runs do not always repeat exactly (README, `compile`).
+# The bundled policy was trained before the shield's rules were its defaults, so the recipe
+# turns them off; trained with them (on 93890ff, seeds 0-2) it fell behind tracking at 160
+# robots (README, "The bundled shield policy").
 algo: ddqn
 layout: paper
 robots: 40
 safety: shield
+zone_order: arrival
+station_lanes: false
+exit_first: false
 reward: shaped
 seed: 0
 episodes: 200
