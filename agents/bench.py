@@ -25,9 +25,8 @@ from analysis.episodes import write_csv_atomic
 from networks.cli import ArgumentParser
 from networks.layout import LayoutError
 from sumo_env import ConfigError
-from sumo_env.env import ZONE_ORDERS
+from sumo_env.env import ZONE_ORDERS, shield_rules_text
 
-ORDER_NAMES = {"arrival": "first come, first served", "slack": "least slack first"}
 
 
 # the step benchmark's options: flag, default, help, argparse keywords. Their defaults are filled
@@ -55,9 +54,7 @@ def step_table(args) -> int:
         r = env_bench.measure(args.layout, n, args.steps, args.seed, args.safety, args.backend, args.repeats,
                               args.zone_order)
         if k == 0:   # after the first measurement: a bad option stops before anything is printed
-            rules = (f", {ORDER_NAMES[r['zone_order']]} at junctions" + (", station lanes" if r["station_lanes"] else "")
-                     + (", exit first" if r["exit_first"] else ""))
-            print(f"safety {args.safety}" + (rules if args.safety == "shield" else ""))
+            print(f"safety {args.safety}" + (shield_rules_text(r) if args.safety == "shield" else ""))
             print(f"{'layout':>8} {'robots':>7} {'steps':>6} {'reset (s)':>10} {'env (ms)':>9} {'bare (ms)':>10} "
                   f"{'ratio':>6} {'robots acting':>14} {'us/robot':>9}")
         print(f"{r['layout']:>8} {r['robots']:>7} {r['steps']:>6} {r['reset_s']:>10.2f} {r['env_step_ms']:>9.2f} "

@@ -28,7 +28,7 @@ from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError
 from sumo_env import ConfigError, SimulationError
 from sumo_env.admission import ADMISSION_RADIUS
-from sumo_env.env import SHIELD_DEFAULTS, ZONE_ORDERS
+from sumo_env.env import SHIELD_DEFAULTS, ZONE_ORDERS, shield_rules_text
 
 MAX_SHIFT_S = 86400.0
 TABLES = ("junctions", "stations", "episodes")
@@ -153,11 +153,7 @@ def main(argv=None) -> int:
     what = f"{shift:.0f}-s shifts" if args.lifelong else "one task per robot"
     try:
         admission = f" with station admission {args.admission}" if args.admission else ""
-        admission += (", least slack first at junctions" if args.zone_order == "slack"
-                      else ", first come first served at junctions")
-        admission += ", station lanes kept for docking" if args.station_lanes else ", no station lanes"
-        admission += ", robots leaving a station first" if args.exit_first else ", no exit first"
-        admission += ", station entries as zones" if args.station_entry else ""
+        admission += shield_rules_text({key: getattr(args, key) for key in SHIELD_DEFAULTS})
         who = "balanced tracking" if args.controller == "tracking-balanced" else "tracking"
         print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, {who} under the shield{admission}")
         print(tables["episodes"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))

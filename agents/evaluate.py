@@ -33,7 +33,7 @@ from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError, load_layout
 from sumo_env import ConfigError as EnvConfigError
 from sumo_env import SimulationError
-from sumo_env.env import SHIELD_DEFAULTS, ZONE_ORDERS
+from sumo_env.env import SHIELD_DEFAULTS, ZONE_ORDERS, shield_rules_text
 
 
 def default_out(checkpoint_path: Path) -> Path:
@@ -47,14 +47,6 @@ def default_out(checkpoint_path: Path) -> Path:
 EVAL_MODES = ("one-task", "lifelong", "saturated")
 SHIELD_RULES = (("--station-lanes", "station_lanes"), ("--exit-first", "exit_first"),
                 ("--station-entry", "station_entry"))   # flag, config key
-
-
-def shield_rules_text(rules: dict) -> str:
-    """The shield's rules in words, each after a comma (first come, first served if nothing else)."""
-    text = ", least slack first at junctions" if rules["zone_order"] == "slack" else ", first come first served"
-    text += ", station lanes kept for docking" if rules["station_lanes"] else ""
-    text += ", robots leaving a station first" if rules["exit_first"] else ""
-    return text + (", station entries as zones" if rules["station_entry"] else "")
 
 
 def shift_options(mode: str | None, shift: float | None) -> dict:

@@ -60,6 +60,14 @@ ZONE_ORDERS = ("arrival", "slack")  # the shield's queue at a junction (sumo_env
 # existed was trained without it (agents/training/checkpoint.py reads its missing keys so).
 SHIELD_DEFAULTS = {"zone_order": "slack", "station_lanes": True, "exit_first": True, "station_entry": False}
 SHIELD_OFF = {"zone_order": "arrival", "station_lanes": False, "exit_first": False, "station_entry": False}
+
+
+def shield_rules_text(rules: dict) -> str:
+    """The shield's rules (a dict with SHIELD_DEFAULTS' keys) in words, each after a comma."""
+    text = ", least slack first at junctions" if rules["zone_order"] == "slack" else ", first come first served"
+    text += ", station lanes kept for docking" if rules["station_lanes"] else ""
+    text += ", robots leaving a station first" if rules["exit_first"] else ""
+    return text + (", station entries as zones" if rules["station_entry"] else "")
 REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")
 OBSTACLE_MODES = ("fixed", "random")

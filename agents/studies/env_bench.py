@@ -20,6 +20,7 @@ import numpy as np
 import sumo_env
 from agents.controllers.rules import shortest_direction
 from sumo_env.actions import encode
+from sumo_env.env import SHIELD_DEFAULTS
 
 
 def _drive_actions(env, obs, rng) -> dict:
@@ -95,7 +96,7 @@ def measure(layout: str, robots: int, steps: int, seed: int = 0, safety: str = "
     the shield's default)."""
     env = sumo_env.parallel_env(layout=layout, num_robots=robots, seed=seed, safety=safety, backend=backend,
                                 zone_order=zone_order)
-    pairs, rules = [], {"zone_order": env.zone_order, "station_lanes": env.station_lanes, "exit_first": env.exit_first}
+    pairs, rules = [], {key: getattr(env, key) for key in SHIELD_DEFAULTS}
     try:
         t = time.perf_counter()
         env.reset(seed=seed)
