@@ -92,6 +92,34 @@ def test_a_rerun_of_tracking_alone_trains_nothing_and_keeps_the_learners_rows(tm
     assert not (reports / "fig7").exists()
 
 
+def test_a_rerun_of_tracking_alone_redraws_its_paths_and_keeps_the_learners(tmp_path, monkeypatch):
+    """fig13_14 with `--controllers tracking`: only tracking's paths job runs (it needs no
+    policy), and gathering replaces tracking's paths and records while the Double-DQN's stay."""
+    size = experiments.SIZES["quick"]
+    ran = []
+    monkeypatch.setattr(experiments, "run_all", lambda jobs, *a: ran.append([j.name for j in jobs]) or [])
+    monkeypatch.setattr("analysis.report.build", lambda reports: [])
+    reports, root = tmp_path / "reports", tmp_path / "runs"
+    old, new = reports / "fig13_14", experiments.eval_folder(root) / "fig13_14"
+    old.mkdir(parents=True)
+    new.mkdir(parents=True)
+    point = {"robot": "A", "t": 0.0, "y": 0.0, "phase": "start"}
+    pd.DataFrame([{"controller": "ddqn", "x": 1.0, **point}, {"controller": "tracking", "x": 2.0, **point}]).to_csv(
+        old / "paths.csv", index=False)
+    pd.DataFrame({"controller": ["ddqn", "tracking"], "robot": "A", "completion_time": [478.0, 460.0]}).to_csv(
+        old / "episodes.csv", index=False)
+    pd.DataFrame([{"controller": "tracking", "x": 3.0, **point}]).to_csv(new / "paths-tracking.csv", index=False)
+    pd.DataFrame({"controller": ["tracking"], "robot": "A", "completion_time": [462.0]}).to_csv(
+        new / "episodes-tracking.csv", index=False)
+    pd.DataFrame({"kind": ["aisle"], "x0": [0.0]}).to_csv(new / "map.csv", index=False)
+    assert experiments.run(size, root, reports, 1, only=["fig13_14"], controllers=["tracking"]) == []
+    assert ran == [[], ["fig13_14 tracking paths"]]
+    paths, records = pd.read_csv(old / "paths.csv"), pd.read_csv(old / "episodes.csv")
+    assert list(zip(paths["controller"], paths["x"])) == [("ddqn", 1.0), ("tracking", 3.0)]
+    assert list(zip(records["controller"], records["completion_time"])) == [("ddqn", 478.0), ("tracking", 462.0)]
+    assert (old / "map.csv").exists()
+
+
 def test_the_free_flow_bound_is_the_slowest_robots_task_alone_and_no_fleet_beats_it(tmp_path):
     """The bound of each table3 seed, from the job `--only table3-bound` runs: the largest
     free time at reset, which is what the robots' records give (task distance at 1 m/s plus

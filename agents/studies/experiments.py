@@ -135,8 +135,14 @@ def plan(size: Size, root: Path, recipe: Path = RECIPE) -> tuple[list[Job], list
                      str(ev / "table3-bound" / "free_flow.csv"),
                      (("robots", 4), ("obstacles", "fixed"), ("episodes", size.table3_episodes * n),
                       ("seed_base", TABLE3_SEED_BASE), ("recipe", str(recipe))), cost=0.1))
-    evals.append(Job("fig13_14 paths", "agents.studies.experiments:paths_job", str(ev / "fig13_14" / "paths.csv"),
-                     (("policy", policy0), ("out", str(ev / "fig13_14"))), cost=0.2))
+    # fig13_14: each controller's paths a job of its own, so tracking's can be drawn again alone
+    evals.append(Job("fig13_14 ddqn paths", "agents.studies.experiments:paths_job", str(ev / "fig13_14" / "paths-ddqn.csv"),
+                     (("policy", policy0), ("out", str(ev / "fig13_14")), ("labels", (("controller", "ddqn"),))),
+                     cost=0.2))
+    evals.append(Job("fig13_14 tracking paths", "agents.studies.experiments:tracking_paths_job",
+                     str(ev / "fig13_14" / "paths-tracking.csv"),
+                     (("recipe", str(recipe)), ("out", str(ev / "fig13_14")), ("labels", (("controller", "tracking"),))),
+                     cost=0.2))
     return train_jobs, evals
 
 
@@ -229,28 +235,45 @@ def value_fit_job(policy: str, robots: int, episodes: int, labels: tuple, output
     write_csv_atomic(table, Path(output))
 
 
-def paths_job(policy: str, out: str, output: str) -> None:
-    """Fig. 13-14's data: the floor (aisles, K, M, Z) and the paths of robots A-D, seed 0 of
-    the demo, driven by the Double-DQN and by the tracking controller."""
+PATHS_ROBOTS, PATHS_SEED = 4, 0   # fig13_14: robots A-D, seed 0 of the demo
+
+
+def paths_job(policy: str, out: str, labels: tuple, output: str) -> None:
+    """Fig. 13-14's Double-DQN half: the floor (aisles, K, M, Z) and the paths of robots A-D,
+    seed 0 of the demo, driven by the policy."""
     from agents.controllers.policy import PolicyController
+    learner, cfg, _ = _policy(policy, PATHS_ROBOTS)
+    _write_paths(PolicyController(learner, cfg.algo, cfg.safety), cfg, {}, Path(out), dict(labels)["controller"],
+                 Path(output))
+
+
+def tracking_paths_job(recipe: str, out: str, labels: tuple, output: str) -> None:
+    """Fig. 13-14's tracking half: the same floor, robots and seed, driven by the tracking
+    controller under the shield, on the floor of `recipe` (the one the learners train on);
+    needs no trained policy."""
     from agents.controllers.rules import TrackingController
-    from agents.training.evaluation import RULE_ENV_OPTIONS, episode_with_paths
-    learner, cfg, _ = _policy(policy, 4)
-    out = Path(out)
-    rows, records = [], []
-    for controller, extra in ((PolicyController(learner, cfg.algo, cfg.safety), {}),
-                              (TrackingController(), RULE_ENV_OPTIONS)):
-        rec, paths, starts, floor, obstacles = episode_with_paths(controller, cfg, cfg.layout, 4, 0, **extra)
-        records.append(rec)
-        for robot, path in paths.items():
-            sx, sy = starts[robot]
-            rows.append({"controller": rec["controller"].iloc[0], "robot": robot, "t": 0.0, "x": sx, "y": sy,
-                         "phase": "start"})
-            rows += [{"controller": rec["controller"].iloc[0], "robot": robot, "t": t, "x": x, "y": y, "phase": ph}
-                     for t, x, y, ph in path]
+    from agents.training.config import make_config, read_config_file
+    from agents.training.evaluation import RULE_ENV_OPTIONS
+    cfg = make_config(read_config_file(recipe), {"robots": PATHS_ROBOTS})
+    _write_paths(TrackingController(), cfg, RULE_ENV_OPTIONS, Path(out), dict(labels)["controller"], Path(output))
+
+
+def _write_paths(controller, cfg, env_options: dict, out: Path, name: str, output: Path) -> None:
+    """One controller's episode with paths: its paths (`output`), its robot records
+    (episodes-<name>.csv) and the floor (map.csv) in `out`."""
+    from agents.training.evaluation import episode_with_paths
+    rec, paths, starts, floor, obstacles = episode_with_paths(controller, cfg, cfg.layout, PATHS_ROBOTS, PATHS_SEED,
+                                                              **env_options)
+    rows = []
+    for robot, path in paths.items():
+        sx, sy = starts[robot]
+        rows.append({"controller": rec["controller"].iloc[0], "robot": robot, "t": 0.0, "x": sx, "y": sy,
+                     "phase": "start"})
+        rows += [{"controller": rec["controller"].iloc[0], "robot": robot, "t": t, "x": x, "y": y, "phase": ph}
+                 for t, x, y, ph in path]
     write_csv_atomic(floor_table(floor, obstacles), out / "map.csv")
-    write_csv_atomic(pd.concat(records, ignore_index=True), out / "episodes.csv")
-    write_csv_atomic(pd.DataFrame(rows), Path(output))
+    write_csv_atomic(rec, out / f"episodes-{name}.csv")
+    write_csv_atomic(pd.DataFrame(rows), output)
 
 
 def floor_table(floor, obstacles) -> pd.DataFrame:
@@ -278,7 +301,7 @@ def _concat(files) -> pd.DataFrame:
 def gather(size: Size, root: Path, reports: Path, controllers=None) -> list[str]:
     """Copy what the figures need from the runs into reports/<experiment>/episodes.csv
     (and the map and paths of fig13_14); returns the experiments gathered. With
-    `controllers`, only their rows of fig10-12 and table3 are replaced: the other
+    `controllers`, only their rows of fig10-12, fig13_14 and table3 are replaced: the other
     controllers' rows already in reports stay as they are (a rerun of tracking alone after
     a change to the shield keeps the learners' rows without training them again)."""
     def runs(algos, robots_list):
@@ -320,10 +343,16 @@ def gather(size: Size, root: Path, reports: Path, controllers=None) -> list[str]
     if bound.exists():
         write_csv_atomic(pd.read_csv(bound), reports / "table3" / "free_flow.csv")
         gathered.append("table3-bound")
-    src = eval_folder(root) / "fig13_14"
-    if (src / "paths.csv").exists():
-        for name in ("paths.csv", "map.csv", "episodes.csv"):
-            write_csv_atomic(pd.read_csv(src / name), reports / "fig13_14" / name)
+    src, dst = eval_folder(root) / "fig13_14", reports / "fig13_14"
+    paths = _concat(src.glob("paths-*.csv"))
+    if len(paths):
+        records = _concat(src.glob("episodes-*.csv"))
+        if controllers:
+            paths = _replace_rows(paths, dst / "paths.csv", controllers)
+            records = _replace_rows(records, dst / "episodes.csv", controllers)
+        write_csv_atomic(paths, dst / "paths.csv")
+        write_csv_atomic(records, dst / "episodes.csv")
+        write_csv_atomic(pd.read_csv(src / "map.csv"), dst / "map.csv")
         gathered.append("fig13_14")
     return gathered
 
