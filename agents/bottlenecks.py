@@ -118,6 +118,9 @@ def main(argv=None) -> int:
     p.add_argument("--station-entry", action=argparse.BooleanOptionalAction, default=SHIELD_DEFAULTS["station_entry"],
                    help="the shield makes each station's entry a zone: one robot docks through it at a time, "
                         "into a free bay (or not)")
+    p.add_argument("--lane-room", action=argparse.BooleanOptionalAction, default=SHIELD_DEFAULTS["lane_room"],
+                   help="the shield grants a junction when the lane of the exit a robot crosses into has room "
+                        "for it, or only when the whole aisle has")
     p.add_argument("--controller", choices=("tracking", "tracking-balanced"), default="tracking",
                    help="tracking (each robot on its shortest way, ties in a fixed order), or tracking "
                         "that takes the least full of equally short exits")
@@ -136,7 +139,8 @@ def main(argv=None) -> int:
         env = sumo_env.parallel_env(layout=args.layout, num_robots=args.robots, seed=0, safety="shield",
                                     obstacles=args.obstacles, station_admission=args.admission,
                                     zone_order=args.zone_order, station_lanes=args.station_lanes,
-                                    exit_first=args.exit_first, station_entry=args.station_entry, **options)
+                                    exit_first=args.exit_first, station_entry=args.station_entry,
+                                    lane_room=args.lane_room, **options)
     except (ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -170,7 +174,7 @@ def main(argv=None) -> int:
                             lifelong=args.lifelong, shift_s=shift if args.lifelong else float("nan"),
                             seeds=args.seeds, station_admission=args.admission, zone_order=args.zone_order,
                             station_lanes=args.station_lanes, exit_first=args.exit_first,
-                            station_entry=args.station_entry,
+                            station_entry=args.station_entry, lane_room=args.lane_room,
                             controller=args.controller)
             for name in TABLES:   # each row says how its episodes ran
                 write_csv_atomic(tables[name].assign(**settings), Path(args.csv) / f"{name}.csv")

@@ -46,7 +46,7 @@ def default_out(checkpoint_path: Path) -> Path:
 
 EVAL_MODES = ("one-task", "lifelong", "saturated")
 SHIELD_RULES = (("--station-lanes", "station_lanes"), ("--exit-first", "exit_first"),
-                ("--station-entry", "station_entry"))   # flag, config key
+                ("--station-entry", "station_entry"), ("--lane-room", "lane_room"))   # flag, config key
 
 
 def shift_options(mode: str | None, shift: float | None) -> dict:
@@ -92,6 +92,9 @@ def main(argv=None) -> int:
     p.add_argument("--station-entry", action=argparse.BooleanOptionalAction,
                    help="under the shield, a robot docks only when it holds its station's entry, one at a time, "
                         "into a free bay, or not; tracking beside it too (default: as trained)")
+    p.add_argument("--lane-room", action=argparse.BooleanOptionalAction,
+                   help="under the shield, a junction is granted when the lane of the exit a robot crosses into "
+                        "has room for it (not the whole aisle), or not; tracking beside it too (default: as trained)")
     p.add_argument("--route-actions", choices=("ranked", "balanced"),
                    help="for a policy trained with ranked (or balanced) route actions: rank the exits by the way "
                    "on (ranked) or, of equally short ways, the least full first (balanced) (default: as trained)")

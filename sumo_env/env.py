@@ -54,12 +54,15 @@ SUMO_ERRORS = (TraCIException, FatalTraCIError, TraciException, TraciFatalError)
 SAFETY = ("none", "shield", "sumo")  # sumo: SUMO's own right of way, no zones (for comparison)
 ZONE_ORDERS = ("arrival", "slack")  # the shield's queue at a junction (sumo_env/zones.py)
 # The shield's rules when none is given: least slack first at the junctions, the stations'
-# lanes kept for docking and robots leaving a station first, the best of them on validation
-# seeds (README, "Exit first"); station entries as zones stay off (they cost success there).
+# lanes kept for docking, robots leaving a station first and room counted on the lane a
+# robot enters, the best of them on validation seeds (README, "Exit first", "Room by lane");
+# station entries as zones stay off (they cost success there).
 # Without the shield there is no rule to keep (SHIELD_OFF), and a policy saved before a rule
 # existed was trained without it (agents/training/checkpoint.py reads its missing keys so).
-SHIELD_DEFAULTS = {"zone_order": "slack", "station_lanes": True, "exit_first": True, "station_entry": False}
-SHIELD_OFF = {"zone_order": "arrival", "station_lanes": False, "exit_first": False, "station_entry": False}
+SHIELD_DEFAULTS = {"zone_order": "slack", "station_lanes": True, "exit_first": True, "station_entry": False,
+                   "lane_room": True}
+SHIELD_OFF = {"zone_order": "arrival", "station_lanes": False, "exit_first": False, "station_entry": False,
+              "lane_room": False}
 
 
 def shield_rules_text(rules: dict) -> str:
@@ -67,6 +70,7 @@ def shield_rules_text(rules: dict) -> str:
     text = ", least slack first at junctions" if rules["zone_order"] == "slack" else ", first come first served"
     text += ", station lanes kept for docking" if rules["station_lanes"] else ""
     text += ", robots leaving a station first" if rules["exit_first"] else ""
+    text += ", room on the lane entered" if rules["lane_room"] else ""
     return text + (", station entries as zones" if rules["station_entry"] else "")
 REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")
@@ -101,7 +105,7 @@ class AGVFleetEnv(ParallelEnv):
                  backend="auto", demand="stream", route_actions="compass",
                  junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0,
                  near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, zone_order=None,
-                 station_lanes=None, exit_first=None, station_entry=None):
+                 station_lanes=None, exit_first=None, station_entry=None, lane_room=None):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -132,12 +136,15 @@ class AGVFleetEnv(ParallelEnv):
         station_lanes = rules["station_lanes"] if station_lanes is None else station_lanes
         exit_first = rules["exit_first"] if exit_first is None else exit_first
         station_entry = rules["station_entry"] if station_entry is None else station_entry
+        lane_room = rules["lane_room"] if lane_room is None else lane_room
         self.station_lanes = self._shield_rule("station_lanes", station_lanes,
                                                "it keeps robots out of the stations' lane")
         self.exit_first = self._shield_rule("exit_first", exit_first,
                                             "robots leaving a station go first at its junctions")
         self.station_entry = self._shield_rule("station_entry", station_entry,
                                                "a robot docks only when it holds the station's entry")
+        self.lane_room = self._shield_rule("lane_room", lane_room,
+                                           "a junction is granted on room in the lane a robot enters")
         self.zone_order = _choice("zone_order", zone_order, ZONE_ORDERS)
         if self.zone_order != "arrival" and self.safety != "shield":
             raise ConfigError(f"zone_order={zone_order!r} is a rule of the shield; "
@@ -357,7 +364,7 @@ class AGVFleetEnv(ParallelEnv):
         entries = (StationEntries(fl, fleet.station_edge, lay.robot, self.step_length, n)
                    if self.station_entry else None)
         self._zones = (Zones(fl, lay.robot, self.step_length, n, self.stranded_after, admission, self.zone_order,
-                             self.exit_first, entries) if self.safety == "shield" else None)
+                             self.exit_first, entries, self.lane_room) if self.safety == "shield" else None)
         self._colours = PhaseColours() if self.render_mode == "human" else None
 
         simulation = self._simulation

@@ -76,6 +76,8 @@ class Floor:
         # via[e, d] = length of the junction crossing for it.
         self.out = -np.ones((n, 4), dtype=np.int64)
         self.via = np.zeros((n, 4))
+        # lane_to[e, d, l] = the lane of out[e, d] that lane l of e crosses into (-1: it has none)
+        self.lane_to = -np.ones((n, 4, int(self.lanes.max())), dtype=np.int64)
         for i, e in enumerate(edges):
             for f, conns in e.getOutgoing().items():
                 if f.getID() not in self.index:
@@ -85,6 +87,8 @@ class Floor:
                 crossing = min((crossing_length(net, c.getViaLaneID()) for c in conns if c.getViaLaneID()),
                                default=0.0)
                 self.out[i, d], self.via[i, d] = j, crossing
+                for c in conns:   # which lane of the exit each lane of e leads into
+                    self.lane_to[i, d, c.getFromLane().getIndex()] = c.getToLane().getIndex()
         nodes = sorted({e.getToNode().getID() for e in edges} | {e.getFromNode().getID() for e in edges})
         node_index = {nid: k for k, nid in enumerate(nodes)}
         self.node_ids = nodes   # SUMO's junction id of each node index

@@ -19,7 +19,11 @@ also leave. Under safety="shield" every junction is such a zone:
     to clear the junction: nobody's body within robot length + min gap of the exit's
     start, unless that robot drives on with free aisle ahead and so makes the room while
     the new one crosses. A robot whose exit is full lets the next one in the queue go, so
-    nobody waits for an aisle that someone else could use;
+    nobody waits for an aisle that someone else could use. With the option lane_room the
+    room is looked for in the lane of the exit the robot crosses into (a robot keeps its
+    lane through a junction; the network's connections say which lane that is), not in
+    the whole aisle: a queue in one lane, such as robots lining up to turn round at the
+    next junction, no longer closes the others;
   - a robot without the grant has its speed capped so that it stops before the junction
     (the largest speed from which, in SUMO's 1 s steps at the robot's deceleration, it can
     still stop short of the stop line), whatever its controller asks;
@@ -27,8 +31,9 @@ also leave. Under safety="shield" every junction is such a zone:
     and releases the junction in the first step its rear has left it (positions are read once a
     1 s step, so a margin beyond that would often keep it held a whole step longer).
 
-Why no cycle of waits can form at a junction (whatever the queue's order): a robot inside a
-junction never waits, since it entered only with room on its exit and only it is there; so
+Why no cycle of waits can form at a junction (whatever the queue's order, and whether room
+is counted by lane or by aisle): a robot inside a junction never waits, since it entered
+only with room on its exit lane and only it is there; so
 every wait is a robot on an aisle waiting either for the junction's holder, who is crossing
 and will leave, or for room on its exit aisle. Waits for room can close a cycle only when a ring of aisles is full
 bumper to bumper, each front robot waiting for the next aisle (on our floors typically round
@@ -73,6 +78,7 @@ from sumo_env.gridlock import STATIONARY, GridlockWatch, _blockers, gridlocked, 
 STOP_MARGIN = 0.2    # m short of the stop line where a robot without the grant stops
 BREAK_AFTER = 10.0   # s a cycle of full aisles stands before it is broken
 LANES = 16           # lanes an aisle may have at most (to index robots by aisle and lane)
+ROOM_SLOTS = LANES + 1   # room is kept per aisle and lane, and in slot LANES for the aisle as a whole
 MOVING = 0.5         # m/s; a robot this fast with free aisle ahead makes room as the next one crosses
 SPEED_MODE = 23      # SUMO speed mode under the zones: safe speed, accel and decel limits, no right of way
 ZONE_FEATURES = ("junction_claim", "junction_wait")  # appended to the observation under the shield
@@ -95,8 +101,10 @@ class Zones:
     time spent waiting, longest single wait and number of grants per robot."""
 
     def __init__(self, floor, robot_spec, step_length: float, n: int, stranded_after: float = 60.0,
-                 admission=None, order: str = "arrival", exit_first: bool = False, entries=None):
+                 admission=None, order: str = "arrival", exit_first: bool = False, entries=None,
+                 lane_room: bool = False):
         self.floor, self.dt = floor, step_length
+        self.lane_room = lane_room                    # room on the exit's lane a robot enters, not the whole aisle
         self.order = order                            # the queue's order: "arrival" or "slack"
         self.exit_first = exit_first                  # robots leaving a station go first
         self.served_on = -np.ones(n, dtype=np.int64)  # the station aisle a robot was served on, until it leaves it
@@ -112,6 +120,7 @@ class Zones:
         self.held = -np.ones(n, dtype=np.int64)
         self.approach = -np.ones(n, dtype=np.int64)   # the aisle a holder came from
         self.exit = -np.ones(n, dtype=np.int64)       # the aisle a holder turns into
+        self.exit_lane = -np.ones(n, dtype=np.int64)  # and the lane of it (with lane_room; -1: the whole aisle)
         self.asked = -np.ones(n, dtype=np.int64)
         self.asked_at = np.zeros(n)
         self.wait_time = np.zeros(n)                  # s waited for junctions, in all
@@ -144,8 +153,9 @@ class Zones:
             self._leaving(edge, live, view)
         still, still_exits, room, on_floor = _grant(
             edge, st["pos"], st["internal"], st["speed"], st["lane"], live, view["done"], view["dwelling"],
-            view["docking"], arrays.route_head, arrays.route_next, fl.length, fl.to_node,
-            self.holder, self.held, self.approach, self.exit, self.asked, self.asked_at, self.cap, self.detour_edge,
+            view["docking"], arrays.route_head, arrays.route_next, fl.length, fl.to_node, fl.out, fl.lane_to,
+            self.lane_room, self.holder, self.held, self.approach, self.exit, self.exit_lane, self.asked,
+            self.asked_at, self.cap, self.detour_edge,
             self.wait_time, self.longest_wait, self.grants, self.junction_grants, self.junction_wait,
             self.junction_longest, self.junction_held, float(time), self.dt, self.length, self.gap, self.decel,
             self.accel, self.max_speed, self.crossing_time, self.order == "slack", self.slack, self.leaving)
@@ -184,7 +194,8 @@ class Zones:
         g = self.gridlock
         self.blocker = _waits(st["edge"], st["lane"], st["pos"], st["internal"], st["speed"], on_floor, live,
                               view["dwelling"], waiting, exits, room if room is not None else _NO_ROOM, self.holder,
-                              self.asked, self.exit, len(self.floor.length), self.length, self.gap,
+                              self.asked, self.exit, self.exit_lane, self.floor.out, self.floor.lane_to,
+                              self.lane_room, len(self.floor.length), self.length, self.gap,
                               g.now, g.total, g.longest, g.dt, held_back)
 
     @staticmethod
@@ -199,8 +210,8 @@ class Zones:
         robot length + min gap), now or by the time the new one is across: when it drives
         at least MOVING m/s, is not about to stop at a station, and has free aisle ahead."""
         keep = present & ~st["internal"][live]
-        return _room(st["edge"], st["pos"], st["speed"], live[keep], docking[keep], self.exit,
-                     len(self.floor.length), self.length, self.gap, self.crossing_time)
+        return _room(st["edge"], st["lane"], st["pos"], st["speed"], live[keep], docking[keep], self.exit,
+                     self.exit_lane, len(self.floor.length), self.length, self.gap, self.crossing_time)
 
     # ------------------------------------------------------------------ gridlock
     def _break_cycles(self, st, arrays, live, present, docking, waiting, time, set_route):
@@ -218,7 +229,8 @@ class Zones:
             f = int(self._exit_of(arrays, i, e))
             for d in range(4):
                 g = fl.out[e, d]
-                if g >= 0 and g != f and room[g] and set_route(i, d):
+                if (g >= 0 and g != f and room[room_key(e, g, int(st["lane"][i]), fl.out, fl.lane_to, self.lane_room)]
+                        and set_route(i, d)):
                     self.detours += 1
                     self.detour_edge[i] = e
                     return
@@ -276,21 +288,40 @@ def _features(idx, held, asked, asked_at, time):
 
 
 @njit(cache=True)
-def _room(edge, pos, speed, there, docking, exits, n_edges, length, gap, crossing_time):
-    """Zones._room over robots `there` (on aisles; `docking` theirs): per aisle the rearmost
-    robot and the one after it (by position, ties by their order in `there`) decide."""
-    rear, second = np.full(n_edges, -1, dtype=np.int64), np.full(n_edges, -1, dtype=np.int64)
-    rear_k = np.full(n_edges, -1, dtype=np.int64)   # where the rearmost stands in `there`
+def room_key(e, f, lane, out, lane_to, lanes_apart):
+    """Where Zones' room for a robot on lane `lane` of aisle e, turning into aisle f, is kept:
+    with `lanes_apart`, the slot of the lane of f it crosses into (a robot keeps its lane through a
+    junction: lane_to says which lane of f that is); else, or when the network has no such
+    connection, the slot of f as a whole."""
+    if lanes_apart and 0 <= lane < lane_to.shape[2]:
+        for d in range(4):
+            if out[e, d] == f and lane_to[e, d, lane] >= 0:
+                return f * ROOM_SLOTS + lane_to[e, d, lane]
+    return f * ROOM_SLOTS + LANES
+
+
+@njit(cache=True)
+def _room(edge, lane, pos, speed, there, docking, exits, exit_lanes, n_edges, length, gap, crossing_time):
+    """Zones._room over robots `there` (on aisles; `docking` theirs), per room slot (room_key):
+    in each lane, and in the aisle as a whole, the rearmost robot and the one after it (by
+    position, ties by their order in `there`) decide. A robot granted into an aisle fills its
+    lane and the whole aisle."""
+    n_keys = n_edges * ROOM_SLOTS
+    rear, second = np.full(n_keys, -1, dtype=np.int64), np.full(n_keys, -1, dtype=np.int64)
+    rear_k = np.full(n_keys, -1, dtype=np.int64)   # where the rearmost stands in `there`
     for k in range(there.shape[0]):
         i = there[k]
-        e = edge[i]
-        if rear[e] < 0 or pos[i] < pos[rear[e]]:
-            second[e], rear[e], rear_k[e] = rear[e], i, k
-        elif second[e] < 0 or pos[i] < pos[second[e]]:
-            second[e] = i
-    room = np.ones(n_edges, dtype=np.bool_)
+        for slot in (LANES, lane[i]):   # the whole aisle; its lane, when it is on one (not parked off it)
+            if slot < 0 or slot > LANES:
+                continue
+            e = edge[i] * ROOM_SLOTS + slot
+            if rear[e] < 0 or pos[i] < pos[rear[e]]:
+                second[e], rear[e], rear_k[e] = rear[e], i, k
+            elif second[e] < 0 or pos[i] < pos[second[e]]:
+                second[e] = i
+    room = np.ones(n_keys, dtype=np.bool_)
     needed = length + gap
-    for e in range(n_edges):
+    for e in range(n_keys):
         i = rear[e]
         if i < 0:
             continue
@@ -301,9 +332,12 @@ def _room(edge, pos, speed, there, docking, exits, n_edges, length, gap, crossin
                      and pos[i] - length + advance >= needed)
         if not (free_now or free_soon):
             room[e] = False
-    for f in exits:
+    for i in range(exits.shape[0]):
+        f = exits[i]
         if f >= 0:
-            room[f] = False
+            room[f * ROOM_SLOTS + LANES] = False
+            if exit_lanes[i] >= 0:
+                room[f * ROOM_SLOTS + exit_lanes[i]] = False
     return room
 
 
@@ -313,7 +347,7 @@ _NOBODY = np.zeros(0, dtype=np.int64)    # no admission: nobody is held back at 
 
 @njit(cache=True)
 def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, exits, room, holder, asked,
-           exit_of, n_edges, length, gap, now, total, longest, dt, held_back):
+           exit_of, exit_lane, out, lane_to, lanes_apart, n_edges, length, gap, now, total, longest, dt, held_back):
     """Zones._watch in one pass: whom each waiting robot waits for at its junction (the
     holder; or, when its exit is full, whoever fills it: a robot granted into it, else its
     rearmost) or, held back from its station, at the admission (`held_back`); who stands
@@ -323,16 +357,29 @@ def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, 
     rear = rearmost(edge, pos, np.flatnonzero(on_floor & ~internal), n_edges)
     zone_blocker = np.full(n, -1, dtype=np.int64)
     if waiting.shape[0]:
-        filling = rear.copy()
+        # per room slot (room_key): a robot granted into it, else its rearmost
+        filling = np.full(n_edges * ROOM_SLOTS, -1, dtype=np.int64)
+        for e in range(n_edges):
+            filling[e * ROOM_SLOTS + LANES] = rear[e]
+        if lanes_apart:
+            for i in np.flatnonzero(on_floor & ~internal):
+                if 0 <= lane[i] < LANES:
+                    e = edge[i] * ROOM_SLOTS + lane[i]
+                    if filling[e] < 0 or pos[i] < pos[filling[e]]:
+                        filling[e] = i
         for i in range(n):
             if exit_of[i] >= 0:
-                filling[exit_of[i]] = i
+                filling[exit_of[i] * ROOM_SLOTS + LANES] = i
+                if exit_lane[i] >= 0:
+                    filling[exit_of[i] * ROOM_SLOTS + exit_lane[i]] = i
         for k in range(waiting.shape[0]):
             i, f = waiting[k], exits[k]
             if holder[asked[i]] >= 0:
                 zone_blocker[i] = holder[asked[i]]
-            elif f >= 0 and not room[f]:
-                zone_blocker[i] = filling[f]
+            elif f >= 0:
+                key = room_key(edge[i], f, lane[i], out, lane_to, lanes_apart)
+                if not room[key]:
+                    zone_blocker[i] = filling[key]
     for i in range(held_back.shape[0]):
         if held_back[i] >= 0:
             zone_blocker[i] = held_back[i]
@@ -354,7 +401,8 @@ def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, 
 
 @njit(cache=True)
 def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, route_head, route_next,
-           length, to_node, holder, held, approach, exit_of, asked, asked_at, cap, detour_edge, wait_time,
+           length, to_node, out, lane_to, lanes_apart, holder, held, approach, exit_of, exit_lane, asked, asked_at, cap,
+           detour_edge, wait_time,
            longest_wait, grants, junction_grants, junction_wait, junction_longest, junction_held, time, dt,
            robot_length, gap, decel, accel, max_speed, crossing_time, by_slack, slack, leaving):
     """Zones.update's release, asks, grants, caps and wait records in one pass, as the
@@ -376,7 +424,7 @@ def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, rout
         if held[i] >= 0 and (not on_floor[i] or (not internal[i] and edge[i] != approach[i]
                                                   and pos[i] >= robot_length)):
             holder[held[i]] = -1
-            held[i] = approach[i] = exit_of[i] = -1
+            held[i] = approach[i] = exit_of[i] = exit_lane[i] = -1
     # a detour's lock holds only on the aisle it was given on
     for i in range(n):
         if detour_edge[i] >= 0 and edge[i] != detour_edge[i]:
@@ -420,19 +468,24 @@ def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, rout
     if waiting.shape[0] == 0:
         _book_held(holder, junction_held, dt)
         return waiting, waiting, np.zeros(0, dtype=np.bool_), on_floor
-    room = _room(edge, pos, speed, there, there_docking, exit_of, length.shape[0], robot_length, gap, crossing_time)
+    room = _room(edge, lane, pos, speed, there, there_docking, exit_of, exit_lane, length.shape[0], robot_length, gap,
+                 crossing_time)
     exits = np.where(route_head[waiting] == edge[waiting], route_next[waiting], -1)
     for k in queue_order(waiting, asked_at, by_slack, slack, leaving):
         i, f = waiting[k], exits[k]
         j = asked[i]
-        if holder[j] >= 0 or not front[i] or (f >= 0 and not room[f]):
+        slot = room_key(edge[i], f, lane[i], out, lane_to, lanes_apart) if f >= 0 else -1
+        if holder[j] >= 0 or not front[i] or (f >= 0 and not room[slot]):
             continue
         holder[j], held[i], asked[i] = i, j, -1
         approach[i], exit_of[i] = edge[i], f
+        exit_lane[i] = slot - f * ROOM_SLOTS if f >= 0 and slot - f * ROOM_SLOTS < LANES else -1
         grants[i] += 1
         junction_grants[j] += 1
         if f >= 0:
-            room[f] = False
+            room[f * ROOM_SLOTS + LANES] = False
+            if exit_lane[i] >= 0:
+                room[slot] = False
     left = asked[waiting] >= 0
     still, still_exits = waiting[left], exits[left]
     for i in still:   # capped to stop short of the junction; the wait booked

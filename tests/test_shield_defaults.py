@@ -1,5 +1,5 @@
 """The shield's rules by default (sumo_env.env.SHIELD_DEFAULTS): under safety="shield" a rule
-not given is on (least slack first, station lanes, exit first), without the shield it is off,
+not given is on (least slack first, station lanes, exit first, room by lane), without the shield it is off,
 and a policy saved before the rules were the shield's defaults keeps running without them."""
 import pytest
 
@@ -18,13 +18,13 @@ def rules(env) -> dict:
 
 def test_the_environment_under_the_shield_keeps_its_rules_unless_told_otherwise():
     assert SHIELD_DEFAULTS == {"zone_order": "slack", "station_lanes": True, "exit_first": True,
-                               "station_entry": False}
+                               "station_entry": False, "lane_room": True}
     for safety, expected in (("shield", SHIELD_DEFAULTS), ("none", SHIELD_OFF), ("sumo", SHIELD_OFF)):
         env = sumo_env.parallel_env(layout="tiny", num_robots=2, safety=safety)
         assert rules(env) == expected
         env.close()
     env = sumo_env.parallel_env(layout="tiny", num_robots=2, safety="shield", zone_order="arrival",
-                                station_lanes=False, exit_first=False)
+                                station_lanes=False, exit_first=False, lane_room=False)
     assert rules(env) == SHIELD_OFF
     env.close()
     with pytest.raises(sumo_env.ConfigError, match="rule of the shield"):

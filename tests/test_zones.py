@@ -13,7 +13,7 @@ from agents.controllers.rules import TrackingController
 from sumo_env.actions import encode
 from sumo_env.env import SHIELD_OFF
 from sumo_env.gridlock import blockers, gridlocked, rearmost
-from sumo_env.zones import stopping_speed
+from sumo_env.zones import LANES, ROOM_SLOTS, _room, room_key, stopping_speed
 
 
 def write_layout(tmp_path, name, **fields):
@@ -76,6 +76,30 @@ def test_a_chain_of_waits_ending_in_a_cycle_is_a_gridlock_and_one_ending_in_prog
     b = blockers(st, np.ones(n, dtype=bool), standing, 1.0, 1.0, zone_blocker, rear)
     assert b.tolist() == [1, 2, 3, 0, 0, 6, 6]
     assert gridlocked(b).tolist() == [True] * 5 + [False, False]
+
+
+def test_with_lane_room_a_queue_in_one_lane_leaves_the_other_lane_open():
+    """Aisle 1 (two lanes, entered from aisle 0, lane to lane) has a robot standing 1.5 m in,
+    in lane 1: with lane_room a robot on lane 0 of aisle 0 has room to cross into it and one on
+    lane 1 has not; without it neither has (the whole aisle counts). Into aisle 2, whose one
+    lane both lanes of aisle 0 lead into, the lane of the connection counts."""
+    out = np.array([[1, 2, -1, -1], [-1, -1, -1, -1], [-1, -1, -1, -1]])
+    lane_to = -np.ones((3, 4, 2), dtype=np.int64)
+    lane_to[0, 0] = [0, 1]    # aisle 0 -> aisle 1: lane 0 -> 0, lane 1 -> 1
+    lane_to[0, 1] = [0, 0]    # aisle 0 -> aisle 2 (one lane): both lanes -> 0
+    edge, lane = np.array([0, 0, 1]), np.array([0, 1, 1])
+    pos, speed = np.array([10.0, 10.0, 1.5]), np.zeros(3)
+    there, docking = np.array([2]), np.zeros(1, dtype=bool)
+    nobody = -np.ones(3, dtype=np.int64)
+    room = _room(edge, lane, pos, speed, there, docking, nobody, nobody, 3, 1.0, 1.0, 5.0)
+    for apart, expected in ((True, [True, False]), (False, [False, False])):
+        assert [bool(room[room_key(0, 1, lane[i], out, lane_to, apart)]) for i in (0, 1)] == expected
+    assert room_key(0, 2, 1, out, lane_to, True) == 2 * ROOM_SLOTS   # lane 0 of aisle 2
+    assert room_key(0, 2, 1, out, lane_to, False) == 2 * ROOM_SLOTS + LANES   # aisle 2 as a whole
+    # a robot granted into lane 0 of aisle 1 fills that lane and the aisle as a whole, not lane 1
+    granted = np.array([1, -1, -1]), np.array([0, -1, -1])
+    room = _room(edge, lane, pos, speed, np.array([], dtype=np.int64), docking[:0], *granted, 3, 1.0, 1.0, 5.0)
+    assert not room[1 * ROOM_SLOTS + 0] and not room[1 * ROOM_SLOTS + LANES] and room[1 * ROOM_SLOTS + 1]
 
 
 def test_four_robots_entering_one_junction_at_once(tmp_path):

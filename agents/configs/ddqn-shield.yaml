@@ -16,6 +16,7 @@ safety: shield
 zone_order: arrival
 station_lanes: false
 exit_first: false
+lane_room: false
 reward: shaped
 seed: 0
 episodes: 200

@@ -29,7 +29,8 @@ class ConfigError(ValueError):
 # the shield's true-or-false rules (training keys), and what each does
 SHIELD_RULES = {"station_lanes": "keeps robots out of the stations' lane",
                 "exit_first": "lets robots out of the stations first at the junctions",
-                "station_entry": "makes the stations' entries zones"}
+                "station_entry": "makes the stations' entries zones",
+                "lane_room": "grants a junction on room in the lane a robot enters"}
 
 
 @dataclass
@@ -59,6 +60,8 @@ class TrainConfig:
                                       # aisle's end (sumo_env/zones.py); the shield's: true
     station_entry: bool | None = None  # a robot docks only when it holds its station's entry, one robot at a
                                        # time, into a free bay (sumo_env/station_entry.py); the shield's: false
+    lane_room: bool | None = None     # a junction is granted on room in the exit's lane the robot crosses
+                                      # into, not in the whole aisle (sumo_env/zones.py); the shield's: true
     reward: str = "shaped"
     obstacles: str = "fixed"
     allocator: str = "optimal"
@@ -370,7 +373,7 @@ def make_env(cfg, **overrides):
     """The environment a config trains in; `overrides` are environment options on top."""
     options = dict(layout=cfg.layout, num_robots=cfg.robots, safety=cfg.safety, reward=cfg.reward,
                    zone_order=cfg.zone_order, station_lanes=cfg.station_lanes, exit_first=cfg.exit_first,
-                   station_entry=cfg.station_entry,
+                   station_entry=cfg.station_entry, lane_room=cfg.lane_room,
                    obstacles=cfg.obstacles, allocator=cfg.allocator,
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
                    route_actions=cfg.route_actions, junction_windows=cfg.junction_windows,
