@@ -25,7 +25,9 @@ columns to every robot record and changed nothing else; every robot at speed fac
 over all their internal lanes (a left turn's second lane had been left out of every
 distance, deadline and route cost) changed every episode; the shield's rules by default
 (least slack first, station lanes, exit first; sumo_env.env.SHIELD_DEFAULTS) changed the
-tracking episodes and nothing else (with the rules off they are still those before it).
+tracking episodes and nothing else (with the rules off they are still those before it);
+room counted on the lane a robot enters (lane_room, another of the defaults) changed the
+tracking episodes and nothing else (with it off they are still those before it).
 Such a change also bumps
 agents.studies.jobs.EPISODE_VERSION, so that the studies run their episodes again. To
 rewrite them:

@@ -31,7 +31,8 @@ from tqdm import tqdm
 # such a change runs them again instead of reusing what the old simulation made.
 # 2: every robot at speed factor 1, junction crossings measured over all their internal lanes.
 # 3: the shield's rules by default: least slack first, station lanes, exit first (sumo_env.env.SHIELD_DEFAULTS).
-EPISODE_VERSION = 3
+# 4: the shield's room counted on the lane a robot enters (lane_room, one of SHIELD_DEFAULTS).
+EPISODE_VERSION = 4
 
 
 @dataclass(frozen=True)
