@@ -16,7 +16,9 @@ agents/controllers/rules.py); and everything so far once more with the shield's 
 lanes (the "station_lanes" column: robots that do not dock at a station are kept out of
 its lane, sumo_env/station_lanes.py); and all of that once more with robots leaving a
 station first (the "exit_first" column: a robot just served goes first at the junction at
-its station aisle's end, sumo_env/zones.py).
+its station aisle's end, sumo_env/zones.py). The shield's defaults (least slack first,
+station lanes, exit first) run once more, for both controllers, with room counted on the
+lane a robot enters (the "lane_room" column, sumo_env/zones.py; the rest run without it).
 Collisions are counted twice: by the environment and from SUMO's own --collision-output
 file, which must agree. A robot is "stranded" when it stood still a minute or more while
 holding a task (the watchdog); "stranded in a gridlock" when, for a minute or more, the
@@ -46,7 +48,7 @@ from analysis.metrics import lifelong_summary
 SEED_BASE = TEST_SEED_BASE + 400_000   # test seeds of their own
 # bump when episode_row's columns, or what a setting does, change: rows written before are run again
 # (in a folder of their own), not mixed with new ones
-ROWS_VERSION = 9
+ROWS_VERSION = 10
 CONTROLLERS = ("tracking", "tracking-balanced")
 ADMISSION = 8   # the station admission limit of the *-admission rows, chosen on a validation episode (README)
 
@@ -79,21 +81,26 @@ def plan(size: Size, root: Path) -> list[Job]:
     jobs = []
 
     def add(setting, layout, obstacles, robots, seed, mode="one-task", cost=1.0, admission=0, order="arrival",
-            controller="tracking", lanes=False, first=False):
+            controller="tracking", lanes=False, first=False, lane_room=False):
         name = (f"{setting}-{layout}-{obstacles}-{robots}r-{seed}" + ("" if order == "arrival" else f"-{order}")
                 + ("" if controller == "tracking" else f"-{controller}") + ("-station-lanes" if lanes else "")
-                + ("-exit-first" if first else ""))
+                + ("-exit-first" if first else "") + ("-lane-room" if lane_room else ""))
         out = root / f"episodes-v{ROWS_VERSION}-e{EPISODE_VERSION}" / f"{name}.csv"
         jobs.append(Job(f"shield {setting} {layout} {obstacles} {robots}r {seed} {order} {controller}"
-                        + (" station-lanes" if lanes else "") + (" exit-first" if first else ""),
+                        + (" station-lanes" if lanes else "") + (" exit-first" if first else "")
+                        + (" lane-room" if lane_room else ""),
                         "agents.studies.shield:episode_job",
                         str(out), (("setting", setting), ("layout", layout), ("obstacles", obstacles),
                                    ("robots", robots), ("seed", seed), ("mode", mode), ("shift", size.shift),
                                    ("admission", admission), ("order", order), ("controller", controller),
-                                   ("station_lanes", lanes), ("exit_first", first)),
+                                   ("station_lanes", lanes), ("exit_first", first), ("lane_room", lane_room)),
                         cost=cost))
-    for controller, order, lanes, first in itertools.product(CONTROLLERS, ZONE_ORDERS, (False, True), (False, True)):
-        add_setting = functools.partial(add, order=order, controller=controller, lanes=lanes, first=first)
+    combos = [(controller, order, lanes, first, False) for controller, order, lanes, first
+              in itertools.product(CONTROLLERS, ZONE_ORDERS, (False, True), (False, True))]
+    combos += [(controller, "slack", True, True, True) for controller in CONTROLLERS]   # the shield's defaults
+    for controller, order, lanes, first, lane_room in combos:
+        add_setting = functools.partial(add, order=order, controller=controller, lanes=lanes, first=first,
+                                        lane_room=lane_room)
         for obstacles in ("fixed", "random"):
             for robots in size.paper_robots:
                 for k in range(size.paper_seeds):
@@ -120,7 +127,7 @@ def sumo_collisions(path: Path) -> int:
 
 
 def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission=0, order="arrival",
-                controller="tracking", station_lanes=False, exit_first=False) -> dict:
+                controller="tracking", station_lanes=False, exit_first=False, lane_room=False) -> dict:
     import sumo_env
     from agents.controllers.episode import run_episode
     from agents.controllers.rules import BalancedTrackingController, TrackingController
@@ -128,7 +135,7 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
     with tempfile.TemporaryDirectory(prefix="shield-") as tmp:
         collisions_file = Path(tmp) / "collisions.xml"
         options = dict(safety="shield", collision_output=str(collisions_file), station_admission=admission,
-                       zone_order=order, station_lanes=station_lanes, exit_first=exit_first,
+                       zone_order=order, station_lanes=station_lanes, exit_first=exit_first, lane_room=lane_room,
                        station_entry=False,   # every rule named, whatever the shield's defaults
                        **(BalancedTrackingController.env_options if balanced else {}))
         if mode == "lifelong":
@@ -149,7 +156,7 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
         sumo_count = sumo_collisions(collisions_file)
     row = {"setting": setting, "controller": controller, "layout": layout, "obstacles": obstacles, "mode": mode,
            "robots": robots, "seed": seed, "admission": admission, "zone_order": order,
-           "station_lanes": bool(station_lanes), "exit_first": bool(exit_first),
+           "station_lanes": bool(station_lanes), "exit_first": bool(exit_first), "lane_room": bool(lane_room),
            "collisions": int(records["collision"].sum()), "sumo_collisions": sumo_count,
            "stranded": int(records["stranded"].sum()), "stranded_in_gridlock": int(records["stranded_in_gridlock"].sum()),
            "gridlock_time": float(records["gridlock_time"].mean()), "zone_wait_time": float(records["zone_wait_time"].mean()),
@@ -170,16 +177,17 @@ def episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission
 
 
 def episode_job(setting, layout, obstacles, robots, seed, mode, shift, output, admission=0, order="arrival",
-                controller="tracking", station_lanes=False, exit_first=False) -> None:
+                controller="tracking", station_lanes=False, exit_first=False, lane_room=False) -> None:
     row = episode_row(setting, layout, obstacles, robots, seed, mode, shift, admission, order, controller,
-                      station_lanes, exit_first)
+                      station_lanes, exit_first, lane_room)
     write_csv_atomic(pd.DataFrame([row]), Path(output))
 
 
 def summary(table: pd.DataFrame) -> pd.DataFrame:
-    """Per setting, controller, queue order, station lanes and exit first: episodes, collisions (environment and SUMO), the worst episode's
-    success, the mean success, stranded robots, the longest zone wait."""
-    keys = ["setting", "controller", "zone_order", "station_lanes", "exit_first", "mode", "obstacles", "robots"]
+    """Per setting, controller, queue order, station lanes, exit first and room by lane: episodes, collisions
+    (environment and SUMO), the worst episode's success, the mean success, stranded robots, the longest zone wait."""
+    keys = ["setting", "controller", "zone_order", "station_lanes", "exit_first", "lane_room", "mode", "obstacles",
+            "robots"]
     g = table.groupby(keys, sort=False)
     out = g.agg(episodes=("seed", "size"), collisions=("collisions", "sum"), sumo_collisions=("sumo_collisions", "sum"),
                 success_mean=("success_rate", "mean"), success_min=("success_rate", "min"),
@@ -193,8 +201,8 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
     out = out.reset_index()
     out["zone_order"] = pd.Categorical(out["zone_order"], ["arrival", "slack"])
     out["controller"] = pd.Categorical(out["controller"], CONTROLLERS)
-    return out.sort_values(["setting", "obstacles", "robots", "exit_first", "station_lanes", "controller", "zone_order"],
-                           kind="stable").reset_index(drop=True)
+    return out.sort_values(["setting", "obstacles", "robots", "lane_room", "exit_first", "station_lanes", "controller",
+                            "zone_order"], kind="stable").reset_index(drop=True)
 
 
 def run(size: Size, root: Path, reports: Path, parallel: int) -> tuple[list[str], pd.DataFrame | None]:
