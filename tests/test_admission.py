@@ -101,13 +101,14 @@ def test_a_held_robot_in_a_cycle_of_waits_is_seen_gridlocked():
     none = -np.ones(n, dtype=np.int64)
     now, total, longest = np.zeros(n), np.zeros(n), np.zeros(n)
     held_back = np.array([1, -1, 3, -1])
+    no_exits, no_lanes = -np.ones((3, 4), dtype=np.int64), -np.ones((3, 4, 1), dtype=np.int64)   # no junction asked
     for _ in range(3):
         _waits(edge, lane, pos, np.zeros(n, dtype=bool), speed, np.ones(n, dtype=bool), np.arange(n),
                np.zeros(n, dtype=bool), none[:0], none[:0], np.zeros(0, dtype=bool), -np.ones(3, dtype=np.int64),
-               none, none, 3, 1.0, 1.0, now, total, longest, 1.0, held_back)
+               none, none, none, no_exits, no_lanes, False, 3, 1.0, 1.0, now, total, longest, 1.0, held_back)
     assert now.tolist() == [3.0, 3.0, 0.0, 0.0]
     without = np.zeros(n)
     _waits(edge, lane, pos, np.zeros(n, dtype=bool), speed, np.ones(n, dtype=bool), np.arange(n),
            np.zeros(n, dtype=bool), none[:0], none[:0], np.zeros(0, dtype=bool), -np.ones(3, dtype=np.int64),
-           none, none, 3, 1.0, 1.0, without, np.zeros(n), np.zeros(n), 1.0, none)
+           none, none, none, no_exits, no_lanes, False, 3, 1.0, 1.0, without, np.zeros(n), np.zeros(n), 1.0, none)
     assert without.tolist() == [0.0] * 4   # not held back, robot 0 waits for nobody
