@@ -9,7 +9,7 @@ from agents.training.config import ConfigError, make_config, make_env
 from agents.training.evaluation import rule_controller
 from sumo_env.env import SHIELD_DEFAULTS, SHIELD_OFF
 
-BUNDLED_SHIELD = "agents/pretrained/ddqn-shield.pt"   # trained before the rules existed
+BUNDLED_SHIELD = "agents/pretrained/ddqn-shield.pt"   # trained under the shield's default rules
 
 
 def rules(env) -> dict:
@@ -41,9 +41,19 @@ def test_a_config_holds_the_rules_it_trains_with():
         make_config({}, {"station_lanes": "true"})
 
 
-def test_a_policy_saved_before_the_rules_runs_without_them_and_so_does_tracking_beside_it():
+def test_the_bundled_shield_policy_runs_under_the_rules_it_was_trained_with():
     payload = checkpoint.load(BUNDLED_SHIELD)
-    assert payload["config"]["safety"] == "shield" and payload["config"]["zone_order"] == "arrival"
+    assert payload["config"]["safety"] == "shield"
+    assert {k: payload["config"][k] for k in SHIELD_DEFAULTS} == SHIELD_DEFAULTS
+
+
+def test_a_policy_saved_before_the_rules_runs_without_them_and_so_does_tracking_beside_it(tmp_path):
+    payload = checkpoint.load(BUNDLED_SHIELD)
+    # the same weights as a file saved before the rules existed: its config names none of them
+    old = {k: v for k, v in payload["config"].items() if k not in SHIELD_DEFAULTS}
+    checkpoint.save(tmp_path / "old.pt", cfg=old, obs_size=payload["obs_size"], learner_state=payload["learner"],
+                    progress=payload["progress"], policy_only=True)
+    payload = checkpoint.load(tmp_path / "old.pt")
     cfg = make_config(payload["config"], {"layout": "tiny", "robots": 2})
     assert {k: getattr(cfg, k) for k in SHIELD_DEFAULTS} == SHIELD_OFF
     _, env = rule_controller("tracking", cfg)

@@ -386,18 +386,20 @@ def test_a_policy_trained_with_least_slack_first_is_compared_with_rules_in_their
         make_config({"layout": "tiny", "robots": 2, "zone_order": "slack"})
 
 
-def test_a_policy_is_evaluated_under_least_slack_first_beside_tracking(tmp_path, capsys):
-    """`agents.evaluate --zone-order slack` runs the shield policy and tracking with the
-    junction queue by slack; on a policy trained without the shield it is refused in one line."""
+def test_a_policy_is_evaluated_under_another_junction_order_beside_tracking(tmp_path, capsys):
+    """`agents.evaluate --zone-order arrival` runs the shield policy (trained least slack
+    first) and tracking with the junction queue by arrival; on a policy trained without the
+    shield it is refused in one line."""
     import pandas as pd
     from agents import evaluate
     out, pretrained = tmp_path / "ev.csv", Path(__file__).resolve().parents[1] / "agents" / "pretrained"
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
-                          "--zone-order", "slack", "--baseline", "tracking", "tracking-balanced", "--out", str(out)]) == 0
-    assert "balanced tracking under the shield (least slack first at junctions)" in capsys.readouterr().out
+                          "--zone-order", "arrival", "--baseline", "tracking", "tracking-balanced", "--out", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert "balanced tracking under the shield (first come first served" in said and "least slack" not in said
     rows = pd.read_csv(out)
     assert set(rows["controller"]) == {"ddqn", "tracking", "tracking-balanced"}
-    assert set(rows["safety"]) == {"shield"} and set(rows["zone_order"]) == {"slack"}   # the rows say how they ran
+    assert set(rows["safety"]) == {"shield"} and set(rows["zone_order"]) == {"arrival"}   # the rows say how they ran
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-paper.pt"), "--robots", "4", "--episodes", "1",
                           "--zone-order", "slack", "--out", str(tmp_path / "no.csv")]) == 2
     err = capsys.readouterr().err
@@ -408,11 +410,19 @@ def test_a_policy_is_evaluated_under_least_slack_first_beside_tracking(tmp_path,
 def test_a_ranked_policy_is_evaluated_with_balanced_ranks_and_a_compass_one_is_refused(tmp_path, capsys):
     """`agents.evaluate --route-actions balanced` ranks the shield policy's exits with equally
     short ways least full first, and the rows say so; a policy whose route actions are compass
-    ways cannot be re-ranked: one line, exit 2, nothing written."""
+    ways, or one that only ever took the shortest way (the bundled shield policy), cannot be
+    re-ranked: one line, exit 2, nothing written."""
     import pandas as pd
     from agents import evaluate
+    from agents.training import checkpoint
     out, pretrained = tmp_path / "ev.csv", Path(__file__).resolve().parents[1] / "agents" / "pretrained"
-    assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
+    # a ranked policy: the bundled shield policy's weights (the same action layout) as if trained ranked
+    payload = checkpoint.load(pretrained / "ddqn-shield.pt")
+    assert payload["config"]["route_actions"] == "shortest"
+    checkpoint.save(tmp_path / "ranked.pt", cfg={**payload["config"], "route_actions": "ranked"},
+                    obs_size=payload["obs_size"], learner_state=payload["learner"], progress=payload["progress"],
+                    policy_only=True)
+    assert evaluate.main(["--checkpoint", str(tmp_path / "ranked.pt"), "--robots", "4", "--episodes", "1",
                           "--route-actions", "balanced", "--baseline", "tracking", "--out", str(out)]) == 0
     assert "equally short ways least full first" in capsys.readouterr().out
     rows = pd.read_csv(out).set_index("controller")["route_actions"]
@@ -421,4 +431,8 @@ def test_a_ranked_policy_is_evaluated_with_balanced_ranks_and_a_compass_one_is_r
                           "--route-actions", "balanced", "--out", str(tmp_path / "no.csv")]) == 2
     err = capsys.readouterr().err
     assert "trained with compass ones; drop --route-actions" in err and err.strip().count("\n") == 0
+    assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
+                          "--route-actions", "balanced", "--out", str(tmp_path / "no.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "trained with shortest ones; drop --route-actions" in err and err.strip().count("\n") == 0
     assert not (tmp_path / "no.csv").exists()
