@@ -44,7 +44,7 @@ pretrained: $(STAMP)
 	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --episodes 50 --baseline tracking --out $(PRETRAINED_RUN)/evaluate.csv
 
 # Retrain the policy bundled for the shield (agents/configs/ddqn-shield.yaml, training seeds 0, 1
-# and 2, 17 to 21 min each), bundle the one agents.choose picks on spare validation shifts (never
+# and 2, 13 to 17 min each), bundle the one agents.choose picks on spare validation shifts (never
 # test seeds), then evaluate it against tracking on 50 test shifts at 40 robots and 10 at 160.
 pretrained-shield: $(STAMP)
 	rm -rf $(SHIELD_RUNS)
