@@ -33,6 +33,7 @@ from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError, load_layout
 from sumo_env import ConfigError as EnvConfigError
 from sumo_env import SimulationError
+from sumo_env.actions import BALANCED_RANKS, RANK_0_ONLY, ROUTE_ACTIONS
 from sumo_env.env import SHIELD_DEFAULTS, ZONE_ORDERS, shield_rules_text
 
 
@@ -95,9 +96,10 @@ def main(argv=None) -> int:
     p.add_argument("--lane-room", action=argparse.BooleanOptionalAction,
                    help="under the shield, a junction is granted when the lane of the exit a robot crosses into "
                         "has room for it (not the whole aisle), or not; tracking beside it too (default: as trained)")
-    p.add_argument("--route-actions", choices=("ranked", "balanced"),
-                   help="for a policy trained with ranked (or balanced) route actions: rank the exits by the way "
-                   "on (ranked) or, of equally short ways, the least full first (balanced) (default: as trained)")
+    p.add_argument("--route-actions", choices=ROUTE_ACTIONS[1:],
+                   help="for a policy trained with ranked route actions: rank the exits by the way on (ranked) or, "
+                   "of equally short ways, the least full first (balanced); for one that keeps to rank 0: the "
+                   "shortest way (shortest) or balanced tracking's (shortest-balanced) (default: as trained)")
     p.add_argument("--out", help="CSV to write (default: evaluate.csv in the checkpoint's run folder, "
                                  "else reports/eval/<name>.csv)")
     args = p.parse_args(argv)
@@ -126,9 +128,10 @@ def main(argv=None) -> int:
                                       "shield (agents/pretrained/ddqn-shield.pt)")
                 cfg = make_config(cfg.to_dict(), {key: given})
         if args.route_actions and args.route_actions != cfg.route_actions:
-            if cfg.route_actions not in ("ranked", "balanced"):
+            family = RANK_0_ONLY if args.route_actions in RANK_0_ONLY else ("ranked", "balanced")
+            if cfg.route_actions not in family:
                 raise ConfigError(f"--route-actions {args.route_actions} re-ranks the exits of a policy trained with "
-                                  f"ranked route actions, and {args.checkpoint} was trained with "
+                                  f"{' or '.join(family)} route actions, and {args.checkpoint} was trained with "
                                   f"{cfg.route_actions} ones; drop --route-actions")
             cfg = make_config(cfg.to_dict(), {"route_actions": args.route_actions})
         seeds = list(range(args.seed, args.seed + args.episodes))
@@ -156,7 +159,7 @@ def main(argv=None) -> int:
     write_csv_atomic(records, out)
     shifts = f", {cfg.demand} shifts of {cfg.shift:g} s" if cfg.lifelong else ""
     floors = f"{args.episodes} random floors" if args.floors == "random" else cfg.layout
-    ranks = ", equally short ways least full first" if cfg.route_actions == "balanced" else ""
+    ranks = ", equally short ways least full first" if cfg.route_actions in BALANCED_RANKS else ""
     print(f"{cfg.algo} from {args.checkpoint} on {floors}, {cfg.robots} robots, safety {cfg.safety}"
           f"{shield_rules_text(vars(cfg)) if cfg.safety == 'shield' else ''}{ranks}, "
           f"obstacles {cfg.obstacles}{shifts}, seeds {seeds[0]}..{seeds[-1]}")

@@ -18,7 +18,9 @@ Discrete index = speed * 12 + lane * 4 + route, with
          the shortest count as equally short and come first, the least full first (see
          balanced_exits): rank 0 is then balanced tracking's choice, so a policy that
          keeps to rank 0 spreads equally short ways over the aisles as a fleet
-         manager's load balancing does.
+         manager's load balancing does. route_actions="shortest-balanced" is to
+         "balanced" what "shortest" is to "ranked": only rank 0 is allowed, so the robots
+         keep to balanced tracking's ways and a policy chooses only speeds and lanes.
 Continuous vector in [-1, 1]^6 (for DDPG and TD3), the same controls:
   [0] acceleration: +1 full acceleration, -1 full deceleration
   [1] lane: above +1/3 left, below -1/3 right, otherwise keep
@@ -37,10 +39,11 @@ CONTINUOUS_SIZE = 6
 # What an action index means, stored in checkpoints: a policy trained on another layout of
 # actions would turn the wrong way, so loading it is refused (agents/training/checkpoint.py).
 ACTION_LAYOUT = "speed4-lane3-route4:compass-slots"
-ROUTE_ACTIONS = ("compass", "ranked", "shortest", "balanced")
+ROUTE_ACTIONS = ("compass", "ranked", "shortest", "balanced", "shortest-balanced")
+BALANCED_RANKS = ("balanced", "shortest-balanced")   # equally short ways ranked by traffic (balanced_exits)
+RANK_0_ONLY = ("shortest", "shortest-balanced")      # only rank 0 allowed: the policy keeps to the way it ranks first
 # balanced ranks by the way on too (ties within BALANCE_TIE by traffic): the same layout as ranked
-ACTION_LAYOUTS = {"compass": ACTION_LAYOUT, "ranked": "speed4-lane3-route4:ranked-by-way",
-                  "shortest": "speed4-lane3-route4:ranked-by-way", "balanced": "speed4-lane3-route4:ranked-by-way"}
+ACTION_LAYOUTS = {"compass": ACTION_LAYOUT, **{r: "speed4-lane3-route4:ranked-by-way" for r in ROUTE_ACTIONS[1:]}}
 BALANCE_TIE = 0.5   # aisle lengths: exits whose way on is within this of the shortest count as equally short
 # tie order among exits with equally short ways, by the turn relative to the robot's aisle
 # (slot minus heading slot, mod 4: 0 straight, 1 right, 2 back, 3 left): straight, right, left, back

@@ -284,12 +284,12 @@ class Observer:
             vec[:, col:col + 2] = zones.features(idx, time)
             col += 2
         route_ok = fl.out[edge] >= 0
-        if self.exit_traffic or self.route_actions == "balanced":
+        if self.exit_traffic or self.route_actions in act.BALANCED_RANKS:
             # on an aisle, not parked for want of an order (a SUMO parking stop leaves the lane free)
             counted = ~internal & ~view["waiting"]
             occupancy, standing = exit_traffic(edge, fl.out, edge[counted], st["speed"][idx[counted]], fl.lanes,
                                                fl.length, float(rb.length + rb.min_gap))
-        if self.route_actions == "balanced":
+        if self.route_actions in act.BALANCED_RANKS:
             order = act.balanced_exits(through, route_ok, fl.direction[edge], occupancy * (1.0 + standing),
                                        act.BALANCE_TIE * sp)
         else:
@@ -315,7 +315,7 @@ class Observer:
             if self.route_order is None or len(self.route_order) < len(fleet.names):
                 self.route_order = np.tile(np.arange(4), (len(fleet.names), 1))
             route_ok = np.take_along_axis(route_ok, order, axis=1)
-            if self.route_actions == "shortest":   # only rank 0, and every rank means it
+            if self.route_actions in act.RANK_0_ONLY:   # only rank 0, and every rank means it
                 route_ok[:, 1:] = False
                 order = np.repeat(order[:, :1], 4, axis=1)
             self.route_order[idx] = order

@@ -160,3 +160,33 @@ def test_balanced_rank_zero_spreads_a_fleet_and_delivers_under_the_shield(make_e
         assert all(r["outcome"] == "delivered" for r in records) and not any(r["collision"] for r in records)
         taken[route_actions] = turns
     assert taken["ranked"] != taken["balanced"]
+
+
+def test_shortest_balanced_keeps_every_robot_on_balanced_rank_zero(make_env):
+    """route_actions="shortest-balanced": balanced ranks' observations, only rank 0 allowed,
+    and any route asked for means rank 0: robots that ask for ranks 1 to 3 drive the same
+    episode, record for record, as robots that keep to rank 0 with balanced ranks (balanced
+    tracking's ways), which is not the shortest-ways episode."""
+    assert ACTION_LAYOUTS["shortest-balanced"] == ACTION_LAYOUTS["balanced"]
+
+    def episode(route_actions, route):
+        env = make_env(layout="paper", num_robots=40, route_actions=route_actions, safety="shield", exit_traffic=True)
+        obs, _ = env.reset(seed=1_500_700_002)
+        first = {a: (o["observation"].copy(), o["action_mask"].copy()) for a, o in obs.items()}
+        masks = []
+        while env.agents:
+            masks += [o["action_mask"].reshape(4, 3, 4) for o in obs.values()]
+            obs, _, _, _, _ = env.step({a: encode(0, 0, route(i)) for i, a in enumerate(env.agents)})
+            obs = {a: obs[a] for a in env.agents}
+        records = env.episode_records()
+        return first, masks, records
+
+    first, masks, records = episode("shortest-balanced", lambda i: 1 + i % 3)
+    balanced_first, _, balanced_records = episode("balanced", lambda i: 0)
+    _, _, shortest_records = episode("shortest", lambda i: 0)
+    assert records == balanced_records and records != shortest_records
+    assert all(r["outcome"] == "delivered" for r in records)
+    assert not any(m[..., 1:].any() for m in masks)
+    for agent, (observation, mask) in first.items():
+        assert np.array_equal(observation, balanced_first[agent][0])
+        assert np.array_equal(mask.reshape(4, 3, 4)[..., 0], balanced_first[agent][1].reshape(4, 3, 4)[..., 0])

@@ -411,7 +411,8 @@ def test_a_ranked_policy_is_evaluated_with_balanced_ranks_and_a_compass_one_is_r
     """`agents.evaluate --route-actions balanced` ranks the shield policy's exits with equally
     short ways least full first, and the rows say so; a policy whose route actions are compass
     ways, or one that only ever took the shortest way (the bundled shield policy), cannot be
-    re-ranked: one line, exit 2, nothing written."""
+    re-ranked so: one line, exit 2, nothing written. A policy that keeps to rank 0 can keep to
+    balanced tracking's rank 0 (shortest-balanced), and a ranked one cannot."""
     import pandas as pd
     from agents import evaluate
     from agents.training import checkpoint
@@ -435,4 +436,13 @@ def test_a_ranked_policy_is_evaluated_with_balanced_ranks_and_a_compass_one_is_r
                           "--route-actions", "balanced", "--out", str(tmp_path / "no.csv")]) == 2
     err = capsys.readouterr().err
     assert "trained with shortest ones; drop --route-actions" in err and err.strip().count("\n") == 0
+    assert evaluate.main(["--checkpoint", str(tmp_path / "ranked.pt"), "--robots", "4", "--episodes", "1",
+                          "--route-actions", "shortest-balanced", "--out", str(tmp_path / "no.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "trained with shortest or shortest-balanced route actions" in err and "trained with ranked ones" in err
     assert not (tmp_path / "no.csv").exists()
+    # one that keeps to rank 0 keeps to balanced tracking's rank 0 instead
+    assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
+                          "--route-actions", "shortest-balanced", "--out", str(out)]) == 0
+    assert "equally short ways least full first" in capsys.readouterr().out
+    assert set(pd.read_csv(out).set_index("controller")["route_actions"]["ddqn"]) == {"shortest-balanced"}

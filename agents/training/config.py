@@ -69,7 +69,8 @@ class TrainConfig:
     route_actions: str = "compass"    # compass: the route action names the exit's way (N, E, S, W); ranked: its
                                       # rank by the way on to the target (0 the shortest; sumo_env/actions.py);
                                       # shortest: ranked's observation, but robots keep to their shortest ways;
-                                      # balanced: ranked, but equally short ways least full first
+                                      # balanced: ranked, but equally short ways least full first;
+                                      # shortest-balanced: balanced's observation, robots keep to its rank 0
     junction_windows: bool = False    # two more observation features: when the junction ahead is clear of
                                       # robots from other aisles, and the slack to the next (observation.py)
     exit_traffic: bool = False        # eight more observation features: how full each aisle leaving the
