@@ -44,14 +44,15 @@ pretrained: $(STAMP)
 	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --episodes 50 --baseline tracking --out $(PRETRAINED_RUN)/evaluate.csv
 
 # Retrain the policy bundled for the shield (agents/configs/ddqn-shield.yaml, training seeds 0, 1
-# and 2, 13 to 17 min each), bundle the one agents.choose picks on spare validation shifts (never
-# test seeds), then evaluate it against tracking on 50 test shifts at 40 robots and 10 at 160.
+# and 2, 13 to 20 min each), bundle the one agents.choose picks on spare validation shifts (never
+# test seeds), then evaluate it against tracking and balanced tracking on 50 test shifts at 40
+# robots and 10 at 160.
 pretrained-shield: $(STAMP)
 	rm -rf $(SHIELD_RUNS)
 	for seed in 0 1 2; do $(PY) -m agents.train --config agents/configs/ddqn-shield.yaml --seed $$seed --out $(SHIELD_RUNS)/s$$seed $(ARGS) || exit 1; done
 	$(PY) -m agents.choose --runs $(SHIELD_RUNS)/s0 $(SHIELD_RUNS)/s1 $(SHIELD_RUNS)/s2 --out agents/pretrained/ddqn-shield.pt --work $(SHIELD_RUNS)/choose --jobs $(JOBS)
-	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-shield.pt --robots 40 --episodes 50 --mode saturated --shift 1800 --baseline tracking --out $(SHIELD_RUNS)/evaluate-40.csv
-	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-shield.pt --robots 160 --episodes 10 --mode saturated --shift 1800 --baseline tracking --out $(SHIELD_RUNS)/evaluate-160.csv
+	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-shield.pt --robots 40 --episodes 50 --mode saturated --shift 1800 --baseline tracking tracking-balanced --out $(SHIELD_RUNS)/evaluate-40.csv
+	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-shield.pt --robots 160 --episodes 10 --mode saturated --shift 1800 --baseline tracking tracking-balanced --out $(SHIELD_RUNS)/evaluate-160.csv
 
 # The bundled policies on 50 floors drawn from test seeds (networks/random_floor.py), 20 robots,
 # beside tracking and the reservation planner on the same floors: writes reports/unseen/ (3 min)

@@ -78,11 +78,11 @@ def test_a_policy_trained_without_exit_traffic_is_refused_with_the_options_to_us
     assert "(safety=none, occupancy_patch=0, junction_windows=false, exit_traffic=false, leg_ahead=false)" in err
 
 
-def test_the_shield_recipe_trains_on_exit_traffic_and_shortest_ways_under_the_shields_rules():
+def test_the_shield_recipe_trains_on_exit_traffic_and_balanced_short_ways_under_the_shields_rules():
     from agents.training.config import make_config, make_env, read_config_file
     from sumo_env.env import SHIELD_DEFAULTS
     cfg = make_config(read_config_file("agents/configs/ddqn-shield.yaml"))
-    assert (cfg.safety, cfg.route_actions, cfg.exit_traffic, cfg.robots) == ("shield", "shortest", True, 40)
+    assert (cfg.safety, cfg.route_actions, cfg.exit_traffic, cfg.robots) == ("shield", "shortest-balanced", True, 40)
     assert {k: getattr(cfg, k) for k in SHIELD_DEFAULTS} == SHIELD_DEFAULTS
     env = make_env(cfg)
     try:

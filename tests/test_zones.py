@@ -410,16 +410,16 @@ def test_a_policy_is_evaluated_under_another_junction_order_beside_tracking(tmp_
 def test_a_ranked_policy_is_evaluated_with_balanced_ranks_and_a_compass_one_is_refused(tmp_path, capsys):
     """`agents.evaluate --route-actions balanced` ranks the shield policy's exits with equally
     short ways least full first, and the rows say so; a policy whose route actions are compass
-    ways, or one that only ever took the shortest way (the bundled shield policy), cannot be
-    re-ranked so: one line, exit 2, nothing written. A policy that keeps to rank 0 can keep to
-    balanced tracking's rank 0 (shortest-balanced), and a ranked one cannot."""
+    ways, or one that only ever took rank 0 (the bundled shield policy, balanced tracking's
+    way), cannot be re-ranked so: one line, exit 2, nothing written. A policy that keeps to
+    rank 0 can keep to the shortest way instead (shortest), and a ranked one cannot."""
     import pandas as pd
     from agents import evaluate
     from agents.training import checkpoint
     out, pretrained = tmp_path / "ev.csv", Path(__file__).resolve().parents[1] / "agents" / "pretrained"
     # a ranked policy: the bundled shield policy's weights (the same action layout) as if trained ranked
     payload = checkpoint.load(pretrained / "ddqn-shield.pt")
-    assert payload["config"]["route_actions"] == "shortest"
+    assert payload["config"]["route_actions"] == "shortest-balanced"
     checkpoint.save(tmp_path / "ranked.pt", cfg={**payload["config"], "route_actions": "ranked"},
                     obs_size=payload["obs_size"], learner_state=payload["learner"], progress=payload["progress"],
                     policy_only=True)
@@ -435,14 +435,14 @@ def test_a_ranked_policy_is_evaluated_with_balanced_ranks_and_a_compass_one_is_r
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
                           "--route-actions", "balanced", "--out", str(tmp_path / "no.csv")]) == 2
     err = capsys.readouterr().err
-    assert "trained with shortest ones; drop --route-actions" in err and err.strip().count("\n") == 0
+    assert "trained with shortest-balanced ones; drop --route-actions" in err and err.strip().count("\n") == 0
     assert evaluate.main(["--checkpoint", str(tmp_path / "ranked.pt"), "--robots", "4", "--episodes", "1",
                           "--route-actions", "shortest-balanced", "--out", str(tmp_path / "no.csv")]) == 2
     err = capsys.readouterr().err
     assert "trained with shortest or shortest-balanced route actions" in err and "trained with ranked ones" in err
     assert not (tmp_path / "no.csv").exists()
-    # one that keeps to rank 0 keeps to balanced tracking's rank 0 instead
+    # one that keeps to balanced tracking's rank 0 keeps to the shortest way instead
     assert evaluate.main(["--checkpoint", str(pretrained / "ddqn-shield.pt"), "--robots", "4", "--episodes", "1",
-                          "--route-actions", "shortest-balanced", "--out", str(out)]) == 0
-    assert "equally short ways least full first" in capsys.readouterr().out
-    assert set(pd.read_csv(out).set_index("controller")["route_actions"]["ddqn"]) == {"shortest-balanced"}
+                          "--route-actions", "shortest", "--out", str(out)]) == 0
+    assert "equally short ways least full first" not in capsys.readouterr().out
+    assert set(pd.read_csv(out).set_index("controller")["route_actions"]["ddqn"]) == {"shortest"}
