@@ -40,7 +40,10 @@ COLUMNS = """columns:
   junctions  grants_per_h: grants an hour; held_share: share of the time held (1: never
              free); s_per_grant: seconds from a grant until the holder's rear has left
              (held_share = grants_per_h x s_per_grant / 3600); robot_wait_s: robot-seconds
-             robots waited for it, summed over robots, per episode; longest_wait_s
+             robots waited for it, summed over robots, per episode; longest_wait_s;
+             free_waiting_share: share of the time it stood free while a robot waited at
+             it (for room on the aisle it turns into, or behind one that did): spill-back
+             from the aisles beyond it, not its own traffic
   stations   orders over all episodes; services_per_h: loads (pick-up) or unloads (drop-off)
              an hour; serving_per_h: the same from its first service to its last;
              delivered_share: of its orders, those delivered (in a shift: by its end; empty
@@ -102,8 +105,9 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", choices=("validation", "test"), default="validation",
                    help="validation seeds (for choosing a layout) or the test seeds the studies report on")
     p.add_argument("--top", type=whole_number("--top"), default=10, help="junctions listed and written")
-    p.add_argument("--by", choices=("held_share", "robot_wait_s"), default="held_share",
-                   help="what the junctions are ranked by: the share of the time held, or the waiting")
+    p.add_argument("--by", choices=("held_share", "robot_wait_s", "free_waiting_share"), default="held_share",
+                   help="what the junctions are ranked by: the share of the time held, the waiting, or the "
+                        "share of the time it stood free while robots waited at it (spill-back)")
     p.add_argument("--admission", type=whole_number("--admission", minimum=0), default=0,
                    help="the shield's station admission: at most this many robots bound for a station "
                         f"within {ADMISSION_RADIUS:.0f} m of it, the others wait (0: off)")

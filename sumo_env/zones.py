@@ -130,6 +130,7 @@ class Zones:
         nodes = len(self.holder)
         self.junction_grants = np.zeros(nodes, dtype=np.int64)
         self.junction_held, self.junction_wait, self.junction_longest = np.zeros(nodes), np.zeros(nodes), np.zeros(nodes)
+        self.junction_free_wait = np.zeros(nodes)     # seconds it stood free while a robot waited at it (for room)
         self.cap = np.full(n, np.inf)                 # this step's speed cap per robot
         self.capped_docking = np.zeros(n, dtype=bool)  # SUMO drives them; capped by setSpeed
         self.detour_edge = -np.ones(n, dtype=np.int64)  # sent through another exit from this aisle
@@ -157,7 +158,7 @@ class Zones:
             self.lane_room, self.holder, self.held, self.approach, self.exit, self.exit_lane, self.asked,
             self.asked_at, self.cap, self.detour_edge,
             self.wait_time, self.longest_wait, self.grants, self.junction_grants, self.junction_wait,
-            self.junction_longest, self.junction_held, float(time), self.dt, self.length, self.gap, self.decel,
+            self.junction_longest, self.junction_held, self.junction_free_wait, float(time), self.dt, self.length, self.gap, self.decel,
             self.accel, self.max_speed, self.crossing_time, self.order == "slack", self.slack, self.leaving)
         if len(still):
             detours = self.detours
@@ -257,11 +258,15 @@ class Zones:
     def junction_records(self, duration: float) -> list[dict]:
         """Per junction that granted or kept anyone waiting: grants, the seconds it was held
         and their share of `duration` (the episode so far), the robot-seconds robots waited
-        for it and the longest single wait. The busiest junctions are a floor's bottlenecks."""
+        for it, the longest single wait, and the seconds it stood free while a robot waited
+        at it (for room on its exit, or behind one that did). The busiest junctions are a
+        floor's bottlenecks; one free while robots wait at it is held up by the aisles beyond
+        it (spill-back), not by its own traffic."""
         ids = self.floor.node_ids
         return [{"junction": ids[j], "grants": int(self.junction_grants[j]), "held_s": float(self.junction_held[j]),
                  "held_share": float(self.junction_held[j] / duration) if duration > 0 else 0.0,
-                 "robot_wait_s": float(self.junction_wait[j]), "longest_wait_s": float(self.junction_longest[j])}
+                 "robot_wait_s": float(self.junction_wait[j]), "longest_wait_s": float(self.junction_longest[j]),
+                 "free_wait_s": float(self.junction_free_wait[j])}
                 for j in np.flatnonzero((self.junction_grants > 0) | (self.junction_wait > 0))]
 
     def record(self, i: int) -> dict:
@@ -403,7 +408,8 @@ def _waits(edge, lane, pos, internal, speed, on_floor, live, dwelling, waiting, 
 def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, route_head, route_next,
            length, to_node, out, lane_to, lanes_apart, holder, held, approach, exit_of, exit_lane, asked, asked_at, cap,
            detour_edge, wait_time,
-           longest_wait, grants, junction_grants, junction_wait, junction_longest, junction_held, time, dt,
+           longest_wait, grants, junction_grants, junction_wait, junction_longest, junction_held, junction_free_wait,
+           time, dt,
            robot_length, gap, decel, accel, max_speed, crossing_time, by_slack, slack, leaving):
     """Zones.update's release, asks, grants, caps and wait records in one pass, as the
     module docstring gives the rules (the zone state arrays are updated in place; `done`,
@@ -488,13 +494,18 @@ def _grant(edge, pos, internal, speed, lane, live, done, dwelling, docking, rout
                 room[slot] = False
     left = asked[waiting] >= 0
     still, still_exits = waiting[left], exits[left]
+    free_waited = np.zeros(holder.shape[0], dtype=np.bool_)   # junctions free while someone waits at them
     for i in still:   # capped to stop short of the junction; the wait booked
         cap[i] = stopping_speed(length[edge[i]] - pos[i] - STOP_MARGIN, decel, dt)
         wait_time[i] += dt
         waited = time - asked_at[i] + dt
         longest_wait[i] = max(longest_wait[i], waited)
-        junction_wait[asked[i]] += dt
-        junction_longest[asked[i]] = max(junction_longest[asked[i]], waited)
+        j = asked[i]
+        junction_wait[j] += dt
+        junction_longest[j] = max(junction_longest[j], waited)
+        if holder[j] < 0 and not free_waited[j]:
+            free_waited[j] = True
+            junction_free_wait[j] += dt
     _book_held(holder, junction_held, dt)
     return still, still_exits, room, on_floor
 

@@ -25,6 +25,8 @@ def test_the_tables_add_up_to_the_episodes_records():
     assert ((junctions["held_share"] > 0) & (junctions["held_share"] <= 1)).all()
     np.testing.assert_allclose(junctions["grants_per_h"] * junctions["s_per_grant"] / 3600.0, junctions["held_share"])
     assert list(junctions["held_share"]) == sorted(junctions["held_share"], reverse=True)
+    # free while waited at: a part of the episode, and never more than it was not held
+    assert ((junctions["free_waiting_share"] >= 0) & (junctions["free_waiting_share"] <= 1 - junctions["held_share"] + 1e-9)).all()
     # every robot of each episode loaded at the pick-up and unloaded at the drop-off once
     assert set(stations["station"]) == {"K1", "M1"} and (stations["orders"] == 6).all()
     np.testing.assert_allclose(stations["services_per_h"] * hours, 6.0)

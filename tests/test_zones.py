@@ -131,6 +131,9 @@ def test_four_robots_entering_one_junction_at_once(tmp_path):
     assert sum(j["robot_wait_s"] for j in junctions.values()) == pytest.approx(records["zone_wait_time"].sum())
     centre_record = junctions[centre_id]
     assert centre_record["grants"] >= 4 and centre_record["robot_wait_s"] > 0
+    # free while waited at (a robot waiting a step or two for room behind the one before it)
+    # only while it was not held, and for less than the robots waited
+    assert 0 <= centre_record["free_wait_s"] <= min(centre_record["robot_wait_s"], duration - centre_record["held_s"])
     assert centre_record["longest_wait_s"] == pytest.approx(records["longest_zone_wait"].max())
     assert centre_record["held_s"] == max(j["held_s"] for j in junctions.values())
     assert centre_record["held_share"] == pytest.approx(centre_record["held_s"] / duration)
@@ -236,7 +239,9 @@ def ring_episode(tmp_path, monkeypatch, break_after, station_lanes=False):
     controller.lane = 1 if station_lanes else 0
     try:
         records, watch = run_watched(env, controller, 2_000_000_000)
-        return records, watch, env._zones.detours
+        ring_junctions = {env.floor.node_ids[int(env.floor.to_node[env.floor.index[e]])] for e in RING}
+        junctions = {j["junction"]: j for j in env.junction_records() if j["junction"] in ring_junctions}
+        return records, watch, env._zones.detours, junctions, env.time
     finally:
         env.close()
 
@@ -245,10 +250,13 @@ def test_a_ring_of_robots_around_a_block_is_found_and_broken(tmp_path, monkeypat
     """Sixteen robots fill the ring round a block and each wants the next aisle. With the
     gridlock breaker off they stand for good (the watchdog flags them all); with it, one
     robot is sent another way and the ring moves again."""
-    records, _, detours = ring_episode(tmp_path, monkeypatch, break_after=1e9)
+    records, _, detours, junctions, duration = ring_episode(tmp_path, monkeypatch, break_after=1e9)
     assert detours == 0 and records["stranded"].all()
     assert records["stranded_in_gridlock"].all()  # the watch sees the ring as a gridlock
-    records, watch, detours = ring_episode(tmp_path, monkeypatch, break_after=10.0)
+    # while the ring stands, each of its junctions stands free and its front robot waits there for room
+    assert len(junctions) == 4 and all(j["free_wait_s"] >= records["gridlock_time"].min() for j in junctions.values())
+    assert all(j["free_wait_s"] + j["held_s"] <= duration for j in junctions.values())
+    records, watch, detours, _, _ = ring_episode(tmp_path, monkeypatch, break_after=10.0)
     assert detours >= 1
     assert not records["stranded"].any(), records[["robot", "longest_standstill"]].to_string()
     assert not records["stranded_in_gridlock"].any()
@@ -260,9 +268,9 @@ def test_with_station_lanes_a_ring_in_lane_1_is_found_and_broken(tmp_path, monke
     it). With the breaker and the let-in off the robots stand for good; with both on
     (after 10 s) the ring moves again and nobody collides. (Here the breaker does it: all
     robots of the ring are let into the empty lane 0 at once, where it stands as full.)"""
-    records, _, detours = ring_episode(tmp_path, monkeypatch, break_after=1e9, station_lanes=True)
+    records, _, detours, _, _ = ring_episode(tmp_path, monkeypatch, break_after=1e9, station_lanes=True)
     assert detours == 0 and records["stranded_in_gridlock"].all()
-    records, watch, detours = ring_episode(tmp_path, monkeypatch, break_after=10.0, station_lanes=True)
+    records, watch, detours, _, _ = ring_episode(tmp_path, monkeypatch, break_after=10.0, station_lanes=True)
     assert not records["stranded_in_gridlock"].any(), records[["robot", "longest_standstill"]].to_string()
     assert not records["collision"].any() and watch.max_inside == 1
 
@@ -323,7 +331,7 @@ def test_the_gridlock_watch_sees_the_exit_a_detour_gave(tmp_path, monkeypatch):
 
     monkeypatch.setattr(zones.Zones, "_watch", checked)
     monkeypatch.setattr(zones.Zones, "update", keeping_arrays)
-    _, _, detours = ring_episode(tmp_path, monkeypatch, break_after=10.0)
+    _, _, detours, _, _ = ring_episode(tmp_path, monkeypatch, break_after=10.0)
     assert detours >= 1 and seen["steps"] > 0 and seen["detoured"] >= 1
 
 

@@ -44,7 +44,8 @@ def episode_tables(env, seed: int, controller=None) -> tuple[pd.DataFrame, pd.Da
     watch = StationWatch(env)
     records = run_episode(env, controller or TrackingController(), seed, on_step=watch.step)
     junctions = pd.DataFrame(env.junction_records(),
-                             columns=["junction", "grants", "held_s", "held_share", "robot_wait_s", "longest_wait_s"])
+                             columns=["junction", "grants", "held_s", "held_share", "robot_wait_s", "longest_wait_s",
+                                      "free_wait_s"])
     tasks = pd.DataFrame(env.task_records())
     lay = env.layout
     hold = junctions.set_index("junction")
@@ -177,18 +178,20 @@ def lost_at_pickup(env, orders: pd.DataFrame) -> pd.Series:
 
 def junction_table(junctions: pd.DataFrame, total_s: float, episodes: int, top: int,
                    by: str = "held_share") -> pd.DataFrame:
-    """The `top` junctions by `by` (the share of the time they were held, or robot_wait_s),
-    over `episodes` episodes of `total_s` seconds in all: grants an hour, held share, seconds
-    a grant lasts, robot-seconds waited per episode and the longest single wait."""
+    """The `top` junctions by `by` (the share of the time they were held, robot_wait_s, or
+    free_waiting_share), over `episodes` episodes of `total_s` seconds in all: grants an
+    hour, held share, seconds a grant lasts, robot-seconds waited per episode, the longest
+    single wait and the share of the time it stood free while a robot waited at it."""
     if junctions.empty:
         return pd.DataFrame(columns=["junction", "grants_per_h", "held_share", "s_per_grant",
-                                     "robot_wait_s", "longest_wait_s"])
+                                     "robot_wait_s", "longest_wait_s", "free_waiting_share"])
     g = junctions.groupby("junction")
     out = pd.DataFrame({"grants_per_h": g["grants"].sum() / total_s * 3600.0,
                         "held_share": g["held_s"].sum() / total_s,
                         "s_per_grant": g["held_s"].sum() / g["grants"].sum().clip(lower=1),
                         "robot_wait_s": g["robot_wait_s"].sum() / episodes,
-                        "longest_wait_s": g["longest_wait_s"].max()})
+                        "longest_wait_s": g["longest_wait_s"].max(),
+                        "free_waiting_share": g["free_wait_s"].sum() / total_s})
     return out.sort_values(by, ascending=False, kind="stable").head(top).reset_index()
 
 
