@@ -118,7 +118,8 @@ def _write_plain(layout: Layout, folder: Path) -> tuple[Path, Path]:
 
 
 def _write_connections(layout: Layout, folder: Path, options: NetOptions = DEFAULT_OPTIONS) -> Path:
-    """Every lane of an aisle leads to every aisle at the junction ahead (same lane index).
+    """Every lane of an aisle leads to every aisle at the junction ahead (same lane index),
+    back along its own aisle too (a turn round) except at the layout's no_turnarounds.
 
     netconvert would reserve turns for particular lanes, as for cars; an AGV choosing its
     lane to pass others must still be able to take any turn, so the lane action and the
@@ -126,6 +127,7 @@ def _write_connections(layout: Layout, folder: Path, options: NetOptions = DEFAU
     """
     path = folder / f"{layout.name}.con.xml"
     out: dict = {}
+    no_turn = set(layout.no_turnarounds)
     for a, b in layout.aisles():
         for frm, to in ((a, b), (b, a)):
             out.setdefault(frm, []).append(to)
@@ -135,7 +137,7 @@ def _write_connections(layout: Layout, folder: Path, options: NetOptions = DEFAU
             for src in neighbours:          # incoming aisle src -> mid
                 for dst in neighbours:      # outgoing aisle mid -> dst (dst == src: turn round)
                     turn = _turn(src, mid, dst)
-                    if turn == "t" and options.turnarounds == "none":
+                    if turn == "t" and (options.turnarounds == "none" or mid in no_turn):
                         continue
                     for lane in _lanes_for(turn, layout.lanes, options.connections):
                         f.write(f'  <connection from="{edge_id((src, mid))}" to="{edge_id((mid, dst))}" '

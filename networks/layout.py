@@ -19,7 +19,7 @@ from __future__ import annotations
 import hashlib
 import math
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import yaml
@@ -96,6 +96,7 @@ class Layout:
     unload_time: float
     robot: RobotSpec
     zones: tuple[Zone, ...] = ()
+    no_turnarounds: tuple[Node, ...] = ()   # junctions where robots may not turn round (sorted)
     description: str = ""
     source: str = ""                      # file the layout came from
     digest: str = field(default="", compare=False)  # hash of the file(s), for build caching
@@ -199,7 +200,6 @@ def load_layout(layout: str | Path) -> Layout:
 def _with_digest(lay: Layout, text: str, extra: bytes = b"") -> Layout:
     """The build cache key: the layout text and, network-backed, the network's bytes, so a
     network saved from netedit is rebuilt on the next run."""
-    from dataclasses import replace
     return replace(lay, digest=hashlib.sha256(text.encode() + extra).hexdigest()[:16])
 
 
@@ -220,12 +220,18 @@ def parse_layout(data, source: str = "<layout>") -> Layout:
     spacing = v.number("grid.spacing", grid.get("spacing", 28.0), minimum=5.0)
     v.columns, v.rows = columns, rows
 
-    aisles = v.mapping("aisles", data.get("aisles", {}), {"lanes", "lane_width", "speed", "removed"})
+    aisles = v.mapping("aisles", data.get("aisles", {}), {"lanes", "lane_width", "speed", "removed", "no_turnarounds"})
     lanes = v.integer("aisles.lanes", aisles.get("lanes", 2), minimum=1, maximum=4)
     lane_width = v.number("aisles.lane_width", aisles.get("lane_width", 1.0), minimum=0.5, maximum=5.0)
     speed = v.number("aisles.speed", aisles.get("speed", 1.0), minimum=0.2, maximum=5.0)
     removed = tuple(v.aisle(f"aisles.removed[{i}]", a)
                     for i, a in enumerate(v.sequence("aisles.removed", aisles.get("removed", []))))
+    no_turnarounds = aisles.get("no_turnarounds", [])
+    if no_turnarounds != "all" and not isinstance(no_turnarounds, list):
+        v.fail("aisles.no_turnarounds", f"is {no_turnarounds!r}; write \"all\" or a list of junctions [[c, r], ...]")
+    if no_turnarounds != "all":
+        no_turnarounds = tuple(v.node(f"aisles.no_turnarounds[{i}]", n)
+                               for i, n in enumerate(v.sequence("aisles.no_turnarounds", no_turnarounds)))
 
     pickups = v.named_aisles("pickups", data["pickups"], minimum=1)
     dropoffs = v.named_aisles("dropoffs", data["dropoffs"], minimum=1)
@@ -251,8 +257,24 @@ def parse_layout(data, source: str = "<layout>") -> Layout:
         load_time=load_time, unload_time=unload_time, robot=robot, zones=tuple(zones),
         description=description, source=source,
     )
+    lay = replace(lay, no_turnarounds=_no_turnarounds(lay, no_turnarounds, v))
     _check_geometry(lay, v)
     return lay
+
+
+def _no_turnarounds(lay: Layout, given, v: "_Validator") -> tuple[Node, ...]:
+    """aisles.no_turnarounds as junctions: "all" is every junction with two aisles or more
+    (at a dead end a robot can only turn round); a dead end listed by name is refused."""
+    degree: dict[Node, int] = {}
+    for a, b in lay.aisles():
+        degree[a], degree[b] = degree.get(a, 0) + 1, degree.get(b, 0) + 1
+    if given == "all":
+        return tuple(sorted(n for n, d in degree.items() if d > 1))
+    for i, n in enumerate(given):
+        if degree.get(n, 0) < 2:
+            v.fail(f"aisles.no_turnarounds[{i}]", f"junction {list(n)} is a dead end (at most one aisle): robots "
+                   "there can only turn round; remove it from the list")
+    return tuple(sorted(set(given)))
 
 
 def common_parts(data: dict, v: "_Validator"):
@@ -347,6 +369,55 @@ def _check_geometry(lay: Layout, v: "_Validator") -> None:
 
     check("robots", lay.robots, "pickups", lay.pickups)
     check("pickups", lay.pickups, "dropoffs", lay.dropoffs)
+    if lay.no_turnarounds:
+        _check_directed_reach(lay, existing, usable, v)
+
+
+def _directed_reach(start: Aisle, aisles: set[Aisle], no_turn: set[Node]) -> set[Aisle]:
+    """The directed aisles a robot on `start` can drive onto over `aisles` (undirected),
+    turning round at no junction of `no_turn`."""
+    adj: dict[Node, list[Node]] = {}
+    for a, b in aisles:
+        adj.setdefault(a, []).append(b)
+        adj.setdefault(b, []).append(a)
+    seen, todo = {start}, deque([start])
+    while todo:
+        a, b = todo.popleft()
+        for c in adj.get(b, ()):
+            if (b, c) not in seen and not (c == a and b in no_turn):
+                seen.add((b, c))
+                todo.append((b, c))
+    return seen
+
+
+def _check_directed_reach(lay: Layout, existing: set[Aisle], usable: set[Aisle], v: "_Validator") -> None:
+    """With aisles.no_turnarounds a connected floor may still hold ways a robot can drive
+    into and never leave: every aisle, both ways, must reach every other (robots may start
+    on any of them), and with the obstacles every pick-up must be reachable from every
+    robot and drop-off, and every drop-off from every pick-up."""
+    no_turn = set(lay.no_turnarounds)
+    every = {d for a, b in existing for d in ((a, b), (b, a))}
+    first = min(every)
+    out = _directed_reach(first, existing, no_turn)
+    # the turns allowed are the same driven backwards, so aisle d reaches `first` exactly
+    # when the reverse of `first` reaches the reverse of d
+    back = {(b, a) for a, b in _directed_reach((first[1], first[0]), existing, no_turn)}
+    for d in sorted(every):
+        if d not in out:
+            v.fail("aisles.no_turnarounds", f"robots on aisle {_fmt(first)} can never reach aisle {_fmt(d)} "
+                   "without turning round; allow turning round at a junction between them")
+    for d in sorted(every):
+        if d not in back:
+            v.fail("aisles.no_turnarounds", f"robots on aisle {_fmt(d)} can never reach aisle {_fmt(first)} "
+                   "without turning round; allow turning round at a junction between them")
+    for src_kind, dst_kind in (("robots", "pickups"), ("dropoffs", "pickups"), ("pickups", "dropoffs")):
+        for sname, sa in getattr(lay, src_kind).items():
+            seen = _directed_reach(sa, usable, no_turn)
+            for dname, da in getattr(lay, dst_kind).items():
+                if da not in seen:
+                    v.fail("obstacles", f"with aisles.no_turnarounds the obstacles cut every path from "
+                           f"{src_kind}.{sname} to {dst_kind}.{dname}; move an obstacle or allow turning "
+                           "round near it")
 
 
 def _fmt(a: Aisle) -> str:

@@ -313,6 +313,16 @@ INVALID = [
                  id="dropoff-cut-off-by-removed"),
     pytest.param(_cut_off_pickup("obstacles"), ("obstacles:", "obstacles cut every path", "pickups.K1"),
                  id="pickup-cut-off-by-obstacles"),
+    # junctions without turning round
+    pytest.param(setter("aisles.no_turnarounds", "none"), ("aisles.no_turnarounds", '"all"', "list"),
+                 id="no_turnarounds-text"),
+    pytest.param(setter("aisles.no_turnarounds", 5), ("aisles.no_turnarounds", '"all"'), id="no_turnarounds-number"),
+    pytest.param(setter("aisles.no_turnarounds", [[3, 0]]), ("aisles.no_turnarounds[0]", "off the grid"),
+                 id="no_turnarounds-off-grid"),
+    pytest.param(setter("aisles.no_turnarounds", [1, 1]), ("aisles.no_turnarounds[0]", "[column, row]"),
+                 id="no_turnarounds-a-bare-node"),
+    pytest.param(lambda d: d["aisles"].update(removed=[[[2, 0], [2, 1]]], no_turnarounds=[[2, 0]]),
+                 ("aisles.no_turnarounds[0]", "[2, 0]", "dead end"), id="no_turnarounds-at-a-dead-end"),
     # empty required collections
     pytest.param(setter("pickups", {}), ("pickups", "at least 1"), id="pickups-empty"),
     pytest.param(setter("pickups", None), ("pickups", "at least 1"), id="pickups-null"),
@@ -438,3 +448,95 @@ def test_valid_layout_with_unique_name_builds(tmp_path):
     net = sumolib.net.readNet(str(built.net_file))
     assert len(net.getNodes()) == 9
     assert _leftovers(name) == []
+
+
+# ---------------------------------------------------------------- junctions without turning round
+
+def _turns(net) -> set[tuple[str, str]]:
+    """Every (aisle in, aisle out) a junction of a built network connects."""
+    return {(e.getID(), f.getID()) for e in net.getEdges() for f in e.getOutgoing()}
+
+
+def _turn_rounds(net) -> set[str]:
+    """The junctions of a built network where some aisle leads back along itself."""
+    return {e.getToNode().getID() for e in net.getEdges() for f in e.getOutgoing()
+            if f.getToNode() == e.getFromNode()}
+
+
+def test_turn_rounds_everywhere_by_default_and_nowhere_listed(tmp_path):
+    """Bundled floors turn round at every junction; aisles.no_turnarounds takes exactly the
+    listed junctions' turn rounds away (every other turn stays), and "all" every one but
+    a dead end's."""
+    paper = sumolib.net.readNet(str(build_network("paper", out_dir=tmp_path / "paper").net_file))
+    assert _turn_rounds(paper) == {n.getID() for n in paper.getNodes()}
+    data = bundled_data("paper")
+    data["name"], data["aisles"]["no_turnarounds"] = "paper-k1", [[4, 8], [5, 8]]
+    built = build_network(write_layout(tmp_path, data, "k1.yaml"), out_dir=tmp_path / "k1")
+    assert built.layout.no_turnarounds == ((4, 8), (5, 8))
+    net = sumolib.net.readNet(str(built.net_file))
+    assert _turn_rounds(net) == _turn_rounds(paper) - {"x4y8", "x5y8"}
+    gone = _turns(paper) - _turns(net)   # only the turn rounds at those two junctions
+    assert _turns(net) <= _turns(paper) and len(gone) == 8
+    assert all(a.split("-")[1] in ("x4y8", "x5y8") and a.split("-")[::-1] == b.split("-") for a, b in gone)
+    tiny = bundled_data("tiny")
+    tiny["name"] = "tiny-bay"
+    tiny["aisles"].update(removed=[[[0, 0], [1, 0]]], no_turnarounds="all")
+    built = build_network(write_layout(tmp_path, tiny, "bay.yaml"), out_dir=tmp_path / "bay")
+    assert _turn_rounds(sumolib.net.readNet(str(built.net_file))) == {"x0y0"}   # the dead end keeps its own
+    assert (0, 0) not in built.layout.no_turnarounds and len(built.layout.no_turnarounds) == 8
+
+
+def test_no_turnarounds_that_trap_robots_are_refused(tmp_path):
+    """A ring of four aisles without turning round: robots driving one way round never
+    reach the other; a ladder of two squares is fine until an obstacle on its middle rung
+    leaves such a ring, on which K1's robots drive round the wrong way for M."""
+    ring = {"name": "ring", "grid": {"columns": 2, "rows": 2, "spacing": 28.0}, "aisles": {"no_turnarounds": "all"},
+            "pickups": {"K": [[0, 0], [1, 0]]}, "dropoffs": {"M": [[1, 1], [0, 1]]}, "robots": {"A": [[0, 1], [0, 0]]}}
+    assert_refused(write_layout(tmp_path, ring, "ring.yaml"), "aisles.no_turnarounds", "never reach",
+                   "without turning round")
+    ladder = dict(ring, name="ladder", grid={"columns": 3, "rows": 2, "spacing": 28.0},
+                  dropoffs={"M": [[0, 1], [1, 1]]})
+    assert load_layout(write_layout(tmp_path, ladder, "ladder.yaml")).no_turnarounds == (
+        (0, 0), (0, 1), (1, 0), (1, 1), (2, 0), (2, 1))
+    ladder["obstacles"] = {"Z": [[1, 0], [1, 1]]}
+    assert_refused(write_layout(tmp_path, ladder, "ladder.yaml"), "obstacles:", "no_turnarounds",
+                   "cut every path")
+    ladder["aisles"] = {"no_turnarounds": [[0, 0]]}   # turning round allowed elsewhere: fine again
+    load_layout(write_layout(tmp_path, ladder, "ladder.yaml"))
+    tiny = bundled_data("tiny")   # an aisle removed beside the obstacle: K1's way on ends there
+    tiny["aisles"].update(removed=[[[2, 0], [2, 1]]], no_turnarounds="all")
+    assert_refused(write_layout(tmp_path, tiny, "tiny.yaml"), "obstacles:", "pickups.K1", "dropoffs.M1")
+
+
+def test_robots_never_turn_round_where_the_layout_forbids_it(tmp_path, make_env):
+    """On paper without turning round at K1's two junctions the routes and the compass
+    route actions have no way back along the aisle there (elsewhere they do), and tracking
+    under the shield still delivers every robot, none of them crossing x4y8 or x5y8 back
+    along the aisle it came by."""
+    from agents.controllers.rules import TrackingController
+
+    data = bundled_data("paper")
+    data["name"], data["aisles"]["no_turnarounds"] = "paper-k1", [[4, 8], [5, 8]]
+    env = make_env(layout=str(write_layout(tmp_path, data, "k1.yaml")), num_robots=12, safety="shield", seed=0)
+    fl = env.floor
+    back = {e: fl.reverse[e][0] for e in range(len(fl.edge_ids))}
+    for eid in ("x5y8-x4y8", "x3y8-x4y8", "x4y8-x5y8", "x6y8-x5y8"):
+        assert back[fl.index[eid]] not in fl.out[fl.index[eid]]
+    assert back[fl.index["x3y7-x3y8"]] in fl.out[fl.index["x3y7-x3y8"]]
+    obs, _ = env.reset(seed=5)
+    last = {}   # each robot's last aisle
+    turned_round = []
+    while env.agents:
+        obs, *_ = env.step(TrackingController().act(obs))
+        for a in env.agents:
+            i = env.agent_index[a]
+            if env._state["internal"][i]:
+                continue
+            e = int(env._state["edge"][i])
+            if a in last and last[a] != e and back[last[a]] == e:
+                turned_round.append((a, fl.edge_ids[last[a]], fl.edge_ids[e]))
+            last[a] = e
+    records = env.episode_records()
+    assert all(r["outcome"] == "delivered" for r in records) and sum(r["collision"] for r in records) == 0
+    assert turned_round, "nobody turned round anywhere: the check would see nothing"
+    assert not [t for t in turned_round if t[1].split("-")[1] in ("x4y8", "x5y8")], turned_round
