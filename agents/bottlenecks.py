@@ -57,7 +57,12 @@ COLUMNS = """columns:
              at_once: robots it loads or unloads at once while it serves anyone;
              starved_share: of the time it had work in reach (a robot served there, or
              one bound for it standing on its aisle), the share it served nobody (robots
-             queued behind a served one waiting to leave cannot start their dwell)"""
+             queued behind a served one waiting to leave cannot start their dwell);
+             arrived_turning_round: of the robots bound for it that drove onto its aisle,
+             the share that turned round at its entry junction to do so (they crossed its
+             other junction first, past the robots leaving it); left_turning_round
+             (pick-ups): of the loaded robots that drove off its aisle, the share that
+             turned round at its exit junction (aisles.no_turnarounds forbids either)"""
 
 
 class HelpFormatter(DefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):

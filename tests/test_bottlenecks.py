@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 import sumo_env
-from agents.studies.bottlenecks import StationWatch, episode_tables, run
+from agents.studies.bottlenecks import StationWatch, episode_tables, run, station_table
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -133,7 +133,57 @@ def test_a_station_is_starved_when_nobody_dwells_there_while_a_robot_bound_for_i
         row = watch.row("K1")
     finally:
         env.close()
-    assert row == {"serving_steps": 1, "served_robot_steps": 1, "starved_steps": 2}
+    assert row == {"serving_steps": 1, "served_robot_steps": 1, "starved_steps": 2,
+                   "arrivals": 0, "arrivals_turned": 0, "departures": 0, "departures_turned": 0}
+
+
+def test_robots_that_turn_round_onto_or_off_a_station_aisle_are_counted(monkeypatch):
+    """Four robots in one step on tiny: two bound for K1 drive onto its aisle, one turning
+    round at its entry junction (from the aisle's other direction), one straight on; two
+    loaded there drive off it, one turning round at its exit junction, one turning right."""
+    env = sumo_env.parallel_env(layout="tiny", num_robots=2, seed=0, safety="shield")
+    try:
+        env.reset(seed=1_500_500_000)
+        i = env.floor.index
+        k1, back, west, south = i["x1y2-x2y2"], i["x2y2-x1y2"], i["x0y2-x1y2"], i["x2y2-x2y1"]
+        watch = StationWatch(env)
+        before = np.array([back, west, k1, k1])
+        after = np.array([k1, k1, back, south])
+        for edge in (before, after, after):   # the third step: nobody moves, nothing more is counted
+            monkeypatch.setattr(env, "fleet_state", lambda e=edge: {
+                "phase": ["to_pickup", "to_pickup", "to_dropoff", "to_dropoff"], "pickup": ["K1"] * 4,
+                "dropoff": ["M1"] * 4, "edge": e, "internal": np.zeros(4, dtype=bool), "speed": np.ones(4)})
+            watch.step()
+        stations = pd.DataFrame([{"station": "K1", "kind": "pick-up", "orders": 4, "services": 0, "delivered": 0,
+                                  "serving_s": 0.0, "missed_at_pickup": 0, "missed_after_pickup": 0,
+                                  "entry_schedule_late": 0, "exit_schedule_late": 0, **watch.row("K1")}])
+    finally:
+        env.close()
+    assert watch.row("K1")["arrivals"] == 2 and watch.row("K1")["arrivals_turned"] == 1
+    assert watch.row("K1")["departures"] == 2 and watch.row("K1")["departures_turned"] == 1
+    table = station_table(stations, 3600.0)
+    assert table.loc[0, "arrived_turning_round"] == 0.5 and table.loc[0, "left_turning_round"] == 0.5
+
+
+def test_no_robot_turns_round_onto_a_station_aisle_where_the_layout_forbids_it(tmp_path):
+    """On paper with 12 robots some robot bound for K1 comes onto its aisle by turning round
+    at x4y8; with aisles.no_turnarounds at K1's two junctions none does, and none leaves
+    it so."""
+    import yaml
+    data = yaml.safe_load((REPO / "networks" / "layouts" / "paper.yaml").read_text())
+    data["name"], data["aisles"]["no_turnarounds"] = "paper-k1-bn", [[4, 8], [5, 8]]
+    (tmp_path / "k1.yaml").write_text(yaml.safe_dump(data))
+    shares = {}
+    for layout in ("paper", str(tmp_path / "k1.yaml")):
+        env = sumo_env.parallel_env(layout=layout, num_robots=12, seed=0, safety="shield")
+        try:
+            _, _, stations = episode_tables(env, 5)
+        finally:
+            env.close()
+        k1 = station_table(stations, 3600.0).set_index("station").loc["K1"]
+        shares[layout] = (k1["arrived_turning_round"], k1["left_turning_round"])
+    assert shares["paper"][0] > 0
+    assert shares[str(tmp_path / "k1.yaml")] == (0.0, 0.0)
 
 
 def test_robots_served_count_each_dwell_step_of_each_robot():

@@ -82,14 +82,25 @@ class StationWatch:
     """Per station, over an episode's steps: steps it served someone (`serving_steps`), robots
     served summed over those steps (`served_robot_steps`), and steps it served nobody while a
     robot bound for it stood on its aisle (`starved_steps`), read from the fleet manager's view
-    (env.fleet_state) after every step."""
+    (env.fleet_state) after every step. And how its robots came and went: robots bound for
+    it that drove onto its aisle (`arrivals`), those of them that came by turning round at
+    its entry junction, from the aisle's other direction (`arrivals_turned`), and for a pick-up
+    the loaded robots that drove off its aisle (`departures`) and those that turned round at
+    its exit junction (`departures_turned`): such robots cross the station's other junction
+    too, where they meet its other traffic (aisles.no_turnarounds can forbid it)."""
 
     def __init__(self, env):
         self.env = env
-        names = env.floor.station_names
+        fl = env.floor
+        names = fl.station_names
         self.index = {name: k for k, name in enumerate(names)}
-        self.edge = np.array([env.floor.stations[name].edge for name in names], dtype=np.int64)
+        self.edge = np.array([fl.stations[name].edge for name in names], dtype=np.int64)
+        self.reverse = np.array([fl.reverse[e][0] if fl.reverse[e] else -1 for e in range(len(fl.edge_ids))],
+                                dtype=np.int64)
         self.serving, self.served, self.starved = (np.zeros(len(names), dtype=np.int64) for _ in range(3))
+        self.arrivals, self.arrivals_turned, self.departures, self.departures_turned = (
+            np.zeros(len(names), dtype=np.int64) for _ in range(4))
+        self.last = None   # each robot's edge after the step before (the next one once in a junction)
 
     def step(self, *_):
         fs = self.env.fleet_state()
@@ -108,11 +119,25 @@ class StationWatch:
         self.serving += count > 0
         self.served += count
         self.starved += (count == 0) & waiting
+        edge = np.asarray(fs["edge"], dtype=np.int64)
+        if self.last is not None:
+            moved = (edge != self.last) & (self.last >= 0) & (edge >= 0)
+            turned = moved & (edge == self.reverse[np.maximum(self.last, 0)])
+            arrive = moved & bound & (edge == self.edge[np.maximum(station, 0)])
+            np.add.at(self.arrivals, station[arrive], 1)
+            np.add.at(self.arrivals_turned, station[arrive & turned], 1)
+            pickup = np.array([self.index[k] for k in fs["pickup"]], dtype=np.int64)
+            leave = moved & (to_m | at_m) & (self.last == self.edge[pickup])
+            np.add.at(self.departures, pickup[leave], 1)
+            np.add.at(self.departures_turned, pickup[leave & turned], 1)
+        self.last = edge.copy()
 
     def row(self, name: str) -> dict:
         k = self.index[name]
         return {"serving_steps": int(self.serving[k]), "served_robot_steps": int(self.served[k]),
-                "starved_steps": int(self.starved[k])}
+                "starved_steps": int(self.starved[k]), "arrivals": int(self.arrivals[k]),
+                "arrivals_turned": int(self.arrivals_turned[k]), "departures": int(self.departures[k]),
+                "departures_turned": int(self.departures_turned[k])}
 
 
 def arrival_windows(env) -> dict[tuple[str, str], list[tuple[float, float]]]:
@@ -197,8 +222,9 @@ def junction_table(junctions: pd.DataFrame, total_s: float, episodes: int, top: 
 
 def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
     """Per station over episodes of `total_s` seconds in all: orders, services an hour, the
-    share of its orders delivered, where its missed orders lost their time, and how it
-    served (robots at once, the share of its time with work in reach that it served nobody)."""
+    share of its orders delivered, where its missed orders lost their time, how it served
+    (robots at once, the share of its time with work in reach that it served nobody), and
+    the shares of its robots that came onto (left, for a pick-up) its aisle by turning round."""
     g = stations.groupby(["station", "kind"], sort=False)
     out = pd.DataFrame({"orders": g["orders"].sum(), "services_per_h": g["services"].sum() / total_s * 3600.0,
                         "serving_per_h": g["services"].sum() / g["serving_s"].sum().replace(0, np.nan) * 3600.0,
@@ -209,7 +235,9 @@ def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
                         "exit_schedule_late": g["exit_schedule_late"].sum(min_count=1),
                         "at_once": g["served_robot_steps"].sum() / g["serving_steps"].sum().replace(0, np.nan),
                         "starved_share": g["starved_steps"].sum()
-                        / (g["serving_steps"].sum() + g["starved_steps"].sum()).replace(0, np.nan)})
+                        / (g["serving_steps"].sum() + g["starved_steps"].sum()).replace(0, np.nan),
+                        "arrived_turning_round": g["arrivals_turned"].sum() / g["arrivals"].sum().replace(0, np.nan),
+                        "left_turning_round": g["departures_turned"].sum() / g["departures"].sum().replace(0, np.nan)})
     counts = [c for c in out if c.startswith(("missed", "entry", "exit"))]
     return out.astype({c: "Int64" for c in counts}).reset_index()
 
