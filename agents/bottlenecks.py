@@ -36,7 +36,12 @@ COLUMNS = """columns:
   episodes   success (share of robots delivered) or, in a shift, deliveries_per_h;
              collisions; gridlocked: robots stranded in a gridlock (a minute or more in a
              cycle of waits, sumo_env/gridlock.py); zone_wait_s and idle_s, per robot
-             (mean); duration_s
+             (mean); duration_s. One task per robot only: success_bound, the most any
+             order of the junctions' queues could deliver with the ways the robots drove
+             (one robot in a junction at a time, each crossing holding it at least from a
+             standstill at its stop line until its rear has left, in whole steps; per
+             junction, in deadline order, what cannot pass in time is late), and
+             bound_junction, the junction that sets it (empty: none need make anyone late)
   junctions  grants_per_h: grants an hour; held_share: share of the time held (1: never
              free); s_per_grant: seconds from a grant until the holder's rear has left
              (held_share = grants_per_h x s_per_grant / 3600); robot_wait_s: robot-seconds
@@ -109,6 +114,8 @@ def main(argv=None) -> int:
     p.add_argument("--shift", type=shift_seconds, help="length of a lifelong shift in s, at most a day (1800 when not given)")
     p.add_argument("--seeds", choices=("validation", "test"), default="validation",
                    help="validation seeds (for choosing a layout) or the test seeds the studies report on")
+    p.add_argument("--first-seed", type=whole_number("--first-seed", minimum=0),
+                   help="the first episode's seed, to look into one episode of a study (default: the first of --seeds)")
     p.add_argument("--top", type=whole_number("--top"), default=10, help="junctions listed and written")
     p.add_argument("--by", choices=("held_share", "robot_wait_s", "free_waiting_share"), default="held_share",
                    help="what the junctions are ranked by: the share of the time held, the waiting, or the "
@@ -154,6 +161,8 @@ def main(argv=None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     base = SPARE_VALIDATION_SEED_BASE if args.seeds == "validation" else TEST_SEED_BASE
+    if args.first_seed is not None:
+        base = args.first_seed
     controller = BalancedTrackingController(env) if args.controller == "tracking-balanced" else TrackingController()
     try:
         tables = run(env, range(base, base + args.episodes), args.top, args.by, controller)
@@ -163,6 +172,8 @@ def main(argv=None) -> int:
     finally:
         env.close()
     episodes = f"{args.episodes} {args.seeds} episode{'s' if args.episodes > 1 else ''}"
+    if args.first_seed is not None:
+        episodes = f"{args.episodes} episode{'s' if args.episodes > 1 else ''} from seed {args.first_seed}"
     what = f"{shift:.0f}-s shifts" if args.lifelong else "one task per robot"
     try:
         admission = f" with station admission {args.admission}" if args.admission else ""
@@ -181,7 +192,8 @@ def main(argv=None) -> int:
         try:
             settings = dict(layout=env.layout.name, robots=args.robots, obstacles=args.obstacles,
                             lifelong=args.lifelong, shift_s=shift if args.lifelong else float("nan"),
-                            seeds=args.seeds, station_admission=args.admission, zone_order=args.zone_order,
+                            seeds=args.seeds if args.first_seed is None else f"from {args.first_seed}",
+                            station_admission=args.admission, zone_order=args.zone_order,
                             station_lanes=args.station_lanes, exit_first=args.exit_first,
                             station_entry=args.station_entry, lane_room=args.lane_room,
                             controller=args.controller)

@@ -7,7 +7,11 @@ import numpy as np
 import pandas as pd
 
 import sumo_env
-from agents.studies.bottlenecks import StationWatch, episode_tables, run, station_table
+from agents.controllers.episode import run_episode
+from agents.controllers.rules import TrackingController
+from agents.studies.bottlenecks import (
+    StationWatch, WayWatch, episode_tables, late_at_least, least_hold, run, station_table,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -67,6 +71,12 @@ def test_it_prints_and_writes_its_tables_and_refuses_a_bad_layout_in_one_line(tm
     many = subprocess.run(cmd[:3] + ["--layout", "tiny", "--robots", "500"], cwd=REPO, capture_output=True,
                           text=True, timeout=120)
     assert many.returncode == 2 and "num_robots=500" in many.stderr and len(many.stderr.strip().splitlines()) == 1
+    one = subprocess.run(cmd + ["--first-seed", "2000400003", "--csv", str(tmp_path / "one")], cwd=REPO,
+                         capture_output=True, text=True, timeout=120)   # one episode of a study, looked into
+    assert one.returncode == 0 and "1 episode from seed 2000400003" in one.stdout, one.stderr
+    rows = pd.read_csv(tmp_path / "one" / "episodes.csv")
+    assert rows["seed"].tolist() == [2000400003] and rows["seeds"].tolist() == ["from 2000400003"]
+    assert rows["success_bound"].between(rows["success"], 1.0).all()
 
 
 def test_bad_flags_and_an_unwritable_csv_folder_stop_before_the_run_in_one_line(tmp_path):
@@ -74,6 +84,7 @@ def test_bad_flags_and_an_unwritable_csv_folder_stop_before_the_run_in_one_line(
     a_file.write_text("")
     (tmp_path / "taken" / "stations.csv").mkdir(parents=True)
     cases = [(["--shift", "600"], "add --lifelong"), (["--lifelong", "--shift", "inf"], "at most 86400"),
+             (["--first-seed", "-1"], "--first-seed -1 must be at least"),
              (["--csv", str(a_file)], "is a file, not a folder"),
              (["--csv", str(tmp_path / "taken")], "stations.csv there is a folder"),
              (["--csv", str(a_file / "inside")], "cannot be made in")]
@@ -198,3 +209,48 @@ def test_robots_served_count_each_dwell_step_of_each_robot():
     for name, seconds in dwell.items():
         assert stations.loc[name, "served_robot_steps"] == stations.loc[name, "orders"] * seconds / dt
         assert stations.loc[name, "serving_steps"] <= stations.loc[name, "served_robot_steps"]
+
+
+def test_a_junction_is_held_at_least_the_least_hold_of_each_crossing_the_robots_drove():
+    """40 robots on paper, every one delivered: the crossings of the ways WayWatch recorded
+    are the junctions' grants one for one, and each junction was held at least the sum of
+    least_hold over them (the floor junction_bound counts with)."""
+    env = sumo_env.parallel_env(layout="paper", num_robots=40, seed=0, safety="shield")
+    try:
+        ways = WayWatch(env)
+        records = run_episode(env, TrackingController(), 1_500_500_000, on_step=ways.step)
+        fl, rb = env.floor, env.layout.robot
+        crossings, least = {}, {}
+        for way in ways.ways:
+            for e, f in zip(way, way[1:]):
+                j = fl.node_ids[fl.to_node[e]]
+                crossings[j] = crossings.get(j, 0) + 1
+                least[j] = least.get(j, 0.0) + float(least_hold(fl.via[e, list(fl.out[e]).index(f)], rb, env.step_length))
+        held = {r["junction"]: (r["grants"], r["held_s"]) for r in env.junction_records() if r["grants"]}
+    finally:
+        env.close()
+    assert (records["outcome"] == "delivered").all()
+    assert {j: g for j, (g, _) in held.items()} == crossings
+    assert all(held[j][1] >= least[j] - 1e-9 for j in held), {j: (held[j][1], least[j]) for j in held if held[j][1] < least[j]}
+    assert np.isclose(float(least_hold(np.array(5.0), rb, 1.0)), 8.0)   # 0.2 + 5 + 1 m at 1 m/s, 1 s to speed up: 7.2 s, in whole steps
+
+
+def test_late_at_least_counts_what_one_junction_cannot_pass_in_time():
+    assert late_at_least([]) == 0
+    assert late_at_least([(5.0, 5.0), (10.0, 5.0), (15.0, 5.0)]) == 0      # back to back, each just in time
+    assert late_at_least([(12.0, 5.0), (5.0, 5.0), (10.0, 5.0)]) == 1      # 15 s of holds due by 12: 3 s over
+    assert late_at_least([(4.0, 2.0)] * 5) == 3                            # 10 s due by 4: 6 s over, 2 s each
+
+
+def test_no_episode_delivers_more_than_its_junction_bound():
+    """Deadlines with no slack at 160 robots: the bound says some junction cannot pass its
+    robots in time, names it, and the episode delivers no more than it allows."""
+    env = sumo_env.parallel_env(layout="paper", num_robots=160, seed=0, safety="shield", deadline_factor=1.0,
+                                deadline_slack=60.0)
+    try:
+        records, _, _ = episode_tables(env, 1_500_500_000)
+    finally:
+        env.close()
+    bound = records["success_bound"].iloc[0]
+    assert bound < 1.0 and records["bound_junction"].iloc[0].startswith("x")
+    assert (records["outcome"] == "delivered").mean() <= bound

@@ -23,6 +23,15 @@ there, or one bound for it standing on its aisle) in which it served nobody. A s
 queue in its lane: one that has been served and waits to leave holds back those behind
 it, which cannot start their dwell short of the load point, so a station starved this way
 serves in batches however many robots wait for it.
+
+What the junctions allow at best (junction_bound): with the ways the robots drove (WayWatch),
+every junction's crossings, each holding it at least least_hold, in the order of when they
+are due (the deadline less the rest of the task at full speed, counted short). A junction
+whose crossings due by some time hold it longer than that time leaves robots late whatever
+the order of its queue, so no queue order on those ways delivers more than success_bound.
+It counts each junction alone: spill-back from one queue into the next, room on the aisles
+and the stations' own service are left out, so the gap between the bound and the success
+reached is time lost in queues that a better order might save.
 """
 from __future__ import annotations
 
@@ -35,14 +44,16 @@ from agents.controllers.episode import run_episode
 from agents.controllers.rules import TrackingController
 from sumo_env.fleet import LOADING, TO_DROPOFF, TO_PICKUP, UNLOADING, free_time
 from sumo_env.observation import STANDING
+from sumo_env.zones import STOP_MARGIN
 
 
 def episode_tables(env, seed: int, controller=None) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """One episode of `env` (safety="shield") on `seed` under `controller` (tracking when not
     given): (robot records with the seed and the episode's length in s, junction records,
     station rows)."""
-    watch = StationWatch(env)
-    records = run_episode(env, controller or TrackingController(), seed, on_step=watch.step)
+    watch, ways = StationWatch(env), WayWatch(env)
+    records = run_episode(env, controller or TrackingController(), seed,
+                          on_step=lambda *step: (watch.step(*step), ways.step(*step)))
     junctions = pd.DataFrame(env.junction_records(),
                              columns=["junction", "grants", "held_s", "held_share", "robot_wait_s", "longest_wait_s",
                                       "free_wait_s"])
@@ -75,6 +86,9 @@ def episode_tables(env, seed: int, controller=None) -> tuple[pd.DataFrame, pd.Da
             stations.append(row)
     stations = pd.DataFrame(stations)
     records["duration_s"] = float(env.time)
+    if not env.lifelong:
+        for key, value in junction_bound(env, ways.ways).items():
+            records[key] = value
     return records, junctions, stations
 
 
@@ -253,10 +267,124 @@ def run(env, seeds, top: int = 10, by: str = "held_share", controller=None) -> d
         outcome = (g["deliveries"].sum() / g["duration_s"].first() * 3600.0).rename("deliveries_per_h")
     else:
         outcome = g["success"].mean()
+    bound = {} if env.lifelong else dict(success_bound=("success_bound", "first"),
+                                         bound_junction=("bound_junction", "first"))
     episodes = pd.concat([outcome, g.agg(collisions=("collision", "sum"), gridlocked=("stranded_in_gridlock", "sum"),
                                          zone_wait_s=("zone_wait_time", "mean"), idle_s=("idle_time", "mean"),
-                                         duration_s=("duration_s", "first"))],
+                                         duration_s=("duration_s", "first"), **bound)],
                          axis=1).reset_index()
     total_s = float(episodes["duration_s"].sum())
     return {"junctions": junction_table(junctions, total_s, len(episodes), top, by),
             "stations": station_table(stations, total_s), "episodes": episodes}
+
+
+# ---------------------------------------------------------------- what zone control allows at best
+
+def least_hold(via: np.ndarray, robot, dt: float) -> np.ndarray:
+    """The fewest seconds a crossing of length `via` holds a junction under zone control:
+    from the grant (a robot stands at least STOP_MARGIN short of the junction, or asks
+    sooner when it moves) until its rear has left, at most at full speed, in whole steps
+    (grants and releases happen at steps). A robot granted from a standstill loses
+    v / (2 accel) to accelerating; one granted on the move asked at least two steps'
+    driving at accel * dt earlier; the lesser of the two is counted."""
+    v, a = robot.max_speed, robot.accel
+    lost = min(v / (2 * a), 2 * min(a * dt, v) * dt / v)
+    return np.ceil(((STOP_MARGIN + via + robot.length) / v + lost) / dt - 1e-9) * dt
+
+
+class WayWatch:
+    """The edges each robot drove onto, in order, read from the fleet manager's view after
+    every step (an edge once each time it is entered; while a robot crosses a junction the
+    view gives the edge after it)."""
+
+    def __init__(self, env):
+        self.env, self.ways, self.last = env, None, None
+
+    def step(self, *_):
+        if self.ways is None:   # the episode's first step: the start places are known now
+            self.ways = [[start.edge] for start in self.env.starts]
+            self.last = np.array([start.edge for start in self.env.starts], dtype=np.int64)
+        edge = np.asarray(self.env.fleet_state()["edge"], dtype=np.int64)
+        for i in np.flatnonzero((edge != self.last) & (edge >= 0)):
+            self.ways[i].append(int(edge[i]))
+        self.last = np.where(edge >= 0, edge, self.last)
+
+
+def whole_ways(env, driven: list[list[int]]) -> list[tuple[list[int], int]]:
+    """Per robot of the episode just run (one task each): the way it drove, completed for a
+    robot that did not deliver with the shortest way on (Routes.best at each junction, as
+    tracking drives it) to what it still had to reach, and where in it the pick-up's edge
+    stands (where it loaded: the last time it entered it)."""
+    fl, routes = env.floor, env.routes
+    picked = {t["robot"]: t["picked_up"] for t in env.task_records()}
+    out = []
+    for r, way in zip(env.fleet.robots, driven):
+        way = list(way)
+        k, m = fl.stations[r.pickup].edge, fl.stations[r.dropoff].edge
+        todo = [] if r.outcome == "delivered" else [r.dropoff] if not np.isnan(picked[r.name]) else [r.pickup, r.dropoff]
+        for name in todo:
+            s, goal = fl.station_names.index(name), fl.stations[name].edge
+            while way[-1] != goal:
+                way.append(int(fl.out[way[-1], routes.best[s, way[-1]]]))
+            if name == r.pickup:
+                split = len(way) - 1
+        if r.pickup not in todo:
+            split = max(x for x, e in enumerate(way) if e == k and m in way[x + 1:])
+        out.append((way, split))
+    return out
+
+
+def late_at_least(crossings: list[tuple[float, float]]) -> int:
+    """The fewest of `crossings` ((due by, seconds it holds the junction), one at a time from
+    time 0) that cannot be in time: for every due time T, the crossings due by T hold it
+    for their sum by T at the earliest, what exceeds T must be late, and each late one
+    takes at most the longest hold."""
+    crossings = sorted(crossings)
+    by = np.array([c[0] for c in crossings])
+    held = np.cumsum([c[1] for c in crossings])
+    excess = float(np.max(held - by)) if crossings else 0.0
+    return int(np.ceil(excess / max(c[1] for c in crossings) - 1e-9)) if excess > 1e-9 else 0
+
+
+def junction_bound(env, driven: list[list[int]]) -> dict:
+    """An upper bound on the share of robots tracking can deliver in the episode just run
+    (one task each) under zone control, whatever the order of its queues: every robot keeps
+    the way it drove (`driven`, WayWatch.ways; whole_ways completes it), a junction passes
+    one robot at a time, each crossing
+    holding it at least least_hold. A crossing is due by the robot's deadline less what its
+    task needs after it at full speed, counted short (the aisles' lengths to the stations'
+    first stop positions, no junctions, both dwells still to come). If the crossings of a
+    junction due by T hold it longer than T in all, the excess cannot be in time, and each
+    late crossing is at most the longest of them: that many robots are late at least. Returns
+    {"success_bound", "bound_junction", "bound_late"} for the junction that leaves the most
+    late (success_bound 1.0, no junction, when none need be)."""
+    fl, lay, dt = env.floor, env.layout, env.step_length
+    length, rb = fl.length, lay.robot
+    due: dict[int, list] = {}
+    for r, (way, split) in zip(env.fleet.robots, whole_ways(env, driven)):
+        k, m = fl.stations[r.pickup], fl.stations[r.dropoff]
+        after = np.zeros(len(way))   # metres still to drive from the start of each edge of the way, counted short
+        for x in range(len(way) - 1, -1, -1):
+            e = way[x]
+            if x == len(way) - 1:
+                after[x] = m.start
+            elif x == split:
+                after[x] = length[e] - k.end + after[x + 1] + k.start   # from its stop on, plus reaching it
+            else:
+                after[x] = length[e] + after[x + 1]
+        for x in range(len(way) - 1):
+            e, f = way[x], way[x + 1]
+            if f not in fl.out[e]:   # not one crossing (never on our floors): counted as none, the bound stays one
+                continue
+            d = int(np.flatnonzero(fl.out[e] == f)[0])
+            rest = max(after[x + 1] - rb.length, 0.0)   # its front is a robot length into f
+            dwells = (lay.load_time if x < split else 0.0) + lay.unload_time
+            due.setdefault(int(fl.to_node[e]), []).append(
+                (r.deadline - rest / rb.max_speed - dwells, float(least_hold(fl.via[e, d], rb, dt))))
+    best = {"success_bound": 1.0, "bound_junction": "", "bound_late": 0}
+    for j, crossings in due.items():
+        late = late_at_least(crossings)
+        if late > best["bound_late"]:
+            best = {"success_bound": 1.0 - late / len(env.fleet.robots), "bound_junction": fl.node_ids[j],
+                    "bound_late": late}
+    return best
