@@ -339,12 +339,10 @@ def _check_geometry(lay: Layout, v: "_Validator") -> None:
                        f"features may not stand on top of each other, move one")
 
     # Reachability over aisles; every aisle can be driven both ways and robots may turn
-    # round at any junction, so this is connectivity of the undirected grid graph.
+    # round at any junction, so this is connectivity of the undirected grid graph (where
+    # aisles.no_turnarounds forbids turning round, _check_directed_reach follows the turns).
     def reach(start: Node, aisles: set[Aisle]) -> set[Node]:
-        adj: dict[Node, list[Node]] = {}
-        for a, b in aisles:
-            adj.setdefault(a, []).append(b)
-            adj.setdefault(b, []).append(a)
+        adj = _neighbours(aisles)
         seen_n, todo = {start}, deque([start])
         while todo:
             n = todo.popleft()
@@ -373,13 +371,19 @@ def _check_geometry(lay: Layout, v: "_Validator") -> None:
         _check_directed_reach(lay, existing, usable, v)
 
 
-def _directed_reach(start: Aisle, aisles: set[Aisle], no_turn: set[Node]) -> set[Aisle]:
-    """The directed aisles a robot on `start` can drive onto over `aisles` (undirected),
-    turning round at no junction of `no_turn`."""
+def _neighbours(aisles: set[Aisle]) -> dict[Node, list[Node]]:
+    """Each junction's neighbours over `aisles` (undirected)."""
     adj: dict[Node, list[Node]] = {}
     for a, b in aisles:
         adj.setdefault(a, []).append(b)
         adj.setdefault(b, []).append(a)
+    return adj
+
+
+def _directed_reach(start: Aisle, aisles: set[Aisle], no_turn: set[Node]) -> set[Aisle]:
+    """The directed aisles a robot on `start` can drive onto over `aisles` (undirected),
+    turning round at no junction of `no_turn`."""
+    adj = _neighbours(aisles)
     seen, todo = {start}, deque([start])
     while todo:
         a, b = todo.popleft()
