@@ -137,7 +137,7 @@ def _write_connections(layout: Layout, folder: Path, options: NetOptions = DEFAU
             for src in neighbours:          # incoming aisle src -> mid
                 for dst in neighbours:      # outgoing aisle mid -> dst (dst == src: turn round)
                     turn = _turn(src, mid, dst)
-                    if turn == "t" and (options.turnarounds == "none" or mid in no_turn):
+                    if turn == "t" and (options.turnarounds == "none" or (src, mid) in no_turn):
                         continue
                     for lane in _lanes_for(turn, layout.lanes, options.connections):
                         f.write(f'  <connection from="{edge_id((src, mid))}" to="{edge_id((mid, dst))}" '

@@ -96,7 +96,7 @@ class Layout:
     unload_time: float
     robot: RobotSpec
     zones: tuple[Zone, ...] = ()
-    no_turnarounds: tuple[Node, ...] = ()   # junctions where robots may not turn round (sorted)
+    no_turnarounds: tuple[Aisle, ...] = ()  # directed aisles at whose end robots may not turn round (sorted)
     description: str = ""
     source: str = ""                      # file the layout came from
     digest: str = field(default="", compare=False)  # hash of the file(s), for build caching
@@ -156,6 +156,7 @@ _TOP_KEYS = {
     "extra_starts", "stations", "robot", "zones",
 }
 _REQUIRED = ("grid", "pickups", "dropoffs", "robots")
+TURNAROUND_SETS = ("all", "stations")   # aisles.no_turnarounds by name instead of a list
 
 
 def resolve_layout_path(layout: str | Path) -> Path:
@@ -227,11 +228,13 @@ def parse_layout(data, source: str = "<layout>") -> Layout:
     removed = tuple(v.aisle(f"aisles.removed[{i}]", a)
                     for i, a in enumerate(v.sequence("aisles.removed", aisles.get("removed", []))))
     no_turnarounds = aisles.get("no_turnarounds", [])
-    if no_turnarounds != "all" and not isinstance(no_turnarounds, list):
-        v.fail("aisles.no_turnarounds", f"is {no_turnarounds!r}; write \"all\" or a list of junctions [[c, r], ...]")
-    if no_turnarounds != "all":
-        no_turnarounds = tuple(v.node(f"aisles.no_turnarounds[{i}]", n)
-                               for i, n in enumerate(v.sequence("aisles.no_turnarounds", no_turnarounds)))
+    if no_turnarounds not in TURNAROUND_SETS and not isinstance(no_turnarounds, list):
+        v.fail("aisles.no_turnarounds", f"is {no_turnarounds!r}; write \"all\", \"stations\" or a list of "
+               "junctions [c, r] and aisles [[c1, r1], [c2, r2]]")
+    if no_turnarounds not in TURNAROUND_SETS:
+        no_turnarounds = tuple(v.aisle(f"aisles.no_turnarounds[{i}]", x) if isinstance(x, list) and x
+                               and isinstance(x[0], list) else v.node(f"aisles.no_turnarounds[{i}]", x)
+                               for i, x in enumerate(no_turnarounds))
 
     pickups = v.named_aisles("pickups", data["pickups"], minimum=1)
     dropoffs = v.named_aisles("dropoffs", data["dropoffs"], minimum=1)
@@ -262,19 +265,29 @@ def parse_layout(data, source: str = "<layout>") -> Layout:
     return lay
 
 
-def _no_turnarounds(lay: Layout, given, v: "_Validator") -> tuple[Node, ...]:
-    """aisles.no_turnarounds as junctions: "all" is every junction with two aisles or more
-    (at a dead end a robot can only turn round); a dead end listed by name is refused."""
-    degree: dict[Node, int] = {}
-    for a, b in lay.aisles():
-        degree[a], degree[b] = degree.get(a, 0) + 1, degree.get(b, 0) + 1
+def _no_turnarounds(lay: Layout, given, v: "_Validator") -> tuple[Aisle, ...]:
+    """aisles.no_turnarounds as the directed aisles at whose end a robot may not turn round:
+    a junction [c, r] stands for every aisle into it, an aisle [[c1, r1], [c2, r2]] for
+    itself (no turning round at [c2, r2] after driving it), "all" for every aisle into a
+    junction with two aisles or more and "stations" for every station's aisle (no turning
+    round at its end, on the way out). A dead end (a junction of one aisle, where a robot
+    can only turn round) listed by name is refused, and so is an aisle that does not exist."""
+    near = _neighbours(set(lay.aisles()))
     if given == "all":
-        return tuple(sorted(n for n, d in degree.items() if d > 1))
-    for i, n in enumerate(given):
-        if degree.get(n, 0) < 2:
-            v.fail(f"aisles.no_turnarounds[{i}]", f"junction {list(n)} is a dead end (at most one aisle): robots "
-                   "there can only turn round; remove it from the list")
-    return tuple(sorted(set(given)))
+        return tuple(sorted((m, n) for n, around in near.items() if len(around) > 1 for m in around))
+    if given == "stations":
+        stations = (*lay.pickups.values(), *lay.dropoffs.values())
+        return tuple(sorted({a for a in stations if len(near.get(a[1], ())) > 1}))
+    out = set()
+    for i, x in enumerate(given):
+        where, at = f"aisles.no_turnarounds[{i}]", x[1] if isinstance(x[0], tuple) else x
+        if isinstance(x[0], tuple) and x[0] not in near.get(at, ()):
+            v.fail(where, f"aisle {_fmt(x)} is listed in aisles.removed; name an existing aisle")
+        if len(near.get(at, ())) < 2:
+            v.fail(where, f"junction {list(at)} is a dead end (at most one aisle): robots there can only turn "
+                   "round; remove it from the list")
+        out |= {x} if isinstance(x[0], tuple) else {(m, at) for m in near[at]}
+    return tuple(sorted(out))
 
 
 def common_parts(data: dict, v: "_Validator"):
@@ -380,15 +393,15 @@ def _neighbours(aisles: set[Aisle]) -> dict[Node, list[Node]]:
     return adj
 
 
-def _directed_reach(start: Aisle, aisles: set[Aisle], no_turn: set[Node]) -> set[Aisle]:
+def _directed_reach(start: Aisle, aisles: set[Aisle], no_turn: set[Aisle]) -> set[Aisle]:
     """The directed aisles a robot on `start` can drive onto over `aisles` (undirected),
-    turning round at no junction of `no_turn`."""
+    turning round at the end of no aisle of `no_turn`."""
     adj = _neighbours(aisles)
     seen, todo = {start}, deque([start])
     while todo:
         a, b = todo.popleft()
         for c in adj.get(b, ()):
-            if (b, c) not in seen and not (c == a and b in no_turn):
+            if (b, c) not in seen and not (c == a and (a, b) in no_turn):
                 seen.add((b, c))
                 todo.append((b, c))
     return seen

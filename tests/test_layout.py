@@ -314,7 +314,7 @@ INVALID = [
     pytest.param(_cut_off_pickup("obstacles"), ("obstacles:", "obstacles cut every path", "pickups.K1"),
                  id="pickup-cut-off-by-obstacles"),
     # junctions without turning round
-    pytest.param(setter("aisles.no_turnarounds", "none"), ("aisles.no_turnarounds", '"all"', "list"),
+    pytest.param(setter("aisles.no_turnarounds", "none"), ("aisles.no_turnarounds", '"all"', '"stations"', "list"),
                  id="no_turnarounds-text"),
     pytest.param(setter("aisles.no_turnarounds", 5), ("aisles.no_turnarounds", '"all"'), id="no_turnarounds-number"),
     pytest.param(setter("aisles.no_turnarounds", [[3, 0]]), ("aisles.no_turnarounds[0]", "off the grid"),
@@ -323,6 +323,12 @@ INVALID = [
                  id="no_turnarounds-a-bare-node"),
     pytest.param(lambda d: d["aisles"].update(removed=[[[2, 0], [2, 1]]], no_turnarounds=[[2, 0]]),
                  ("aisles.no_turnarounds[0]", "[2, 0]", "dead end"), id="no_turnarounds-at-a-dead-end"),
+    pytest.param(lambda d: d["aisles"].update(removed=[[[2, 0], [2, 1]]], no_turnarounds=[[[1, 0], [2, 0]]]),
+                 ("aisles.no_turnarounds[0]", "[2, 0]", "dead end"), id="no_turnarounds-aisle-into-a-dead-end"),
+    pytest.param(lambda d: d["aisles"].update(removed=[[[0, 1], [1, 1]]], no_turnarounds=[[[0, 1], [1, 1]]]),
+                 ("aisles.no_turnarounds[0]", "aisles.removed"), id="no_turnarounds-removed-aisle"),
+    pytest.param(setter("aisles.no_turnarounds", [[[0, 0], [2, 0]]]), ("aisles.no_turnarounds[0]", "not neighbours"),
+                 id="no_turnarounds-aisle-not-neighbours"),
     # empty required collections
     pytest.param(setter("pickups", {}), ("pickups", "at least 1"), id="pickups-empty"),
     pytest.param(setter("pickups", None), ("pickups", "at least 1"), id="pickups-null"),
@@ -472,7 +478,7 @@ def test_turn_rounds_everywhere_by_default_and_nowhere_listed(tmp_path):
     data = bundled_data("paper")
     data["name"], data["aisles"]["no_turnarounds"] = "paper-k1", [[4, 8], [5, 8]]
     built = build_network(write_layout(tmp_path, data, "k1.yaml"), out_dir=tmp_path / "k1")
-    assert built.layout.no_turnarounds == ((4, 8), (5, 8))
+    assert {at for _, at in built.layout.no_turnarounds} == {(4, 8), (5, 8)} and len(built.layout.no_turnarounds) == 8
     net = sumolib.net.readNet(str(built.net_file))
     assert _turn_rounds(net) == _turn_rounds(paper) - {"x4y8", "x5y8"}
     gone = _turns(paper) - _turns(net)   # only the turn rounds at those two junctions
@@ -483,7 +489,22 @@ def test_turn_rounds_everywhere_by_default_and_nowhere_listed(tmp_path):
     tiny["aisles"].update(removed=[[[0, 0], [1, 0]]], no_turnarounds="all")
     built = build_network(write_layout(tmp_path, tiny, "bay.yaml"), out_dir=tmp_path / "bay")
     assert _turn_rounds(sumolib.net.readNet(str(built.net_file))) == {"x0y0"}   # the dead end keeps its own
-    assert (0, 0) not in built.layout.no_turnarounds and len(built.layout.no_turnarounds) == 8
+    assert {at for _, at in built.layout.no_turnarounds} == {(c, r) for c in range(3) for r in range(3)} - {(0, 0)}
+
+
+def test_no_turning_round_after_one_aisle_or_out_of_every_station(tmp_path):
+    """An aisle listed takes only the turn round at its end for robots that drove it;
+    "stations" takes the turn round at the end of each station's aisle, on the way out."""
+    paper = sumolib.net.readNet(str(build_network("paper", out_dir=tmp_path / "paper").net_file))
+    data = bundled_data("paper")
+    data["name"], data["aisles"]["no_turnarounds"] = "paper-k1-out", [[[4, 8], [5, 8]]]
+    net = sumolib.net.readNet(str(build_network(write_layout(tmp_path, data, "out.yaml"), out_dir=tmp_path / "out").net_file))
+    assert _turns(paper) - _turns(net) == {("x4y8-x5y8", "x5y8-x4y8")}
+    data["name"], data["aisles"]["no_turnarounds"] = "paper-stations", "stations"
+    built = build_network(write_layout(tmp_path, data, "stations.yaml"), out_dir=tmp_path / "stations")
+    assert set(built.layout.no_turnarounds) == {*built.layout.pickups.values(), *built.layout.dropoffs.values()}
+    assert _turns(paper) - _turns(sumolib.net.readNet(str(built.net_file))) == {
+        ("x4y8-x5y8", "x5y8-x4y8"), ("x2y4-x2y5", "x2y5-x2y4"), ("x8y5-x8y4", "x8y4-x8y5"), ("x6y1-x7y1", "x7y1-x6y1")}
 
 
 def test_no_turnarounds_that_trap_robots_are_refused(tmp_path):
@@ -496,8 +517,7 @@ def test_no_turnarounds_that_trap_robots_are_refused(tmp_path):
                    "without turning round")
     ladder = dict(ring, name="ladder", grid={"columns": 3, "rows": 2, "spacing": 28.0},
                   dropoffs={"M": [[0, 1], [1, 1]]})
-    assert load_layout(write_layout(tmp_path, ladder, "ladder.yaml")).no_turnarounds == (
-        (0, 0), (0, 1), (1, 0), (1, 1), (2, 0), (2, 1))
+    assert len(load_layout(write_layout(tmp_path, ladder, "ladder.yaml")).no_turnarounds) == 14   # 7 aisles, both ways
     ladder["obstacles"] = {"Z": [[1, 0], [1, 1]]}
     assert_refused(write_layout(tmp_path, ladder, "ladder.yaml"), "obstacles:", "no_turnarounds",
                    "cut every path")
