@@ -347,11 +347,10 @@ def late_at_least(crossings: list[tuple[float, float]]) -> int:
 
 
 def junction_bound(env, driven: list[list[int]]) -> dict:
-    """An upper bound on the share of robots tracking can deliver in the episode just run
-    (one task each) under zone control, whatever the order of its queues: every robot keeps
-    the way it drove (`driven`, WayWatch.ways; whole_ways completes it), a junction passes
-    one robot at a time, each crossing
-    holding it at least least_hold. A crossing is due by the robot's deadline less what its
+    """An upper bound on the share of robots the episode just run (one task each) could have
+    delivered under zone control, whatever the order of its queues: every robot keeps the
+    way it drove (`driven`, WayWatch.ways; whole_ways completes it), a junction passes one
+    robot at a time, each crossing holding it at least least_hold. A crossing is due by the robot's deadline less what its
     task needs after it at full speed, counted short (the aisles' lengths to the stations'
     first stop positions, no junctions, both dwells still to come). If the crossings of a
     junction due by T hold it longer than T in all, the excess cannot be in time, and each
