@@ -4,9 +4,9 @@ Runs `--episodes` episodes on the held-out test seeds (from 2,000,000,000 up; tr
 episodes never use seeds above 10^9) and writes one row per robot and episode: the
 environment's episode record (outcome, success, collisions, completion and idle time,
 reward terms). `--baseline tracking` (under the shield), `tracking-balanced` (the same,
-spreading equally short ways by the exits' traffic) and/or `planner` (on its own
-reservations) runs those controllers on the same seeds as well, so they can be compared
-robot for robot. `--mode saturated` (an order always waiting) or `--mode lifelong` (a
+spreading equally short ways by the exits' traffic), `planner` (on its own reservations)
+and/or `yielding` (without a shield, on what each robot observes) runs those controllers
+on the same seeds as well, so they can be compared robot for robot. `--mode saturated` (an order always waiting) or `--mode lifelong` (a
 Poisson stream of orders) evaluates in shifts of `--shift` seconds instead, and the table
 gives deliveries an hour; a policy trained in shifts is evaluated in them. `--floors
 random` puts each episode on a floor of its own, drawn from the episode's seed
@@ -167,7 +167,8 @@ def main(argv=None) -> int:
     rules = shield_rules_text(vars(cfg) if cfg.safety == "shield" else SHIELD_DEFAULTS)
     beside = {"tracking": f"tracking under the shield ({rules[2:]})",
               "tracking-balanced": f"balanced tracking under the shield ({rules[2:]})",
-              "planner": "the planner on its own reservations"}
+              "planner": "the planner on its own reservations",
+              "yielding": "yielding without a shield, on what each robot observes"}
     if args.baseline:
         print("beside it: " + "; ".join(beside[name] for name in dict.fromkeys(args.baseline)))
     print()

@@ -89,6 +89,38 @@ def quadrant_nearest(pos, heading, vel, other_pos, other_vel, other_heading, rad
 
 
 @njit(cache=True)
+def lane_ahead(pos, heading, vel, radius, half_width):
+    """For each robot (pos, heading, vel: (n, 2)), the nearest other robot ahead of it on
+    its line of travel: centre less than `half_width` to either side of that line, at most
+    `radius` ahead. Returns its distance ahead along the heading (inf if none) and the
+    closing speed along it (positive when approaching). Swept in order of x, as
+    quadrant_nearest does."""
+    n = pos.shape[0]
+    ahead, closing = np.full(n, np.inf), np.zeros(n)
+    if n < 2:
+        return ahead, closing
+    order = np.argsort(pos[:, 0])
+    xs = pos[order, 0]
+    for i in range(n):
+        px, py = pos[i, 0], pos[i, 1]
+        h0, h1 = heading[i, 0], heading[i, 1]
+        for k in range(np.searchsorted(xs, px - radius), n):
+            if xs[k] > px + radius:
+                break
+            j = order[k]
+            if j == i:
+                continue
+            rx, ry = pos[j, 0] - px, pos[j, 1] - py
+            x = rx * h0 + ry * h1
+            y = -rx * h1 + ry * h0
+            if x <= 0 or x > radius or abs(y) >= half_width or x >= ahead[i]:
+                continue
+            ahead[i] = x
+            closing[i] = (vel[i, 0] - vel[j, 0]) * h0 + (vel[i, 1] - vel[j, 1]) * h1
+    return ahead, closing
+
+
+@njit(cache=True)
 def _groups(junction):
     """Robots ordered by junction, lowest index first within each, and where each
     junction's group starts in that order (with len(junction) after the last)."""

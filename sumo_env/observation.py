@@ -115,6 +115,11 @@ EXIT_TRAFFIC_FEATURES = tuple(f"exit_{k}_{f}" for f in ("occupancy", "standing")
 # paid over the whole task, so without it the return ahead of a robot bound for K is not a
 # function of what it observes (its Q cannot tell a short K -> M from a long one).
 LEG_AHEAD_FEATURES = ("leg_ahead_distance",)
+# with lane_ahead=True: the nearest robot ahead on the robot's own line of travel (centres
+# closer sideways than a robot's width, so that the two would touch), distance along the
+# heading / sensor range (FAR if none in range) and closing speed / max speed. The nearest
+# robot per quadrant can be one in the next lane, which hides the one this robot would run into.
+LANE_AHEAD_FEATURES = ("lane_ahead_distance", "lane_ahead_closing")
 STANDING = 0.1   # m/s; a robot slower than this on an exit aisle counts as standing in it
 
 
@@ -179,8 +184,8 @@ class Observer:
 
     def __init__(self, floor, layout, sensor_range: float, occupancy_patch: int, patch_cell: float,
                  action_type: str, mask_key: str, route_actions: str = "compass", junction_windows: bool = False,
-                 exit_traffic: bool = False, leg_ahead: bool = False):
-        self.exit_traffic, self.leg_ahead = exit_traffic, leg_ahead
+                 exit_traffic: bool = False, leg_ahead: bool = False, lane_ahead: bool = False):
+        self.exit_traffic, self.leg_ahead, self.lane_ahead = exit_traffic, leg_ahead, lane_ahead
         self.floor, self.layout, self.sensor_range = floor, layout, sensor_range
         self.occupancy_patch, self.patch_cell = occupancy_patch, patch_cell
         self.action_type, self.mask_key = action_type, mask_key
@@ -247,7 +252,7 @@ class Observer:
         fl, rb = self.floor, self.layout.robot
         if len(idx) == 0:
             return {}
-        head, front, centre, _, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(st, obstacles, idx)
+        head, front, centre, vel, (rd, rbear, rcl, rhd), (od, obear, ocl, _) = self._neighbours(st, obstacles, idx)
         view = fleet.phases(idx) if view is None else view
         targets = view["target"]
         edge, pos = st["edge"][idx], st["pos"][idx]
@@ -260,7 +265,8 @@ class Observer:
         p = self.occupancy_patch
         extra = ((len(JUNCTION_WINDOW_FEATURES) if self.junction_windows else 0) + (2 if zones is not None else 0)
                  + (len(EXIT_TRAFFIC_FEATURES) if self.exit_traffic else 0)
-                 + (len(LEG_AHEAD_FEATURES) if self.leg_ahead else 0))
+                 + (len(LEG_AHEAD_FEATURES) if self.leg_ahead else 0)
+                 + (len(LANE_AHEAD_FEATURES) if self.lane_ahead else 0))
         vec = np.empty((len(idx), OBS_SIZE + extra + 2 * p * p), dtype=np.float32)
         # OBS_FEATURES in one compiled pass: distances in sensor ranges, bearings and headings
         # in half-turns, speeds in max speeds, the target and the detour through each exit in
@@ -302,6 +308,11 @@ class Observer:
         if self.leg_ahead:
             vec[:, col] = np.where(view["loaded"], 0.0, fleet.leg_distances[idx] / float(fl.scale))
             col += 1
+        if self.lane_ahead:
+            ahead, closing = kernels.lane_ahead(centre, head, vel, float(self.sensor_range), float(rb.width))
+            vec[:, col] = np.where(np.isfinite(ahead), ahead / self.sensor_range, FAR)
+            vec[:, col + 1] = np.clip(closing / float(rb.max_speed), -FAR, FAR)
+            col += 2
         if p:
             # the local occupancy grid (robots, obstacles), flattened after the features
             c = self.patch_cell

@@ -81,6 +81,85 @@ class BalancedTrackingController:
         return {a: encode(ACCELERATE, KEEP, int(r)) for a, r in zip(agents, route)}
 
 
+class YieldingController:
+    """Tracking without a shield (safety "none"): each robot keeps to tracking's shortest
+    route and lane and picks its own speed from what it observes, as a decentralised AGV
+    would. It takes the highest of accelerate, hold, decelerate and stop that
+
+    - leaves GAP metres behind the robot ahead on its line of travel (lane_ahead), were that
+      one to stop now: the 1 s step moves a robot by its new speed;
+    - does not take it within COMMIT metres of the coming junction while a robot from another
+      aisle that arrives no later still holds it (junction_clear_wait), or while a robot in
+      the next lane of its own aisle is level with it or ahead, within BESIDE metres (the
+      two may turn into one lane; on a tie the one in the right lane goes).
+
+    Two robots that would arrive at the same moment (both stopped at the junction, say) would
+    each wait for the other; a fixed rule lets one go: across, the one driving east or west;
+    head on, the one not turning left. It is the yardstick for what a policy that sees the
+    same features can do without the shield (README, "A rule without the shield")."""
+
+    name = "yielding"
+    safety = "none"
+    env_options = {"junction_windows": True, "lane_ahead": True}   # what its environment needs
+    GAP, COMMIT, BESIDE = 0.5, 1.0, 2.5
+
+    def __init__(self, env):
+        missing = [f"{key}=True" for key in self.env_options if getattr(env, key, None) is not True]
+        if missing or env.route_actions != "compass":
+            raise ValueError(f"yielding reads the junction's windows and the robot ahead by compass way: build its "
+                             f"environment with {' and '.join(missing + ['route_actions=compass'])} "
+                             "(YieldingController.env_options gives them)")
+        self._f = {name: i for i, name in enumerate(env.feature_names)}
+        self._sensor, self._spacing = env.sensor_range, env.layout.spacing
+        rb = env.layout.robot
+        self._max_speed, self._up, self._down, self._length = rb.max_speed, rb.accel, rb.decel, rb.length
+
+    def _must_wait(self, x, route: int) -> bool:
+        """Whether the robot must not come within COMMIT of its junction now."""
+        f = self._f
+        if x[f["junction_clear_wait"]] > 0:
+            if abs(x[f["junction_foe_eta_gap"]]) > 1e-3 or x[f["junction_foe_distance"]] <= 0:
+                return True
+            # a tie with a robot not yet on the junction
+            east, north = x[f["heading_east"]], x[f["heading_north"]]
+            east_west = abs(east) > abs(north)
+            if x[f["junction_foe_side"]] != 0:   # from our left or right: east-west goes first
+                return not east_west
+            heading = (1 if east > 0 else 3) if east_west else (0 if north > 0 else 2)
+            return route == (heading - 1) % 4   # head on: a left turn waits
+        for q, level_counts in ((1, False), (4, True)):   # the next lane: front-left, front-right
+            d = x[f[f"robot_q{q}_distance"]]
+            if d >= 2:
+                continue
+            bearing = x[f[f"robot_q{q}_bearing"]] * np.pi
+            ahead, aside = d * self._sensor * np.cos(bearing), d * self._sensor * np.sin(bearing)
+            same_way = abs(x[f[f"robot_q{q}_heading"]]) < 0.25
+            if (same_way and 0.5 < abs(aside) < 1.5 and ahead < self.BESIDE
+                    and (ahead >= 0 if level_counts else ahead > 0.05)):
+                return True
+        return False
+
+    def act(self, observations: dict) -> dict:
+        f, actions = self._f, {}
+        for agent, o in observations.items():
+            x, mask = o["observation"], o["action_mask"].reshape(4, 3, 4)
+            route = shortest_direction(x, o["action_mask"])
+            v = float(x[f["speed"]]) * self._max_speed
+            options = ((ACCELERATE, min(v + self._up, self._max_speed)), (HOLD, v),
+                       (DECELERATE, max(v - self._down, 0.0)), (STOP, max(v - 2 * self._down, 0.0)))
+            d = x[f["lane_ahead_distance"]]
+            room = d * self._sensor - self._length - self.GAP if d < 2 else np.inf
+            to_junction = float(x[f["junction_distance"]]) * self._spacing
+            wait = to_junction > 0 and to_junction < self.COMMIT + self.BESIDE and self._must_wait(x, route)
+            speed = STOP
+            for command, new_speed in options:   # the fastest allowed; stop if none is
+                if mask[command, 0, route] and new_speed <= room and not (wait and new_speed > to_junction - self.COMMIT):
+                    speed = command
+                    break
+            actions[agent] = encode(speed, KEEP, route)
+        return actions
+
+
 # The paper's Table 1: rows = quadrant of robot i (as seen from robot i-1), columns =
 # quadrant of robot i-1 (as seen from robot i) -> where robot i should move.
 TABLE_1 = {

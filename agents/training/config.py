@@ -78,6 +78,8 @@ class TrainConfig:
     leg_ahead: bool = False           # one more observation feature: the way on from the current target to
                                       # the task's last station (K -> M while bound for K), which the
                                       # shaped reward's progress pays for (observation.py)
+    lane_ahead: bool = False          # two more observation features: the nearest robot ahead on the
+                                      # robot's own line of travel, its distance and closing speed (observation.py)
     collision_penalty: float = -20.0  # the shaped reward's event for a collision (sumo_env/rewards.py)
     near_robot_weight: float = 1.0    # the shaped reward's weight on its near-robot penalty (0: off)
     lifelong: bool = False            # train and validate in shifts (one order after another, sumo_env's
@@ -378,7 +380,7 @@ def make_env(cfg, **overrides):
                    obstacles=cfg.obstacles, allocator=cfg.allocator,
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
                    route_actions=cfg.route_actions, junction_windows=cfg.junction_windows,
-                   exit_traffic=cfg.exit_traffic, leg_ahead=cfg.leg_ahead,
+                   exit_traffic=cfg.exit_traffic, leg_ahead=cfg.leg_ahead, lane_ahead=cfg.lane_ahead,
                    collision_penalty=cfg.collision_penalty, near_robot_weight=cfg.near_robot_weight)
     if cfg.lifelong:
         options.update(lifelong=True, demand=cfg.demand, max_time=cfg.shift)

@@ -12,7 +12,7 @@ import pandas as pd
 from agents.controllers.episode import run_episode, run_episodes
 from agents.controllers.planner import ReservationPlanner
 from agents.controllers.policy import PolicyController
-from agents.controllers.rules import BalancedTrackingController, TrackingController
+from agents.controllers.rules import BalancedTrackingController, TrackingController, YieldingController
 from agents.learners import make_learner
 from agents.training import checkpoint
 from agents.training.config import make_config, make_env
@@ -116,7 +116,8 @@ def evaluate_on_random_floors(learner, cfg, seeds, obs_size: int, baselines=()) 
 # with: discrete compass actions and the plain observation (no occupancy grid, no windows,
 # no exit traffic).
 RULE_ENV_OPTIONS = {"action_type": "discrete", "occupancy_patch": 0, "route_actions": "compass",
-                    "junction_windows": False, "exit_traffic": False, "leg_ahead": False}
+                    "junction_windows": False, "exit_traffic": False, "leg_ahead": False,
+                    "lane_ahead": False}
 
 
 def rule_env(cfg, controller_safety: str, **options):
@@ -126,19 +127,22 @@ def rule_env(cfg, controller_safety: str, **options):
     return make_env(cfg, safety=controller_safety, **{**RULE_ENV_OPTIONS, **options})
 
 
-RULE_CONTROLLERS = ("tracking", "tracking-balanced", "planner")   # the names rule_controller knows
+RULE_CONTROLLERS = ("tracking", "tracking-balanced", "planner", "yielding")   # the names rule_controller knows
 
 
 def rule_controller(name: str, cfg, **env_options):
-    """A non-learning controller by name ("tracking", "tracking-balanced" or "planner") and
-    the environment it runs in, with the safety it is meant for: tracking under the shield
-    (the balanced one seeing the exits' traffic), the planner on its own reservations
-    (safety "none")."""
+    """A non-learning controller by name ("tracking", "tracking-balanced", "planner" or
+    "yielding") and the environment it runs in, with the safety it is meant for: tracking
+    under the shield (the balanced one seeing the exits' traffic), the planner on its own
+    reservations and yielding on what it observes (both safety "none")."""
     if name == "tracking":
         return TrackingController(), rule_env(cfg, TrackingController.safety, **env_options)
     if name == "tracking-balanced":
         env = rule_env(cfg, BalancedTrackingController.safety, **{**env_options, **BalancedTrackingController.env_options})
         return BalancedTrackingController(env), env
+    if name == "yielding":
+        env = rule_env(cfg, YieldingController.safety, **{**env_options, **YieldingController.env_options})
+        return YieldingController(env), env
     env = rule_env(cfg, ReservationPlanner.safety, **env_options)
     return ReservationPlanner(env), env
 

@@ -1,0 +1,109 @@
+"""The robot ahead on a robot's own line of travel (lane_ahead=True) and the yielding rule,
+which drives a fleet without the shield on what each robot observes."""
+import numpy as np
+import pytest
+
+from agents.controllers.episode import run_episode
+from agents.controllers.rules import YieldingController, shortest_direction
+from sumo_env import kernels
+from sumo_env.actions import encode
+
+
+def test_lane_ahead_of_hand_made_places():
+    # robot 0 heads east at 1 m/s; 1 is ahead on its line (0.5 m aside), 2 nearer but in the
+    # next lane (1 m aside), 3 behind, 4 ahead but beyond the 10-m range
+    pos = np.array([[0.0, 0.0], [3.0, 0.5], [2.0, -1.0], [-2.0, 0.0], [11.0, 0.0]])
+    heading = np.array([[1.0, 0.0]] * 5)
+    vel = np.array([[1.0, 0.0], [0.25, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
+    ahead, closing = kernels.lane_ahead(pos, heading, vel, 10.0, 0.8)
+    assert ahead[0] == 3.0 and closing[0] == 0.75
+    assert ahead[3] == 2.0 and closing[3] == 0.0     # robot 3 sees robot 0
+    assert ahead[1] == 8.0                           # robot 1 sees robot 4 (0.5 m aside)
+    assert np.isinf(ahead[2]) and np.isinf(ahead[4])   # 2's line is clear; 4 is the front one
+
+
+def test_lane_ahead_is_the_leader_sumo_names(make_env):
+    """Appended after every other feature, the others unchanged; on an aisle its distance is
+    SUMO's own leader's (getLeader's gap to the leader's rear plus the minimum gap, and a robot
+    length from centre to centre) wherever the two drive the same way."""
+    from agents.controllers.rules import TrackingController
+    plain = make_env(layout="paper", num_robots=40, seed=0)
+    env = make_env(layout="paper", num_robots=40, seed=0, lane_ahead=True)
+    assert env.feature_names[-2:] == ("lane_ahead_distance", "lane_ahead_closing")
+    obs, _ = env.reset(seed=5)
+    plain_obs, _ = plain.reset(seed=5)
+    for a in obs:
+        np.testing.assert_array_equal(obs[a]["observation"][:-2], plain_obs[a]["observation"])
+    rb, sumo, checked = env.layout.robot, env._sumo, 0
+    controller = TrackingController()
+    for _ in range(150):
+        obs, *_ = env.step(controller.act(obs))
+        obs = {a: obs[a] for a in env.agents}   # the robots still on the floor
+        for a, o in obs.items():
+            leader = sumo.vehicle.getLeader(a, 6.0)
+            if not leader or sumo.vehicle.getLaneID(a) != sumo.vehicle.getLaneID(leader[0]):
+                continue
+            if sumo.vehicle.getLaneID(a).startswith(":") or abs(sumo.vehicle.getAngle(a) - sumo.vehicle.getAngle(leader[0])) > 1:
+                continue   # on a junction, or turned aside (changing lanes): another line of travel
+            expected = leader[1] + rb.min_gap + rb.length
+            if expected >= env.sensor_range:
+                continue
+            assert o["observation"][-2] * env.sensor_range == pytest.approx(expected, abs=1e-3), a
+            checked += 1
+    assert checked > 100
+
+
+def test_a_wrong_lane_ahead_value_is_named(make_env):
+    from sumo_env import ConfigError
+    with pytest.raises(ConfigError, match="lane_ahead='yes' must be true or false"):
+        make_env(layout="tiny", num_robots=1, lane_ahead="yes")
+
+
+def test_yielding_needs_its_features(make_env):
+    env = make_env(layout="tiny", num_robots=1, junction_windows=True)
+    with pytest.raises(ValueError, match="lane_ahead=True"):
+        YieldingController(env)
+
+
+def _observation(env, **features):
+    x = np.zeros(len(env.feature_names), dtype=np.float32)
+    x[env.feature_names.index("robot_q1_distance")] = x[env.feature_names.index("robot_q4_distance")] = 2.0
+    for name, value in features.items():
+        x[env.feature_names.index(name)] = value
+    return x
+
+
+def test_a_tie_at_a_junction_lets_one_go(make_env):
+    """Two robots that would reach a junction at the same moment each see the other as
+    arriving no later: a fixed rule lets one go (across: the one driving east or west; head
+    on: the one not turning left); a foe that is earlier, or on the junction, is waited for."""
+    env = make_env(layout="paper", num_robots=2, safety="none", **YieldingController.env_options)
+    rule = YieldingController(env)
+    held = dict(junction_clear_wait=0.5, junction_foe_distance=0.05, junction_foe_eta_gap=0.0)
+    east, north = dict(heading_east=1.0), dict(heading_north=1.0)
+    assert not rule._must_wait(_observation(env, junction_foe_side=1.0, **held, **east), route=1)
+    assert rule._must_wait(_observation(env, junction_foe_side=-1.0, **held, **north), route=0)
+    assert rule._must_wait(_observation(env, junction_foe_side=0.0, **held, **east), route=0)       # left turn
+    assert not rule._must_wait(_observation(env, junction_foe_side=0.0, **held, **east), route=1)   # straight on
+    earlier = {**held, "junction_foe_eta_gap": -0.1}
+    assert rule._must_wait(_observation(env, junction_foe_side=1.0, **earlier, **east), route=1)
+    on_it = {**held, "junction_foe_distance": 0.0}
+    assert rule._must_wait(_observation(env, junction_foe_side=0.0, **on_it, **east), route=1)
+    assert not rule._must_wait(_observation(env, **east), route=1)   # a clear junction
+
+
+def test_yielding_drives_a_crowd_without_the_shield(make_env):
+    """40 robots on paper under safety none: the rule delivers nearly all and none collides,
+    where the same robots at full speed on the same ways collide."""
+    env = make_env(layout="paper", num_robots=40, safety="none", **YieldingController.env_options)
+    records = run_episode(env, YieldingController(env), seed=1_500_700_003)
+    assert (records.outcome == "collision").sum() == 0
+    assert (records.outcome == "delivered").mean() >= 0.95
+
+    class FullSpeed:
+        name = "full speed"
+
+        def act(self, observations):
+            return {a: encode(0, 0, shortest_direction(o["observation"], o["action_mask"])) for a, o in observations.items()}
+    records = run_episode(env, FullSpeed(), seed=1_500_700_003)
+    assert (records.outcome == "collision").sum() >= 5
