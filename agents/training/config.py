@@ -124,6 +124,8 @@ class TrainConfig:
     explore_episodes: int = 20        # linear schedule length
     explore_repeat: float = 1.0       # DQN family: a random action is held for about this many steps on average
                                       # (temporally extended epsilon-greedy); 1 = plain epsilon-greedy
+    explore_teacher: str = "random"   # DQN family, what epsilon takes: a random action, or the yielding
+                                      # rule's on the same observation (agents/controllers/rules.py)
     apex_base: float = 0.4            # Ape-X: eps_i = base^(1 + 7 i / (N - 1))
     # DDPG / TD3
     actor_lr: float = 0.0003
@@ -151,7 +153,7 @@ class TrainConfig:
 CHOICES = {
     "algo": ALGOS, "safety": ("none", "shield", "sumo"), "reward": ("paper", "shaped"),
     "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
-    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ROUTE_ACTIONS, "zone_order": ZONE_ORDERS, "q_head": ("factored", "joint"),
+    "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ROUTE_ACTIONS, "zone_order": ZONE_ORDERS, "explore_teacher": ("random", "yielding"), "q_head": ("factored", "joint"),
     "demand": ("saturated", "stream"),
     "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
     "device": ("auto", "cpu", "cuda"),
@@ -242,6 +244,14 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.explore_repeat > 1 and cfg.algo not in DISCRETE_ALGOS:
         raise ConfigError(f"explore_repeat={cfg.explore_repeat} holds random discrete actions, but {cfg.algo} "
                           "explores with action noise; use explore_repeat=1 or algo ddqn/dqn")
+    if cfg.explore_teacher != "random":
+        needs = [f"{k}=true" for k in ("junction_windows", "lane_ahead") if not getattr(cfg, k)]
+        if cfg.route_actions != "compass":
+            needs.append("route_actions=compass")
+        if cfg.algo not in DISCRETE_ALGOS or cfg.explore_repeat > 1 or needs:
+            raise ConfigError(f"explore_teacher={cfg.explore_teacher} takes the rule's discrete actions on what it "
+                              f"observes: it needs algo ddqn/dqn, explore_repeat=1"
+                              f"{' and ' + ', '.join(needs) if needs else ''}")
     if cfg.encoder == "conv" and cfg.occupancy_patch == 0:
         raise ConfigError("encoder='conv' needs the occupancy grid; set occupancy_patch to an odd size such as 9")
     if cfg.occupancy_patch and cfg.occupancy_patch % 2 == 0:

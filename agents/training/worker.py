@@ -155,6 +155,7 @@ class RolloutWorker:
         self.weights_version = -1
         self.nstep = NStepAccumulator(cfg.n_step, cfg.gamma)
         self.repeated = RepeatedExploration(cfg.explore_repeat, self.rng) if cfg.explore_repeat > 1 else None
+        self._teacher = None   # (environment, the explore_teacher controller built for it)
 
     # ------------------------------------------------------------------ parameters
     def set_weights(self, state: dict, version: int):
@@ -219,6 +220,21 @@ class RolloutWorker:
                 "reward_per_step": self.reward_sum / max(self.robot_steps, 1), "robot_steps": self.robot_steps,
                 "detours": float("nan"), "error": " ".join(str(error).split())}
 
+    def _taught(self, agents: list, obs: np.ndarray, mask: np.ndarray, eps: float) -> np.ndarray:
+        """explore_teacher: with probability epsilon a robot takes the teacher's action (the
+        yielding rule, on the same observation) instead of a random one, else the greedy one.
+        Early on, when epsilon is near 1, the replay fills with a fleet that mostly gets
+        through; the policy's own actions take over as epsilon falls."""
+        from agents.controllers.rules import YieldingController
+        if self._teacher is None or self._teacher[0] is not self.env:
+            self._teacher = (self.env, YieldingController(self.env))
+        actions = self.policy.act(obs, mask, 0.0, self.rng)
+        taught = self.rng.random(len(agents)) < eps
+        if taught.any():
+            told = self._teacher[1].act({a: self.observations[a] for a, t in zip(agents, taught) if t})
+            actions[taught] = [told[a] for a, t in zip(agents, taught) if t]
+        return actions
+
     def collect(self, steps: int, explore: float | None = None):
         """Run up to `steps` environment steps, stopping early at the end of an episode.
 
@@ -239,8 +255,12 @@ class RolloutWorker:
             agents = list(self.observations)
             obs = stack(self.observations, agents, "observation")
             mask = stack(self.observations, agents, self.mask_key)
-            actions = (self.policy.act(obs, mask, eps, self.rng) if self.repeated is None
-                       else self.repeated.act(self.policy, agents, obs, mask, eps))
+            if self.cfg.explore_teacher == "yielding":
+                actions = self._taught(agents, obs, mask, eps)
+            elif self.repeated is None:
+                actions = self.policy.act(obs, mask, eps, self.rng)
+            else:
+                actions = self.repeated.act(self.policy, agents, obs, mask, eps)
             try:
                 next_obs, rewards, terms, truncs, _ = self.env.step(dict(zip(agents, actions)))
             except SimulationError as exc:
