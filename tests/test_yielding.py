@@ -78,18 +78,21 @@ def test_a_tie_at_a_junction_lets_one_go(make_env):
     arriving no later: a fixed rule lets one go (across: the one driving east or west; head
     on: the one not turning left); a foe that is earlier, or on the junction, is waited for."""
     env = make_env(layout="paper", num_robots=2, safety="none", **YieldingController.env_options)
-    rule = YieldingController(env)
+    controller = YieldingController(env)
+
+    def waits(x, route):   # one robot's observation
+        return bool(controller._must_wait(x[None], np.array([route]))[0])
     held = dict(junction_clear_wait=0.5, junction_foe_distance=0.05, junction_foe_eta_gap=0.0)
     east, north = dict(heading_east=1.0), dict(heading_north=1.0)
-    assert not rule._must_wait(_observation(env, junction_foe_side=1.0, **held, **east), route=1)
-    assert rule._must_wait(_observation(env, junction_foe_side=-1.0, **held, **north), route=0)
-    assert rule._must_wait(_observation(env, junction_foe_side=0.0, **held, **east), route=0)       # left turn
-    assert not rule._must_wait(_observation(env, junction_foe_side=0.0, **held, **east), route=1)   # straight on
+    assert not waits(_observation(env, junction_foe_side=1.0, **held, **east), route=1)
+    assert waits(_observation(env, junction_foe_side=-1.0, **held, **north), route=0)
+    assert waits(_observation(env, junction_foe_side=0.0, **held, **east), route=0)       # left turn
+    assert not waits(_observation(env, junction_foe_side=0.0, **held, **east), route=1)   # straight on
     earlier = {**held, "junction_foe_eta_gap": -0.1}
-    assert rule._must_wait(_observation(env, junction_foe_side=1.0, **earlier, **east), route=1)
+    assert waits(_observation(env, junction_foe_side=1.0, **earlier, **east), route=1)
     on_it = {**held, "junction_foe_distance": 0.0}
-    assert rule._must_wait(_observation(env, junction_foe_side=0.0, **on_it, **east), route=1)
-    assert not rule._must_wait(_observation(env, **east), route=1)   # a clear junction
+    assert waits(_observation(env, junction_foe_side=0.0, **on_it, **east), route=1)
+    assert not waits(_observation(env, **east), route=1)   # a clear junction
 
 
 def test_yielding_drives_a_crowd_without_the_shield(make_env):

@@ -3,6 +3,8 @@ every comparison (tracking, rules, learners) runs through one code path: `act(ob
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from sumo_env import OBS_FEATURES
@@ -114,50 +116,60 @@ class YieldingController:
         rb = env.layout.robot
         self._max_speed, self._up, self._down, self._length = rb.max_speed, rb.accel, rb.decel, rb.length
 
-    def _must_wait(self, x, route: int) -> bool:
-        """Whether the robot must not come within COMMIT of its junction now."""
-        f = self._f
-        if x[f["junction_clear_wait"]] > 0:
-            if abs(x[f["junction_foe_eta_gap"]]) > 1e-3 or x[f["junction_foe_distance"]] <= 0:
-                return True
-            # a tie with a robot not yet on the junction
-            east, north = x[f["heading_east"]], x[f["heading_north"]]
-            east_west = abs(east) > abs(north)
-            if x[f["junction_foe_side"]] != 0:   # from our left or right: east-west goes first
-                return not east_west
-            heading = (1 if east > 0 else 3) if east_west else (0 if north > 0 else 2)
-            return route == (heading - 1) % 4   # head on: a left turn waits
+    def _column(self, obs: np.ndarray, name: str) -> np.ndarray:
+        return obs[:, self._f[name]].astype(np.float64)
+
+    def _must_wait(self, obs: np.ndarray, route: np.ndarray) -> np.ndarray:
+        """Per robot, whether it must not come within COMMIT of its junction now."""
+        col = functools.partial(self._column, obs)
+        held = col("junction_clear_wait") > 0
+        # a tie: both would arrive at the same moment, and the other is not on the junction yet
+        tie = held & (np.abs(col("junction_foe_eta_gap")) <= 1e-3) & (col("junction_foe_distance") > 0)
+        east, north = col("heading_east"), col("heading_north")
+        east_west = np.abs(east) > np.abs(north)
+        heading = np.where(east_west, np.where(east > 0, 1, 3), np.where(north > 0, 0, 2))
+        across = col("junction_foe_side") != 0
+        # across: east-west goes first; head on: a left turn waits
+        tie_waits = np.where(across, ~east_west, route == (heading - 1) % 4)
+        wait = np.where(tie, tie_waits, held)
         for q, level_counts in ((1, False), (4, True)):   # the next lane: front-left, front-right
-            d = x[f[f"robot_q{q}_distance"]]
-            if d >= 2:
-                continue
-            bearing = x[f[f"robot_q{q}_bearing"]] * np.pi
+            d = col(f"robot_q{q}_distance")
+            bearing = col(f"robot_q{q}_bearing") * np.pi
             ahead, aside = d * self._sensor * np.cos(bearing), d * self._sensor * np.sin(bearing)
-            same_way = abs(x[f[f"robot_q{q}_heading"]]) < 0.25
-            if (same_way and 0.5 < abs(aside) < 1.5 and ahead < self.BESIDE
-                    and (ahead >= 0 if level_counts else ahead > 0.05)):
-                return True
-        return False
+            same_way = np.abs(col(f"robot_q{q}_heading")) < 0.25
+            level = ahead >= 0 if level_counts else ahead > 0.05
+            beside = (d < 2) & same_way & (np.abs(aside) > 0.5) & (np.abs(aside) < 1.5) & (ahead < self.BESIDE) & level
+            wait |= ~held & beside
+        return wait
+
+    def actions(self, obs: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        """The rule's discrete action for each row of `obs` (n, features) with its `mask`
+        (n, 48): a function of the observation alone."""
+        col = functools.partial(self._column, obs)
+        n = len(obs)
+        allowed = mask.reshape(n, 4, 3, 4)[:, :, 0, :].astype(bool)   # (robot, speed, route), keep lane
+        route_ok = allowed[:, 0]
+        route = np.argmin(np.where(route_ok, obs[:, ROUTE_DETOURS], np.inf), axis=1)   # shortest_direction
+        v = col("speed") * self._max_speed
+        new_speed = np.stack([np.minimum(v + self._up, self._max_speed), v, np.maximum(v - self._down, 0.0),
+                              np.maximum(v - 2 * self._down, 0.0)], axis=1)   # ACCELERATE, HOLD, DECELERATE, STOP
+        d = col("lane_ahead_distance")
+        room = np.where(d < 2, d * self._sensor - self._length - self.GAP, np.inf)
+        to_junction = col("junction_distance") * self._spacing
+        near = (to_junction > 0) & (to_junction < self.COMMIT + self.BESIDE)
+        wait = near & self._must_wait(obs, route)
+        ok = (allowed[np.arange(n), :, route] & (new_speed <= room[:, None])
+              & ~(wait[:, None] & (new_speed > (to_junction - self.COMMIT)[:, None])))
+        speed = np.where(ok.any(axis=1), np.argmax(ok, axis=1), STOP)   # the fastest allowed; stop if none is
+        return encode(speed, KEEP, route)
 
     def act(self, observations: dict) -> dict:
-        f, actions = self._f, {}
-        for agent, o in observations.items():
-            x, mask = o["observation"], o["action_mask"].reshape(4, 3, 4)
-            route = shortest_direction(x, o["action_mask"])
-            v = float(x[f["speed"]]) * self._max_speed
-            options = ((ACCELERATE, min(v + self._up, self._max_speed)), (HOLD, v),
-                       (DECELERATE, max(v - self._down, 0.0)), (STOP, max(v - 2 * self._down, 0.0)))
-            d = x[f["lane_ahead_distance"]]
-            room = d * self._sensor - self._length - self.GAP if d < 2 else np.inf
-            to_junction = float(x[f["junction_distance"]]) * self._spacing
-            wait = to_junction > 0 and to_junction < self.COMMIT + self.BESIDE and self._must_wait(x, route)
-            speed = STOP
-            for command, new_speed in options:   # the fastest allowed; stop if none is
-                if mask[command, 0, route] and new_speed <= room and not (wait and new_speed > to_junction - self.COMMIT):
-                    speed = command
-                    break
-            actions[agent] = encode(speed, KEEP, route)
-        return actions
+        if not observations:
+            return {}
+        agents = list(observations)
+        obs = np.stack([observations[a]["observation"] for a in agents])
+        mask = np.stack([observations[a]["action_mask"] for a in agents])
+        return dict(zip(agents, self.actions(obs, mask).tolist()))
 
 
 # The paper's Table 1: rows = quadrant of robot i (as seen from robot i-1), columns =
