@@ -142,12 +142,25 @@ class YieldingController:
             wait |= ~held & beside
         return wait
 
-    def actions(self, obs: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    def _implied_mask(self, obs: np.ndarray) -> np.ndarray:
+        """The (robot, speed, route) moves an observation implies are allowed, for a batch
+        that keeps no mask (the learner's replay keeps the mask of s' only): only accelerate
+        while docking or dwelling, the routes that lead on to the target (detour under 2)."""
+        docked = (self._column(obs, "docking") > 0) | (self._column(obs, "dwelling") > 0)
+        speeds = np.ones((len(obs), 4), dtype=bool)
+        speeds[docked, 1:] = False
+        routes = obs[:, ROUTE_DETOURS] < 2
+        routes[~routes.any(axis=1)] = True
+        return speeds[:, :, None] & routes[:, None, :]
+
+    def actions(self, obs: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
         """The rule's discrete action for each row of `obs` (n, features) with its `mask`
-        (n, 48): a function of the observation alone."""
+        (n, 48), or without one the moves the observation implies: a function of the
+        observation alone."""
         col = functools.partial(self._column, obs)
         n = len(obs)
-        allowed = mask.reshape(n, 4, 3, 4)[:, :, 0, :].astype(bool)   # (robot, speed, route), keep lane
+        allowed = (self._implied_mask(obs) if mask is None
+                   else mask.reshape(n, 4, 3, 4)[:, :, 0, :].astype(bool))   # (robot, speed, route), keep lane
         route_ok = allowed[:, 0]
         route = np.argmin(np.where(route_ok, obs[:, ROUTE_DETOURS], np.inf), axis=1)   # shortest_direction
         v = col("speed") * self._max_speed

@@ -64,6 +64,9 @@ def resolve_device(name: str) -> torch.device:
     return torch.device(name)
 
 
+TEACHER_GAP = 0.8   # teacher_margin's margin, DQfD's value
+
+
 class DQNLearner(SharedPolicy):
     """Online and target Q networks, the update rule and the epsilon-greedy policy.
 
@@ -84,6 +87,9 @@ class DQNLearner(SharedPolicy):
         self.optimizer = make_optimizer(cfg.optimizer, [self.online.flat], cfg.lr, cfg.optimizer_eps)
         self.updates = 0
         self._gradient = None   # the compiled gradient (`compile: true`), built at the first update
+        # teacher_margin: a function of a batch of observations giving a teacher's actions
+        # (the trainer sets it: agents.controllers.rules.YieldingController.actions)
+        self.teacher = None
 
     def scale_lr(self, scale: float):
         """Set the learning rate to cfg.lr x `scale` (the training's lr_decay schedule)."""
@@ -123,7 +129,8 @@ class DQNLearner(SharedPolicy):
         next_mask = torch.as_tensor(batch["next_mask"], dtype=torch.bool, device=dev)
 
         head = self.q.joint_head()  # built once, for Q(s) with autograd and for Q(s') without
-        q_sa = self.q(obs, head).gather(1, action[:, None]).squeeze(1)
+        q_s = self.q(obs, head)
+        q_sa = q_s.gather(1, action[:, None]).squeeze(1)
         masked = ~next_mask
         with torch.inference_mode():  # (s' through the online net without autograd: cheaper than one joint pass)
             target_q = self.q_target(next_obs)
@@ -144,6 +151,8 @@ class DQNLearner(SharedPolicy):
             y = reward + discount * (1.0 - done) * next_v
         weight = torch.as_tensor(batch["weight"], device=dev)
         loss = (weight * F.huber_loss(q_sa, y, reduction="none", delta=self.cfg.huber_delta)).mean()
+        if self.cfg.teacher_margin > 0:
+            loss = loss + self.cfg.teacher_margin * self._imitation(q_s, batch["obs"])
         grads = torch.autograd.grad(loss, self.online.params)
         self.online.set_grad(grads, clip=self.cfg.grad_clip)
         self._step_and_follow()
@@ -151,6 +160,15 @@ class DQNLearner(SharedPolicy):
             q_sa = q_sa.detach()
             td = (y - q_sa).abs_()
         return {"loss": loss.item(), "q": q_sa.mean().item(), "td_error": td.cpu().numpy()}
+
+    def _imitation(self, q_s: torch.Tensor, obs: np.ndarray) -> torch.Tensor:
+        """DQfD's large-margin loss (Hester et al., AAAI 2018) against the teacher's action a_T
+        on every state of the batch: max_a [Q(s, a) + gap (a != a_T)] - Q(s, a_T), which is 0
+        once a_T leads every other action by TEACHER_GAP. The TD loss still sets the values;
+        this keeps the greedy action the teacher's where the values do not tell otherwise."""
+        taught = torch.as_tensor(self.teacher(obs), dtype=torch.int64, device=q_s.device)[:, None]
+        gap = torch.full_like(q_s, TEACHER_GAP).scatter_(1, taught, 0.0)
+        return ((q_s + gap).max(dim=1).values - q_s.gather(1, taught).squeeze(1)).mean()
 
     def _compiled_update(self, batch: dict) -> dict:
         """`update` with the gradient computed by one compiled graph (agents/learners/compiled.py)."""

@@ -126,6 +126,8 @@ class TrainConfig:
                                       # (temporally extended epsilon-greedy); 1 = plain epsilon-greedy
     explore_teacher: str = "random"   # DQN family, what epsilon takes: a random action, or the yielding
                                       # rule's on the same observation (agents/controllers/rules.py)
+    teacher_margin: float = 0.0       # DQN family: weight of DQfD's large-margin loss towards the yielding
+                                      # rule's action on every replayed state (agents/learners/dqn.py); 0: off
     apex_base: float = 0.4            # Ape-X: eps_i = base^(1 + 7 i / (N - 1))
     # DDPG / TD3
     actor_lr: float = 0.0003
@@ -165,7 +167,7 @@ BOUNDS = {
     "target_period": (1, None), "grad_clip": (0.0, None), "huber_delta": (1e-6, None),
     "replay_capacity": (1, None), "replay_shards": (0, 256), "alpha": (0.0, 1.0), "beta_start": (0.0, 1.0),
     "learning_starts": (0, None), "updates_per_step": (0.0, 64.0), "explore_start": (0.0, 1.0),
-    "explore_final": (0.0, 1.0), "explore_episodes": (1, None), "explore_repeat": (1.0, 100.0), "apex_base": (1e-6, 1.0),
+    "explore_final": (0.0, 1.0), "explore_episodes": (1, None), "explore_repeat": (1.0, 100.0), "teacher_margin": (0.0, None), "apex_base": (1e-6, 1.0),
     "collision_penalty": (None, 0.0), "near_robot_weight": (0.0, None), "shift": (60.0, None), "eval_shift": (0.0, None),
     "actor_lr": (1e-8, 1.0), "policy_delay": (1, None), "target_noise": (0.0, 2.0), "noise_clip": (0.0, 2.0),
     "workers": (0, 256), "sync_every": (1, None), "collect_steps": (1, None), "eval_every": (0, None),
@@ -244,14 +246,21 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.explore_repeat > 1 and cfg.algo not in DISCRETE_ALGOS:
         raise ConfigError(f"explore_repeat={cfg.explore_repeat} holds random discrete actions, but {cfg.algo} "
                           "explores with action noise; use explore_repeat=1 or algo ddqn/dqn")
-    if cfg.explore_teacher != "random":
+    for key, taught in (("explore_teacher", cfg.explore_teacher != "random"), ("teacher_margin", cfg.teacher_margin > 0)):
+        if not taught:
+            continue
         needs = [f"{k}=true" for k in ("junction_windows", "lane_ahead") if not getattr(cfg, k)]
         if cfg.route_actions != "compass":
             needs.append("route_actions=compass")
-        if cfg.algo not in DISCRETE_ALGOS or cfg.explore_repeat > 1 or needs:
-            raise ConfigError(f"explore_teacher={cfg.explore_teacher} takes the rule's discrete actions on what it "
-                              f"observes: it needs algo ddqn/dqn, explore_repeat=1"
-                              f"{' and ' + ', '.join(needs) if needs else ''}")
+        if key == "explore_teacher" and cfg.explore_repeat > 1:
+            needs.append("explore_repeat=1")
+        if key == "teacher_margin" and cfg.compile:
+            needs.append("compile=false")
+        if key == "teacher_margin" and cfg.random_floors:
+            needs.append("random_floors=0 (the rule reads distances in the layout's aisle lengths)")
+        if cfg.algo not in DISCRETE_ALGOS or needs:
+            raise ConfigError(f"{key}={getattr(cfg, key)} uses the yielding rule's discrete actions on what it "
+                              f"observes: it needs algo ddqn/dqn{' and ' + ', '.join(needs) if needs else ''}")
     if cfg.encoder == "conv" and cfg.occupancy_patch == 0:
         raise ConfigError("encoder='conv' needs the occupancy grid; set occupancy_patch to an odd size such as 9")
     if cfg.occupancy_patch and cfg.occupancy_patch % 2 == 0:
