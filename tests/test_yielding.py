@@ -2,6 +2,7 @@
 which drives a fleet without the shield on what each robot observes."""
 import numpy as np
 import pytest
+import torch
 
 from agents.controllers.episode import run_episode
 from agents.controllers.rules import YieldingController, shortest_direction
@@ -110,3 +111,62 @@ def test_yielding_drives_a_crowd_without_the_shield(make_env):
             return {a: encode(0, 0, shortest_direction(o["observation"], o["action_mask"])) for a, o in observations.items()}
     records = run_episode(env, FullSpeed(), seed=1_500_700_003)
     assert (records.outcome == "collision").sum() >= 5
+
+
+def test_the_teacher_keys_are_refused_without_what_the_rule_reads():
+    from agents.training.config import ConfigError, make_config
+    with pytest.raises(ConfigError, match="explore_teacher=yielding .* junction_windows=true, lane_ahead=true"):
+        make_config(overrides={"explore_teacher": "yielding"})
+    with pytest.raises(ConfigError, match="teacher_margin=1.0 .* compile=false"):
+        make_config(overrides={"teacher_margin": 1.0, "junction_windows": True, "lane_ahead": True, "compile": True})
+    with pytest.raises(ConfigError, match="algo ddqn/dqn"):
+        make_config(overrides={"algo": "td3", "explore_teacher": "yielding", "junction_windows": True,
+                               "lane_ahead": True})
+    with pytest.raises(ConfigError, match="explore_teacher='copy' is unknown"):
+        make_config(overrides={"explore_teacher": "copy"})
+
+
+def test_without_a_mask_the_rule_acts_as_with_it(make_env):
+    """The learner's replay keeps no mask of s: the moves the observation implies give the
+    same actions as the environment's mask, step by step through a crowded episode."""
+    env = make_env(layout="paper", num_robots=60, safety="none", **YieldingController.env_options)
+    rule = YieldingController(env)
+    obs, _ = env.reset(seed=1_500_700_004)
+    steps = 0
+    while env.agents and steps < 250:
+        agents = list(obs)
+        x = np.stack([obs[a]["observation"] for a in agents])
+        masked = rule.actions(x, np.stack([obs[a]["action_mask"] for a in agents]))
+        np.testing.assert_array_equal(rule.actions(x), masked)
+        obs, *_ = env.step(dict(zip(agents, masked.tolist())))
+        obs = {a: obs[a] for a in env.agents}
+        steps += 1
+    assert steps == 250
+
+
+def test_the_margin_loss_makes_the_teachers_action_greedy():
+    """With teacher_margin and no reward to tell actions apart, a few hundred updates make the
+    teacher's action the greedy one on the batch's states, by at least most of the margin."""
+    from agents.learners import make_learner
+    from agents.learners.dqn import TEACHER_GAP
+    from agents.training.config import make_config
+    from sumo_env.actions import N_ACTIONS
+    cfg = make_config(overrides={"teacher_margin": 1.0, "junction_windows": True, "lane_ahead": True,
+                                 "lr": 0.001, "seed": 0})
+    rng = np.random.default_rng(0)
+    size = 56   # the observation with junction windows and lane ahead
+    learner = make_learner(cfg, size)
+    wanted = rng.integers(0, N_ACTIONS, 64)
+    obs = rng.normal(size=(64, size)).astype(np.float32)
+    lookup = {row.tobytes(): a for row, a in zip(obs, wanted)}
+    learner.teacher = lambda x: np.array([lookup[row.tobytes()] for row in x])
+    b = {"obs": obs, "action": rng.integers(0, N_ACTIONS, 64), "reward": np.zeros(64, dtype=np.float32),
+         "next_obs": obs, "next_mask": np.ones((64, N_ACTIONS), dtype=bool), "done": np.ones(64, dtype=np.float32),
+         "discount": np.full(64, 0.99, dtype=np.float32), "weight": np.ones(64, dtype=np.float32)}
+    before = (learner.act(obs, np.ones((64, N_ACTIONS), dtype=np.int8), 0.0, rng) == wanted).mean()
+    for _ in range(300):
+        learner.update(b)
+    q = learner.q(torch.as_tensor(obs)).detach().numpy()
+    assert before < 0.2 and (q.argmax(axis=1) == wanted).all()
+    lead = q[np.arange(64), wanted] - np.where(np.arange(N_ACTIONS) == wanted[:, None], -np.inf, q).max(axis=1)
+    assert np.median(lead) > 0.5 * TEACHER_GAP

@@ -15,6 +15,7 @@ import torch
 import torch.nn.functional as F
 
 from agents.learners.networks import FlatParameters, QNetwork, SharedPolicy
+from sumo_env.actions import LANES, ROUTES, SPEEDS
 
 
 class RMSprop(torch.optim.RMSprop):
@@ -168,7 +169,13 @@ class DQNLearner(SharedPolicy):
         this keeps the greedy action the teacher's where the values do not tell otherwise."""
         taught = torch.as_tensor(self.teacher(obs), dtype=torch.int64, device=q_s.device)[:, None]
         gap = torch.full_like(q_s, TEACHER_GAP).scatter_(1, taught, 0.0)
-        return ((q_s + gap).max(dim=1).values - q_s.gather(1, taught).squeeze(1)).mean()
+        margin = (q_s + gap).max(dim=1).values - q_s.gather(1, taught).squeeze(1)
+        # each speed command the teacher gives in the batch weighs the same in all: braking is a
+        # step in fifty, and without this the policy learns to cruise and never to yield
+        speed = taught.squeeze(1) // (len(LANES) * len(ROUTES))
+        count = torch.bincount(speed, minlength=len(SPEEDS)).to(q_s.dtype)
+        weight = (1.0 / count)[speed] / (count > 0).sum()
+        return (weight * margin).sum()
 
     def _compiled_update(self, batch: dict) -> dict:
         """`update` with the gradient computed by one compiled graph (agents/learners/compiled.py)."""
