@@ -2,7 +2,8 @@
 meant to run with, and `act(observations) -> actions`, so every comparison (rules,
 planner, learners) runs through the one episode loop in `episode.py`.
 
-  rules.py        the paper's tracking controller and its Table 1 quadrant rules
+  rules.py        the paper's tracking controller (and balanced tracking), the yielding rule
+                  that drives without the shield, and Table 1's quadrant rules
   reservation.py  the planner's segment graph, reservation table and safe-interval A*
   planner.py      the reservation planner (a central fleet manager)
   policy.py       a trained learner acting greedily, as a controller

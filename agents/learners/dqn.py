@@ -15,7 +15,7 @@ import torch
 import torch.nn.functional as F
 
 from agents.learners.networks import FlatParameters, QNetwork, SharedPolicy
-from sumo_env.actions import LANES, ROUTES, SPEEDS
+from sumo_env.actions import LANES, ROUTES
 
 
 class RMSprop(torch.optim.RMSprop):
@@ -170,11 +170,12 @@ class DQNLearner(SharedPolicy):
         taught = torch.as_tensor(self.teacher(obs), dtype=torch.int64, device=q_s.device)[:, None]
         gap = torch.full_like(q_s, TEACHER_GAP).scatter_(1, taught, 0.0)
         margin = (q_s + gap).max(dim=1).values - q_s.gather(1, taught).squeeze(1)
-        # each speed command the teacher gives in the batch weighs the same in all: braking is a
-        # step in fifty, and without this the policy learns to cruise and never to yield
-        speed = taught.squeeze(1) // (len(LANES) * len(ROUTES))
-        count = torch.bincount(speed, minlength=len(SPEEDS)).to(q_s.dtype)
-        weight = (1.0 / count)[speed] / (count > 0).sum()
+        # the states where the teacher accelerates and those where it holds back (hold, brake or
+        # stop) weigh half each: holding back is a step in twenty, and without this the policy
+        # learns to cruise and never to yield
+        slows = (taught.squeeze(1) // (len(LANES) * len(ROUTES)) > 0).to(torch.int64)
+        count = torch.bincount(slows, minlength=2).to(q_s.dtype)
+        weight = (1.0 / count)[slows] / (count > 0).sum()
         return (weight * margin).sum()
 
     def _compiled_update(self, batch: dict) -> dict:
