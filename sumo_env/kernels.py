@@ -33,6 +33,12 @@ def quadrant_of(x, y):
     return (0 if x >= 0 else 1) if y >= 0 else (2 if x < 0 else 3)
 
 
+@njit(cache=True, inline="always")
+def _within_x(xs, px, radius):
+    """The slice of the sorted `xs` within `radius` of px: the places a sweep in x looks at."""
+    return np.searchsorted(xs, px - radius), np.searchsorted(xs, px + radius, side="right")
+
+
 @njit(cache=True)
 def quadrant_nearest(pos, heading, vel, other_pos, other_vel, other_heading, radius, same_set):
     """For each robot (pos, heading, vel: (n, 2)) and each quadrant of its frame, the
@@ -60,9 +66,7 @@ def quadrant_nearest(pos, heading, vel, other_pos, other_vel, other_heading, rad
     for i in range(n):
         px, py = pos[i, 0], pos[i, 1]
         h0, h1 = heading[i, 0], heading[i, 1]
-        for k in range(np.searchsorted(xs, px - radius), m):
-            if xs[k] > px + radius:
-                break
+        for k in range(*_within_x(xs, px, radius)):
             rx, ry = xs[k] - px, ys[k] - py
             if rx * rx + ry * ry > r2:
                 continue
@@ -104,9 +108,7 @@ def lane_ahead(pos, heading, vel, radius, half_width):
     for i in range(n):
         px, py = pos[i, 0], pos[i, 1]
         h0, h1 = heading[i, 0], heading[i, 1]
-        for k in range(np.searchsorted(xs, px - radius), n):
-            if xs[k] > px + radius:
-                break
+        for k in range(*_within_x(xs, px, radius)):
             j = order[k]
             if j == i:
                 continue
