@@ -6,12 +6,13 @@ environment's episode record (outcome, success, collisions, completion and idle 
 reward terms). `--baseline tracking` (under the shield), `tracking-balanced` (the same,
 spreading equally short ways by the exits' traffic), `planner` (on its own reservations)
 and/or `yielding` (without a shield, on what each robot observes) runs those controllers
-on the same seeds as well, so they can be compared robot for robot. `--mode saturated` (an order always waiting) or `--mode lifelong` (a
-Poisson stream of orders) evaluates in shifts of `--shift` seconds instead, and the table
-gives deliveries an hour; a policy trained in shifts is evaluated in them. `--floors
-random` puts each episode on a floor of its own, drawn from the episode's seed
-(networks/random_floor.py: 3-5 x 3-5 junctions, 1-3 lanes, aisles removed, one or two
-stations of each kind), floors no training uses; rows name their floor.
+on the same seeds as well, so they can be compared robot for robot. `--mode saturated`
+(an order always waiting) or `--mode lifelong` (a Poisson stream of orders) evaluates in
+shifts of `--shift` seconds instead, and the table gives deliveries an hour; a policy
+trained in shifts is evaluated in them. `--floors random` puts each episode on a floor of
+its own, drawn from the episode's seed (networks/random_floor.py: 3-5 x 3-5 junctions, 1-3
+lanes, aisles removed, one or two stations of each kind), floors no training uses; rows
+name their floor.
 """
 from __future__ import annotations
 
