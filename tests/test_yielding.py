@@ -170,3 +170,34 @@ def test_the_margin_loss_makes_the_teachers_action_greedy():
     assert before < 0.2 and (q.argmax(axis=1) == wanted).all()
     lead = q[np.arange(64), wanted] - np.where(np.arange(N_ACTIONS) == wanted[:, None], -np.inf, q).max(axis=1)
     assert np.median(lead) > 0.5 * TEACHER_GAP
+
+
+def test_agreement_counts_the_steps_a_policy_acts_as_the_rule(make_env):
+    """A policy that is the rule agrees on every step of every speed command it gives; one
+    that never brakes agrees on none of the braking steps."""
+    from agents.studies.agreement import agreement
+    env = make_env(layout="paper", num_robots=40, safety="none", **YieldingController.env_options)
+    rule = YieldingController(env)
+
+    class Rule:   # the rule, through the learner's act
+        discrete = True
+
+        def act(self, obs, mask, explore, rng):
+            return rule.actions(obs, mask)
+
+    class Cruise(Rule):   # the rule's routes, always at full speed
+        def act(self, obs, mask, explore, rng):
+            return rule.actions(obs, mask) % 12
+
+    same = agreement(env, Rule(), [1_500_700_003]).set_index("rule's speed")
+    assert same.loc["accelerate", "robot_steps"] > 1000 and (same["agreed_share"].dropna() == 1.0).all()
+    cruise = agreement(env, Cruise(), [1_500_700_003]).set_index("rule's speed")
+    assert cruise.loc["stop", "robot_steps"] > 0 and cruise.loc["stop", "agreed_share"] == 0.0
+    assert cruise.loc["accelerate", "agreed_share"] == 1.0
+
+
+def test_agreement_refuses_a_policy_without_the_rules_observation(capsys):
+    from agents.agreement import main
+    assert main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--robots", "4"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "junction_windows=true, lane_ahead=true" in err

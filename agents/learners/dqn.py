@@ -171,8 +171,8 @@ class DQNLearner(SharedPolicy):
         gap = torch.full_like(q_s, TEACHER_GAP).scatter_(1, taught, 0.0)
         margin = (q_s + gap).max(dim=1).values - q_s.gather(1, taught).squeeze(1)
         # the states where the teacher accelerates and those where it holds back (hold, brake or
-        # stop) weigh half each: holding back is a step in twenty, and without this the policy
-        # learns to cruise and never to yield
+        # stop) weigh half each: holding back is a few steps in a hundred, and without this the
+        # policy learns to cruise and never to yield
         slows = (taught.squeeze(1) // (len(LANES) * len(ROUTES)) > 0).to(torch.int64)
         count = torch.bincount(slows, minlength=2).to(q_s.dtype)
         weight = (1.0 / count)[slows] / (count > 0).sum()

@@ -4,6 +4,7 @@
   experiments.py  the paper's figures 7-14 and Table 3: what is trained and evaluated
   compare.py      tracking, the reservation planner and Double-DQN, one task and lifelong
   value_fit.py    fig. 10: R^2 of a learner's Q against the returns it then collects, and by steps left
+  agreement.py    how often a policy acts as the yielding rule would, per speed command of the rule
   bottlenecks.py  the junctions and stations that cap a floor under the shield
   choose.py       one run among a recipe's seeds, picked on spare validation shifts, to bundle
   bench.py        the performance suite (step, learner, replay, collection, memory)

@@ -1,0 +1,34 @@
+"""How often a policy acts as the yielding rule would, on the policy's own greedy episodes:
+the check that a policy taught by the rule (teacher_margin) learned it, per speed command
+the rule gives (a policy that cruises as the rule does but never brakes when it does shows
+it here, and not in its success at small fleets)."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from agents.controllers.episode import run_episode
+from agents.controllers.policy import PolicyController, stack
+from agents.controllers.rules import YieldingController
+from sumo_env.actions import LANES, ROUTES, SPEEDS
+
+
+def agreement(env, learner, seeds) -> pd.DataFrame:
+    """Greedy episodes of `learner` in `env` (which needs the rule's observation options) on
+    `seeds`; per speed command of the rule: the robot steps it gave that command, and the
+    share of them where the policy chose exactly the rule's action."""
+    rule = YieldingController(env)
+    given, agreed = np.zeros(len(SPEEDS), dtype=np.int64), np.zeros(len(SPEEDS), dtype=np.int64)
+
+    def compare(observations, actions, *_):
+        agents = list(observations)
+        taught = rule.actions(stack(observations, agents, "observation"), stack(observations, agents, "action_mask"))
+        speed = taught // (len(LANES) * len(ROUTES))
+        chosen = np.array([actions[a] for a in agents])
+        np.add.at(given, speed, 1)
+        np.add.at(agreed, speed, chosen == taught)
+
+    for seed in seeds:
+        run_episode(env, PolicyController(learner, "policy", env.safety), seed, on_step=compare)
+    return pd.DataFrame({"rule's speed": SPEEDS, "robot_steps": given,
+                         "agreed_share": np.where(given > 0, agreed / np.maximum(given, 1), np.nan)})
