@@ -15,7 +15,7 @@ import torch
 import torch.nn.functional as F
 
 from agents.learners.networks import FlatParameters, QNetwork, SharedPolicy
-from sumo_env.actions import LANES, ROUTES
+from sumo_env.actions import decode
 
 
 class RMSprop(torch.optim.RMSprop):
@@ -167,13 +167,14 @@ class DQNLearner(SharedPolicy):
         on every state of the batch: max_a [Q(s, a) + gap (a != a_T)] - Q(s, a_T), which is 0
         once a_T leads every other action by TEACHER_GAP. The TD loss still sets the values;
         this keeps the greedy action the teacher's where the values do not tell otherwise."""
-        taught = torch.as_tensor(self.teacher(obs), dtype=torch.int64, device=q_s.device)[:, None]
+        told = self.teacher(obs)
+        taught = torch.as_tensor(told, dtype=torch.int64, device=q_s.device)[:, None]
         gap = torch.full_like(q_s, TEACHER_GAP).scatter_(1, taught, 0.0)
         margin = (q_s + gap).max(dim=1).values - q_s.gather(1, taught).squeeze(1)
         # the states where the teacher accelerates and those where it holds back (hold, brake or
         # stop) weigh half each: holding back is a few steps in a hundred, and without this the
         # policy learns to cruise and never to yield
-        slows = (taught.squeeze(1) // (len(LANES) * len(ROUTES)) > 0).to(torch.int64)
+        slows = torch.as_tensor(decode(told)[0] > 0, dtype=torch.int64, device=q_s.device)
         count = torch.bincount(slows, minlength=2).to(q_s.dtype)
         weight = (1.0 / count)[slows] / (count > 0).sum()
         return (weight * margin).sum()

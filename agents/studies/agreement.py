@@ -10,7 +10,7 @@ import pandas as pd
 from agents.controllers.episode import run_episode
 from agents.controllers.policy import PolicyController, stack
 from agents.controllers.rules import YieldingController
-from sumo_env.actions import LANES, ROUTES, SPEEDS
+from sumo_env.actions import SPEEDS, decode
 
 
 def agreement(env, learner, seeds) -> pd.DataFrame:
@@ -23,7 +23,7 @@ def agreement(env, learner, seeds) -> pd.DataFrame:
     def compare(observations, actions, *_):
         agents = list(observations)
         taught = rule.actions(stack(observations, agents, "observation"), stack(observations, agents, "action_mask"))
-        speed = taught // (len(LANES) * len(ROUTES))
+        speed = decode(taught)[0]
         chosen = np.array([actions[a] for a in agents])
         np.add.at(given, speed, 1)
         np.add.at(agreed, speed, chosen == taught)

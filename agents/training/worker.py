@@ -231,8 +231,7 @@ class RolloutWorker:
         actions = self.policy.act(obs, mask, 0.0, self.rng)
         taught = self.rng.random(len(agents)) < eps
         if taught.any():
-            told = self._teacher[1].act({a: self.observations[a] for a, t in zip(agents, taught) if t})
-            actions[taught] = [told[a] for a, t in zip(agents, taught) if t]
+            actions[taught] = self._teacher[1].actions(obs[taught], mask[taught])
         return actions
 
     def collect(self, steps: int, explore: float | None = None):
