@@ -78,6 +78,7 @@ class Floor:
         self.via = np.zeros((n, 4))
         # lane_to[e, d, l] = the lane of out[e, d] that lane l of e crosses into (-1: it has none)
         self.lane_to = -np.ones((n, 4, int(self.lanes.max())), dtype=np.int64)
+        self.into_lane: dict[str, int] = {}   # internal lane id -> the lane of the aisle it crosses into
         for i, e in enumerate(edges):
             for f, conns in e.getOutgoing().items():
                 if f.getID() not in self.index:
@@ -89,6 +90,10 @@ class Floor:
                 self.out[i, d], self.via[i, d] = j, crossing
                 for c in conns:   # which lane of the exit each lane of e leads into
                     self.lane_to[i, d, c.getFromLane().getIndex()] = c.getToLane().getIndex()
+                    via = c.getViaLaneID()
+                    while via:   # and each internal lane of the crossing, the same lane
+                        self.into_lane[via] = c.getToLane().getIndex()
+                        via = next((o.getViaLaneID() for o in net.getLane(via).getOutgoing() if o.getViaLaneID()), "")
         nodes = sorted({e.getToNode().getID() for e in edges} | {e.getFromNode().getID() for e in edges})
         node_index = {nid: k for k, nid in enumerate(nodes)}
         self.node_ids = nodes   # SUMO's junction id of each node index

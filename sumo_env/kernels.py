@@ -165,10 +165,11 @@ def junction_foes(junction, approach, direction, eta, distance):
 
 
 @njit(cache=True)
-def junction_windows(junction, approach, arrive, leave):
+def junction_windows(junction, approach, arrive, leave, earliest):
     """For each robot, over the robots heading for the same junction from other aisles:
     how long after its arrival the junction stays held by those arriving no later (0 if
-    none), and the time from its leaving to the next later arrival (inf if none). See
+    none; against robots already on it, arrival 0, after its `earliest` arrival), and the
+    time from its leaving to the next later arrival (inf if none). See
     observation.junction_windows."""
     n = junction.shape[0]
     wait, slack = np.zeros(n), np.full(n, np.inf)
@@ -181,7 +182,8 @@ def junction_windows(junction, approach, arrive, leave):
                 if approach[j] == approach[i]:
                     continue
                 if arrive[j] <= arrive[i]:
-                    wait[i] = max(wait[i], max(leave[j] - arrive[i], 0.0))
+                    since = earliest[i] if arrive[j] <= 0.0 else arrive[i]
+                    wait[i] = max(wait[i], max(leave[j] - since, 0.0))
                 else:
                     slack[i] = min(slack[i], arrive[j] - leave[i])
     return wait, slack

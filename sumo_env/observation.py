@@ -120,6 +120,11 @@ LEG_AHEAD_FEATURES = ("leg_ahead_distance",)
 # heading / sensor range (FAR if none in range) and closing speed / max speed. The nearest
 # robot per quadrant can be one in the next lane, which hides the one this robot would run into.
 LANE_AHEAD_FEATURES = ("lane_ahead_distance", "lane_ahead_closing")
+# with exit_room=True: per route action, the free length at the start of the lane of that exit
+# a robot crosses into (the rear of the rearmost robot on it, or the aisle's length if empty) /
+# sensor range, FAR where there is no exit. A robot that enters a junction whose exit lane is
+# full stands in it, in the way of every crossing: a decentralised robot must see that room.
+EXIT_ROOM_FEATURES = tuple(f"exit_{k}_room" for k in range(4))
 STANDING = 0.1   # m/s; a robot slower than this on an exit aisle counts as standing in it
 
 
@@ -144,17 +149,64 @@ def exit_traffic(edge, out, on_aisle_edge, on_aisle_speed, lanes, length, spacin
     return (np.where(there, occupancy_of[safe], far), np.where(there, standing_of[safe], far))
 
 
-def junction_windows(junction, approach, arrive, leave):
+def exit_room(edge, lane, out, lane_to, lanes, rear_edge, rear_lane, rear_pos, crossing_edge, crossing_lane,
+              length, spacing, far_metres, station_edge=None):
+    """Per robot and exit slot, the free metres at the start of the lane it would cross into
+    there: the rear of the rearmost robot on that lane (the aisle's length if none), less
+    `spacing` (a robot length and its gap) for each robot crossing into it now, at least 0.
+    `edge`, `lane`: (n,) the robots' aisles and lanes; `out`, `lane_to`: the floor's exits and
+    the lane of each exit a lane crosses into (-1: no connection from this lane, then the
+    fullest lane of the exit counts; lane 0 on `station_edge`, the aisle of each robot's
+    target station, where it changes to the station lane to dock); `rear_*`: aisle, lane and rear position of every robot
+    on an aisle; `crossing_*`: aisle and lane every robot inside a junction crosses into;
+    `length`: the aisles' lengths. Returns (n, 4), at most `far_metres`, `far_metres` where
+    there is no exit."""
+    n_lanes = lane_to.shape[2]
+    rear = np.where(np.arange(n_lanes)[None, :] < lanes[:, None], length[:, None].astype(float), np.inf)
+    np.minimum.at(rear, (rear_edge, rear_lane), rear_pos)
+    np.subtract.at(rear, (crossing_edge, crossing_lane), spacing)
+    exits = out[edge]
+    there = exits >= 0
+    safe = np.where(there, exits, 0)
+    into = lane_to[edge, :, np.clip(lane, 0, n_lanes - 1)]                    # (n, 4)
+    if station_edge is not None:
+        into = np.where(exits == station_edge[:, None], 0, into)
+    room = np.where(into >= 0, rear[safe, np.maximum(into, 0)], rear[safe].min(axis=2))
+    return np.where(there, np.clip(room, 0.0, far_metres), far_metres)
+
+
+def earliest_arrival(distance, speed, accel, max_speed, step):
+    """Seconds a robot `distance` metres from a point needs to reach it at the earliest:
+    speeding up by `accel * step` each `step` up to `max_speed`, and moving each step by its
+    new speed (SUMO's Euler update). A robot standing close to a junction reaches it within
+    a step or two, where distance / speed says never."""
+    distance, v = np.asarray(distance, dtype=float).copy(), np.asarray(speed, dtype=float).copy()
+    t = np.zeros_like(distance)
+    for _ in range(int(np.ceil(max_speed / max(accel * step, 1e-9)))):
+        v = np.minimum(v + accel * step, max_speed)
+        move = v * step
+        there = (distance > 0) & (distance <= move)
+        t = np.where(there, t + distance / np.maximum(v, 1e-9), np.where(distance > 0, t + step, t))
+        distance = np.where(there, 0.0, distance - move)
+    return t + np.maximum(distance, 0.0) / max_speed
+
+
+def junction_windows(junction, approach, arrive, leave, earliest=None):
     """When each robot could cross the junction ahead without meeting a robot from another
     aisle: every robot holds the junction from its arrival to when its rear has left it
     (`arrive`, `leave`: (n,) s from now; 0 arrival while on it). Returns (wait, slack), each
     (n,): how long after our arrival the junction stays held by robots from other aisles
     that arrive no later than us (0: clear when we get there), and the time between our
     leaving and the next such robot's arrival after us (inf if none; negative: it arrives
-    while we would still be on the junction). Pairs are formed within each junction's
-    group only (kernels.junction_windows), so the cost grows with the robots that meet."""
+    while we would still be on the junction). Against robots already on the junction the
+    wait counts from our `earliest` arrival (default: `arrive`): a robot standing before a
+    junction arrives, at its speed, never, but can be on it in a second. Pairs are formed
+    within each junction's group only (kernels.junction_windows), so the cost grows with
+    the robots that meet."""
+    arrive = np.asarray(arrive, dtype=float)
+    earliest = arrive if earliest is None else np.minimum(np.asarray(earliest, dtype=float), arrive)
     return kernels.junction_windows(np.asarray(junction, dtype=np.int64), np.asarray(approach, dtype=np.int64),
-                                    np.asarray(arrive, dtype=float), np.asarray(leave, dtype=float))
+                                    arrive, np.asarray(leave, dtype=float), earliest)
 
 
 def junction_foes(junction, approach, direction, eta, distance):
@@ -184,9 +236,11 @@ class Observer:
 
     def __init__(self, floor, layout, sensor_range: float, occupancy_patch: int, patch_cell: float,
                  action_type: str, mask_key: str, route_actions: str = "compass", junction_windows: bool = False,
-                 exit_traffic: bool = False, leg_ahead: bool = False, lane_ahead: bool = False):
-        self.exit_traffic, self.leg_ahead, self.lane_ahead = exit_traffic, leg_ahead, lane_ahead
+                 exit_traffic: bool = False, leg_ahead: bool = False, lane_ahead: bool = False,
+                 exit_room: bool = False, step_length: float = 1.0):
+        self.exit_traffic, self.leg_ahead, self.lane_ahead, self.exit_room = exit_traffic, leg_ahead, lane_ahead, exit_room
         self.floor, self.layout, self.sensor_range = floor, layout, sensor_range
+        self.step_length = step_length   # s a step: how far a robot can get before the next one
         self.occupancy_patch, self.patch_cell = occupancy_patch, patch_cell
         self.action_type, self.mask_key = action_type, mask_key
         self.route_actions = route_actions
@@ -227,10 +281,11 @@ class Observer:
             self._obstacle_cache = (obstacles, (xy, cKDTree(xy) if len(xy) else None, np.zeros_like(xy)))
         return self._obstacle_cache[1]
 
-    def _windows(self, st, idx, node, approach, internal, eta):
-        """junction_windows for robots `idx`: each holds its junction from its arrival (at
-        its speed) until its rear has left (the junction's longest crossing plus a robot
-        length, less what it has crossed already, at its speed, at least 0.1 m/s; at most 60 s)."""
+    def _windows(self, st, idx, node, approach, internal, eta, distance):
+        """junction_windows for robots `idx` (`distance`: m to the junction ahead): each holds
+        its junction from its arrival (at its speed) until its rear has left (the junction's
+        longest crossing plus a robot length, less what it has crossed already, at its speed,
+        at least 0.1 m/s; at most 60 s), and could arrive at its earliest_arrival."""
         n_all = len(st["speed"])
         if self._was_internal is None or len(self._was_internal) != n_all:
             self._was_internal, self._entry_odometer = np.zeros(n_all, dtype=bool), np.zeros(n_all)
@@ -242,12 +297,17 @@ class Observer:
         left = np.maximum(self.junction_span[node] + self.layout.robot.length - crossed, 0.0)
         arrive = np.where(internal, 0.0, eta)
         leave = arrive + np.minimum(left / np.maximum(st["speed"][idx], 0.1), 60.0)
-        return junction_windows(node, approach, arrive, leave)
+        rb = self.layout.robot
+        earliest = np.where(internal, 0.0, earliest_arrival(np.where(internal, 0.0, distance), st["speed"][idx],
+                                                            float(rb.accel), float(rb.max_speed), self.step_length))
+        return junction_windows(node, approach, arrive, leave, earliest)
 
-    def observe(self, st: dict, fleet, obstacles, time: float, idx, kept_out, zones=None, view=None) -> dict:
+    def observe(self, st: dict, fleet, obstacles, time: float, idx, kept_out, zones=None, view=None,
+                ended=()) -> dict:
         """{agent: {"observation": vector, mask key: mask}} for robots `idx`; with the
         shield's `zones`, their ZONE_FEATURES follow OBS_FEATURES. `view`: Fleet.phases(idx),
-        when the caller has it. `kept_out` (per robot of the fleet): the robots the shield
+        when the caller has it; `ended`: the robots of `idx` whose task ended this step (they
+        leave the floor with this observation). `kept_out` (per robot of the fleet): the robots the shield
         keeps out of the station lane, whose lane moves the masks restrict (station_lanes.py)."""
         fl, rb = self.floor, self.layout.robot
         if len(idx) == 0:
@@ -266,7 +326,8 @@ class Observer:
         extra = ((len(JUNCTION_WINDOW_FEATURES) if self.junction_windows else 0) + (2 if zones is not None else 0)
                  + (len(EXIT_TRAFFIC_FEATURES) if self.exit_traffic else 0)
                  + (len(LEG_AHEAD_FEATURES) if self.leg_ahead else 0)
-                 + (len(LANE_AHEAD_FEATURES) if self.lane_ahead else 0))
+                 + (len(LANE_AHEAD_FEATURES) if self.lane_ahead else 0)
+                 + (len(EXIT_ROOM_FEATURES) if self.exit_room else 0))
         vec = np.empty((len(idx), OBS_SIZE + extra + 2 * p * p), dtype=np.float32)
         # OBS_FEATURES in one compiled pass: distances in sensor ranges, bearings and headings
         # in half-turns, speeds in max speeds, the target and the detour through each exit in
@@ -282,7 +343,7 @@ class Observer:
         self.last_nearest = (near_robot, near_obstacle)
         col = OBS_SIZE
         if self.junction_windows:
-            wait, slack = self._windows(st, idx, node, approach, internal, eta)
+            wait, slack = self._windows(st, idx, node, approach, internal, eta, j_dist)
             vec[:, col] = np.clip(wait / 10.0, 0, FAR)
             vec[:, col + 1] = np.where(np.isfinite(slack), np.clip(slack / 10.0, -FAR, FAR), FAR)
             col += 2
@@ -313,6 +374,20 @@ class Observer:
             vec[:, col] = np.where(np.isfinite(ahead), ahead / self.sensor_range, FAR)
             vec[:, col + 1] = np.clip(closing / float(rb.max_speed), -FAR, FAR)
             col += 2
+        if self.exit_room:   # by route action: compass slot, or rank
+            live = np.zeros(len(st["edge"]), dtype=bool)
+            live[idx] = True   # robots on the floor after this step (not ended in it) and
+            live[list(ended)] = False
+            live &= (st["edge"] >= 0) & ~st["off_lane"]   # not parked off the aisle: on it, or crossing into one
+            aisle, crossing = live & ~st["internal"], live & st["internal"] & (st["into_lane"] >= 0)
+            room = exit_room(edge, st["lane"][idx], fl.out, fl.lane_to, fl.lanes, st["edge"][aisle], st["lane"][aisle],
+                             st["pos"][aisle] - float(rb.length), st["edge"][crossing], st["into_lane"][crossing],
+                             fl.length, float(rb.length + rb.min_gap), FAR * self.sensor_range,
+                             fleet.station_edge[targets])
+            if order is not None:
+                room = np.take_along_axis(room, order, axis=1)
+            vec[:, col:col + 4] = room / self.sensor_range
+            col += 4
         if p:
             # the local occupancy grid (robots, obstacles), flattened after the features
             c = self.patch_cell

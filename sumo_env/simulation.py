@@ -48,12 +48,13 @@ def simulation_error(when: str, exc: Exception) -> SimulationError:
 def empty_state(n: int) -> dict[str, np.ndarray]:
     """The per-step state of n robots as arrays, the one thing every layer reads:
     front position x, y (m), angle (deg), speed, accel, lane, edge and pos on it, whether
-    crossing a junction (`internal`), whether off the lane (`off_lane`: parked beside the
-    aisle, or waiting for a gap to drive on from there), and the odometer."""
+    crossing a junction (`internal`; then `edge` is the aisle ahead, `pos` 0 and `into_lane`
+    the lane of it the crossing leads into), whether off the lane (`off_lane`: parked beside
+    the aisle, or waiting for a gap to drive on from there), and the odometer."""
     z = lambda: np.zeros(n)
     return {"x": z(), "y": z(), "angle": z(), "speed": z(), "accel": z(), "lane": np.zeros(n, dtype=np.int64),
             "edge": np.zeros(n, dtype=np.int64), "pos": z(), "internal": np.zeros(n, dtype=bool),
-            "off_lane": np.zeros(n, dtype=bool), "odometer": z()}
+            "into_lane": -np.ones(n, dtype=np.int64), "off_lane": np.zeros(n, dtype=bool), "odometer": z()}
 
 
 class RoadCodes(dict):
@@ -89,6 +90,7 @@ class Simulation:
         self.lane_mode = 0 if safety == "none" else 2 << 8
         self.sumo = None
         self._road_codes = RoadCodes(floor.index)
+        self._into_lane = floor.into_lane
         self._names = []   # the robots' names by index, as add_vehicles added them (read_state)
         self.sent_speed = np.zeros(0)
 
@@ -215,3 +217,4 @@ class Simulation:
             i, r = rows[k], robots[rows[k]]
             st["edge"][i] = r.route[min(route_index[k] - r.route_offset + 1, len(r.route) - 1)]
             st["pos"][i] = 0.0
+            st["into_lane"][i] = self._into_lane.get(f"{roads[k]}_{st['lane'][i]}", -1)

@@ -80,6 +80,8 @@ class TrainConfig:
                                       # shaped reward's progress pays for (observation.py)
     lane_ahead: bool = False          # two more observation features: the nearest robot ahead on the
                                       # robot's own line of travel, its distance and closing speed (observation.py)
+    exit_room: bool = False           # four more observation features: the free length at the start of the
+                                      # lane each exit of the coming junction would take the robot into (observation.py)
     collision_penalty: float = -20.0  # the shaped reward's event for a collision (sumo_env/rewards.py)
     near_robot_weight: float = 1.0    # the shaped reward's weight on its near-robot penalty (0: off)
     lifelong: bool = False            # train and validate in shifts (one order after another, sumo_env's
@@ -249,7 +251,7 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     for key, taught in (("explore_teacher", cfg.explore_teacher != "random"), ("teacher_margin", cfg.teacher_margin > 0)):
         if not taught:
             continue
-        needs = [f"{k}=true" for k in ("junction_windows", "lane_ahead") if not getattr(cfg, k)]
+        needs = [f"{k}=true" for k in ("junction_windows", "lane_ahead", "exit_room") if not getattr(cfg, k)]
         if cfg.route_actions != "compass":
             needs.append("route_actions=compass")
         if key == "explore_teacher" and cfg.explore_repeat > 1:
@@ -400,6 +402,7 @@ def make_env(cfg, **overrides):
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
                    route_actions=cfg.route_actions, junction_windows=cfg.junction_windows,
                    exit_traffic=cfg.exit_traffic, leg_ahead=cfg.leg_ahead, lane_ahead=cfg.lane_ahead,
+                   exit_room=cfg.exit_room,
                    collision_penalty=cfg.collision_penalty, near_robot_weight=cfg.near_robot_weight)
     if cfg.lifelong:
         options.update(lifelong=True, demand=cfg.demand, max_time=cfg.shift)
