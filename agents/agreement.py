@@ -1,7 +1,7 @@
 """Does a policy act as the yielding rule would? python -m agents.agreement --checkpoint F
 
 Greedy episodes of one checkpoint (one trained with the rule's observation options,
-junction_windows and lane_ahead); prints, per speed command the rule would give, how many
+junction_windows, lane_ahead and exit_room); prints, per speed command the rule would give, how many
 robot steps it gave it and the share where the policy's action was the rule's
 (agents/studies/agreement.py).
 """
@@ -30,9 +30,10 @@ def main(argv=None) -> int:
     try:
         learner, cfg, _ = load_policy(args.checkpoint, robots=args.robots)
         env = make_env(cfg)
-        if not (env.junction_windows and env.lane_ahead and env.route_actions == "compass"):
+        if not (env.junction_windows and env.lane_ahead and env.exit_room and env.route_actions == "compass"):
             raise ConfigError(f"{args.checkpoint} was trained without the yielding rule's observation "
-                              "(junction_windows=true, lane_ahead=true, compass routes); there is nothing to compare")
+                              "(junction_windows=true, lane_ahead=true, exit_room=true, compass routes); "
+                              "there is nothing to compare")
     except (CheckpointError, ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -77,23 +77,45 @@ def _observation(env, **features):
 def test_a_tie_at_a_junction_lets_one_go(make_env):
     """Two robots that would reach a junction at the same moment each see the other as
     arriving no later: a fixed rule lets one go (across: the one driving east or west; head
-    on: the one not turning left); a foe that is earlier, or on the junction, is waited for."""
+    on: the one driving north or east); a foe that is earlier, or on the junction, is waited for."""
     env = make_env(layout="paper", num_robots=2, safety="none", **YieldingController.env_options)
     controller = YieldingController(env)
 
-    def waits(x, route):   # one robot's observation
-        return bool(controller._must_wait(x[None], np.array([route]))[0])
+    def waits(x):   # one robot's observation
+        return bool(controller._must_wait(x[None])[0])
     held = dict(junction_clear_wait=0.5, junction_foe_distance=0.05, junction_foe_eta_gap=0.0)
-    east, north = dict(heading_east=1.0), dict(heading_north=1.0)
-    assert not waits(_observation(env, junction_foe_side=1.0, **held, **east), route=1)
-    assert waits(_observation(env, junction_foe_side=-1.0, **held, **north), route=0)
-    assert waits(_observation(env, junction_foe_side=0.0, **held, **east), route=0)       # left turn
-    assert not waits(_observation(env, junction_foe_side=0.0, **held, **east), route=1)   # straight on
+    east, north, west, south = (dict(heading_east=1.0), dict(heading_north=1.0), dict(heading_east=-1.0),
+                                dict(heading_north=-1.0))
+    assert not waits(_observation(env, junction_foe_side=1.0, **held, **east))     # across
+    assert waits(_observation(env, junction_foe_side=-1.0, **held, **north))
+    for heading, goes in ((east, True), (north, True), (west, False), (south, False)):   # head on
+        assert waits(_observation(env, junction_foe_side=0.0, **held, **heading)) is not goes
     earlier = {**held, "junction_foe_eta_gap": -0.1}
-    assert waits(_observation(env, junction_foe_side=1.0, **earlier, **east), route=1)
+    assert waits(_observation(env, junction_foe_side=1.0, **earlier, **east))
     on_it = {**held, "junction_foe_distance": 0.0}
-    assert waits(_observation(env, junction_foe_side=0.0, **on_it, **east), route=1)
-    assert not waits(_observation(env, **east), route=1)   # a clear junction
+    assert waits(_observation(env, junction_foe_side=0.0, **on_it, **east))
+    assert not waits(_observation(env, **east))   # a clear junction
+
+
+def test_the_rule_enters_a_junction_only_with_room_beyond_it(make_env):
+    """A robot 1.5 m before its junction whose shortest exit lane is full stops short of the
+    junction; standing there, it takes the shortest way on through an exit with room, and
+    with no exit that has room it waits. A free exit lets it drive on."""
+    env = make_env(layout="paper", num_robots=2, safety="none", **YieldingController.env_options)
+    controller, sp, sensor = YieldingController(env), env.layout.spacing, env.sensor_range
+    free = {f"exit_{k}_room": 2.0 for k in range(4)}
+    ways = dict(route_detour_north=0.0, route_detour_east=0.5, route_detour_south=2.5, route_detour_west=2.5,
+                heading_north=1.0, lane_ahead_distance=2.0)
+
+    def act(speed, at=1.5, **room):   # (speed command, route) for one robot `at` m before the junction
+        x = _observation(env, junction_distance=at / sp, speed=speed, **ways, **{**free, **room})
+        a = int(controller.actions(x[None])[0])
+        return a // 12, a % 4
+    assert act(1.0) == (0, 0)                              # room: on at full speed, north
+    assert act(1.0, exit_0_room=0.5 / sensor) == (2, 0)    # full: brakes so as to stop 1 m short
+    assert act(0.0, at=1.0, exit_0_room=0.0) == (0, 1)     # standing there: east, which has room
+    speed, route = act(0.0, at=1.0, exit_0_room=0.0, exit_1_room=0.0)
+    assert route == 0 and speed != 0                       # no exit with room (on its ways): it waits
 
 
 def test_yielding_drives_a_crowd_without_the_shield(make_env):
@@ -115,13 +137,14 @@ def test_yielding_drives_a_crowd_without_the_shield(make_env):
 
 def test_the_teacher_keys_are_refused_without_what_the_rule_reads():
     from agents.training.config import ConfigError, make_config
-    with pytest.raises(ConfigError, match="explore_teacher=yielding .* junction_windows=true, lane_ahead=true"):
+    with pytest.raises(ConfigError, match="explore_teacher=yielding .* junction_windows=true, lane_ahead=true, exit_room=true"):
         make_config(overrides={"explore_teacher": "yielding"})
     with pytest.raises(ConfigError, match="teacher_margin=1.0 .* compile=false"):
-        make_config(overrides={"teacher_margin": 1.0, "junction_windows": True, "lane_ahead": True, "compile": True})
+        make_config(overrides={"teacher_margin": 1.0, "junction_windows": True, "lane_ahead": True, "exit_room": True,
+                               "compile": True})
     with pytest.raises(ConfigError, match="algo ddqn/dqn"):
         make_config(overrides={"algo": "td3", "explore_teacher": "yielding", "junction_windows": True,
-                               "lane_ahead": True})
+                               "lane_ahead": True, "exit_room": True})
     with pytest.raises(ConfigError, match="explore_teacher='copy' is unknown"):
         make_config(overrides={"explore_teacher": "copy"})
 
@@ -152,9 +175,9 @@ def test_the_margin_loss_makes_the_teachers_action_greedy():
     from agents.training.config import make_config
     from sumo_env.actions import N_ACTIONS
     cfg = make_config(overrides={"teacher_margin": 1.0, "junction_windows": True, "lane_ahead": True,
-                                 "lr": 0.001, "seed": 0})
+                                 "exit_room": True, "lr": 0.001, "seed": 0})
     rng = np.random.default_rng(0)
-    size = 56   # the observation with junction windows and lane ahead
+    size = 60   # the observation with junction windows, lane ahead and exit room
     learner = make_learner(cfg, size)
     wanted = rng.integers(0, N_ACTIONS, 64)
     obs = rng.normal(size=(64, size)).astype(np.float32)
@@ -200,4 +223,4 @@ def test_agreement_refuses_a_policy_without_the_rules_observation(capsys):
     from agents.agreement import main
     assert main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--robots", "4"]) == 2
     err = capsys.readouterr().err
-    assert len(err.splitlines()) == 1 and "junction_windows=true, lane_ahead=true" in err
+    assert len(err.splitlines()) == 1 and "junction_windows=true, lane_ahead=true, exit_room=true" in err

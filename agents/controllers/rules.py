@@ -90,20 +90,23 @@ class YieldingController:
 
     - leaves GAP metres behind the robot ahead on its line of travel (lane_ahead), were that
       one to stop now: the 1 s step moves a robot by its new speed;
-    - does not take it within COMMIT metres of the coming junction while a robot from another
+    - does not take it within COMMIT metres of the coming junction while the lane its route
+      crosses into has no room for it beyond the junction (exit_room: a robot standing in a
+      junction blocks every crossing), while a robot from another
       aisle that arrives no later still holds it (junction_clear_wait), or while a robot in
       the next lane of its own aisle is level with it or ahead, within BESIDE metres (the
       two may turn into one lane; on a tie the one in the right lane goes).
 
     Two robots that would arrive at the same moment (both stopped at the junction, say) would
     each wait for the other; a fixed rule lets one go: across, the one driving east or west;
-    head on, the one not turning left. It is the yardstick for what a policy that sees the
+    head on, the one driving north or east. It is the yardstick for what a policy that sees the
     same features can do without the shield (README, "A rule without the shield")."""
 
     name = "yielding"
     safety = "none"
-    env_options = {"junction_windows": True, "lane_ahead": True}   # what its environment needs
+    env_options = {"junction_windows": True, "lane_ahead": True, "exit_room": True}   # what its environment needs
     GAP, COMMIT, BESIDE = 0.5, 1.0, 2.5
+    MOVING = 0.1   # m/s: a robot ahead this fast is driving, not standing
 
     def __init__(self, env):
         missing = [f"{key}=True" for key in self.env_options if getattr(env, key, None) is not True]
@@ -112,6 +115,7 @@ class YieldingController:
                              f"environment with {' and '.join(missing + ['route_actions=compass'])} "
                              "(YieldingController.env_options gives them)")
         self._f = {name: i for i, name in enumerate(env.feature_names)}
+        self._room = [self._f[f"exit_{k}_room"] for k in range(4)]
         self._sensor, self._spacing = env.sensor_range, env.layout.spacing
         rb = env.layout.robot
         self._max_speed, self._up, self._down, self._length = rb.max_speed, rb.accel, rb.decel, rb.length
@@ -119,7 +123,7 @@ class YieldingController:
     def _column(self, obs: np.ndarray, name: str) -> np.ndarray:
         return obs[:, self._f[name]].astype(np.float64)
 
-    def _must_wait(self, obs: np.ndarray, route: np.ndarray) -> np.ndarray:
+    def _must_wait(self, obs: np.ndarray) -> np.ndarray:
         """Per robot, whether it must not come within COMMIT of its junction now."""
         col = functools.partial(self._column, obs)
         held = col("junction_clear_wait") > 0
@@ -129,8 +133,9 @@ class YieldingController:
         east_west = np.abs(east) > np.abs(north)
         heading = np.where(east_west, np.where(east > 0, 1, 3), np.where(north > 0, 0, 2))
         across = col("junction_foe_side") != 0
-        # across: east-west goes first; head on: a left turn waits
-        tie_waits = np.where(across, ~east_west, route == (heading - 1) % 4)
+        # across: east-west goes first; head on: north or east goes first (of two opposite
+        # headings exactly one is, so one of any tied pair goes)
+        tie_waits = np.where(across, ~east_west, heading >= 2)
         wait = np.where(tie, tie_waits, held)
         for q, level_counts in ((1, False), (4, True)):   # the next lane: front-left, front-right
             d = col(f"robot_q{q}_distance")
@@ -162,15 +167,26 @@ class YieldingController:
         allowed = (self._implied_mask(obs) if mask is None
                    else mask.reshape(n, 4, 3, 4)[:, :, 0, :].astype(bool))   # (robot, speed, route), keep lane
         route_ok = allowed[:, 0]
-        route = np.argmin(np.where(route_ok, obs[:, ROUTE_DETOURS], np.inf), axis=1)   # shortest_direction
+        detours = obs[:, ROUTE_DETOURS]
+        route = np.argmin(np.where(route_ok, detours, np.inf), axis=1)   # shortest_direction
         v = col("speed") * self._max_speed
+        to_junction = col("junction_distance") * self._spacing
+        near = (to_junction > 0) & (to_junction < self.COMMIT + self.BESIDE)
+        # standing before a junction whose exit on the shortest way is full: the shortest way on
+        # through an exit with room (a ring of full aisles never clears while all wait for it)
+        has_room = obs[:, self._room] * self._sensor >= self._length + self.GAP
+        free_ok = route_ok & has_room
+        stuck = near & (v < self.MOVING) & ~has_room[np.arange(n), route] & free_ok.any(axis=1)
+        route = np.where(stuck, np.argmin(np.where(free_ok, detours, np.inf), axis=1), route)
         new_speed = np.stack([np.minimum(v + self._up, self._max_speed), v, np.maximum(v - self._down, 0.0),
                               np.maximum(v - 2 * self._down, 0.0)], axis=1)   # ACCELERATE, HOLD, DECELERATE, STOP
         d = col("lane_ahead_distance")
-        room = np.where(d < 2, d * self._sensor - self._length - self.GAP, np.inf)
-        to_junction = col("junction_distance") * self._spacing
-        near = (to_junction > 0) & (to_junction < self.COMMIT + self.BESIDE)
-        wait = near & self._must_wait(obs, route)
+        # inside a junction (0 to it) the line of travel cuts the curve: a robot standing on it
+        # waits at another aisle's end (the room on the exit lane was checked on entry); one
+        # that moves is one this robot follows through the junction
+        ahead_moves = v - col("lane_ahead_closing") * self._max_speed >= self.MOVING
+        room = np.where((d < 2) & ((to_junction > 0) | ahead_moves), d * self._sensor - self._length - self.GAP, np.inf)
+        wait = near & (self._must_wait(obs) | ~has_room[np.arange(n), route])
         ok = (allowed[np.arange(n), :, route] & (new_speed <= room[:, None])
               & ~(wait[:, None] & (new_speed > (to_junction - self.COMMIT)[:, None])))
         speed = np.where(ok.any(axis=1), np.argmax(ok, axis=1), STOP)   # the fastest allowed; stop if none is
