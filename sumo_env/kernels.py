@@ -165,11 +165,10 @@ def junction_foes(junction, approach, direction, eta, distance):
 
 
 @njit(cache=True)
-def junction_windows(junction, approach, arrive, leave, earliest):
+def junction_windows(junction, approach, arrive, leave):
     """For each robot, over the robots heading for the same junction from other aisles:
     how long after its arrival the junction stays held by those arriving no later (0 if
-    none; against robots already on it, arrival 0, after its `earliest` arrival), and the
-    time from its leaving to the next later arrival (inf if none). See
+    none), and the time from its leaving to the next later arrival (inf if none). See
     observation.junction_windows."""
     n = junction.shape[0]
     wait, slack = np.zeros(n), np.full(n, np.inf)
@@ -182,8 +181,7 @@ def junction_windows(junction, approach, arrive, leave, earliest):
                 if approach[j] == approach[i]:
                     continue
                 if arrive[j] <= arrive[i]:
-                    since = earliest[i] if arrive[j] <= 0.0 else arrive[i]
-                    wait[i] = max(wait[i], max(leave[j] - since, 0.0))
+                    wait[i] = max(wait[i], max(leave[j] - arrive[i], 0.0))
                 else:
                     slack[i] = min(slack[i], arrive[j] - leave[i])
     return wait, slack

@@ -12,6 +12,8 @@ finds its pairs with a k-d tree (scipy's cKDTree).
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -191,22 +193,17 @@ def earliest_arrival(distance, speed, accel, max_speed, step):
     return t + np.maximum(distance, 0.0) / max_speed
 
 
-def junction_windows(junction, approach, arrive, leave, earliest=None):
+def junction_windows(junction, approach, arrive, leave):
     """When each robot could cross the junction ahead without meeting a robot from another
     aisle: every robot holds the junction from its arrival to when its rear has left it
     (`arrive`, `leave`: (n,) s from now; 0 arrival while on it). Returns (wait, slack), each
     (n,): how long after our arrival the junction stays held by robots from other aisles
     that arrive no later than us (0: clear when we get there), and the time between our
     leaving and the next such robot's arrival after us (inf if none; negative: it arrives
-    while we would still be on the junction). Against robots already on the junction the
-    wait counts from our `earliest` arrival (default: `arrive`): a robot standing before a
-    junction arrives, at its speed, never, but can be on it in a second. Pairs are formed
-    within each junction's group only (kernels.junction_windows), so the cost grows with
-    the robots that meet."""
-    arrive = np.asarray(arrive, dtype=float)
-    earliest = arrive if earliest is None else np.minimum(np.asarray(earliest, dtype=float), arrive)
+    while we would still be on the junction). Pairs are formed within each junction's
+    group only (kernels.junction_windows), so the cost grows with the robots that meet."""
     return kernels.junction_windows(np.asarray(junction, dtype=np.int64), np.asarray(approach, dtype=np.int64),
-                                    arrive, np.asarray(leave, dtype=float), earliest)
+                                    np.asarray(arrive, dtype=float), np.asarray(leave, dtype=float))
 
 
 def junction_foes(junction, approach, direction, eta, distance):
@@ -281,11 +278,13 @@ class Observer:
             self._obstacle_cache = (obstacles, (xy, cKDTree(xy) if len(xy) else None, np.zeros_like(xy)))
         return self._obstacle_cache[1]
 
-    def _windows(self, st, idx, node, approach, internal, eta, distance):
-        """junction_windows for robots `idx` (`distance`: m to the junction ahead): each holds
-        its junction from its arrival (at its speed) until its rear has left (the junction's
-        longest crossing plus a robot length, less what it has crossed already, at its speed,
-        at least 0.1 m/s; at most 60 s), and could arrive at its earliest_arrival."""
+    def _windows(self, st, idx, node, approach, internal, distance):
+        """junction_windows for robots `idx` (`distance`: m to the junction ahead): each
+        holds its junction from its earliest arrival until, at its earliest, its rear has left
+        (the junction's longest crossing plus a robot length, less what it has crossed
+        already); one on the junction holds it until its rear has left at its speed (at least
+        0.1 m/s; at most 60 s). At its speed a robot standing before a junction never
+        arrives; it can be on it within a step or two."""
         n_all = len(st["speed"])
         if self._was_internal is None or len(self._was_internal) != n_all:
             self._was_internal, self._entry_odometer = np.zeros(n_all, dtype=bool), np.zeros(n_all)
@@ -295,12 +294,13 @@ class Observer:
         self._was_internal[idx] = internal
         crossed = np.where(internal, odometer - self._entry_odometer[idx], 0.0)
         left = np.maximum(self.junction_span[node] + self.layout.robot.length - crossed, 0.0)
-        arrive = np.where(internal, 0.0, eta)
-        leave = arrive + np.minimum(left / np.maximum(st["speed"][idx], 0.1), 60.0)
-        rb = self.layout.robot
-        earliest = np.where(internal, 0.0, earliest_arrival(np.where(internal, 0.0, distance), st["speed"][idx],
-                                                            float(rb.accel), float(rb.max_speed), self.step_length))
-        return junction_windows(node, approach, arrive, leave, earliest)
+        rb, v = self.layout.robot, st["speed"][idx]
+        at_best = functools.partial(earliest_arrival, speed=v, accel=float(rb.accel), max_speed=float(rb.max_speed),
+                                    step=self.step_length)
+        to_go = np.where(internal, 0.0, distance)
+        arrive = np.where(internal, 0.0, at_best(to_go))
+        leave = np.where(internal, np.minimum(left / np.maximum(v, 0.1), 60.0), at_best(to_go + left))
+        return junction_windows(node, approach, arrive, leave)
 
     def observe(self, st: dict, fleet, obstacles, time: float, idx, kept_out, zones=None, view=None,
                 ended=()) -> dict:
@@ -343,7 +343,7 @@ class Observer:
         self.last_nearest = (near_robot, near_obstacle)
         col = OBS_SIZE
         if self.junction_windows:
-            wait, slack = self._windows(st, idx, node, approach, internal, eta, j_dist)
+            wait, slack = self._windows(st, idx, node, approach, internal, j_dist)
             vec[:, col] = np.clip(wait / 10.0, 0, FAR)
             vec[:, col + 1] = np.where(np.isfinite(slack), np.clip(slack / 10.0, -FAR, FAR), FAR)
             col += 2

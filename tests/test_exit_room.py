@@ -3,7 +3,7 @@ the junction ahead: what a robot without the shield needs so as not to stand in 
 import numpy as np
 import pytest
 
-from sumo_env.observation import FAR, earliest_arrival, exit_room, junction_windows
+from sumo_env.observation import FAR, earliest_arrival, exit_room
 
 
 def test_exit_room_of_hand_made_places():
@@ -92,14 +92,17 @@ def test_earliest_arrival_speeds_up_by_steps():
     np.testing.assert_allclose(t, [0.98, 2.5, 3.0, 0.0])
 
 
-def test_a_robot_standing_before_a_junction_waits_for_one_on_it():
-    """At its speed a standing robot 0.5 m before a junction arrives in 5 s, after robot 0 (on
-    the junction, 3 s of crossing left) has gone; it can be there within one step, so the
-    junction counts as held from its earliest arrival. Robots that have yet to arrive are
-    still ordered by their arrivals at their speeds (a standing robot waits for the others)."""
-    junction, approach = np.array([0, 0, 0]), np.array([-1, 1, 2])
-    arrive, leave = np.array([0.0, 5.0, 2.0]), np.array([3.0, 11.0, 4.0])
-    wait, _ = junction_windows(junction, approach, arrive, leave)
-    assert wait.tolist() == [0.0, 0.0, 1.0]
-    wait, _ = junction_windows(junction, approach, arrive, leave, earliest=np.array([0.0, 1.0, 2.0]))
-    assert wait.tolist() == [0.0, 2.0, 1.0]   # robot 1 could be there at 1 s: held by 0 until 3 s
+def test_a_robot_standing_before_a_junction_waits_for_one_on_it(make_env):
+    """Junction windows reckon arrivals at a robot's earliest: robot 0 has just entered a
+    junction at 1 m/s (the longest crossing, 5 m, and its length to go); robot 1 stands 1 m
+    before it on another aisle. At its speed robot 1 would never arrive; speeding up it is
+    there in 1.5 s, while robot 0 holds the junction for 6 s."""
+    env = make_env(layout="paper", num_robots=2, junction_windows=True)
+    observer = env._observer
+    st = {"speed": np.array([1.0, 0.0]), "odometer": np.array([30.0, 12.0])}
+    idx, node = np.array([0, 1]), np.array([7, 7])
+    span = observer.junction_span[7]
+    assert span == 5.0
+    wait, slack = observer._windows(st, idx, node, np.array([-1, 3]), np.array([True, False]), np.array([0.0, 1.0]))
+    assert wait.tolist() == [0.0, pytest.approx(span + 1.0 - 1.5)]
+    assert slack[0] == pytest.approx(1.5 - (span + 1.0))   # robot 1 could arrive before robot 0 has left

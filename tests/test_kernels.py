@@ -81,14 +81,14 @@ def reference_foes(junction, approach, direction, eta, distance):
     return gap, foe_d, side
 
 
-def reference_windows(junction, approach, arrive, leave, earliest):
+def reference_windows(junction, approach, arrive, leave):
     n = len(junction)
     wait, slack = np.zeros(n), np.full(n, np.inf)
     for i in range(n):
         for j in range(n):
             if junction[j] == junction[i] and approach[j] != approach[i]:
-                if arrive[j] <= arrive[i]:   # one on the junction holds it from our earliest arrival
-                    wait[i] = max(wait[i], leave[j] - (earliest[i] if arrive[j] == 0 else arrive[i]))
+                if arrive[j] <= arrive[i]:
+                    wait[i] = max(wait[i], leave[j] - arrive[i])
                 else:
                     slack[i] = min(slack[i], arrive[j] - leave[i])
     return wait, slack
@@ -109,9 +109,8 @@ def test_junction_kernels_are_the_reference(seed):
                     reference_foes(junction, approach, direction, eta, distance)):
         np.testing.assert_array_equal(g, w)
     leave = eta + rng.uniform(0, 5, size=n)
-    earliest = eta * rng.uniform(0, 1, size=n)
-    for g, w in zip(kernels.junction_windows(junction, approach, eta, leave, earliest),
-                    reference_windows(junction, approach, eta, leave, earliest)):
+    for g, w in zip(kernels.junction_windows(junction, approach, eta, leave),
+                    reference_windows(junction, approach, eta, leave)):
         np.testing.assert_array_equal(g, w)
 
 
