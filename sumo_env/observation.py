@@ -123,8 +123,8 @@ LEG_AHEAD_FEATURES = ("leg_ahead_distance",)
 # robot per quadrant can be one in the next lane, which hides the one this robot would run into.
 LANE_AHEAD_FEATURES = ("lane_ahead_distance", "lane_ahead_closing")
 # with exit_room=True: per route action, the free length at the start of the lane of that exit
-# a robot crosses into (the rear of the rearmost robot on it, or the aisle's length if empty) /
-# sensor range, FAR where there is no exit. A robot that enters a junction whose exit lane is
+# a robot crosses into (the rear of the rearmost robot on it, or the aisle's length if empty,
+# less a robot and its gap per robot crossing into it) / sensor range, FAR where there is no exit. A robot that enters a junction whose exit lane is
 # full stands in it, in the way of every crossing: a decentralised robot must see that room.
 EXIT_ROOM_FEATURES = tuple(f"exit_{k}_room" for k in range(4))
 STANDING = 0.1   # m/s; a robot slower than this on an exit aisle counts as standing in it
@@ -159,8 +159,9 @@ def exit_room(edge, lane, out, lane_to, lanes, rear_edge, rear_lane, rear_pos, c
     `edge`, `lane`: (n,) the robots' aisles and lanes; `out`, `lane_to`: the floor's exits and
     the lane of each exit a lane crosses into (-1: no connection from this lane, then the
     fullest lane of the exit counts; lane 0 on `station_edge`, the aisle of each robot's
-    target station, where it changes to the station lane to dock); `rear_*`: aisle, lane and rear position of every robot
-    on an aisle; `crossing_*`: aisle and lane every robot inside a junction crosses into;
+    target station, where it changes to the station lane to dock); `rear_*`: aisle, lane and
+    rear position of every robot on an aisle; `crossing_*`: aisle and lane every robot inside
+    a junction crosses into;
     `length`: the aisles' lengths. Returns (n, 4), at most `far_metres`, `far_metres` where
     there is no exit."""
     n_lanes = lane_to.shape[2]
