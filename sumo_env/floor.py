@@ -42,17 +42,20 @@ class StartPlace:
     pos: float
 
 
-def crossing_length(net, via: str) -> float:
-    """The length of a junction crossing that starts on internal lane `via`: that lane and
-    the ones after it up to the next aisle. A turn that SUMO splits at an internal junction
-    (left turns, turn-rounds) runs over two internal lanes, and the first alone is a
-    fraction of the way a robot drives."""
-    length = 0.0
+def crossing_lanes(net, via: str):
+    """The internal lanes of a junction crossing that starts on internal lane `via`: that lane
+    and the ones after it up to the next aisle. A turn that SUMO splits at an internal junction
+    (left turns, turn-rounds) runs over two internal lanes."""
     while via:
         lane = net.getLane(via)
-        length += lane.getLength()
+        yield lane
         via = next((c.getViaLaneID() for c in lane.getOutgoing() if c.getViaLaneID()), "")
-    return length
+
+
+def crossing_length(net, via: str) -> float:
+    """The length of a junction crossing that starts on internal lane `via` (crossing_lanes):
+    the first internal lane alone is a fraction of the way a robot drives on a split turn."""
+    return sum(lane.getLength() for lane in crossing_lanes(net, via))
 
 
 class Floor:
@@ -90,10 +93,8 @@ class Floor:
                 self.out[i, d], self.via[i, d] = j, crossing
                 for c in conns:   # which lane of the exit each lane of e leads into
                     self.lane_to[i, d, c.getFromLane().getIndex()] = c.getToLane().getIndex()
-                    via = c.getViaLaneID()
-                    while via:   # and each internal lane of the crossing, the same lane
-                        self.into_lane[via] = c.getToLane().getIndex()
-                        via = next((o.getViaLaneID() for o in net.getLane(via).getOutgoing() if o.getViaLaneID()), "")
+                    for lane in crossing_lanes(net, c.getViaLaneID()):   # and each lane of its crossing
+                        self.into_lane[lane.getID()] = c.getToLane().getIndex()
         nodes = sorted({e.getToNode().getID() for e in edges} | {e.getFromNode().getID() for e in edges})
         node_index = {nid: k for k, nid in enumerate(nodes)}
         self.node_ids = nodes   # SUMO's junction id of each node index
