@@ -127,7 +127,27 @@ LANE_AHEAD_FEATURES = ("lane_ahead_distance", "lane_ahead_closing")
 # less a robot and its gap per robot crossing into it) / sensor range, FAR where there is no exit. A robot that enters a junction whose exit lane is
 # full stands in it, in the way of every crossing: a decentralised robot must see that room.
 EXIT_ROOM_FEATURES = tuple(f"exit_{k}_room" for k in range(4))
+# with junction_tie=True (needs junction_windows): who goes first on a tie at the coming junction.
+# Two robots that would arrive at the same moment (both standing at their stop lines, say) and
+# each wait for the other wait for good; a fixed convention lets one go: across, the one driving
+# east or west; head on, the one driving north or east. +1: this robot goes, -1: it yields,
+# 0: no tie. A learned policy that has to find the convention from its heading and an exact
+# zero in the gap between arrivals does not (README, "Learning from the teacher").
+JUNCTION_TIE_FEATURES = ("junction_tie",)
+TIE_GAP = 1e-3   # |junction_foe_eta_gap| at most this: the two arrive at the same moment
 STANDING = 0.1   # m/s; a robot slower than this on an exit aisle counts as standing in it
+
+
+def junction_tie(clear_wait, eta_gap, foe_distance, heading_east, heading_north, foe_side):
+    """The junction_tie feature from observation columns (float64): +1 where the robot goes
+    first on a tie with its junction foe (one from another aisle that still holds the
+    junction for it, arrives at the same moment and is not on the junction yet), -1 where it
+    yields, 0 where there is no tie. The yielding rule decides its ties by this too."""
+    tie = (clear_wait > 0) & (np.abs(eta_gap) <= TIE_GAP) & (foe_distance > 0)
+    east_west = np.abs(heading_east) > np.abs(heading_north)
+    north_or_east = np.where(east_west, heading_east > 0, heading_north > 0)
+    yields = np.where(foe_side != 0, ~east_west, ~north_or_east)   # of two opposite headings exactly one goes
+    return np.where(tie, np.where(yields, -1.0, 1.0), 0.0)
 
 
 def exit_traffic(edge, out, on_aisle_edge, on_aisle_speed, lanes, length, spacing, far=FAR):
@@ -235,8 +255,9 @@ class Observer:
     def __init__(self, floor, layout, sensor_range: float, occupancy_patch: int, patch_cell: float,
                  action_type: str, mask_key: str, route_actions: str = "compass", junction_windows: bool = False,
                  exit_traffic: bool = False, leg_ahead: bool = False, lane_ahead: bool = False,
-                 exit_room: bool = False, step_length: float = 1.0):
+                 exit_room: bool = False, step_length: float = 1.0, junction_tie: bool = False):
         self.exit_traffic, self.leg_ahead, self.lane_ahead, self.exit_room = exit_traffic, leg_ahead, lane_ahead, exit_room
+        self.junction_tie = junction_tie
         self.floor, self.layout, self.sensor_range = floor, layout, sensor_range
         self.step_length = step_length   # s a step: how far a robot can get before the next one
         self.occupancy_patch, self.patch_cell = occupancy_patch, patch_cell
@@ -328,7 +349,8 @@ class Observer:
                  + (len(EXIT_TRAFFIC_FEATURES) if self.exit_traffic else 0)
                  + (len(LEG_AHEAD_FEATURES) if self.leg_ahead else 0)
                  + (len(LANE_AHEAD_FEATURES) if self.lane_ahead else 0)
-                 + (len(EXIT_ROOM_FEATURES) if self.exit_room else 0))
+                 + (len(EXIT_ROOM_FEATURES) if self.exit_room else 0)
+                 + (len(JUNCTION_TIE_FEATURES) if self.junction_tie else 0))
         vec = np.empty((len(idx), OBS_SIZE + extra + 2 * p * p), dtype=np.float32)
         # OBS_FEATURES in one compiled pass: distances in sensor ranges, bearings and headings
         # in half-turns, speeds in max speeds, the target and the detour through each exit in
@@ -389,6 +411,12 @@ class Observer:
                 room = np.take_along_axis(room, order, axis=1)
             vec[:, col:col + 4] = room / self.sensor_range
             col += 4
+        if self.junction_tie:   # from the columns just written, as the yielding rule reads them
+            column = {name: vec[:, i].astype(np.float64) for i, name in enumerate(OBS_FEATURES)}
+            vec[:, col] = junction_tie(vec[:, OBS_SIZE].astype(np.float64), column["junction_foe_eta_gap"],
+                                       column["junction_foe_distance"], column["heading_east"],
+                                       column["heading_north"], column["junction_foe_side"])
+            col += 1
         if p:
             # the local occupancy grid (robots, obstacles), flattened after the features
             c = self.patch_cell

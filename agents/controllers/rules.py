@@ -9,6 +9,7 @@ import numpy as np
 
 from sumo_env import OBS_FEATURES
 from sumo_env.actions import BALANCE_TIE, encode
+from sumo_env.observation import junction_tie
 
 _F = {name: i for i, name in enumerate(OBS_FEATURES)}
 ROUTE_DETOURS = [_F[f"route_detour_{d}"] for d in ("north", "east", "south", "west")]
@@ -98,8 +99,9 @@ class YieldingController:
       two may turn into one lane; on a tie the one in the right lane goes).
 
     Two robots that would arrive at the same moment (both stopped at the junction, say) would
-    each wait for the other; a fixed rule lets one go: across, the one driving east or west;
-    head on, the one driving north or east. It is the yardstick for what a policy that sees the
+    each wait for the other; a fixed convention lets one go (the junction_tie feature, which
+    the rule computes itself where the environment does not give it): across, the one
+    driving east or west; head on, the one driving north or east. It is the yardstick for what a policy that sees the
     same features can do without the shield (README, "A rule without the shield")."""
 
     name = "yielding"
@@ -127,16 +129,11 @@ class YieldingController:
         """Per robot, whether it must not come within COMMIT of its junction now."""
         col = functools.partial(self._column, obs)
         held = col("junction_clear_wait") > 0
-        # a tie: both would arrive at the same moment, and the other is not on the junction yet
-        tie = held & (np.abs(col("junction_foe_eta_gap")) <= 1e-3) & (col("junction_foe_distance") > 0)
-        east, north = col("heading_east"), col("heading_north")
-        east_west = np.abs(east) > np.abs(north)
-        heading = np.where(east_west, np.where(east > 0, 1, 3), np.where(north > 0, 0, 2))
-        across = col("junction_foe_side") != 0
-        # across: east-west goes first; head on: north or east goes first (of two opposite
-        # headings exactly one is, so one of any tied pair goes)
-        tie_waits = np.where(across, ~east_west, heading >= 2)
-        wait = np.where(tie, tie_waits, held)
+        # a tie (both would arrive at the same moment, the other not on the junction yet): the
+        # fixed convention of the junction_tie feature says who goes
+        tie = junction_tie(col("junction_clear_wait"), col("junction_foe_eta_gap"), col("junction_foe_distance"),
+                           col("heading_east"), col("heading_north"), col("junction_foe_side"))
+        wait = np.where(tie != 0, tie < 0, held)
         for q, level_counts in ((1, False), (4, True)):   # the next lane: front-left, front-right
             d = col(f"robot_q{q}_distance")
             bearing = col(f"robot_q{q}_bearing") * np.pi

@@ -77,7 +77,8 @@ def save(path, *, cfg: dict, obs_size: int, learner_state: dict, progress: dict,
 
 # The options that decide how long an observation is, and their defaults.
 OBSERVATION_OPTIONS = (("safety", "none"), ("occupancy_patch", 0), ("junction_windows", False), ("exit_traffic", False),
-                       ("leg_ahead", False), ("lane_ahead", False), ("exit_room", False))
+                       ("leg_ahead", False), ("lane_ahead", False), ("exit_room", False),
+                       ("junction_tie", False))
 
 
 def observation_options(cfg: dict) -> str:

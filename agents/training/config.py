@@ -82,6 +82,8 @@ class TrainConfig:
                                       # robot's own line of travel, its distance and closing speed (observation.py)
     exit_room: bool = False           # four more observation features: the free length at the start of the
                                       # lane each exit of the coming junction would take the robot into (observation.py)
+    junction_tie: bool = False        # one more observation feature (needs junction_windows): on a tie at the
+                                      # coming junction, whether the fixed convention lets this robot go first (observation.py)
     collision_penalty: float = -20.0  # the shaped reward's event for a collision (sumo_env/rewards.py)
     near_robot_weight: float = 1.0    # the shaped reward's weight on its near-robot penalty (0: off)
     lifelong: bool = False            # train and validate in shifts (one order after another, sumo_env's
@@ -220,6 +222,9 @@ def _check(cfg: TrainConfig) -> TrainConfig:
             span = (f"at least {low}" if high is None else f"at most {high}" if low is None
                     else f"between {low} and {high}")
             raise ConfigError(f"{key}={v!r} is out of range; use a value {span}")
+    if cfg.junction_tie and not cfg.junction_windows:
+        raise ConfigError("junction_tie=true reads the junction's windows (who still holds it for the robot): "
+                          "set junction_windows=true too")
     if cfg.robots_max and cfg.robots_max < cfg.robots:
         raise ConfigError(f"robots_max={cfg.robots_max} is below robots={cfg.robots}; give the largest fleet "
                           "to train with, or 0 for a fixed fleet")
@@ -402,7 +407,7 @@ def make_env(cfg, **overrides):
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
                    route_actions=cfg.route_actions, junction_windows=cfg.junction_windows,
                    exit_traffic=cfg.exit_traffic, leg_ahead=cfg.leg_ahead, lane_ahead=cfg.lane_ahead,
-                   exit_room=cfg.exit_room,
+                   exit_room=cfg.exit_room, junction_tie=cfg.junction_tie,
                    collision_penalty=cfg.collision_penalty, near_robot_weight=cfg.near_robot_weight)
     if cfg.lifelong:
         options.update(lifelong=True, demand=cfg.demand, max_time=cfg.shift)
