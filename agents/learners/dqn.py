@@ -162,6 +162,16 @@ class DQNLearner(SharedPolicy):
             td = (y - q_sa).abs_()
         return {"loss": loss.item(), "q": q_sa.mean().item(), "td_error": td.cpu().numpy()}
 
+    def imitation_update(self, obs: np.ndarray) -> float:
+        """One gradient step of the margin loss alone (no TD loss) on a batch of states: the
+        DAgger rounds of agents/training/imitation.py. Returns the loss."""
+        q_s = self.q(torch.as_tensor(obs, device=self.device))
+        loss = self._imitation(q_s, obs)
+        grads = torch.autograd.grad(loss, self.online.params)
+        self.online.set_grad(grads, clip=self.cfg.grad_clip)
+        self._step_and_follow()
+        return loss.item()
+
     def _imitation(self, q_s: torch.Tensor, obs: np.ndarray) -> torch.Tensor:
         """DQfD's large-margin loss (Hester et al., AAAI 2018) against the teacher's action a_T
         on every state of the batch: max_a [Q(s, a) + gap (a != a_T)] - Q(s, a_T), which is 0
