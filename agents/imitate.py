@@ -17,21 +17,22 @@ from pathlib import Path
 from agents.training import checkpoint
 from agents.training.config import ConfigError, make_config, parse_sets, read_config_file, save_config
 from agents.training.imitation import imitate
-from networks.cli import ArgumentParser
+from networks.cli import ArgumentParser, DefaultsHelpFormatter
 from networks.layout import LayoutError
 from sumo_env import ConfigError as EnvConfigError
 
 
 def parse_args(argv):
-    p = ArgumentParser(prog="python -m agents.imitate", description=__doc__.split("\n")[0])
+    p = ArgumentParser(prog="python -m agents.imitate", description=__doc__.split("\n")[0],
+                       formatter_class=DefaultsHelpFormatter)
     p.add_argument("--config", default="agents/configs/ddqn-paper.yaml",
-                   help="YAML file of training keys: the network, the floor and the validation (default the bundled recipe)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key (repeatable)")
+                   help="YAML file of training keys: the network, the floor and the validation")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config key (repeatable)")
     p.add_argument("--fleets", type=int, nargs="+", default=[40, 80, 160],
-                   help="fleet sizes of each round's episodes (default 40 80 160)")
-    p.add_argument("--rounds", type=int, default=4, help="rounds driven by the network after the rule's (default 4)")
-    p.add_argument("--updates", type=int, default=10000, help="margin updates after each round (default 10000)")
-    p.add_argument("--batch", type=int, default=512, help="states per margin update (default 512)")
+                   help="fleet sizes of each round's episodes")
+    p.add_argument("--rounds", type=int, default=4, help="rounds driven by the network after the rule's")
+    p.add_argument("--updates", type=int, default=10000, help="margin updates after each round")
+    p.add_argument("--batch", type=int, default=512, help="states per margin update")
     p.add_argument("--out", required=True, help="folder to write (must not hold a run yet)")
     return p.parse_args(argv)
 
@@ -40,7 +41,7 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     out = Path(args.out)
     try:
-        cfg = make_config(read_config_file(args.config), {"workers": 0, **parse_sets(args.set)})
+        cfg = make_config(read_config_file(args.config), {"workers": 0, **parse_sets(args.set or [])})
         if cfg.algo not in ("ddqn", "dqn"):
             raise ConfigError(f"algo={cfg.algo} has no Q network to teach the rule's discrete actions; use ddqn or dqn")
         if cfg.random_floors:

@@ -4,7 +4,7 @@ import importlib
 import pytest
 
 COMMANDS = ("agents.compare", "agents.junctions", "agents.demo", "agents.evaluate", "agents.throughput",
-            "agents.experiments", "agents.shield", "agents.bottlenecks", "agents.choose")
+            "agents.experiments", "agents.shield", "agents.bottlenecks", "agents.choose", "agents.imitate")
 
 
 @pytest.mark.parametrize("module", COMMANDS)
