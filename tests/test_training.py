@@ -335,6 +335,7 @@ def test_config_file_values_and_errors(tmp_path):
     cfg = make_config(read_config_file(good), {"lr": "0.0005"})
     assert (cfg.algo, cfg.batch_size, cfg.hidden, cfg.lr) == ("td3", 64, [32, 32], 0.0005)
     assert cfg.optimizer == "adam"  # TD3's own default
+    assert make_config(overrides={"optimizer_eps": "1e-8"}).optimizer_eps == 1e-8   # YAML 1.1 reads it as text
     bad = tmp_path / "bad.yaml"
     bad.write_text("algo: [unclosed\n")
     with pytest.raises(ConfigError, match="not valid YAML"):

@@ -197,6 +197,11 @@ def _coerce(key: str, value, default):
             raise ConfigError(f"{key}={value!r} must be a whole number")
         return int(value)
     if kind is float:
+        if isinstance(value, str):   # YAML 1.1 reads 1e-8 (no dot) as text
+            try:
+                value = float(value)
+            except ValueError:
+                pass
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
             raise ConfigError(f"{key}={value!r} must be a number")
         return float(value)
