@@ -135,6 +135,9 @@ EXIT_ROOM_FEATURES = tuple(f"exit_{k}_room" for k in range(4))
 # zero in the gap between arrivals does not (README, "Learning from the teacher").
 JUNCTION_TIE_FEATURES = ("junction_tie",)
 TIE_GAP = 1e-3   # |junction_foe_eta_gap| at most this: the two arrive at the same moment
+# junction_tie's arguments in the vector (junction_clear_wait is the first feature after OBS_FEATURES)
+TIE_COLUMNS = [OBS_SIZE] + [OBS_FEATURES.index(name) for name in ("junction_foe_eta_gap", "junction_foe_distance",
+                                                                  "heading_east", "heading_north", "junction_foe_side")]
 STANDING = 0.1   # m/s; a robot slower than this on an exit aisle counts as standing in it
 
 
@@ -411,11 +414,8 @@ class Observer:
                 room = np.take_along_axis(room, order, axis=1)
             vec[:, col:col + 4] = room / self.sensor_range
             col += 4
-        if self.junction_tie:   # from the columns just written, as the yielding rule reads them
-            column = {name: vec[:, i].astype(np.float64) for i, name in enumerate(OBS_FEATURES)}
-            vec[:, col] = junction_tie(vec[:, OBS_SIZE].astype(np.float64), column["junction_foe_eta_gap"],
-                                       column["junction_foe_distance"], column["heading_east"],
-                                       column["heading_north"], column["junction_foe_side"])
+        if self.junction_tie:   # from the columns just written (clear_wait first of the windows), as the rule reads them
+            vec[:, col] = junction_tie(*vec[:, TIE_COLUMNS].astype(np.float64).T)
             col += 1
         if p:
             # the local occupancy grid (robots, obstacles), flattened after the features
