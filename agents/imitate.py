@@ -11,7 +11,6 @@ junction_tie=true so that the network sees who goes first on a tie).
 from __future__ import annotations
 
 import sys
-from dataclasses import asdict
 from pathlib import Path
 
 from agents.training import checkpoint

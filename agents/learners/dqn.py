@@ -154,9 +154,7 @@ class DQNLearner(SharedPolicy):
         loss = (weight * F.huber_loss(q_sa, y, reduction="none", delta=self.cfg.huber_delta)).mean()
         if self.cfg.teacher_margin > 0:
             loss = loss + self.cfg.teacher_margin * self._imitation(q_s, batch["obs"])
-        grads = torch.autograd.grad(loss, self.online.params)
-        self.online.set_grad(grads, clip=self.cfg.grad_clip)
-        self._step_and_follow()
+        self._descend(loss)
         with torch.no_grad():
             q_sa = q_sa.detach()
             td = (y - q_sa).abs_()
@@ -167,9 +165,7 @@ class DQNLearner(SharedPolicy):
         DAgger rounds of agents/training/imitation.py. Returns the loss."""
         q_s = self.q(torch.as_tensor(obs, device=self.device))
         loss = self._imitation(q_s, obs)
-        grads = torch.autograd.grad(loss, self.online.params)
-        self.online.set_grad(grads, clip=self.cfg.grad_clip)
-        self._step_and_follow()
+        self._descend(loss)
         return loss.item()
 
     def _imitation(self, q_s: torch.Tensor, obs: np.ndarray) -> torch.Tensor:
@@ -205,6 +201,12 @@ class DQNLearner(SharedPolicy):
         self.online.flat.grad = grad
         self._step_and_follow()
         return {"loss": loss.item(), "q": q_mean.item(), "td_error": td.cpu().numpy()}
+
+    def _descend(self, loss: torch.Tensor):
+        """The clipped gradient of `loss`, the optimizer's step on it and the target's follow."""
+        grads = torch.autograd.grad(loss, self.online.params)
+        self.online.set_grad(grads, clip=self.cfg.grad_clip)
+        self._step_and_follow()
 
     def _step_and_follow(self):
         """The optimizer's step on the gradient in `flat.grad`, then the target network follows."""

@@ -44,8 +44,8 @@ class Round:
 def imitate(cfg, fleets: list[int], rounds: int, updates: int, batch: int = 512, on_round=None):
     """DAgger over `rounds` rounds after the rule's; each round drives one training episode
     per fleet size in `fleets` and then makes `updates` margin updates on everything kept.
-    Returns the learner (its last network), the best network's state by validation success
-    (ties: the later round) and the table of rounds."""
+    Returns the learner (its last network), (success, state, round) of the best network by
+    validation success (ties: the later round), the table of rounds and the observation size."""
     probe = make_env(cfg)
     try:
         rule = YieldingController(probe)
