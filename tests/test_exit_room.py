@@ -106,3 +106,24 @@ def test_a_robot_standing_before_a_junction_waits_for_one_on_it(make_env):
     wait, slack = observer._windows(st, idx, node, np.array([-1, 3]), np.array([True, False]), np.array([0.0, 1.0]))
     assert wait.tolist() == [0.0, pytest.approx(span + 1.0 - 1.5)]
     assert slack[0] == pytest.approx(1.5 - (span + 1.0))   # robot 1 could arrive before robot 0 has left
+
+
+def test_a_robot_parked_beside_its_aisle_holds_no_lane_of_it():
+    """In a shift a robot waiting for an order parks: SUMO keeps its aisle as its road but
+    gives it no lane. exit_room leaves it out, and the shift runs to its end."""
+    from agents.controllers.rules import YieldingController
+    from sumo_env import AGVFleetEnv
+    env = AGVFleetEnv(layout="tiny", num_robots=2, safety="none", junction_windows=True, lane_ahead=True,
+                         exit_room=True, lifelong=True, demand="stream", max_time=300.0)
+    rule = YieldingController(env)
+    parked_on_aisle = 0
+    try:
+        obs, _ = env.reset(seed=2_000_300_000)
+        while env.agents:
+            obs, *_ = env.step(rule.act(obs))
+            st = env._state
+            parked_on_aisle += int(((st["edge"] >= 0) & (st["lane"] < 0)).sum())
+            obs = {a: obs[a] for a in env.agents}
+    finally:
+        env.close()
+    assert parked_on_aisle > 0   # the case arose, and the observation was made all the same

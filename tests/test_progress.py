@@ -35,7 +35,8 @@ def test_run_all_shows_a_bar_over_its_jobs_and_keeps_the_job_lines(tmp_path, cap
                                                                                        "write 2", "broken"}
     assert sorted(int(re.match(r"demo \[(\d)/4\]", line).group(1)) for line in lines) == [1, 2, 3, 4]
     assert any("FAILED (this job fails on purpose); see" in line for line in lines), out
-    assert (tmp_path / "logs" / "broken.log").exists()
+    log = (tmp_path / "logs" / "broken.log").read_text()   # the traceback, down to the job's own line
+    assert "in failing_job" in log and log.strip().endswith("RuntimeError: this job fails on purpose")
     # stderr: the bar, ending at 4 of 4 jobs and all the work, with the time elapsed and left
     assert "demo 0/4 done" in err
     last = err.replace("\r", "\n").strip().splitlines()[-1]

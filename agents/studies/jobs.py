@@ -19,6 +19,7 @@ import signal
 import sys
 import threading
 import time
+import traceback
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
@@ -98,7 +99,11 @@ def run_job(job: Job, log_dir: str) -> tuple[str, float]:
     try:
         with log.open("a") as f, contextlib.redirect_stdout(f), contextlib.redirect_stderr(f):
             module, function = job.body.split(":")
-            getattr(importlib.import_module(module), function)(**job.kwargs(), output=job.output)
+            try:
+                getattr(importlib.import_module(module), function)(**job.kwargs(), output=job.output)
+            except Exception:   # the log says where it failed, not only the line the study prints
+                traceback.print_exc(file=f)
+                raise
     except BaseException:
         if _job["stopping"]:
             raise JobStopped(job.name) from None
