@@ -1,7 +1,7 @@
 """Teach a Q network the yielding rule by DAgger: python -m agents.imitate --out runs/NAME
 
-Round 0 lets the rule drive one training episode per fleet size; each later round lets the
-network drive them. Every state is labelled by the rule and the network is fitted on all of
+Round 0 lets the rule drive one training episode per fleet size (and with --floors N one on
+each of N random training floors); each later round lets the network drive them. Every state is labelled by the rule and the network is fitted on all of
 them with teacher_margin's DQfD margin (agents/training/imitation.py). Writes
 runs/NAME/policy.pt (the last round), best_policy.pt (the best validation success) and
 rounds.csv; `--set init_policy=runs/NAME/best_policy.pt` starts a Double-DQN run from it.
@@ -29,6 +29,9 @@ def parse_args(argv):
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config key (repeatable)")
     p.add_argument("--fleets", type=int, nargs="+", default=[40, 80, 160],
                    help="fleet sizes of each round's episodes")
+    p.add_argument("--floors", type=int, default=0,
+                   help="random training floors (networks/random_floor.py, training seeds) each round also drives")
+    p.add_argument("--floor-robots", type=int, default=20, help="robots per episode on those floors")
     p.add_argument("--rounds", type=int, default=4, help="rounds driven by the network after the rule's")
     p.add_argument("--updates", type=int, default=10000, help="margin updates after each round")
     p.add_argument("--batch", type=int, default=512, help="states per margin update")
@@ -44,10 +47,12 @@ def main(argv=None) -> int:
         if cfg.algo not in ("ddqn", "dqn"):
             raise ConfigError(f"algo={cfg.algo} has no Q network to teach the rule's discrete actions; use ddqn or dqn")
         if cfg.random_floors:
-            raise ConfigError("imitation drives on the config's layout only (the rule reads distances in its aisle "
-                              "lengths); use random_floors=0")
+            raise ConfigError("imitation takes its random floors from --floors N (each round one episode on each), "
+                              "not from random_floors; use random_floors=0")
         if args.rounds < 0 or args.updates < 1 or args.batch < 1 or min(args.fleets) < 1:
             raise ConfigError("--rounds must be 0 or more; --updates, --batch and every --fleets size at least 1")
+        if args.floors < 0 or args.floor_robots < 1:
+            raise ConfigError("--floors must be 0 or more and --floor-robots at least 1")
         if (out / "policy.pt").exists():
             raise ConfigError(f"{out} holds an imitation already; give another --out or remove it")
 
@@ -57,13 +62,15 @@ def main(argv=None) -> int:
                   flush=True)
 
         learner, (score, best_state, best_round), table, obs_size = imitate(
-            cfg, args.fleets, args.rounds, args.updates, batch=args.batch, on_round=report)
+            cfg, args.fleets, args.rounds, args.updates, batch=args.batch, on_round=report, floors=args.floors,
+            floor_robots=args.floor_robots)
     except (ConfigError, EnvConfigError, LayoutError, checkpoint.CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     out.mkdir(parents=True, exist_ok=True)
     save_config(cfg, out / "config.yaml")
-    progress = {"rounds": args.rounds, "updates": args.updates * (args.rounds + 1), "fleets": args.fleets}
+    progress = {"rounds": args.rounds, "updates": args.updates * (args.rounds + 1), "fleets": args.fleets,
+                "floors": args.floors, "floor_robots": args.floor_robots}
     checkpoint.save(out / "policy.pt", cfg=cfg.to_dict(), obs_size=obs_size, learner_state=learner.policy_state(),
                     progress=progress, policy_only=True)
     checkpoint.save(out / "best_policy.pt", cfg=cfg.to_dict(), obs_size=obs_size, learner_state=best_state,

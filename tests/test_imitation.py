@@ -57,3 +57,38 @@ def test_imitate_refuses_a_config_the_rule_cannot_read(tmp_path, capsys):
     assert not out.exists()
     assert main(RULE_KEYS + ["--set", "algo=td3", "--out", str(out)]) == 2
     assert "use ddqn or dqn" in capsys.readouterr().err and not out.exists()
+
+
+def test_imitate_labels_each_random_floors_states_by_that_floors_rule(tmp_path, monkeypatch):
+    """The rule reads distances in its floor's aisle lengths: the states of a training floor
+    20 m apart are labelled by the rule of that floor, not by the 14-m layout's."""
+    from agents.controllers.rules import YieldingController
+    from agents.training.config import make_config
+    from agents.training.imitation import imitate
+    labelled = []   # the aisle length of the rule behind each labelling (a call without a mask)
+    actions = YieldingController.actions
+
+    def recording(self, obs, mask=None):
+        if mask is None:
+            labelled.append(self._spacing)
+        return actions(self, obs, mask)
+
+    monkeypatch.setattr(YieldingController, "actions", recording)
+    cfg = make_config({"layout": "tiny", "robots": 2, "eval_episodes": 1, "junction_windows": True,
+                       "lane_ahead": True, "exit_room": True, "junction_tie": True})
+    _, _, alone, _ = imitate(cfg, [2], rounds=0, updates=1)
+    assert set(labelled) == {14.0}
+    labelled.clear()
+    _, _, both, _ = imitate(cfg, [2], rounds=0, updates=1, floors=2, floor_robots=2)   # floors 14 and 20 m apart
+    assert set(labelled) == {14.0, 20.0}
+    assert both.states.iloc[0] > alone.states.iloc[0]   # the floors' states are kept beside the layout's
+
+
+def test_imitate_refuses_bad_floor_counts(tmp_path, capsys):
+    from agents.imitate import main
+    out = tmp_path / "imitation"
+    assert main(RULE_KEYS + ["--floors", "-1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "--floors must be 0 or more" in err and not out.exists()
+    assert main(RULE_KEYS + ["--set", "random_floors=5", "--out", str(out)]) == 2
+    assert "takes its random floors from --floors N" in capsys.readouterr().err and not out.exists()

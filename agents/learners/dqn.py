@@ -160,20 +160,22 @@ class DQNLearner(SharedPolicy):
             td = (y - q_sa).abs_()
         return {"loss": loss.item(), "q": q_sa.mean().item(), "td_error": td.cpu().numpy()}
 
-    def imitation_update(self, obs: np.ndarray) -> float:
+    def imitation_update(self, obs: np.ndarray, told: np.ndarray | None = None) -> float:
         """One gradient step of the margin loss alone (no TD loss) on a batch of states: the
-        DAgger rounds of agents/training/imitation.py. Returns the loss."""
+        DAgger rounds of agents/training/imitation.py. `told`: the teacher's actions on them,
+        where it labelled them as they were made (else `teacher` labels them now). Returns
+        the loss."""
         q_s = self.q(torch.as_tensor(obs, device=self.device))
-        loss = self._imitation(q_s, obs)
+        loss = self._imitation(q_s, obs, told)
         self._descend(loss)
         return loss.item()
 
-    def _imitation(self, q_s: torch.Tensor, obs: np.ndarray) -> torch.Tensor:
+    def _imitation(self, q_s: torch.Tensor, obs: np.ndarray, told: np.ndarray | None = None) -> torch.Tensor:
         """DQfD's large-margin loss (Hester et al., AAAI 2018) against the teacher's action a_T
         on every state of the batch: max_a [Q(s, a) + gap (a != a_T)] - Q(s, a_T), which is 0
         once a_T leads every other action by TEACHER_GAP. The TD loss still sets the values;
         this keeps the greedy action the teacher's where the values do not tell otherwise."""
-        told = self.teacher(obs)
+        told = self.teacher(obs) if told is None else told
         taught = torch.as_tensor(told, dtype=torch.int64, device=q_s.device)[:, None]
         gap = torch.full_like(q_s, TEACHER_GAP).scatter_(1, taught, 0.0)
         margin = (q_s + gap).max(dim=1).values - q_s.gather(1, taught).squeeze(1)
