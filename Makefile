@@ -14,7 +14,7 @@ ARGS   ?=
 PRETRAINED_RUN := runs/pretrained-ddqn-paper
 SHIELD_RUNS := runs/pretrained-ddqn-shield
 
-.PHONY: setup demo test net net-edit bench clean train eval pretrained pretrained-shield experiments report soak animate compare shield gui bottlenecks unseen
+.PHONY: setup demo test net net-edit bench clean train eval pretrained pretrained-eval pretrained-shield experiments report soak animate compare shield gui bottlenecks unseen
 
 setup: $(STAMP)
 
@@ -36,12 +36,25 @@ eval: $(STAMP)
 	@test -n "$(CHECKPOINT)" || { echo "error: give the policy to evaluate, e.g. make eval CHECKPOINT=runs/<name>/policy.pt" >&2; exit 2; }
 	$(PY) -m agents.evaluate --checkpoint $(CHECKPOINT) $(ARGS)
 
-# Retrain the policy bundled for `make demo` from scratch (agents/configs/ddqn-paper.yaml)
+# Retrain the policy bundled for `make demo` (agents/pretrained/ddqn-paper.pt) in two stages, about
+# 25 min on 2 cores: DAgger from the yielding rule (agents/configs/imitate-paper.yaml), then
+# Double-DQN with 2 Ray workers from that network (agents/configs/ddqn-paper-taught.yaml); bundle
+# its best_policy.pt (best validation success) and evaluate it against tracking on 50 test seeds
 pretrained: $(STAMP)
 	rm -rf $(PRETRAINED_RUN)
-	$(PY) -m agents.train --config agents/configs/ddqn-paper.yaml --out $(PRETRAINED_RUN) $(ARGS)
-	$(PY) -c "import os, shutil; shutil.copyfile('$(PRETRAINED_RUN)/best_policy.pt', 'agents/pretrained/.ddqn-paper.pt.tmp'); os.replace('agents/pretrained/.ddqn-paper.pt.tmp', 'agents/pretrained/ddqn-paper.pt')"
-	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --episodes 50 --baseline tracking --out $(PRETRAINED_RUN)/evaluate.csv
+	$(PY) -m agents.imitate --config agents/configs/imitate-paper.yaml --rounds 6 --out $(PRETRAINED_RUN)/imitate
+	$(PY) -m agents.train --config agents/configs/ddqn-paper-taught.yaml --set init_policy=$(PRETRAINED_RUN)/imitate/best_policy.pt --out $(PRETRAINED_RUN)/train $(ARGS)
+	$(PY) -c "import os, shutil; shutil.copyfile('$(PRETRAINED_RUN)/train/best_policy.pt', 'agents/pretrained/.ddqn-paper.pt.tmp'); os.replace('agents/pretrained/.ddqn-paper.pt.tmp', 'agents/pretrained/ddqn-paper.pt')"
+	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --robots 40 --episodes 50 --baseline tracking --out $(PRETRAINED_RUN)/evaluate-40.csv
+
+# The bundled policy on the test seeds of issue 15, as the README's results give them: 50 episodes
+# per fleet size on paper (4 to 160 robots, tracking under the shield beside it on the same seeds)
+# and with random obstacles (20 to 160), and 5 on large at 1000 robots; per-robot rows into
+# runs/pretrained-ddqn-paper/eval/, a table per setting on stdout (about an hour on 2 cores)
+pretrained-eval: $(STAMP)
+	for n in 4 8 20 40 80 160; do $(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --robots $$n --episodes 50 --baseline tracking --out $(PRETRAINED_RUN)/eval/paper-$${n}r.csv || exit 1; done
+	for n in 20 40 80 160; do $(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --robots $$n --episodes 50 --obstacles random --out $(PRETRAINED_RUN)/eval/random-obstacles-$${n}r.csv || exit 1; done
+	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --layout large --robots 1000 --episodes 5 --out $(PRETRAINED_RUN)/eval/large-1000r.csv
 
 # Retrain the policy bundled for the shield (agents/configs/ddqn-shield.yaml, training seeds 0, 1
 # and 2, 13 to 20 min each), bundle the one agents.choose picks on spare validation shifts (never

@@ -8,14 +8,14 @@ The pipeline reads left to right: layout -> network (`networks/`) -> environment
                 episode loop that runs any of them
   learners/     Double-DQN/DQN, DDPG/TD3, their networks and replay, and the registry
                 that builds one from a config
-  training/     configs, rollout workers, the run folder and checkpoints, and the two
-                runners over the same learner (one process, or Ray)
+  training/     configs, rollout workers, the run folder and checkpoints, the two runners
+                over the same learner (one process, or Ray), and DAgger from the rule
   studies/      experiments, the controller comparison, benchmarks, soak, throughput and
                 the bottlenecks of a floor
 
-The modules at this level are the commands (`python -m agents.<name>`): train, evaluate,
-demo, animate, experiments, compare, bench, soak, throughput, value_fit, agreement,
-bottlenecks and choose. Each parses its flags,
+The modules at this level are the commands (`python -m agents.<name>`): train, imitate,
+evaluate, demo, animate, experiments, compare, bench, soak, throughput, value_fit,
+agreement, bottlenecks and choose. Each parses its flags,
 calls into the packages and prints; none holds logic another module needs. Imports run
 one way: commands -> studies -> training -> controllers, learners -> sumo_env.
 """

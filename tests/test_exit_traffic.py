@@ -74,8 +74,8 @@ def test_a_policy_trained_without_exit_traffic_is_refused_with_the_options_to_us
                        "--set", "init_policy=agents/pretrained/ddqn-paper.pt", "--set", "exit_traffic=true"])
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1 and not out.exists()
-    assert "expects observations of 50 values but this environment gives 58" in err
-    assert "(safety=none, occupancy_patch=0, junction_windows=false, exit_traffic=false, leg_ahead=false, lane_ahead=false, exit_room=false, junction_tie=false)" in err
+    assert "expects observations of 59 values but this environment gives 58" in err
+    assert "(safety=none, occupancy_patch=0, junction_windows=true, exit_traffic=false, leg_ahead=false, lane_ahead=true, exit_room=true, junction_tie=true)" in err
 
 
 def test_the_shield_recipe_trains_on_exit_traffic_and_balanced_short_ways_under_the_shields_rules():

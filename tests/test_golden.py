@@ -27,8 +27,12 @@ distance, deadline and route cost) changed every episode; the shield's rules by 
 (least slack first, station lanes, exit first; sumo_env.env.SHIELD_DEFAULTS) changed the
 tracking episodes and nothing else (with the rules off they are still those before it);
 room counted on the lane a robot enters (lane_room, another of the defaults) changed the
-tracking episodes and nothing else (with it off they are still those before it).
-Such a change also bumps
+tracking episodes and nothing else (with it off they are still those before it); the
+bundled policy retrained by the two-stage recipe (DAgger, then Double-DQN; issue 15)
+changed the Double-DQN episodes and nothing else (tracking and the planner now run in the
+default observation rather than the bundled policy's, and their records and digests stayed
+as they were; the studies key a policy's episodes by its file's digest). A change of the
+simulation also bumps
 agents.studies.jobs.EPISODE_VERSION, so that the studies run their episodes again. To
 rewrite them:
 
@@ -56,15 +60,16 @@ def episode(controller: str, mode: str, robots: int):
     from agents.controllers.planner import ReservationPlanner
     from agents.controllers.policy import PolicyController
     from agents.controllers.rules import TrackingController
-    from agents.training.config import make_env
+    from agents.training.config import make_config, make_env
     from agents.training.evaluation import load_policy
     torch.set_num_threads(1)
-    learner, cfg, _ = load_policy(str(BUNDLED), robots=robots, layout="paper", obstacles="fixed")
     options = dict(lifelong=True, max_time=SHIFT) if mode == "lifelong" else {}
     if controller == "ddqn":
+        learner, cfg, _ = load_policy(str(BUNDLED), robots=robots, layout="paper", obstacles="fixed")
         env = make_env(cfg, **options)
         ctl = PolicyController(learner, "ddqn", cfg.safety)
-    else:
+    else:   # the default observation, whatever the bundled policy was trained to see
+        cfg = make_config({"layout": "paper", "robots": robots, "obstacles": "fixed"})
         env = make_env(cfg, safety="shield" if controller == "tracking" else "none", action_type="discrete",
                        occupancy_patch=0, **options)
         ctl = TrackingController() if controller == "tracking" else ReservationPlanner(env)

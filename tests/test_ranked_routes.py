@@ -71,7 +71,8 @@ def test_a_checkpoint_is_read_with_the_route_actions_it_was_trained_on(tmp_path)
 
     from agents.training import checkpoint
     payload = torch.load("agents/pretrained/ddqn-paper.pt", map_location="cpu", weights_only=False)
-    payload["config"] = {**payload["config"], "route_actions": "ranked"}
+    payload["config"] = {**payload["config"], "route_actions": "ranked",   # (the rule reads compass routes only)
+                         "explore_teacher": "random", "teacher_margin": 0.0}
     torch.save(payload, tmp_path / "mislabelled.pt")  # compass actions, a ranked config
     with pytest.raises(checkpoint.CheckpointError, match="ranked-by-way"):
         checkpoint.load(tmp_path / "mislabelled.pt")

@@ -378,6 +378,8 @@ def test_throughput_command_reports_a_rate(capsys):
 
 
 BUNDLED = "agents/pretrained/ddqn-paper.pt"
+BUNDLED_SEES = ["--set", "junction_windows=true", "--set", "lane_ahead=true", "--set", "exit_room=true",
+                "--set", "junction_tie=true"]   # the observation the bundled policy was trained on
 
 
 def test_init_policy_starts_from_a_trained_policy_and_fine_tunes_it(tmp_path):
@@ -385,7 +387,7 @@ def test_init_policy_starts_from_a_trained_policy_and_fine_tunes_it(tmp_path):
     update the run's policy is that policy, greedy delivery included) and then learns on."""
     start = checkpoint.load(BUNDLED)["learner"]
     out = tmp_path / "warm"
-    code = run_train("--episodes", "1", "--out", str(out), "--set", f"init_policy={BUNDLED}",
+    code = run_train("--episodes", "1", "--out", str(out), "--set", f"init_policy={BUNDLED}", *BUNDLED_SEES,
                      "--set", "learning_starts=100000", "--set", "eval_every=0")
     assert code == 0
     kept = checkpoint.load(out / "policy.pt")["learner"]
@@ -393,7 +395,7 @@ def test_init_policy_starts_from_a_trained_policy_and_fine_tunes_it(tmp_path):
     full = checkpoint.load(out / "checkpoint.pt")["learner"]
     assert all(np.array_equal(full["q"][k].numpy(), full["q_target"][k].numpy()) for k in full["q"])
     out2 = tmp_path / "tuned"
-    assert run_train("--episodes", "1", "--out", str(out2), "--set", f"init_policy={BUNDLED}",
+    assert run_train("--episodes", "1", "--out", str(out2), "--set", f"init_policy={BUNDLED}", *BUNDLED_SEES,
                      "--set", "learning_starts=50", "--set", "eval_every=0") == 0
     tuned = checkpoint.load(out2 / "policy.pt")["learner"]
     assert not all(np.array_equal(start[k].numpy(), tuned[k].numpy()) for k in start)   # and then it learns

@@ -221,6 +221,6 @@ def test_agreement_counts_the_steps_a_policy_acts_as_the_rule(make_env):
 
 def test_agreement_refuses_a_policy_without_the_rules_observation(capsys):
     from agents.agreement import main
-    assert main(["--checkpoint", "agents/pretrained/ddqn-paper.pt", "--robots", "4"]) == 2
+    assert main(["--checkpoint", "agents/pretrained/ddqn-shield.pt", "--robots", "4"]) == 2
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and "junction_windows=true, lane_ahead=true, exit_room=true" in err

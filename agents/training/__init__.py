@@ -9,4 +9,5 @@ the same learner.
   evaluation.py   loading a policy, greedy evaluation on fixed seeds, episodes with paths
   local.py        the one-process runner (no Ray, the default)
   distributed.py  the Ray runner: rollout workers, replay shards, the learner as parameter server
+  imitation.py    DAgger from the yielding rule: a Q network to start a Double-DQN from
 """
