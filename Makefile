@@ -37,12 +37,12 @@ eval: $(STAMP)
 	$(PY) -m agents.evaluate --checkpoint $(CHECKPOINT) $(ARGS)
 
 # Retrain the policy bundled for `make demo` (agents/pretrained/ddqn-paper.pt) in two stages, about
-# 25 min on 2 cores: DAgger from the yielding rule (agents/configs/imitate-paper.yaml), then
+# 35 min on 2 cores: DAgger from the yielding rule (agents/configs/imitate-paper.yaml), then
 # Double-DQN with 2 Ray workers from that network (agents/configs/ddqn-paper-taught.yaml); bundle
 # its best_policy.pt (best validation success) and evaluate it against tracking on 50 test seeds
 pretrained: $(STAMP)
 	rm -rf $(PRETRAINED_RUN)
-	$(PY) -m agents.imitate --config agents/configs/imitate-paper.yaml --rounds 6 --out $(PRETRAINED_RUN)/imitate
+	$(PY) -m agents.imitate --config agents/configs/imitate-paper.yaml --rounds 6 --floors 20 --out $(PRETRAINED_RUN)/imitate
 	$(PY) -m agents.train --config agents/configs/ddqn-paper-taught.yaml --set init_policy=$(PRETRAINED_RUN)/imitate/best_policy.pt --out $(PRETRAINED_RUN)/train $(ARGS)
 	$(PY) -c "import os, shutil; shutil.copyfile('$(PRETRAINED_RUN)/train/best_policy.pt', 'agents/pretrained/.ddqn-paper.pt.tmp'); os.replace('agents/pretrained/.ddqn-paper.pt.tmp', 'agents/pretrained/ddqn-paper.pt')"
 	$(PY) -m agents.evaluate --checkpoint agents/pretrained/ddqn-paper.pt --robots 40 --episodes 50 --baseline tracking --out $(PRETRAINED_RUN)/evaluate-40.csv

@@ -31,7 +31,8 @@ tracking episodes and nothing else (with it off they are still those before it);
 bundled policy retrained by the two-stage recipe (DAgger, then Double-DQN; issue 15)
 changed the Double-DQN episodes and nothing else (tracking and the planner now run in the
 default observation rather than the bundled policy's, and their records and digests stayed
-as they were; the studies key a policy's episodes by its file's digest). A change of the
+as they were; the studies key a policy's episodes by its file's digest), and again with
+random floors in its DAgger stage (the Double-DQN episodes only). A change of the
 simulation also bumps
 agents.studies.jobs.EPISODE_VERSION, so that the studies run their episodes again. To
 rewrite them:
