@@ -17,7 +17,8 @@ Runs the controllers on a floor (`paper` unless --layout names another) with 4 t
 Each controller runs as it is meant to: tracking (both) under the shield's zone control, the planner and
 Double-DQN on their own (safety "none"; the planner keeps robots apart by its
 reservations, the learner by what it learned). Double-DQN is the bundled policy
-(agents/pretrained/ddqn-paper.pt, trained with 8 robots) unless --checkpoint names another.
+(agents/pretrained/ddqn-paper.pt: taught the yielding rule, then trained with 40 to 160 robots)
+unless --checkpoint names another.
 "ddqn-shield" is the learned controller under the shield, where no robot can collide and the
 policy's job is efficiency: agents/pretrained/ddqn-shield.pt (trained with 40 robots, chosen
 by agents.choose) unless --shield-checkpoint names another.
