@@ -1,8 +1,9 @@
 """Teach a Q network the yielding rule by DAgger: python -m agents.imitate --out runs/NAME
 
 Round 0 lets the rule drive one training episode per fleet size (and with --floors N one on
-each of N random training floors); each later round lets the network drive them. Every state is labelled by the rule and the network is fitted on all of
-them with teacher_margin's DQfD margin (agents/training/imitation.py). Writes
+each of N random training floors); each later round lets the network drive them. Every
+state is labelled by the rule and the network is fitted on all of them with
+teacher_margin's DQfD margin (agents/training/imitation.py). Writes
 runs/NAME/policy.pt (the last round), best_policy.pt (the best validation success) and
 rounds.csv; `--set init_policy=runs/NAME/best_policy.pt` starts a Double-DQN run from it.
 The config needs the rule's observation (junction_windows, lane_ahead and exit_room; add

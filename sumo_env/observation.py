@@ -405,9 +405,7 @@ class Observer:
             live[idx] = True   # robots on the floor after this step (not ended in it) and
             live[list(ended)] = False
             live &= (st["edge"] >= 0) & ~st["off_lane"]   # not parked off the aisle: on it, or crossing into one
-            # a robot parked at a station may keep its aisle (SUMO's road) but hold no lane of it
-            aisle = live & ~st["internal"] & (st["lane"] >= 0)
-            crossing = live & st["internal"] & (st["into_lane"] >= 0)
+            aisle, crossing = live & ~st["internal"], live & st["internal"] & (st["into_lane"] >= 0)
             room = exit_room(edge, st["lane"][idx], fl.out, fl.lane_to, fl.lanes, st["edge"][aisle], st["lane"][aisle],
                              st["pos"][aisle] - float(rb.length), st["edge"][crossing], st["into_lane"][crossing],
                              fl.length, float(rb.length + rb.min_gap), FAR * self.sensor_range,

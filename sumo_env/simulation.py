@@ -209,6 +209,9 @@ class Simulation:
         flat = np.fromiter(chain(chain.from_iterable(xy), chain.from_iterable(numbers[:-1])), float, 8 * n)
         kernels.store_state(rows, flat[:2 * n].reshape(n, 2), flat[2 * n:].reshape(6, n), st["x"], st["y"],
                             st["angle"], st["speed"], st["accel"], st["odometer"], st["pos"], st["lane"])
+        # parked beside the aisle with SUMO still giving the aisle as its road (a robot waiting in a
+        # shift): no lane of it holds the robot
+        st["off_lane"][rows] |= st["lane"][rows] < 0
         code = np.array(list(map(self._road_codes.__getitem__, roads)), dtype=np.int64)
         internal = code == INTERNAL
         st["internal"][rows] = internal
