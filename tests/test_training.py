@@ -350,11 +350,11 @@ def test_config_file_values_and_errors(tmp_path):
 
 def test_n_step_returns_sum_discounted_rewards_and_stop_at_the_task_end():
     acc = NStepAccumulator(3, 0.5)
-    out = {k: [] for k in ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount")}
+    out = {k: [] for k in ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount", "told")}
     for t in range(5):
         ended = [t == 4]
         acc.step(["A"], np.array([[t]]), np.array([t]), np.array([1.0 + t]), np.array([[t + 1]]),
-                 np.ones((1, 2)), np.array([float(ended[0])]), ended, out)
+                 np.ones((1, 2)), np.array([float(ended[0])]), ended, out, told=np.array([10 + t]))
     # t=0..2 -> first transition once three rewards are in: 1 + 0.5 * 2 + 0.25 * 3
     assert out["reward"][0] == pytest.approx(1 + 1 + 0.75)
     assert out["discount"][0] == pytest.approx(0.125) and out["next_obs"][0][0] == 3
@@ -362,6 +362,7 @@ def test_n_step_returns_sum_discounted_rewards_and_stop_at_the_task_end():
     assert [o[0] for o in out["obs"]] == [0, 1, 2, 3, 4]
     assert out["reward"][-1] == pytest.approx(5.0) and out["discount"][-1] == pytest.approx(0.5)
     assert out["reward"][-2] == pytest.approx(4 + 0.5 * 5) and out["done"][-1] == 1.0
+    assert out["told"] == [10, 11, 12, 13, 14]   # each transition keeps the label of its first state
     assert not acc.pending
 
 

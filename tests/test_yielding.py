@@ -224,3 +224,71 @@ def test_agreement_refuses_a_policy_without_the_rules_observation(capsys):
     assert main(["--checkpoint", "agents/pretrained/ddqn-shield.pt", "--robots", "4"]) == 2
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and "junction_windows=true, lane_ahead=true, exit_room=true" in err
+
+
+def test_the_margin_loss_takes_the_labels_stored_with_the_batch():
+    """Training's workers label each state as they make it ("told", the rule of the floor it
+    was made on): the learner uses those labels and needs no teacher of its own; a batch with
+    states nobody labelled and no teacher to label them is refused."""
+    from agents.learners import make_learner
+    from agents.learners.replay import UNLABELLED
+    from agents.training.config import make_config
+    from sumo_env.actions import N_ACTIONS
+    cfg = make_config(overrides={"teacher_margin": 1.0, "junction_windows": True, "lane_ahead": True,
+                                 "exit_room": True, "lr": 0.001, "seed": 0})
+    rng = np.random.default_rng(1)
+    learner = make_learner(cfg, 60)
+    wanted = rng.integers(0, N_ACTIONS, 64)
+    obs = rng.normal(size=(64, 60)).astype(np.float32)
+    b = {"obs": obs, "action": rng.integers(0, N_ACTIONS, 64), "reward": np.zeros(64, dtype=np.float32),
+         "next_obs": obs, "next_mask": np.ones((64, N_ACTIONS), dtype=bool), "done": np.ones(64, dtype=np.float32),
+         "discount": np.full(64, 0.99, dtype=np.float32), "weight": np.ones(64, dtype=np.float32), "told": wanted}
+    assert learner.teacher is None
+    for _ in range(300):
+        learner.update(b)
+    assert (learner.q(torch.as_tensor(obs)).detach().numpy().argmax(axis=1) == wanted).all()
+    b["told"] = np.where(np.arange(64) < 3, UNLABELLED, wanted)
+    with pytest.raises(RuntimeError, match="no teacher to label them"):
+        learner.update(b)
+
+
+def test_training_workers_label_each_floors_states_by_that_floors_rule(monkeypatch):
+    """With teacher_margin and random_floors, every transition a worker makes carries the
+    action the rule built for the floor it drives gave on that state, with the step's mask
+    (the rule reads distances in its floor's aisle lengths), and the replay keeps it."""
+    from agents.learners.replay import make_replay
+    from agents.training.config import make_config
+    from agents.training.worker import RolloutWorker
+    labelled = []   # (aisle length of the rule, its actions) of each labelling with a mask
+    actions = YieldingController.actions
+
+    def recording(self, obs, mask=None):
+        out = actions(self, obs, mask)
+        if mask is not None:
+            labelled.append((self._spacing, out.copy()))
+        return out
+
+    monkeypatch.setattr(YieldingController, "actions", recording)
+    cfg = make_config({"layout": "tiny", "robots": 2, "n_step": 1, "teacher_margin": 1.0, "junction_windows": True,
+                       "lane_ahead": True, "exit_room": True, "junction_tie": True, "random_floors": 2,
+                       "random_floor_share": 1.0})
+    worker = RolloutWorker(cfg)
+    try:
+        spacings, replay = set(), None
+        for _ in range(3):   # three episodes, each on one of the two training floors
+            finished = None
+            while finished is None:
+                labelled.clear()
+                batch, _, finished = worker.collect(200, explore=0.3)
+                # n_step 1: each robot step is one transition, in the order the robots were labelled
+                made = np.concatenate([a for _, a in labelled]) if labelled else np.zeros(0, dtype=np.int64)
+                np.testing.assert_array_equal(batch["told"], made)
+                assert {s for s, _ in labelled} <= {worker.env.layout.spacing}   # the rule of the floor driven
+                spacings |= {s for s, _ in labelled}
+                replay = replay or make_replay(False, 100_000, worker.obs_size, batch["next_mask"].shape[1], seed=0)
+                replay.add(batch)
+        assert 20.0 in spacings   # tiny's aisles are 14 m: a training floor's rule labelled
+        sample = replay.sample(256)
+        assert (sample["told"] >= 0).all() and set(sample["told"]) <= set(replay.told[:len(replay)].tolist())
+    finally:
+        worker.close()

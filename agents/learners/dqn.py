@@ -15,6 +15,7 @@ import torch
 import torch.nn.functional as F
 
 from agents.learners.networks import FlatParameters, QNetwork, SharedPolicy
+from agents.learners.replay import UNLABELLED
 from sumo_env.actions import decode
 
 
@@ -88,8 +89,8 @@ class DQNLearner(SharedPolicy):
         self.optimizer = make_optimizer(cfg.optimizer, [self.online.flat], cfg.lr, cfg.optimizer_eps)
         self.updates = 0
         self._gradient = None   # the compiled gradient (`compile: true`), built at the first update
-        # teacher_margin: a function of a batch of observations giving a teacher's actions
-        # (the trainer sets it: agents.controllers.rules.YieldingController.actions)
+        # teacher_margin: a function of a batch of observations giving a teacher's actions, for
+        # states nobody labelled as they were made (training's workers label every one)
         self.teacher = None
 
     def scale_lr(self, scale: float):
@@ -153,7 +154,7 @@ class DQNLearner(SharedPolicy):
         weight = torch.as_tensor(batch["weight"], device=dev)
         loss = (weight * F.huber_loss(q_sa, y, reduction="none", delta=self.cfg.huber_delta)).mean()
         if self.cfg.teacher_margin > 0:
-            loss = loss + self.cfg.teacher_margin * self._imitation(q_s, batch["obs"])
+            loss = loss + self.cfg.teacher_margin * self._imitation(q_s, batch["obs"], batch.get("told"))
         self._descend(loss)
         with torch.no_grad():
             q_sa = q_sa.detach()
@@ -174,8 +175,15 @@ class DQNLearner(SharedPolicy):
         """DQfD's large-margin loss (Hester et al., AAAI 2018) against the teacher's action a_T
         on every state of the batch: max_a [Q(s, a) + gap (a != a_T)] - Q(s, a_T), which is 0
         once a_T leads every other action by TEACHER_GAP. The TD loss still sets the values;
-        this keeps the greedy action the teacher's where the values do not tell otherwise."""
-        told = self.teacher(obs) if told is None else told
+        this keeps the greedy action the teacher's where the values do not tell otherwise.
+        `told`: the teacher's actions as labelled when the states were made (UNLABELLED rows,
+        or all of them if None, are labelled by `teacher` now)."""
+        unlabelled = np.ones(len(obs), dtype=bool) if told is None else np.asarray(told) == UNLABELLED
+        if unlabelled.any():
+            if self.teacher is None:
+                raise RuntimeError("teacher_margin: a batch has states no teacher labelled and the learner has "
+                                   "no teacher to label them")
+            told = self.teacher(obs) if told is None else np.where(unlabelled, self.teacher(obs), told)
         taught = torch.as_tensor(told, dtype=torch.int64, device=q_s.device)[:, None]
         gap = torch.full_like(q_s, TEACHER_GAP).scatter_(1, taught, 0.0)
         margin = (q_s + gap).max(dim=1).values - q_s.gather(1, taught).squeeze(1)

@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-FIELDS = ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount")
+FIELDS = ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount", "told")
+UNLABELLED = -1   # "told" where no teacher labelled the transition
 
 
 @njit(cache=True)
@@ -93,6 +94,8 @@ class UniformReplay:
         self.reward = np.zeros(self.capacity, dtype=np.float32)
         self.done = np.zeros(self.capacity, dtype=np.float32)
         self.discount = np.zeros(self.capacity, dtype=np.float32)  # gamma^n of an n-step transition
+        # teacher_margin: the teacher's action on obs, labelled by the worker that made it
+        self.told = np.full(self.capacity, UNLABELLED, dtype=np.int16)
         self.cursor = 0
         self.count = 0
         self.added = 0
@@ -122,6 +125,7 @@ class UniformReplay:
         self.reward[index] = batch["reward"]
         self.done[index] = batch["done"]
         self.discount[index] = batch["discount"]
+        self.told[index] = batch["told"] if "told" in batch else UNLABELLED
         self.cursor = int((self.cursor + n) % self.capacity)
         self.count = min(self.count + n, self.capacity)
         return index
@@ -135,6 +139,7 @@ class UniformReplay:
             "next_mask": np.unpackbits(self.next_mask[index], axis=1, count=self.mask_size).astype(bool),
             "done": self.done[index],
             "discount": self.discount[index],
+            "told": self.told[index].astype(np.int64),
             "index": index,
         }
 

@@ -268,8 +268,6 @@ def _check(cfg: TrainConfig) -> TrainConfig:
             needs.append("explore_repeat=1")
         if key == "teacher_margin" and cfg.compile:
             needs.append("compile=false")
-        if key == "teacher_margin" and cfg.random_floors:
-            needs.append("random_floors=0 (the rule reads distances in the layout's aisle lengths)")
         if cfg.algo not in DISCRETE_ALGOS or needs:
             raise ConfigError(f"{key}={getattr(cfg, key)} uses the yielding rule's discrete actions on what it "
                               f"observes: it needs algo ddqn/dqn{' and ' + ', '.join(needs) if needs else ''}")

@@ -12,7 +12,6 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from agents.controllers.rules import YieldingController
 from agents.learners import make_learner
 from agents.training import checkpoint
 from agents.training.config import ConfigError, make_config, make_env
@@ -87,7 +86,6 @@ def _train(cfg, out: Path, progress, learner_state, tensorboard, quiet: bool) ->
     # the environment is built first: a bad layout or robot count fails before anything is written
     probe = make_env(cfg)
     obs_size = probe.observation_space(probe.possible_agents[0])["observation"].shape[0]
-    teacher = YieldingController(probe).actions if cfg.teacher_margin > 0 else None
     probe.close()
     if cfg.robots_max:  # the largest fleet a training episode may draw must fit the floor too
         make_env(cfg, num_robots=cfg.robots_max).close()
@@ -95,8 +93,6 @@ def _train(cfg, out: Path, progress, learner_state, tensorboard, quiet: bool) ->
         with tempfile.TemporaryDirectory(prefix="training-floors-") as folder:
             training_floors(cfg, folder)
     learner = make_learner(cfg, obs_size, device=cfg.device)
-    if teacher is not None:
-        learner.teacher = teacher
     if learner_state is not None:
         learner.load_state_dict(learner_state)
     elif cfg.init_policy:

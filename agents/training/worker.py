@@ -21,6 +21,7 @@ import pandas as pd
 
 from agents.controllers.policy import stack
 from agents.learners import action_type, make_learner
+from agents.learners.replay import UNLABELLED
 from agents.training.config import ConfigError, make_env, validation_options
 from agents.training.evaluation import greedy_episodes, random_floor_env
 from agents.training.seeds import TRAIN_FLOOR_SEED_BASE, train_seed
@@ -84,13 +85,14 @@ def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int, 
     }
 
 
-FIELDS = ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount")
+FIELDS = ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount", "told")
 
 
 class NStepAccumulator:
     """Turns each robot's one-step experience into n-step transitions
     (s_t, a_t, sum_{k<m} gamma^k r_{t+k}, s_{t+m}, mask(s_{t+m}), done, gamma^m), m = n,
-    or the steps left when the robot's task ends."""
+    or the steps left when the robot's task ends; each keeps the teacher's action on s_t
+    (`told`, UNLABELLED if none)."""
 
     def __init__(self, n: int, gamma: float):
         self.n, self.gamma = n, gamma
@@ -99,18 +101,18 @@ class NStepAccumulator:
     def clear(self):
         self.pending.clear()
 
-    def step(self, agents, obs, actions, rewards, next_obs, next_mask, done, ended, out: dict):
+    def step(self, agents, obs, actions, rewards, next_obs, next_mask, done, ended, out: dict, told=None):
         for k, agent in enumerate(agents):
             q = self.pending.setdefault(agent, deque())
-            q.append((obs[k], actions[k], rewards[k]))
+            q.append((obs[k], actions[k], rewards[k], UNLABELLED if told is None else told[k]))
             if len(q) < self.n and not ended[k]:
                 continue
             while q:
-                ret = sum(r * self.gamma ** j for j, (_, _, r) in enumerate(q))
-                o, a, _ = q[0]
+                ret = sum(r * self.gamma ** j for j, (_, _, r, _) in enumerate(q))
+                o, a, _, t = q[0]
                 for key, value in (("obs", o), ("action", a), ("reward", ret), ("next_obs", next_obs[k]),
                                    ("next_mask", next_mask[k]), ("done", done[k]),
-                                   ("discount", self.gamma ** len(q))):
+                                   ("discount", self.gamma ** len(q)), ("told", t)):
                     out[key].append(value)
                 q.popleft()
                 if not ended[k]:
@@ -220,18 +222,25 @@ class RolloutWorker:
                 "reward_per_step": self.reward_sum / max(self.robot_steps, 1), "robot_steps": self.robot_steps,
                 "detours": float("nan"), "error": " ".join(str(error).split())}
 
-    def _taught(self, agents: list, obs: np.ndarray, mask: np.ndarray, eps: float) -> np.ndarray:
-        """explore_teacher: with probability epsilon a robot takes the teacher's action (the
-        yielding rule, on the same observation) instead of a random one, else the greedy one.
-        Early on, when epsilon is near 1, the replay fills with a fleet that mostly gets
-        through; the policy's own actions take over as epsilon falls."""
+    def _teacher_rule(self):
+        """The yielding rule built for the environment in use: it reads distances in that
+        floor's aisle lengths, so a worker that changes floors labels each with its own."""
         from agents.controllers.rules import YieldingController
         if self._teacher is None or self._teacher[0] is not self.env:
             self._teacher = (self.env, YieldingController(self.env))
+        return self._teacher[1]
+
+    def _taught(self, agents: list, obs: np.ndarray, mask: np.ndarray, eps: float, told=None) -> np.ndarray:
+        """explore_teacher: with probability epsilon a robot takes the teacher's action (the
+        yielding rule, on the same observation; `told`, where the step's labels are made
+        already) instead of a random one, else the greedy one. Early on, when epsilon is
+        near 1, the replay fills with a fleet that mostly gets through; the policy's own
+        actions take over as epsilon falls."""
         actions = self.policy.act(obs, mask, 0.0, self.rng)
         taught = self.rng.random(len(agents)) < eps
         if taught.any():
-            actions[taught] = self._teacher[1].actions(obs[taught], mask[taught])
+            actions[taught] = (told[taught] if told is not None
+                               else self._teacher_rule().actions(obs[taught], mask[taught]))
         return actions
 
     def collect(self, steps: int, explore: float | None = None):
@@ -254,8 +263,10 @@ class RolloutWorker:
             agents = list(self.observations)
             obs = stack(self.observations, agents, "observation")
             mask = stack(self.observations, agents, self.mask_key)
+            # teacher_margin: every state labelled with the rule's action here, where its floor is known
+            told = self._teacher_rule().actions(obs, mask) if self.cfg.teacher_margin > 0 else None
             if self.cfg.explore_teacher == "yielding":
-                actions = self._taught(agents, obs, mask, eps)
+                actions = self._taught(agents, obs, mask, eps, told)
             elif self.repeated is None:
                 actions = self.policy.act(obs, mask, eps, self.rng)
             else:
@@ -269,7 +280,7 @@ class RolloutWorker:
             done = np.array([terms[a] for a in agents], dtype=np.float32)
             ended = [terms[a] or truncs[a] for a in agents]
             self.nstep.step(agents, obs, actions, reward, stack(next_obs, agents, "observation"),
-                            stack(next_obs, agents, self.mask_key), done, ended, parts)
+                            stack(next_obs, agents, self.mask_key), done, ended, parts, told)
             self.reward_sum += float(reward.sum())
             self.robot_steps += len(agents)
             self.sim_steps += 1
