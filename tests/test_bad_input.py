@@ -124,6 +124,8 @@ CASES = [
     ("evaluate-random-floors-too-many-robots", ["agents.evaluate", "--checkpoint", str(PRETRAINED), "--floors",
                                                 "random", "--robots", "900", "--episodes", "1", "--out", "{tmp}/e.csv"],
      "builds and holds the fleet; use fewer robots", "{tmp}/e.csv"),
+    ("eval-robots-more-than-the-floor-holds", ["agents.train", "--layout", "tiny", "--set", "eval_robots=5000",
+                                               "--out", "{out}"], "start places", "{out}"),
     ("robots-not-a-number", ["agents.train", "--robots", "many", "--out", "{out}"], "invalid int value", "{out}"),
     ("robots-more-than-the-floor-holds", ["agents.train", "--layout", "tiny", "--robots", "5000", "--out", "{out}"],
      "start places", "{out}"),

@@ -67,6 +67,21 @@ def test_ray_runner_two_workers_two_shards(tmp_path):
     assert set(metrics["explore"].round(6)) <= {round(0.4 ** 8, 6), 0.4}
 
 
+def test_validation_on_another_fleet(tmp_path):
+    """eval_robots validates on that fleet, not training's, in the process and on Ray's
+    evaluator alike (validation_options gives both the same environment)."""
+    from agents.training.config import validation_options
+    out = tmp_path / "eval-fleet"
+    assert train.main(["--layout", "tiny", "--robots", "1", "--quiet", "--episodes", "4", "--out", str(out),
+                       "--set", "eval_robots=3", "--set", "eval_every=2", "--set", "eval_episodes=1",
+                       "--set", "learning_starts=50"]) == 0
+    assert (pd.read_csv(out / "metrics.csv")["robots"] == 1).all()
+    assert (pd.read_csv(out / "eval_episodes.csv")["robots"] == 3).all()
+    assert validation_options(make_config(overrides={"eval_robots": 3, "eval_shift": 600})) == {
+        "lifelong": True, "demand": "saturated", "max_time": 600, "num_robots": 3}
+    assert validation_options(make_config()) == {}
+
+
 def test_a_fleet_drawn_per_episode_from_a_range(tmp_path):
     """With robots_max each training episode draws its fleet (the same for the same seed),
     metrics.csv says which, and validation keeps the `robots` fleet."""

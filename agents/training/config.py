@@ -146,6 +146,8 @@ class TrainConfig:
     # operations
     eval_every: int = 20              # episodes between greedy evaluations (0: never)
     eval_episodes: int = 5
+    eval_robots: int = 0              # robots of a validation episode (0: robots); a fleet that a policy
+                                      # does not deliver whole, so that best_policy.pt tells episodes apart
     target_success: float = 0.0       # stop once a greedy evaluation reaches this success rate (0: never)
     checkpoint_every: int = 20        # episodes between checkpoints
     tensorboard: bool = False
@@ -175,7 +177,7 @@ BOUNDS = {
     "collision_penalty": (None, 0.0), "near_robot_weight": (0.0, None), "shift": (60.0, None), "eval_shift": (0.0, None),
     "actor_lr": (1e-8, 1.0), "policy_delay": (1, None), "target_noise": (0.0, 2.0), "noise_clip": (0.0, 2.0),
     "workers": (0, 256), "sync_every": (1, None), "collect_steps": (1, None), "eval_every": (0, None),
-    "eval_episodes": (1, None), "target_success": (0.0, 1.0), "checkpoint_every": (1, None), "torch_threads": (1, 256),
+    "eval_episodes": (1, None), "eval_robots": (0, None), "target_success": (0.0, 1.0), "checkpoint_every": (1, None), "torch_threads": (1, 256),
 }
 FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
 
@@ -385,10 +387,11 @@ def save_config(cfg: TrainConfig, path):
 
 def validation_options(cfg) -> dict:
     """The environment options validation adds to training's: with eval_shift, saturated
-    shifts of that length (one order always waiting); otherwise none."""
-    if cfg.eval_shift:
-        return dict(lifelong=True, demand="saturated", max_time=cfg.eval_shift)
-    return {}
+    shifts of that length (one order always waiting); with eval_robots, that fleet."""
+    options = dict(lifelong=True, demand="saturated", max_time=cfg.eval_shift) if cfg.eval_shift else {}
+    if cfg.eval_robots:
+        options["num_robots"] = cfg.eval_robots
+    return options
 
 
 def validates_shifts(cfg) -> bool:

@@ -89,6 +89,8 @@ def _train(cfg, out: Path, progress, learner_state, tensorboard, quiet: bool) ->
     probe.close()
     if cfg.robots_max:  # the largest fleet a training episode may draw must fit the floor too
         make_env(cfg, num_robots=cfg.robots_max).close()
+    if cfg.eval_robots:  # and validation's
+        make_env(cfg, num_robots=cfg.eval_robots).close()
     if cfg.random_floors:  # and the random floors must hold it (the workers draw them again)
         with tempfile.TemporaryDirectory(prefix="training-floors-") as folder:
             training_floors(cfg, folder)
