@@ -21,7 +21,7 @@ import pandas as pd
 
 from agents.controllers.policy import stack
 from agents.learners import action_type, make_learner
-from agents.learners.replay import UNLABELLED
+from agents.learners.replay import FIELDS, UNLABELLED
 from agents.training.config import ConfigError, make_env, validation_options
 from agents.training.evaluation import greedy_episodes, random_floor_env
 from agents.training.seeds import TRAIN_FLOOR_SEED_BASE, train_seed
@@ -83,9 +83,6 @@ def episode_summary(records: pd.DataFrame, reward_sum: float, robot_steps: int, 
         "deliveries_per_hour": deliveries_per_hour(records, shift),
         "detours": float(records["detours"].mean()),
     }
-
-
-FIELDS = ("obs", "action", "reward", "next_obs", "next_mask", "done", "discount", "told")
 
 
 class NStepAccumulator:
