@@ -84,7 +84,7 @@ def _rounds(cfg, drives, rounds, updates, batch, on_round, obs_size):
             def keep(observations, *_, rule=rule):
                 states = stack(observations, list(observations), "observation")
                 kept.append(states)
-                labels.append(rule.actions(states))   # by this floor's rule, without the mask, as fine-tuning labels
+                labels.append(rule.actions(states))   # by this floor's rule, on the moves the observation implies
 
             controller = rule if k == 0 else PolicyController(learner, "network", env.safety)
             run_episode(env, controller, train_seed(cfg.seed, IMITATION_WORKER, episode), on_step=keep)
