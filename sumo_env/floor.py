@@ -198,11 +198,27 @@ class Floor:
         return places
 
 
+EXIT_DETOUR = 0.5   # aisle lengths a way through a closed-in station exit counts longer (Routes)
+
+
 class Routes:
-    """Network distances to every station from every edge, avoiding blocked aisles.
+    """Network distances to every station from every edge, avoiding blocked aisles, and the
+    ways robots take to them.
 
     ``cost[s, f]`` is the driving distance from the *start* of edge f to station s's stop
     point, never entering a blocked edge (a robot already on one may still drive out).
+    Distances, deadlines and rewards use it.
+
+    ``route_cost`` is what the ways are chosen by (``best``, ``path`` and the ``through``
+    of ``toward``): the same, except where an obstacle closes an aisle out of a station's
+    exit junction (the one at its aisle's end). All its served robots leave through the
+    aisles left there, and a robot bound for it that came through that junction (to turn
+    round at the aisle's entry) crosses the leaving stream there and takes that junction's
+    grants from them (on one validation floor it lost 17 of 160 robots so). For robots bound
+    for such a station a way through its exit junction counts EXIT_DETOUR aisle lengths
+    longer, so that of two ways about as short they take the one in by the aisle's entry.
+    Elsewhere the penalty costs more than it wins (README, "Keeping off a closed-in station
+    exit"), so it applies only there.
     """
 
     def __init__(self, floor: Floor, blocked_edges: set[int]):
@@ -227,24 +243,45 @@ class Routes:
         self.is_blocked[list(self.blocked)] = True
         self.station_edge = np.array(targets, dtype=np.int64)
         self.station_end = ends
+        self.route_cost = self._route_cost(np.array(rows, dtype=np.int64), np.array(cols, dtype=np.int64),
+                                           np.array(w, dtype=float))
         # best_direction of every station and edge, looked up by path() at each re-route
         every = np.arange(n)
-        self.best = np.stack([np.argmin(self.via_directions(s, every, np.zeros(n)), axis=1)
+        self.best = np.stack([np.argmin(self.via_directions(s, every, np.zeros(n), self.route_cost), axis=1)
                               for s in range(len(targets))]).reshape(len(targets), n)
         self._paths: dict = {}   # path()'s answers by its arguments: the tables above never change
+
+    def _route_cost(self, rows: np.ndarray, cols: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """cost, with a way through a closed-in station exit counted EXIT_DETOUR aisle
+        lengths longer for the robots bound for that station (the class docstring says why);
+        cost itself where no station's exit is closed in."""
+        fl = self.floor
+        route_cost = self.cost
+        for s, k in enumerate(self.station_edge):
+            exits = fl.out[k]
+            if not self.is_blocked[exits[exits >= 0]].any():
+                continue
+            if route_cost is self.cost:
+                route_cost = self.cost.copy()
+            into_exit = (fl.to_node[rows] == fl.to_node[k]) & (rows != k)   # crossing the exit junction
+            graph = csr_matrix((w + EXIT_DETOUR * fl.layout.spacing * into_exit, (rows, cols)),
+                               shape=(len(fl.edge_ids),) * 2)
+            route_cost[s] = dijkstra(graph.T.tocsr(), directed=True, indices=[k])[0] + self.station_end[s]
+        return route_cost
 
     def station_index(self, name: str) -> int:
         return self.floor.station_names.index(name)
 
-    def via_directions(self, s, edge: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    def via_directions(self, s, edge: np.ndarray, pos: np.ndarray, cost: np.ndarray | None = None) -> np.ndarray:
         """Distance to station s through each direction at the end of `edge`, shape (k, 4);
         infinite where there is no aisle that way or it is blocked. `s` is one station or
-        one per robot."""
-        fl = self.floor
+        one per robot. By `cost` (route_cost: what the ways are chosen by), else the
+        driving distance."""
+        fl, cost = self.floor, self.cost if cost is None else cost
         nxt = fl.out[edge]                                   # (k, 4)
         ok = (nxt >= 0) & ~self.is_blocked[np.maximum(nxt, 0)]
         rest = (fl.length[edge] - pos)[:, None] + fl.via[edge]
-        to_go = self.cost[s][np.maximum(nxt, 0)] if np.ndim(s) == 0 else self.cost[s[:, None], np.maximum(nxt, 0)]
+        to_go = cost[s][np.maximum(nxt, 0)] if np.ndim(s) == 0 else cost[s[:, None], np.maximum(nxt, 0)]
         return np.where(ok, rest + to_go, UNREACHABLE)
 
     def distance(self, s, edge: np.ndarray, pos: np.ndarray) -> np.ndarray:
@@ -252,12 +289,16 @@ class Routes:
         return self.toward(s, edge, pos)[1]
 
     def toward(self, s, edge: np.ndarray, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(via_directions, distance) to station s (one, or one per robot) in one compiled pass."""
+        """(via_directions by route_cost, distance) to station s (one, or one per robot) in
+        one compiled pass (two where a station's exit is closed in)."""
         edge = np.asarray(edge, dtype=np.int64)
         station = np.full(len(edge), s, dtype=np.int64) if np.ndim(s) == 0 else np.asarray(s, dtype=np.int64)
-        fl = self.floor
-        return kernels.toward(self.cost, station, edge, np.asarray(pos, dtype=float), fl.out, self.is_blocked,
-                              fl.length, fl.via, self.station_edge, self.station_end)
+        fl, pos = self.floor, np.asarray(pos, dtype=float)
+        args = (station, edge, pos, fl.out, self.is_blocked, fl.length, fl.via, self.station_edge, self.station_end)
+        through, direct = kernels.toward(self.cost, *args)
+        if self.route_cost is not self.cost:
+            through = kernels.toward(self.route_cost, *args)[0]
+        return through, direct
 
     def best_direction(self, s: int, edge: int) -> int:
         return int(self.best[s, edge])

@@ -1,0 +1,60 @@
+"""The ways robots take (floor.Routes): distances by the network, and the one preference
+the ways add to them, keeping robots bound for a station off its exit junction where an
+obstacle closes an aisle out of it."""
+import numpy as np
+import pytest
+
+from sumo_env.floor import EXIT_DETOUR, Routes
+
+SOUTH_OF_K1_EXIT = ((5, 7), (5, 8))   # on paper: the aisle south of x5y8, the end of K1's aisle x4y8 -> x5y8
+
+
+def _floor(make_env):
+    env = make_env(layout="paper", num_robots=4, safety="shield")
+    env.reset(seed=1_500_800_000)
+    fl = env.floor
+    fixed = {e for aisle in env.layout.obstacles.values() for e in fl.aisle_edges(aisle)}
+    return env, fl, fixed
+
+
+def test_without_a_closed_in_station_exit_the_ways_are_the_shortest(make_env):
+    """paper's own obstacles close no aisle out of a station's exit junction: the ways are
+    chosen by the driving distance itself, so every episode on it is as before."""
+    env, fl, fixed = _floor(make_env)
+    routes = Routes(fl, fixed)
+    assert routes.route_cost is routes.cost
+    assert env.routes.route_cost is env.routes.cost
+
+
+def test_robots_bound_for_a_station_keep_off_its_closed_in_exit(make_env):
+    """With the aisle south of K1's exit junction closed, only K1's ways change, each by at
+    most the penalty of one crossing. The distances (deadlines, rewards) stay the network's. A robot
+    reaching x6y7 from the east is 0.6 m nearer K1 through x5y8 (north, then west along K1's
+    aisle to turn round at x4y8) than by x5y7 and x4y7 (west). It now takes the west way,
+    and the observation's ways and the SUMO route agree."""
+    _, fl, fixed = _floor(make_env)
+    closed = fixed | set(fl.aisle_edges(SOUTH_OF_K1_EXIT))
+    routes = Routes(fl, closed)
+    k1 = routes.station_index("K1")
+    penalty = EXIT_DETOUR * fl.layout.spacing
+    others = [s for s in range(len(fl.station_names)) if s != k1]
+    np.testing.assert_array_equal(routes.route_cost[others], routes.cost[others])
+    reach = np.isfinite(routes.cost[k1])
+    extra = routes.route_cost[k1, reach] - routes.cost[k1, reach]
+    assert extra.min() >= -1e-9 and extra.max() == pytest.approx(penalty)
+
+    e = fl.index["x7y7-x6y7"]
+    at_end = np.array([fl.length[e]])
+    by_distance = routes.via_directions(k1, np.array([e]), at_end)[0]
+    by_route = routes.via_directions(k1, np.array([e]), at_end, routes.route_cost)[0]
+    north, west = (list(fl.edge_ids).index(name) for name in ("x6y7-x6y8", "x6y7-x5y7"))
+    directions = list(fl.out[e])
+    d_north, d_west = directions.index(north), directions.index(west)
+    assert by_distance[d_north] < by_distance[d_west] < by_distance[d_north] + 1.0
+    assert by_route[d_north] == pytest.approx(by_distance[d_north] + penalty)
+    assert by_route[d_west] == by_distance[d_west]
+    assert int(np.argmin(by_route)) == d_west
+    through, direct = routes.toward(k1, np.array([e]), at_end)
+    np.testing.assert_allclose(through[0], by_route)
+    assert direct[0] == pytest.approx(by_distance.min())
+    assert routes.path(k1, e)[1] == west
