@@ -137,6 +137,10 @@ def main(argv=None) -> int:
     p.add_argument("--lane-room", action=argparse.BooleanOptionalAction, default=SHIELD_DEFAULTS["lane_room"],
                    help="the shield grants a junction when the lane of the exit a robot crosses into has room "
                         "for it, or only when the whole aisle has")
+    p.add_argument("--keep-off-stations", action=argparse.BooleanOptionalAction,
+                   default=SHIELD_DEFAULTS["keep_off_stations"],
+                   help="the shield keeps robots' ways off the junctions of the stations they are not bound for "
+                        "(a way through one counts half an aisle longer), or not")
     p.add_argument("--controller", choices=("tracking", "tracking-balanced"), default="tracking",
                    help="tracking (each robot on its shortest way, ties in a fixed order), or tracking "
                         "that takes the least full of equally short exits")
@@ -156,7 +160,7 @@ def main(argv=None) -> int:
                                     obstacles=args.obstacles, station_admission=args.admission,
                                     zone_order=args.zone_order, station_lanes=args.station_lanes,
                                     exit_first=args.exit_first, station_entry=args.station_entry,
-                                    lane_room=args.lane_room, **options)
+                                    lane_room=args.lane_room, keep_off_stations=args.keep_off_stations, **options)
     except (ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -196,6 +200,7 @@ def main(argv=None) -> int:
                             station_admission=args.admission, zone_order=args.zone_order,
                             station_lanes=args.station_lanes, exit_first=args.exit_first,
                             station_entry=args.station_entry, lane_room=args.lane_room,
+                            keep_off_stations=args.keep_off_stations,
                             controller=args.controller)
             for name in TABLES:   # each row says how its episodes ran
                 write_csv_atomic(tables[name].assign(**settings), Path(args.csv) / f"{name}.csv")

@@ -48,7 +48,8 @@ def default_out(checkpoint_path: Path) -> Path:
 
 EVAL_MODES = ("one-task", "lifelong", "saturated")
 SHIELD_RULES = (("--station-lanes", "station_lanes"), ("--exit-first", "exit_first"),
-                ("--station-entry", "station_entry"), ("--lane-room", "lane_room"))   # flag, config key
+                ("--station-entry", "station_entry"), ("--lane-room", "lane_room"),
+                ("--keep-off-stations", "keep_off_stations"))   # flag, config key
 
 
 def shift_options(mode: str | None, shift: float | None) -> dict:
@@ -97,6 +98,9 @@ def main(argv=None) -> int:
     p.add_argument("--lane-room", action=argparse.BooleanOptionalAction,
                    help="under the shield, a junction is granted when the lane of the exit a robot crosses into "
                         "has room for it (not the whole aisle), or not; tracking beside it too (default: as trained)")
+    p.add_argument("--keep-off-stations", action=argparse.BooleanOptionalAction,
+                   help="under the shield, robots' ways keep off the junctions of the stations they are not bound "
+                        "for, or not; tracking beside it too (default: as trained)")
     p.add_argument("--route-actions", choices=ROUTE_ACTIONS[1:],
                    help="for a policy trained with ranked route actions: rank the exits by the way on (ranked) or, "
                    "of equally short ways, the least full first (balanced); for one that keeps to rank 0: the "

@@ -56,13 +56,15 @@ ZONE_ORDERS = ("arrival", "slack")  # the shield's queue at a junction (sumo_env
 # The shield's rules when none is given: least slack first at the junctions, the stations'
 # lanes kept for docking, robots leaving a station first and room counted on the lane a
 # robot enters, the best of them on validation seeds (README, "Exit first", "Room by lane");
-# station entries as zones stay off (they cost success there).
+# station entries as zones stay off (they cost success there), and so for now do ways kept
+# off the stations a robot is not bound for (keep_off_stations, floor.Routes: measured, not yet
+# rerun through every report).
 # Without the shield there is no rule to keep (SHIELD_OFF), and a policy saved before a rule
 # existed was trained without it (agents/training/checkpoint.py reads its missing keys so).
 SHIELD_DEFAULTS = {"zone_order": "slack", "station_lanes": True, "exit_first": True, "station_entry": False,
-                   "lane_room": True}
+                   "lane_room": True, "keep_off_stations": False}
 SHIELD_OFF = {"zone_order": "arrival", "station_lanes": False, "exit_first": False, "station_entry": False,
-              "lane_room": False}
+              "lane_room": False, "keep_off_stations": False}
 
 
 def shield_rules_text(rules: dict) -> str:
@@ -71,6 +73,7 @@ def shield_rules_text(rules: dict) -> str:
     text += ", station lanes kept for docking" if rules["station_lanes"] else ""
     text += ", robots leaving a station first" if rules["exit_first"] else ""
     text += ", room on the lane entered" if rules["lane_room"] else ""
+    text += ", ways kept off other stations' junctions" if rules.get("keep_off_stations") else ""
     return text + (", station entries as zones" if rules["station_entry"] else "")
 REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")
@@ -106,7 +109,8 @@ class AGVFleetEnv(ParallelEnv):
                  junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0,
                  near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, lane_ahead=False, exit_room=False,
                  junction_tie=False, zone_order=None,
-                 station_lanes=None, exit_first=None, station_entry=None, lane_room=None):
+                 station_lanes=None, exit_first=None, station_entry=None, lane_room=None,
+                 keep_off_stations=None):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -150,6 +154,7 @@ class AGVFleetEnv(ParallelEnv):
         exit_first = rules["exit_first"] if exit_first is None else exit_first
         station_entry = rules["station_entry"] if station_entry is None else station_entry
         lane_room = rules["lane_room"] if lane_room is None else lane_room
+        keep_off_stations = rules["keep_off_stations"] if keep_off_stations is None else keep_off_stations
         self.station_lanes = self._shield_rule("station_lanes", station_lanes,
                                                "it keeps robots out of the stations' lane")
         self.exit_first = self._shield_rule("exit_first", exit_first,
@@ -158,6 +163,9 @@ class AGVFleetEnv(ParallelEnv):
                                                "a robot docks only when it holds the station's entry")
         self.lane_room = self._shield_rule("lane_room", lane_room,
                                            "a junction is granted on room in the lane a robot enters")
+        self.keep_off_stations = self._shield_rule("keep_off_stations", keep_off_stations,
+                                                   "robots' ways keep off the junctions of stations they are "
+                                                   "not bound for")
         self.zone_order = _choice("zone_order", zone_order, ZONE_ORDERS)
         if self.zone_order != "arrival" and self.safety != "shield":
             raise ConfigError(f"zone_order={zone_order!r} is a rule of the shield; "
@@ -338,7 +346,7 @@ class AGVFleetEnv(ParallelEnv):
         for _ in range(200):
             picks = rng.choice(len(candidates), size=len(lay.obstacles), replace=False)
             obstacles = {name: candidates[k] for name, k in zip(lay.obstacles, picks)}
-            routes = Routes(fl, self._blocked_edges(obstacles))
+            routes = Routes(fl, self._blocked_edges(obstacles))   # for its distances only
             edges = [s.edge for s in fl.stations.values()] + [s.edge for s in fl.named_starts]
             if np.isfinite(routes.cost[:, edges]).all():
                 return obstacles
@@ -359,7 +367,7 @@ class AGVFleetEnv(ParallelEnv):
         fl, lay = self.floor, self.layout
         self.obstacles = self._random_obstacles(rng) if self.obstacle_mode == "random" else dict(lay.obstacles)
         blocked = self._blocked_edges(self.obstacles)
-        self.routes = Routes(fl, blocked)
+        self.routes = Routes(fl, blocked, self.keep_off_stations)
 
         n = self.num_robots
         named = fl.named_starts[: min(n, len(fl.named_starts))]

@@ -198,7 +198,8 @@ class Floor:
         return places
 
 
-EXIT_DETOUR = 0.5   # aisle lengths a way through a closed-in station exit counts longer (Routes)
+EXIT_DETOUR = 0.5      # aisle lengths a way through a closed-in station exit counts longer (Routes)
+THROUGH_DETOUR = 0.5   # aisle lengths a way through another station's junction counts longer, keep_off_stations
 
 
 class Routes:
@@ -219,9 +220,14 @@ class Routes:
     longer, so that of two ways about as short they take the one in by the aisle's entry.
     Elsewhere the penalty costs more than it wins (README, "Keeping off a closed-in station
     exit"), so it applies only there.
+
+    With ``keep_off_stations`` (a rule of the shield, off by default) a way through either
+    junction of a station's aisle also counts THROUGH_DETOUR aisle lengths longer for every
+    robot not bound for that station, so that those junctions' grants go to the robots the
+    station serves (README, "Ways kept off other stations").
     """
 
-    def __init__(self, floor: Floor, blocked_edges: set[int]):
+    def __init__(self, floor: Floor, blocked_edges: set[int], keep_off_stations: bool = False):
         self.floor = floor
         n = len(floor.edge_ids)
         rows, cols, w = [], [], []
@@ -244,28 +250,34 @@ class Routes:
         self.station_edge = np.array(targets, dtype=np.int64)
         self.station_end = ends
         self.route_cost = self._route_cost(np.array(rows, dtype=np.int64), np.array(cols, dtype=np.int64),
-                                           np.array(w, dtype=float))
+                                           np.array(w, dtype=float), keep_off_stations)
         # best_direction of every station and edge, looked up by path() at each re-route
         every = np.arange(n)
         self.best = np.stack([np.argmin(self.via_directions(s, every, np.zeros(n), self.route_cost), axis=1)
                               for s in range(len(targets))]).reshape(len(targets), n)
         self._paths: dict = {}   # path()'s answers by its arguments: the tables above never change
 
-    def _route_cost(self, rows: np.ndarray, cols: np.ndarray, w: np.ndarray) -> np.ndarray:
-        """cost, with a way through a closed-in station exit counted EXIT_DETOUR aisle
-        lengths longer for the robots bound for that station (the class docstring says why);
-        cost itself where no station's exit is closed in."""
+    def _route_cost(self, rows: np.ndarray, cols: np.ndarray, w: np.ndarray, keep_off_stations: bool) -> np.ndarray:
+        """cost, with the ways' penalties of the class docstring added per station (the
+        junction a move crosses is the one at the end of the aisle it leaves); cost itself
+        where no penalty applies."""
         fl = self.floor
+        crossed = fl.to_node[rows]
+        ends = {int(n) for k in self.station_edge for n in (fl.from_node[k], fl.to_node[k])}
         route_cost = self.cost
         for s, k in enumerate(self.station_edge):
+            penalty = np.zeros(len(w))
             exits = fl.out[k]
-            if not self.is_blocked[exits[exits >= 0]].any():
+            if self.is_blocked[exits[exits >= 0]].any():   # a closed-in exit: arrivals keep off it
+                penalty += EXIT_DETOUR * fl.layout.spacing * ((crossed == fl.to_node[k]) & (rows != k))
+            if keep_off_stations:
+                others = list(ends - {int(fl.from_node[k]), int(fl.to_node[k])})
+                penalty += THROUGH_DETOUR * fl.layout.spacing * np.isin(crossed, others)
+            if not penalty.any():
                 continue
             if route_cost is self.cost:
                 route_cost = self.cost.copy()
-            into_exit = (fl.to_node[rows] == fl.to_node[k]) & (rows != k)   # crossing the exit junction
-            graph = csr_matrix((w + EXIT_DETOUR * fl.layout.spacing * into_exit, (rows, cols)),
-                               shape=(len(fl.edge_ids),) * 2)
+            graph = csr_matrix((w + penalty, (rows, cols)), shape=(len(fl.edge_ids),) * 2)
             route_cost[s] = dijkstra(graph.T.tocsr(), directed=True, indices=[k])[0] + self.station_end[s]
         return route_cost
 

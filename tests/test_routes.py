@@ -4,7 +4,7 @@ obstacle closes an aisle out of it."""
 import numpy as np
 import pytest
 
-from sumo_env.floor import EXIT_DETOUR, Routes
+from sumo_env.floor import EXIT_DETOUR, THROUGH_DETOUR, Routes
 
 SOUTH_OF_K1_EXIT = ((5, 7), (5, 8))   # on paper: the aisle south of x5y8, the end of K1's aisle x4y8 -> x5y8
 
@@ -58,3 +58,45 @@ def test_robots_bound_for_a_station_keep_off_its_closed_in_exit(make_env):
     np.testing.assert_allclose(through[0], by_route)
     assert direct[0] == pytest.approx(by_distance.min())
     assert routes.path(k1, e)[1] == west
+
+
+def _walk(routes, s: int, e: int, others: set) -> tuple[list, float, int]:
+    """The way routes.best drives from the start of edge e to station s: its edges, its
+    length and how many of the junctions `others` it crosses."""
+    fl = routes.floor
+    edges, length = [e], 0.0
+    while edges[-1] != routes.station_edge[s]:
+        cur = edges[-1]
+        d = routes.best[s, cur]
+        length += fl.length[cur] + fl.via[cur, d]
+        edges.append(int(fl.out[cur, d]))
+        assert len(edges) < 200
+    crossings = sum(int(fl.to_node[x]) in others for x in edges[:-1])
+    return edges, length + routes.station_end[s], crossings
+
+
+def test_keep_off_stations_trades_at_most_half_an_aisle_a_junction_for_keeping_off(make_env):
+    """With keep_off_stations every robot not bound for a station counts a way through either
+    junction of its aisle half an aisle longer. On paper, wherever that changes a way: the new one
+    crosses fewer such junctions, and is longer by at most half an aisle for each junction it
+    keeps off. Distances stay the network's, and without the rule the ways are the shortest."""
+    _, fl, fixed = _floor(make_env)
+    plain, keep = Routes(fl, fixed), Routes(fl, fixed, keep_off_stations=True)
+    np.testing.assert_array_equal(keep.cost, plain.cost)
+    assert plain.route_cost is plain.cost
+    step = THROUGH_DETOUR * fl.layout.spacing
+    ends = {s: {int(fl.from_node[k]), int(fl.to_node[k])} for s, k in enumerate(keep.station_edge)}
+    changed = 0
+    for s in range(len(fl.station_names)):
+        others = set().union(*(ends[t] for t in ends if t != s)) - ends[s]
+        for e in range(len(fl.edge_ids)):
+            if e in keep.station_edge or e in fixed or not np.isfinite(plain.cost[s, e]):
+                continue
+            way, length, crossings = _walk(plain, s, e, others)
+            kept_way, kept_length, kept_crossings = _walk(keep, s, e, others)
+            if kept_way == way:
+                continue
+            changed += 1
+            assert kept_crossings < crossings
+            assert kept_length - length <= step * (crossings - kept_crossings) + 1e-6
+    assert changed > 0
