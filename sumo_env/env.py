@@ -73,7 +73,7 @@ def shield_rules_text(rules: dict) -> str:
     text += ", station lanes kept for docking" if rules["station_lanes"] else ""
     text += ", robots leaving a station first" if rules["exit_first"] else ""
     text += ", room on the lane entered" if rules["lane_room"] else ""
-    text += ", ways kept off other stations' junctions" if rules.get("keep_off_stations") else ""
+    text += ", ways kept off other stations' junctions" if rules["keep_off_stations"] else ""
     return text + (", station entries as zones" if rules["station_entry"] else "")
 REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")

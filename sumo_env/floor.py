@@ -302,15 +302,12 @@ class Routes:
 
     def toward(self, s, edge: np.ndarray, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(via_directions by route_cost, distance) to station s (one, or one per robot) in
-        one compiled pass (two where a station's exit is closed in)."""
+        one compiled pass."""
         edge = np.asarray(edge, dtype=np.int64)
         station = np.full(len(edge), s, dtype=np.int64) if np.ndim(s) == 0 else np.asarray(s, dtype=np.int64)
-        fl, pos = self.floor, np.asarray(pos, dtype=float)
-        args = (station, edge, pos, fl.out, self.is_blocked, fl.length, fl.via, self.station_edge, self.station_end)
-        through, direct = kernels.toward(self.cost, *args)
-        if self.route_cost is not self.cost:
-            through = kernels.toward(self.route_cost, *args)[0]
-        return through, direct
+        fl = self.floor
+        return kernels.toward(self.cost, self.route_cost, station, edge, np.asarray(pos, dtype=float), fl.out,
+                              self.is_blocked, fl.length, fl.via, self.station_edge, self.station_end)
 
     def best_direction(self, s: int, edge: int) -> int:
         return int(self.best[s, edge])

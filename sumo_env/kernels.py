@@ -341,10 +341,10 @@ def body_frames(x, y, speed, idx, head, length):
 
 
 @njit(cache=True)
-def toward(cost, station, edge, pos, out, blocked, length, via, station_edge, station_end):
+def toward(cost, route_cost, station, edge, pos, out, blocked, length, via, station_edge, station_end):
     """floor.Routes.toward for n robots: the way to station[k] through each exit at the end
-    of edge[k] ((n, 4) m; inf where no aisle or blocked), and the distance to it
-    (straight on if it lies ahead on this aisle)."""
+    of edge[k] by route_cost ((n, 4) m; inf where no aisle or blocked), and the distance to
+    it by cost (straight on if it lies ahead on this aisle)."""
     n = edge.shape[0]
     through, direct = np.empty((n, 4)), np.empty(n)
     for k in range(n):
@@ -352,11 +352,11 @@ def toward(cost, station, edge, pos, out, blocked, length, via, station_edge, st
         best = np.inf
         for d in range(4):
             g = out[e, d]
-            t = np.inf
+            through[k, d] = np.inf
             if g >= 0 and not blocked[g]:
-                t = ((length[e] - p) + via[e, d]) + cost[s, g]
-            through[k, d] = t
-            best = min(best, t)
+                rest = (length[e] - p) + via[e, d]
+                through[k, d] = rest + route_cost[s, g]
+                best = min(best, rest + cost[s, g])
         end = station_end[s]
         direct[k] = max(end - p, 0.0) if (e == station_edge[s] and p <= end + 0.5) else best
     return through, direct
