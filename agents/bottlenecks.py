@@ -55,6 +55,10 @@ COLUMNS = """columns:
              for a station without orders). One task per robot only: missed_at_pickup and
              missed_after_pickup: its missed orders that lost their time at the pick-up
              (loaded too late to make the deadline at full speed, or never) or after it;
+             missed_in_load_order: the orders that would still be loaded too late (or
+             never) had its loads, at the instants they happened, gone in deadline order
+             (below missed_at_pickup: the order it served them in lost the difference; near
+             it: how fast it served did);
              entry_schedule_late (exit_schedule_late, pick-ups): robots left late by a
              schedule passing one robot at a time onto (off) the station's aisle at that
              junction's s_per_grant, in deadline order, from the earliest each could get

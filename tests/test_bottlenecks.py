@@ -120,9 +120,24 @@ def test_missed_orders_are_booked_at_the_pick_up_or_after_it():
     k = tables["stations"].set_index("station").loc["K1"]
     missed = round(k["orders"] * (1 - k["delivered_share"]))
     assert missed > 0 and k["missed_at_pickup"] + k["missed_after_pickup"] == missed
+    # deadline order over the same loads misses no more at the pick-up than the order it served in
+    assert 0 <= k["missed_in_load_order"] <= k["missed_at_pickup"]
     m = tables["stations"].set_index("station").loc["M1"]
     assert m["missed_at_pickup"] is pd.NA and m["exit_schedule_late"] is pd.NA
     assert k["entry_schedule_late"] >= 0 and k["exit_schedule_late"] >= 0
+
+
+def test_loads_in_deadline_order_miss_only_what_the_instants_cannot_serve():
+    from agents.studies.bottlenecks import missed_in_load_order
+    due = pd.Series([10.0, 100.0, 20.0])
+    # loaded at 5, 15 and 30 in the wrong order (the one due by 20 last): in deadline order none misses
+    assert missed_in_load_order(pd.Series([5.0, 30.0, 15.0]), due) == 0
+    # the first load comes after the earliest due: that order misses, and its instant goes to the next
+    assert missed_in_load_order(pd.Series([12.0, 15.0, 30.0]), due) == 1
+    # an order never loaded misses, whatever the order
+    assert missed_in_load_order(pd.Series([5.0, np.nan, 15.0]), due) == 1
+    assert missed_in_load_order(pd.Series([np.nan] * 3), due) == 3
+    assert missed_in_load_order(pd.Series([], dtype=float), pd.Series([], dtype=float)) == 0
 
 
 def test_a_station_is_starved_when_nobody_dwells_there_while_a_robot_bound_for_it_stands_on_its_aisle(monkeypatch):
@@ -166,7 +181,7 @@ def test_robots_that_turn_round_onto_or_off_a_station_aisle_are_counted(monkeypa
                 "dropoff": ["M1"] * 4, "edge": e, "internal": np.zeros(4, dtype=bool), "speed": np.ones(4)})
             watch.step()
         stations = pd.DataFrame([{"station": "K1", "kind": "pick-up", "orders": 4, "services": 0, "delivered": 0,
-                                  "serving_s": 0.0, "missed_at_pickup": 0, "missed_after_pickup": 0,
+                                  "serving_s": 0.0, "missed_at_pickup": 0, "missed_after_pickup": 0, "missed_in_load_order": 0,
                                   "entry_schedule_late": 0, "exit_schedule_late": 0, **watch.row("K1")}])
     finally:
         env.close()

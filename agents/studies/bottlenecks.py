@@ -16,6 +16,9 @@ grant, in deadline order, from the earliest each robot could get there driving a
 explain the missed orders: the time went in queues elsewhere. Each missed order of a
 pick-up is also booked where it lost its time: at the pick-up (loaded too late to reach its
 drop-off in time even at full speed, or never loaded) or after it.
+And whether a pick-up lost its orders to the order it served them in or to how fast it
+served: the orders that would still miss had its loads, at the instants they happened, gone
+to its orders in deadline order (`missed_in_load_order`).
 
 How a station serves, step by step (StationWatch): the robots it loads or unloads at once
 while it serves anyone, and the share of the time it had work in reach (a robot serving
@@ -71,7 +74,7 @@ def episode_tables(env, seed: int, controller=None) -> tuple[pd.DataFrame, pd.Da
             row = {"station": name, "kind": kind, "orders": len(mine), "services": len(served),
                    "delivered": int(mine["delivered"].notna().sum()),
                    "serving_s": float(served.max() - served.min()) if len(served) > 1 else 0.0,
-                   "missed_at_pickup": np.nan, "missed_after_pickup": np.nan,
+                   "missed_at_pickup": np.nan, "missed_after_pickup": np.nan, "missed_in_load_order": np.nan,
                    "entry_schedule_late": np.nan, "exit_schedule_late": np.nan,
                    **watch.row(name)}
             if not env.lifelong:
@@ -83,6 +86,7 @@ def episode_tables(env, seed: int, controller=None) -> tuple[pd.DataFrame, pd.Da
                     at_pickup = lost_at_pickup(env, mine)
                     row["missed_at_pickup"] = int(at_pickup.sum())
                     row["missed_after_pickup"] = int((mine["delivered"].isna() & ~at_pickup).sum())
+                    row["missed_in_load_order"] = missed_in_load_order(mine["picked_up"], latest_load(env, mine))
             stations.append(row)
     stations = pd.DataFrame(stations)
     records["duration_s"] = float(env.time)
@@ -206,13 +210,33 @@ def schedule_late(windows: list[tuple[float, float]], hold_s: float) -> float:
     return late
 
 
+def latest_load(env, orders: pd.DataFrame) -> pd.Series:
+    """Per order of `orders` (task records of one pick-up): the latest it may be loaded and
+    still reach its drop-off by the deadline at full speed."""
+    lay, robots = env.layout, env.fleet.robots
+    leg = orders["task"].map(lambda k: robots[k].leg_distance)
+    return orders["deadline"] - leg / lay.robot.max_speed - lay.unload_time
+
+
 def lost_at_pickup(env, orders: pd.DataFrame) -> pd.Series:
     """Of `orders` (task records of one pick-up), the missed ones that lost their time at the
     pick-up: never loaded, or loaded too late to reach the drop-off by the deadline at full speed."""
-    lay, robots = env.layout, env.fleet.robots
-    leg = orders["task"].map(lambda k: robots[k].leg_distance)
-    in_time = orders["picked_up"] + leg / lay.robot.max_speed + lay.unload_time <= orders["deadline"]
-    return orders["delivered"].isna() & ~in_time
+    return orders["delivered"].isna() & ~(orders["picked_up"] <= latest_load(env, orders))
+
+
+def missed_in_load_order(loaded: pd.Series, latest: pd.Series) -> int:
+    """Orders of one pick-up that would still be loaded too late (or never) had the loads it
+    made, at the instants they happened, gone to its orders in deadline order: whether the
+    station lost its orders to the order it served them in or to how fast it served. Each
+    order, the one to be loaded soonest first, takes the earliest load left if that one is
+    in time (its in-time loads are a prefix of the instants, nested in those of every later
+    order, so this matches as many orders as any assignment can)."""
+    instants = np.sort(loaded.dropna().to_numpy(dtype=float))
+    j, matched = 0, 0
+    for due in np.sort(latest.to_numpy(dtype=float)):
+        if j < len(instants) and instants[j] <= due:
+            j, matched = j + 1, matched + 1
+    return len(latest) - matched
 
 
 def junction_table(junctions: pd.DataFrame, total_s: float, episodes: int, top: int,
@@ -245,6 +269,7 @@ def station_table(stations: pd.DataFrame, total_s: float) -> pd.DataFrame:
                         "delivered_share": g["delivered"].sum() / g["orders"].sum().replace(0, np.nan),
                         "missed_at_pickup": g["missed_at_pickup"].sum(min_count=1),
                         "missed_after_pickup": g["missed_after_pickup"].sum(min_count=1),
+                        "missed_in_load_order": g["missed_in_load_order"].sum(min_count=1),
                         "entry_schedule_late": g["entry_schedule_late"].sum(min_count=1),
                         "exit_schedule_late": g["exit_schedule_late"].sum(min_count=1),
                         "at_once": g["served_robot_steps"].sum() / g["serving_steps"].sum().replace(0, np.nan),
