@@ -145,6 +145,10 @@ def main(argv=None) -> int:
                    default=SHIELD_DEFAULTS["keep_off_stations"],
                    help="the shield keeps robots' ways off the junctions of the stations they are not bound for "
                         "(a way through one counts half an aisle longer), or not")
+    p.add_argument("--release", type=whole_number("--release", minimum=0), default=0,
+                   help="one task per robot: at most this many robots bound for each pick-up set off at once, "
+                        "the others wait parked where they start and set off in the order their orders are due "
+                        "(0: all at once)")
     p.add_argument("--controller", choices=("tracking", "tracking-balanced"), default="tracking",
                    help="tracking (each robot on its shortest way, ties in a fixed order), or tracking "
                         "that takes the least full of equally short exits")
@@ -152,6 +156,8 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.shift is not None and not args.lifelong:
         p.error("--shift is the length of a lifelong shift; add --lifelong or drop --shift")
+    if args.release and args.lifelong:
+        p.error("--release holds back robots with one task each; drop it for a lifelong shift")
     if args.csv and (problem := csv_problem(Path(args.csv))):
         print(f"error: {problem}", file=sys.stderr)
         return 2
@@ -164,7 +170,8 @@ def main(argv=None) -> int:
                                     obstacles=args.obstacles, station_admission=args.admission,
                                     zone_order=args.zone_order, station_lanes=args.station_lanes,
                                     exit_first=args.exit_first, station_entry=args.station_entry,
-                                    lane_room=args.lane_room, keep_off_stations=args.keep_off_stations, **options)
+                                    lane_room=args.lane_room, keep_off_stations=args.keep_off_stations,
+                                    release_limit=args.release, **options)
     except (ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -186,6 +193,7 @@ def main(argv=None) -> int:
     try:
         admission = f" with station admission {args.admission}" if args.admission else ""
         admission += shield_rules_text({key: getattr(args, key) for key in SHIELD_DEFAULTS})
+        admission += f", {args.release} robots a pick-up set off at once in deadline order" if args.release else ""
         who = "balanced tracking" if args.controller == "tracking-balanced" else "tracking"
         print(f"{env.layout.name}: {args.robots} robots, {episodes}, {what}, {who} under the shield{admission}")
         print(tables["episodes"].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
@@ -205,6 +213,7 @@ def main(argv=None) -> int:
                             station_lanes=args.station_lanes, exit_first=args.exit_first,
                             station_entry=args.station_entry, lane_room=args.lane_room,
                             keep_off_stations=args.keep_off_stations,
+                            release_limit=args.release,
                             controller=args.controller)
             for name in TABLES:   # each row says how its episodes ran
                 write_csv_atomic(tables[name].assign(**settings), Path(args.csv) / f"{name}.csv")

@@ -18,6 +18,10 @@ allocator at once (or parks beside the aisle until one arrives), and the episode
 robot that delivers gets a new random one that moment, so deliveries an hour measure what the
 floor and its controller can carry, not what the stream asks for. Deadlines then only mark a task late; ``task_records()``
 lists every order with its arrival, assignment, pick-up and delivery times.
+
+With ``release_limit=N`` (one task per robot) at most N robots bound for each pick-up set off
+at once; the others wait parked where they start and set off in the order their orders are
+due (sumo_env/release.py).
 """
 from __future__ import annotations
 
@@ -41,6 +45,7 @@ from sumo_env.gui import PhaseColours
 from sumo_env.observation import (EXIT_ROOM_FEATURES, EXIT_TRAFFIC_FEATURES, JUNCTION_TIE_FEATURES,
                                   JUNCTION_WINDOW_FEATURES, LANE_AHEAD_FEATURES, LEG_AHEAD_FEATURES, OBS_FEATURES, OBS_SIZE, Observer)
 from sumo_env.records import Records
+from sumo_env.release import Release
 from sumo_env.rewards import FAILURE_PENALTY, RewardLedger
 from sumo_env.simulation import BACKENDS, Simulation, SimulationError, empty_state, simulation_error
 from sumo_env.station_entry import StationEntries
@@ -110,7 +115,7 @@ class AGVFleetEnv(ParallelEnv):
                  near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, lane_ahead=False, exit_room=False,
                  junction_tie=False, zone_order=None,
                  station_lanes=None, exit_first=None, station_entry=None, lane_room=None,
-                 keep_off_stations=None):
+                 keep_off_stations=None, release_limit=0):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -216,6 +221,14 @@ class AGVFleetEnv(ParallelEnv):
         if demand == "saturated" and arrival_rate is not None:
             raise ConfigError(f"arrival_rate={arrival_rate!r} has no meaning with demand='saturated' (an order "
                               "always waits); drop arrival_rate or use demand='stream'")
+        if (isinstance(release_limit, bool) or not isinstance(release_limit, (int, np.integer))
+                or release_limit < 0):
+            raise ConfigError(f"release_limit={release_limit!r} must be a whole number of robots (at most that "
+                              "many bound for each pick-up set off at once), or 0 for all at once")
+        if release_limit and lifelong:
+            raise ConfigError(f"release_limit={release_limit!r} holds back robots with one task each; "
+                              "drop it for a lifelong shift, or drop lifelong")
+        self.release_limit = int(release_limit)
         self.lifelong = lifelong
         self.arrival_rate = float(arrival_rate if arrival_rate is not None
                                   else LIFELONG_RATE_PER_ROBOT * num_robots)
@@ -315,10 +328,13 @@ class AGVFleetEnv(ParallelEnv):
 
     def record(self, r: Robot) -> dict:
         """The episode record of one robot: its task, outcome and summed reward terms (and
-        under the shield its waits for junctions and the grants it had)."""
+        under the shield its waits for junctions and the grants it had; with release_limit when
+        it set off)."""
         rec = self._records.record(r, self._ledger)
         if self._zones is not None:
             rec.update(self._zones.record(r.index))
+        if self.fleet.release is not None:   # release_limit: when it set off (NaN: never)
+            rec["set_off_time"] = float(self.fleet.release.set_off[r.index])
         return rec
 
     def episode_records(self) -> list[dict]:
@@ -406,6 +422,9 @@ class AGVFleetEnv(ParallelEnv):
         everyone = np.arange(n)
         self._state = empty_state(n)
         simulation.read_state(self._state, fleet.robots, everyone)
+        if self.release_limit:
+            fleet.release = Release(fleet, self.release_limit)
+            fleet.release.start(self._state)
         fleet.dock(self._state, everyone, allowed=entries.allowed if entries is not None else None)
         obs = self._observer.observe(self._state, fleet, self.obstacles, self.time, everyone,
                                      self._kept_out(everyone), self._zones)

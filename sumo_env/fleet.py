@@ -112,6 +112,7 @@ class Fleet:
                  deadline_factor: float, deadline_slack: float, lifelong: bool):
         self.floor, self.layout, self.routes, self.simulation = floor, layout, routes, simulation
         self.allocator, self.lifelong = allocator, lifelong
+        self.release = None   # release.Release with release_limit (one task per robot), set by the environment
         self.deadline_factor, self.deadline_slack = deadline_factor, deadline_slack
         fl, lay, n = floor, layout, len(names)
         tasks = make_tasks(rng, n, list(lay.pickups), list(lay.dropoffs))
@@ -241,6 +242,8 @@ class Fleet:
             for i in live[self.deadlines[live] <= time]:
                 if i not in ended:
                     ended[i] = "timeout"
+            if self.release is not None:   # release_limit: the next robots set off
+                self.release.step(st, time, ended)
         for i, why in ended.items():
             robots[i].outcome = why
             if why == "delivered":
