@@ -70,6 +70,8 @@ class Release:
                 going += 1
 
     def _set_off(self, st: dict, i: int, time: float):
+        """Robot i sets off now: off its parking place (or the one it has not reached yet),
+        on the way to its pick-up."""
         fleet = self.fleet
         r, sim = fleet.robots[i], fleet.simulation.sumo
         r.phase = TO_PICKUP
