@@ -145,6 +145,10 @@ def main(argv=None) -> int:
                    default=SHIELD_DEFAULTS["keep_off_stations"],
                    help="the shield keeps robots' ways off the junctions of the stations they are not bound for "
                         "(a way through one counts half an aisle longer), or not")
+    p.add_argument("--arrive-by-entry", action=argparse.BooleanOptionalAction,
+                   default=SHIELD_DEFAULTS["arrive_by_entry"],
+                   help="the shield keeps robots bound for a pick-up off its exit junction (a way through it "
+                        "counts half an aisle longer), so they come onto its aisle by the entry, or not")
     p.add_argument("--release", type=whole_number("--release", minimum=0), default=0,
                    help="one task per robot: at most this many robots bound for each pick-up set off at once, "
                         "the others wait parked where they start and set off in the order their orders are due "
@@ -171,6 +175,7 @@ def main(argv=None) -> int:
                                     zone_order=args.zone_order, station_lanes=args.station_lanes,
                                     exit_first=args.exit_first, station_entry=args.station_entry,
                                     lane_room=args.lane_room, keep_off_stations=args.keep_off_stations,
+                                    arrive_by_entry=args.arrive_by_entry,
                                     release_limit=args.release, **options)
     except (ConfigError, LayoutError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -212,7 +217,7 @@ def main(argv=None) -> int:
                             station_admission=args.admission, zone_order=args.zone_order,
                             station_lanes=args.station_lanes, exit_first=args.exit_first,
                             station_entry=args.station_entry, lane_room=args.lane_room,
-                            keep_off_stations=args.keep_off_stations,
+                            keep_off_stations=args.keep_off_stations, arrive_by_entry=args.arrive_by_entry,
                             release_limit=args.release,
                             controller=args.controller)
             for name in TABLES:   # each row says how its episodes ran

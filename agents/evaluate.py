@@ -49,7 +49,8 @@ def default_out(checkpoint_path: Path) -> Path:
 EVAL_MODES = ("one-task", "lifelong", "saturated")
 SHIELD_RULES = (("--station-lanes", "station_lanes"), ("--exit-first", "exit_first"),
                 ("--station-entry", "station_entry"), ("--lane-room", "lane_room"),
-                ("--keep-off-stations", "keep_off_stations"))   # flag, config key
+                ("--keep-off-stations", "keep_off_stations"),
+                ("--arrive-by-entry", "arrive_by_entry"))   # flag, config key
 
 
 def shift_options(mode: str | None, shift: float | None) -> dict:
@@ -98,6 +99,9 @@ def main(argv=None) -> int:
     p.add_argument("--lane-room", action=argparse.BooleanOptionalAction,
                    help="under the shield, a junction is granted when the lane of the exit a robot crosses into "
                         "has room for it (not the whole aisle), or not; tracking beside it too (default: as trained)")
+    p.add_argument("--arrive-by-entry", action=argparse.BooleanOptionalAction,
+                   help="under the shield, robots bound for a pick-up keep off its exit junction (they come onto "
+                        "its aisle by the entry), or not; tracking beside it too (default: as trained)")
     p.add_argument("--keep-off-stations", action=argparse.BooleanOptionalAction,
                    help="under the shield, robots' ways keep off the junctions of the stations they are not bound "
                         "for, or not; tracking beside it too (default: as trained)")

@@ -63,13 +63,13 @@ ZONE_ORDERS = ("arrival", "slack")  # the shield's queue at a junction (sumo_env
 # robot enters, the best of them on validation seeds (README, "Exit first", "Room by lane");
 # station entries as zones stay off (they cost success there), and so for now do ways kept
 # off the stations a robot is not bound for (keep_off_stations, floor.Routes: measured, not yet
-# rerun through every report).
+# rerun through every report) and pick-ups reached by their entry (arrive_by_entry, the same).
 # Without the shield there is no rule to keep (SHIELD_OFF), and a policy saved before a rule
 # existed was trained without it (agents/training/checkpoint.py reads its missing keys so).
 SHIELD_DEFAULTS = {"zone_order": "slack", "station_lanes": True, "exit_first": True, "station_entry": False,
-                   "lane_room": True, "keep_off_stations": False}
+                   "lane_room": True, "keep_off_stations": False, "arrive_by_entry": False}
 SHIELD_OFF = {"zone_order": "arrival", "station_lanes": False, "exit_first": False, "station_entry": False,
-              "lane_room": False, "keep_off_stations": False}
+              "lane_room": False, "keep_off_stations": False, "arrive_by_entry": False}
 
 
 def shield_rules_text(rules: dict) -> str:
@@ -79,6 +79,7 @@ def shield_rules_text(rules: dict) -> str:
     text += ", robots leaving a station first" if rules["exit_first"] else ""
     text += ", room on the lane entered" if rules["lane_room"] else ""
     text += ", ways kept off other stations' junctions" if rules["keep_off_stations"] else ""
+    text += ", pick-ups reached by their entry" if rules.get("arrive_by_entry") else ""
     return text + (", station entries as zones" if rules["station_entry"] else "")
 REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")
@@ -115,7 +116,7 @@ class AGVFleetEnv(ParallelEnv):
                  near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, lane_ahead=False, exit_room=False,
                  junction_tie=False, zone_order=None,
                  station_lanes=None, exit_first=None, station_entry=None, lane_room=None,
-                 keep_off_stations=None, release_limit=0):
+                 keep_off_stations=None, arrive_by_entry=None, release_limit=0):
         self.safety = _choice("safety", safety, SAFETY)
         self.reward_mode = _choice("reward", reward, REWARDS)
         self.action_type = _choice("action_type", action_type, ACTION_TYPES)
@@ -160,6 +161,7 @@ class AGVFleetEnv(ParallelEnv):
         station_entry = rules["station_entry"] if station_entry is None else station_entry
         lane_room = rules["lane_room"] if lane_room is None else lane_room
         keep_off_stations = rules["keep_off_stations"] if keep_off_stations is None else keep_off_stations
+        arrive_by_entry = rules["arrive_by_entry"] if arrive_by_entry is None else arrive_by_entry
         self.station_lanes = self._shield_rule("station_lanes", station_lanes,
                                                "it keeps robots out of the stations' lane")
         self.exit_first = self._shield_rule("exit_first", exit_first,
@@ -171,6 +173,8 @@ class AGVFleetEnv(ParallelEnv):
         self.keep_off_stations = self._shield_rule("keep_off_stations", keep_off_stations,
                                                    "robots' ways keep off the junctions of stations they are "
                                                    "not bound for")
+        self.arrive_by_entry = self._shield_rule("arrive_by_entry", arrive_by_entry,
+                                                 "robots bound for a pick-up keep off its exit junction")
         self.zone_order = _choice("zone_order", zone_order, ZONE_ORDERS)
         if self.zone_order != "arrival" and self.safety != "shield":
             raise ConfigError(f"zone_order={zone_order!r} is a rule of the shield; "
@@ -383,7 +387,7 @@ class AGVFleetEnv(ParallelEnv):
         fl, lay = self.floor, self.layout
         self.obstacles = self._random_obstacles(rng) if self.obstacle_mode == "random" else dict(lay.obstacles)
         blocked = self._blocked_edges(self.obstacles)
-        self.routes = Routes(fl, blocked, self.keep_off_stations)
+        self.routes = Routes(fl, blocked, self.keep_off_stations, self.arrive_by_entry)
 
         n = self.num_robots
         named = fl.named_starts[: min(n, len(fl.named_starts))]

@@ -221,13 +221,19 @@ class Routes:
     Elsewhere the penalty costs more than it wins (README, "Keeping off a closed-in station
     exit"), so it applies only there.
 
+    With ``arrive_by_entry`` (a rule of the shield, off by default) the same EXIT_DETOUR holds
+    at every pick-up's exit junction, closed in or not: its robots come onto its aisle by the
+    entry, not by turning round there past the robots leaving it, whose grants at the exit
+    they would take (README, "Arrivals by the entry").
+
     With ``keep_off_stations`` (a rule of the shield, off by default) a way through either
     junction of a station's aisle also counts THROUGH_DETOUR aisle lengths longer for every
     robot not bound for that station, so that those junctions' grants go to the robots the
     station serves (README, "Ways kept off other stations").
     """
 
-    def __init__(self, floor: Floor, blocked_edges: set[int], keep_off_stations: bool = False):
+    def __init__(self, floor: Floor, blocked_edges: set[int], keep_off_stations: bool = False,
+                 arrive_by_entry: bool = False):
         self.floor = floor
         n = len(floor.edge_ids)
         rows, cols, w = [], [], []
@@ -250,14 +256,15 @@ class Routes:
         self.station_edge = np.array(targets, dtype=np.int64)
         self.station_end = ends
         self.route_cost = self._route_cost(np.array(rows, dtype=np.int64), np.array(cols, dtype=np.int64),
-                                           np.array(w, dtype=float), keep_off_stations)
+                                           np.array(w, dtype=float), keep_off_stations, arrive_by_entry)
         # best_direction of every station and edge, looked up by path() at each re-route
         every = np.arange(n)
         self.best = np.stack([np.argmin(self.via_directions(s, every, np.zeros(n), self.route_cost), axis=1)
                               for s in range(len(targets))]).reshape(len(targets), n)
         self._paths: dict = {}   # path()'s answers by its arguments: the tables above never change
 
-    def _route_cost(self, rows: np.ndarray, cols: np.ndarray, w: np.ndarray, keep_off_stations: bool) -> np.ndarray:
+    def _route_cost(self, rows: np.ndarray, cols: np.ndarray, w: np.ndarray, keep_off_stations: bool,
+                    arrive_by_entry: bool) -> np.ndarray:
         """cost, with the ways' penalties of the class docstring added per station (the
         junction a move crosses is the one at the end of the aisle it leaves); cost itself
         where no penalty applies."""
@@ -268,7 +275,8 @@ class Routes:
         for s, k in enumerate(self.station_edge):
             penalty = np.zeros(len(w))
             exits = fl.out[k]
-            if self.is_blocked[exits[exits >= 0]].any():   # a closed-in exit: arrivals keep off it
+            pickup = fl.stations[fl.station_names[s]].kind == "pickup"
+            if self.is_blocked[exits[exits >= 0]].any() or (arrive_by_entry and pickup):   # arrivals keep off it
                 penalty += EXIT_DETOUR * fl.layout.spacing * ((crossed == fl.to_node[k]) & (rows != k))
             if keep_off_stations:
                 others = list(ends - {int(fl.from_node[k]), int(fl.to_node[k])})

@@ -100,3 +100,31 @@ def test_keep_off_stations_trades_at_most_half_an_aisle_a_junction_for_keeping_o
             assert kept_crossings < crossings
             assert kept_length - length <= step * (crossings - kept_crossings) + 1e-6
     assert changed > 0
+
+
+def test_arrive_by_entry_keeps_robots_bound_for_a_pick_up_off_its_exit_junction(make_env):
+    """With arrive_by_entry, on paper's own obstacles (no exit closed in): only the pick-ups'
+    ways change, each by at most one EXIT_DETOUR, and wherever a way to a pick-up changes,
+    the new one crosses the pick-up's exit junction fewer times (not at all) and is longer by
+    at most that detour. The drop-offs' ways and every distance stay as they were."""
+    _, fl, fixed = _floor(make_env)
+    plain, entry = Routes(fl, fixed), Routes(fl, fixed, arrive_by_entry=True)
+    np.testing.assert_array_equal(entry.cost, plain.cost)
+    penalty = EXIT_DETOUR * fl.layout.spacing
+    changed = 0
+    for s, name in enumerate(fl.station_names):
+        if fl.stations[name].kind != "pickup":
+            np.testing.assert_array_equal(entry.route_cost[s], plain.cost[s])
+            continue
+        exit_junction = {int(fl.to_node[entry.station_edge[s]])}
+        for e in range(len(fl.edge_ids)):
+            if e in entry.station_edge or e in fixed or not np.isfinite(plain.cost[s, e]):
+                continue
+            way, length, crossings = _walk(plain, s, e, exit_junction)
+            new_way, new_length, new_crossings = _walk(entry, s, e, exit_junction)
+            if new_way == way:
+                continue
+            changed += 1
+            assert new_crossings < crossings and new_crossings == 0
+            assert new_length - length <= penalty + 1e-6
+    assert changed > 0

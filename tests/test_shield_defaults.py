@@ -18,7 +18,8 @@ def rules(env) -> dict:
 
 def test_the_environment_under_the_shield_keeps_its_rules_unless_told_otherwise():
     assert SHIELD_DEFAULTS == {"zone_order": "slack", "station_lanes": True, "exit_first": True,
-                               "station_entry": False, "lane_room": True, "keep_off_stations": False}
+                               "station_entry": False, "lane_room": True, "keep_off_stations": False,
+                               "arrive_by_entry": False}
     for safety, expected in (("shield", SHIELD_DEFAULTS), ("none", SHIELD_OFF), ("sumo", SHIELD_OFF)):
         env = sumo_env.parallel_env(layout="tiny", num_robots=2, safety=safety)
         assert rules(env) == expected
@@ -31,6 +32,8 @@ def test_the_environment_under_the_shield_keeps_its_rules_unless_told_otherwise(
         sumo_env.parallel_env(layout="tiny", num_robots=2, safety="none", exit_first=True)
     with pytest.raises(sumo_env.ConfigError, match="rule of the shield"):
         sumo_env.parallel_env(layout="tiny", num_robots=2, safety="none", keep_off_stations=True)
+    with pytest.raises(sumo_env.ConfigError, match="rule of the shield"):
+        sumo_env.parallel_env(layout="tiny", num_robots=2, safety="none", arrive_by_entry=True)
 
 
 def test_a_config_holds_the_rules_it_trains_with():

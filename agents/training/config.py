@@ -31,7 +31,8 @@ SHIELD_RULES = {"station_lanes": "keeps robots out of the stations' lane",
                 "exit_first": "lets robots out of the stations first at the junctions",
                 "station_entry": "makes the stations' entries zones",
                 "lane_room": "grants a junction on room in the lane a robot enters",
-                "keep_off_stations": "keeps robots' ways off the junctions of stations they are not bound for"}
+                "keep_off_stations": "keeps robots' ways off the junctions of stations they are not bound for",
+                "arrive_by_entry": "keeps robots bound for a pick-up off its exit junction"}
 
 
 @dataclass
@@ -63,6 +64,8 @@ class TrainConfig:
                                        # time, into a free bay (sumo_env/station_entry.py); the shield's: false
     lane_room: bool | None = None     # a junction is granted on room in the exit's lane the robot crosses
                                       # into, not in the whole aisle (sumo_env/zones.py); the shield's: true
+    arrive_by_entry: bool | None = None    # robots bound for a pick-up keep off its exit junction (floor.Routes);
+                                           # the shield's: false
     keep_off_stations: bool | None = None  # robots' ways keep off the junctions of the stations they are not
                                            # bound for (sumo_env/floor.py, Routes); the shield's: false
     reward: str = "shaped"
@@ -412,7 +415,7 @@ def make_env(cfg, **overrides):
     options = dict(layout=cfg.layout, num_robots=cfg.robots, safety=cfg.safety, reward=cfg.reward,
                    zone_order=cfg.zone_order, station_lanes=cfg.station_lanes, exit_first=cfg.exit_first,
                    station_entry=cfg.station_entry, lane_room=cfg.lane_room,
-                   keep_off_stations=cfg.keep_off_stations,
+                   keep_off_stations=cfg.keep_off_stations, arrive_by_entry=cfg.arrive_by_entry,
                    obstacles=cfg.obstacles, allocator=cfg.allocator,
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
                    route_actions=cfg.route_actions, junction_windows=cfg.junction_windows,
