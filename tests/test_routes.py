@@ -75,6 +75,18 @@ def _walk(routes, s: int, e: int, others: set) -> tuple[list, float, int]:
     return edges, length + routes.station_end[s], crossings
 
 
+def _changed_ways(plain, changed, s: int, blocked: set, junctions: set):
+    """Per edge whose way to station s differs between the Routes `plain` and `changed`:
+    ((length, crossings of `junctions`) by plain, the same by changed)."""
+    for e in range(len(plain.floor.edge_ids)):
+        if e in plain.station_edge or e in blocked or not np.isfinite(plain.cost[s, e]):
+            continue
+        way, length, crossings = _walk(plain, s, e, junctions)
+        new_way, new_length, new_crossings = _walk(changed, s, e, junctions)
+        if new_way != way:
+            yield (length, crossings), (new_length, new_crossings)
+
+
 def test_keep_off_stations_trades_at_most_half_an_aisle_a_junction_for_keeping_off(make_env):
     """With keep_off_stations every robot not bound for a station counts a way through either
     junction of its aisle half an aisle longer. On paper, wherever that changes a way: the new one
@@ -89,13 +101,7 @@ def test_keep_off_stations_trades_at_most_half_an_aisle_a_junction_for_keeping_o
     changed = 0
     for s in range(len(fl.station_names)):
         others = set().union(*(ends[t] for t in ends if t != s)) - ends[s]
-        for e in range(len(fl.edge_ids)):
-            if e in keep.station_edge or e in fixed or not np.isfinite(plain.cost[s, e]):
-                continue
-            way, length, crossings = _walk(plain, s, e, others)
-            kept_way, kept_length, kept_crossings = _walk(keep, s, e, others)
-            if kept_way == way:
-                continue
+        for (length, crossings), (kept_length, kept_crossings) in _changed_ways(plain, keep, s, fixed, others):
             changed += 1
             assert kept_crossings < crossings
             assert kept_length - length <= step * (crossings - kept_crossings) + 1e-6
@@ -117,13 +123,7 @@ def test_arrive_by_entry_keeps_robots_bound_for_a_pick_up_off_its_exit_junction(
             np.testing.assert_array_equal(entry.route_cost[s], plain.cost[s])
             continue
         exit_junction = {int(fl.to_node[entry.station_edge[s]])}
-        for e in range(len(fl.edge_ids)):
-            if e in entry.station_edge or e in fixed or not np.isfinite(plain.cost[s, e]):
-                continue
-            way, length, crossings = _walk(plain, s, e, exit_junction)
-            new_way, new_length, new_crossings = _walk(entry, s, e, exit_junction)
-            if new_way == way:
-                continue
+        for (length, crossings), (new_length, new_crossings) in _changed_ways(plain, entry, s, fixed, exit_junction):
             changed += 1
             assert new_crossings < crossings and new_crossings == 0
             assert new_length - length <= penalty + 1e-6
