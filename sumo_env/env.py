@@ -79,7 +79,7 @@ def shield_rules_text(rules: dict) -> str:
     text += ", robots leaving a station first" if rules["exit_first"] else ""
     text += ", room on the lane entered" if rules["lane_room"] else ""
     text += ", ways kept off other stations' junctions" if rules["keep_off_stations"] else ""
-    text += ", pick-ups reached by their entry" if rules.get("arrive_by_entry") else ""
+    text += ", pick-ups reached by their entry" if rules["arrive_by_entry"] else ""
     return text + (", station entries as zones" if rules["station_entry"] else "")
 REWARDS = ("paper", "shaped")
 ACTION_TYPES = ("discrete", "continuous")
