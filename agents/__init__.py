@@ -15,7 +15,7 @@ The pipeline reads left to right: layout -> network (`networks/`) -> environment
 
 The modules at this level are the commands (`python -m agents.<name>`): train, imitate,
 evaluate, demo, animate, experiments, compare, bench, soak, throughput, value_fit,
-agreement, bottlenecks and choose. Each parses its flags,
+agreement, standing, bottlenecks and choose. Each parses its flags,
 calls into the packages and prints; none holds logic another module needs. Imports run
 one way: commands -> studies -> training -> controllers, learners -> sumo_env.
 """

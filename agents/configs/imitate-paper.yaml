@@ -3,7 +3,7 @@
 # and 160 robots, safety none) and, with the Makefile's --floors 20, on 20 random training
 # floors of 20 robots each round. The network sees what the rule reads (junction_windows,
 # lane_ahead, exit_room) and who goes first on a tie (junction_tie). Adam with a small
-# epsilon: the recipe's RMSprop floor of 0.01 all but stops the margin loss (README,
+# epsilon: the recipe's RMSprop floor of 0.01 all but stops the margin loss (docs/training-notes.md,
 # "Who goes first, and the states a policy reaches itself").
 algo: ddqn
 layout: paper

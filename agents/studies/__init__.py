@@ -6,6 +6,7 @@
   value_fit.py    fig. 10: R^2 of a learner's Q against the returns it then collects, and by steps left
   agreement.py    how often a policy acts as the yielding rule would, per speed command of the rule
   bottlenecks.py  the junctions and stations that cap a floor under the shield
+  standing.py     why robots stand without the shield, each standing step booked to one cause
   choose.py       one run among a recipe's seeds, picked on spare validation shifts, to bundle
   bench.py        the performance suite (step, learner, replay, collection, memory)
   env_bench.py    env.step against a bare libsumo loop over the same robots
