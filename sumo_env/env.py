@@ -42,7 +42,7 @@ from sumo_env.control import apply_actions
 from sumo_env.fleet import DONE, Fleet, Robot, free_time
 from sumo_env.floor import Floor, Routes
 from sumo_env.gui import PhaseColours
-from sumo_env.observation import (EXIT_ROOM_FEATURES, EXIT_TRAFFIC_FEATURES, JUNCTION_TIE_FEATURES,
+from sumo_env.observation import (EXIT_ROOM_FEATURES, EXIT_TRAFFIC_FEATURES, FLEET_DENSITY_FEATURES, JUNCTION_TIE_FEATURES,
                                   JUNCTION_WINDOW_FEATURES, LANE_AHEAD_FEATURES, LEG_AHEAD_FEATURES, OBS_FEATURES, OBS_SIZE, Observer)
 from sumo_env.records import Records
 from sumo_env.release import Release
@@ -114,7 +114,7 @@ class AGVFleetEnv(ParallelEnv):
                  backend="auto", demand="stream", route_actions="compass",
                  junction_windows=False, collision_penalty=FAILURE_PENALTY, station_admission=0,
                  near_robot_weight=1.0, exit_traffic=False, leg_ahead=False, lane_ahead=False, exit_room=False,
-                 junction_tie=False, zone_order=None,
+                 junction_tie=False, fleet_density=False, zone_order=None,
                  station_lanes=None, exit_first=None, station_entry=None, lane_room=None,
                  keep_off_stations=None, arrive_by_entry=None, release_limit=0):
         self.safety = _choice("safety", safety, SAFETY)
@@ -145,6 +145,9 @@ class AGVFleetEnv(ParallelEnv):
             raise ConfigError("junction_tie=true reads the junction's windows (who still holds it for the robot): "
                               "set junction_windows=true too")
         self.junction_tie = junction_tie
+        if not isinstance(fleet_density, bool):
+            raise ConfigError(f"fleet_density={fleet_density!r} must be true or false")
+        self.fleet_density = fleet_density
         if (isinstance(station_admission, bool) or not isinstance(station_admission, (int, np.integer))
                 or station_admission < 0):
             raise ConfigError(f"station_admission={station_admission!r} must be a whole number of robots "
@@ -270,13 +273,14 @@ class AGVFleetEnv(ParallelEnv):
         self._observer = Observer(self.floor, self.layout, self.sensor_range, self.occupancy_patch,
                                   self.patch_cell, action_type, mask_key, self.route_actions, junction_windows,
                                   exit_traffic, leg_ahead, lane_ahead, exit_room,
-                                  self.step_length, junction_tie)
+                                  self.step_length, junction_tie, fleet_density)
         # the observation vector's named features, in order (the occupancy patch, if any, follows)
         self.feature_names = (tuple(OBS_FEATURES) + (JUNCTION_WINDOW_FEATURES if junction_windows else ())
                               + self.zone_features + (EXIT_TRAFFIC_FEATURES if exit_traffic else ())
                               + (LEG_AHEAD_FEATURES if leg_ahead else ()) + (LANE_AHEAD_FEATURES if lane_ahead else ())
                               + (EXIT_ROOM_FEATURES if exit_room else ())
-                              + (JUNCTION_TIE_FEATURES if junction_tie else ()))
+                              + (JUNCTION_TIE_FEATURES if junction_tie else ())
+                              + (FLEET_DENSITY_FEATURES if fleet_density else ()))
         self._obs_space = spaces.Dict({
             "observation": spaces.Box(-np.inf, np.inf, shape=(len(self.feature_names) + 2 * self.occupancy_patch ** 2,),
                                       dtype=np.float32),

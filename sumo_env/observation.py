@@ -134,6 +134,14 @@ EXIT_ROOM_FEATURES = tuple(f"exit_{k}_room" for k in range(4))
 # 0: no tie. A learned policy that has to find the convention from its heading and an exact
 # zero in the gap between arrivals does not (README, "Learning from the teacher").
 JUNCTION_TIE_FEATURES = ("junction_tie",)
+# with fleet_density=True: the robots on the floor after the step (not parked waiting for an order) per
+# DENSITY_LANE_M metres of its lanes, the same for every robot (about 0.04 with 8 robots on
+# `paper`, 0.8 with 160, 0.9 with 1000 on `large`). The return ahead of a
+# robot depends on how full the floor is, which nothing else it observes says: trained over
+# fleets of 40 to 160, one Q serves every density and fits none (README, "Values across
+# fleet sizes").
+FLEET_DENSITY_FEATURES = ("fleet_density",)
+DENSITY_LANE_M = 100.0
 TIE_GAP = 1e-3   # |junction_foe_eta_gap| at most this: the two arrive at the same moment
 # junction_tie's arguments in the vector (junction_clear_wait is the first feature after OBS_FEATURES)
 TIE_COLUMNS = [OBS_SIZE] + [OBS_FEATURES.index(name) for name in ("junction_foe_eta_gap", "junction_foe_distance",
@@ -258,9 +266,12 @@ class Observer:
     def __init__(self, floor, layout, sensor_range: float, occupancy_patch: int, patch_cell: float,
                  action_type: str, mask_key: str, route_actions: str = "compass", junction_windows: bool = False,
                  exit_traffic: bool = False, leg_ahead: bool = False, lane_ahead: bool = False,
-                 exit_room: bool = False, step_length: float = 1.0, junction_tie: bool = False):
+                 exit_room: bool = False, step_length: float = 1.0, junction_tie: bool = False,
+                 fleet_density: bool = False):
         self.exit_traffic, self.leg_ahead, self.lane_ahead, self.exit_room = exit_traffic, leg_ahead, lane_ahead, exit_room
-        self.junction_tie = junction_tie
+        self.junction_tie, self.fleet_density = junction_tie, fleet_density
+        # fleet_density's denominator: the floor's lanes, in DENSITY_LANE_M
+        self.lane_units = max(float(np.sum(floor.lanes * floor.length)) / DENSITY_LANE_M, 1e-9)
         self.floor, self.layout, self.sensor_range = floor, layout, sensor_range
         self.step_length = step_length   # s a step: how far a robot can get before the next one
         self.occupancy_patch, self.patch_cell = occupancy_patch, patch_cell
@@ -353,7 +364,8 @@ class Observer:
                  + (len(LEG_AHEAD_FEATURES) if self.leg_ahead else 0)
                  + (len(LANE_AHEAD_FEATURES) if self.lane_ahead else 0)
                  + (len(EXIT_ROOM_FEATURES) if self.exit_room else 0)
-                 + (len(JUNCTION_TIE_FEATURES) if self.junction_tie else 0))
+                 + (len(JUNCTION_TIE_FEATURES) if self.junction_tie else 0)
+                 + (len(FLEET_DENSITY_FEATURES) if self.fleet_density else 0))
         vec = np.empty((len(idx), OBS_SIZE + extra + 2 * p * p), dtype=np.float32)
         # OBS_FEATURES in one compiled pass: distances in sensor ranges, bearings and headings
         # in half-turns, speeds in max speeds, the target and the detour through each exit in
@@ -416,6 +428,10 @@ class Observer:
             col += 4
         if self.junction_tie:   # from the columns just written (clear_wait first of the windows), as the rule reads them
             vec[:, col] = junction_tie(*vec[:, TIE_COLUMNS].astype(np.float64).T)
+            col += 1
+        if self.fleet_density:
+            on_floor = np.count_nonzero(~np.asarray(view["waiting"], dtype=bool)) - len(ended)   # after this step
+            vec[:, col] = on_floor / self.lane_units
             col += 1
         if p:
             # the local occupancy grid (robots, obstacles), flattened after the features

@@ -78,7 +78,7 @@ def save(path, *, cfg: dict, obs_size: int, learner_state: dict, progress: dict,
 # The options that decide how long an observation is, and their defaults.
 OBSERVATION_OPTIONS = (("safety", "none"), ("occupancy_patch", 0), ("junction_windows", False), ("exit_traffic", False),
                        ("leg_ahead", False), ("lane_ahead", False), ("exit_room", False),
-                       ("junction_tie", False))
+                       ("junction_tie", False), ("fleet_density", False))
 
 
 def observation_options(cfg: dict) -> str:

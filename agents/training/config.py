@@ -90,6 +90,8 @@ class TrainConfig:
                                       # lane each exit of the coming junction would take the robot into (observation.py)
     junction_tie: bool = False        # one more observation feature (needs junction_windows): on a tie at the
                                       # coming junction, whether the fixed convention lets this robot go first (observation.py)
+    fleet_density: bool = False       # one more observation feature: the robots on the floor per 100 m of its
+                                      # lanes, so that one Q can tell fleet sizes apart (observation.py)
     collision_penalty: float = -20.0  # the shaped reward's event for a collision (sumo_env/rewards.py)
     near_robot_weight: float = 1.0    # the shaped reward's weight on its near-robot penalty (0: off)
     lifelong: bool = False            # train and validate in shifts (one order after another, sumo_env's
@@ -420,7 +422,7 @@ def make_env(cfg, **overrides):
                    action_type=action_type(cfg.algo), occupancy_patch=cfg.occupancy_patch,
                    route_actions=cfg.route_actions, junction_windows=cfg.junction_windows,
                    exit_traffic=cfg.exit_traffic, leg_ahead=cfg.leg_ahead, lane_ahead=cfg.lane_ahead,
-                   exit_room=cfg.exit_room, junction_tie=cfg.junction_tie,
+                   exit_room=cfg.exit_room, junction_tie=cfg.junction_tie, fleet_density=cfg.fleet_density,
                    collision_penalty=cfg.collision_penalty, near_robot_weight=cfg.near_robot_weight)
     if cfg.lifelong:
         options.update(lifelong=True, demand=cfg.demand, max_time=cfg.shift)

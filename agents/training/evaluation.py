@@ -117,7 +117,8 @@ def evaluate_on_random_floors(learner, cfg, seeds, obs_size: int, baselines=()) 
 # no exit traffic).
 RULE_ENV_OPTIONS = {"action_type": "discrete", "occupancy_patch": 0, "route_actions": "compass",
                     "junction_windows": False, "exit_traffic": False, "leg_ahead": False,
-                    "lane_ahead": False, "exit_room": False, "junction_tie": False}
+                    "lane_ahead": False, "exit_room": False, "junction_tie": False,
+                    "fleet_density": False}
 
 
 def rule_env(cfg, controller_safety: str, **options):
