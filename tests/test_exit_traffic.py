@@ -75,7 +75,7 @@ def test_a_policy_trained_without_exit_traffic_is_refused_with_the_options_to_us
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1 and not out.exists()
     assert "expects observations of 59 values but this environment gives 58" in err
-    assert "(safety=none, occupancy_patch=0, junction_windows=true, exit_traffic=false, leg_ahead=false, lane_ahead=true, exit_room=true, junction_tie=true)" in err
+    assert "(safety=none, occupancy_patch=0, junction_windows=true, exit_traffic=false, leg_ahead=false, lane_ahead=true, exit_room=true, junction_tie=true, fleet_density=false)" in err
 
 
 def test_the_shield_recipe_trains_on_exit_traffic_and_balanced_short_ways_under_the_shields_rules():
