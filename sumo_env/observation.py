@@ -137,9 +137,9 @@ JUNCTION_TIE_FEATURES = ("junction_tie",)
 # with fleet_density=True: the robots on the floor after the step (not parked waiting for an order) per
 # DENSITY_LANE_M metres of its lanes, the same for every robot (about 0.04 with 8 robots on
 # `paper`, 0.8 with 160, 0.9 with 1000 on `large`). The return ahead of a
-# robot depends on how full the floor is, which nothing else it observes says: trained over
-# fleets of 40 to 160, one Q serves every density and fits none (README, "Values across
-# fleet sizes").
+# robot depends on how full the floor is, which nothing else it observes says; trained over
+# fleets of 40 to 160 with it, Q still did not fit the returns at 8 and 40 robots (README,
+# "Values across fleet sizes").
 FLEET_DENSITY_FEATURES = ("fleet_density",)
 DENSITY_LANE_M = 100.0
 TIE_GAP = 1e-3   # |junction_foe_eta_gap| at most this: the two arrive at the same moment
