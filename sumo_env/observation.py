@@ -430,7 +430,8 @@ class Observer:
             vec[:, col] = junction_tie(*vec[:, TIE_COLUMNS].astype(np.float64).T)
             col += 1
         if self.fleet_density:
-            on_floor = np.count_nonzero(~np.asarray(view["waiting"], dtype=bool)) - len(ended)   # after this step
+            leaving = np.isin(idx, np.fromiter(ended, dtype=np.int64, count=len(ended)))   # ended in this step
+            on_floor = np.count_nonzero(~np.asarray(view["waiting"], dtype=bool) & ~leaving)
             vec[:, col] = on_floor / self.lane_units
             col += 1
         if p:
