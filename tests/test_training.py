@@ -105,6 +105,12 @@ def test_a_fleet_drawn_per_episode_from_a_range(tmp_path):
     assert sizes == [worker.fleet_size(seed) for seed in range(2000)]
     assert min(sizes) == 4 and max(sizes) == 160
     assert 0.35 < np.mean(np.array(sizes) <= 25) < 0.65  # log-uniform: half the episodes below sqrt(4 * 161)
+    # fleet_draw=transitions: each size by ratio gives about as many transitions (robots a step)
+    worker.cfg = make_config(overrides={"layout": "tiny", "robots": 4, "robots_max": 160, "fleet_draw": "transitions"})
+    drawn = np.array([worker.fleet_size(seed) for seed in range(2000)])
+    assert drawn.min() == 4 and drawn.max() <= 160 and np.mean(drawn <= 25) > 0.8
+    assert 0.4 < drawn[drawn <= 25].sum() / drawn.sum() < 0.6
+    assert drawn[drawn <= 25].sum() / drawn.sum() > 1.5 * np.array(sizes)[np.array(sizes) <= 25].sum() / np.sum(sizes)
 
 
 def test_training_on_random_floors_and_evaluating_on_unseen_ones(tmp_path, capsys):
@@ -309,6 +315,8 @@ def test_resume_continues_without_duplicate_episodes(tmp_path):
     (["--robots", "0"], "robots=0 is out of range"),
     (["--robots", "500"], "has only"),
     (["--robots", "4", "--set", "robots_max=2"], "robots_max=2 is below robots=4"),
+    (["--set", "fleet_draw=transitions"], "fleet_draw=transitions says how training episodes draw their fleet"),
+    (["--set", "fleet_draw=sizes"], "fleet_draw='sizes' is unknown; use one of episodes, transitions"),
     (["--algo", "td3", "--set", "explore_repeat=4"], "explore_repeat=4.0 holds random discrete actions"),
     (["--set", "robots_max=500"], "num_robots=500 but layout 'tiny' has only"),
     (["--layout", "nowhere"], "nowhere"),
@@ -316,7 +324,7 @@ def test_resume_continues_without_duplicate_episodes(tmp_path):
     (["--resume"], "--resume needs --out"),
 ])
 def test_bad_training_options_fail_in_one_line(tmp_path, capsys, args, words):
-    """In-process, so the fourteen cases cost no interpreter start-ups; the subprocess
+    """In-process, so the sixteen cases cost no interpreter start-ups; the subprocess
     test below checks the real command's exit code and stderr once."""
     out = tmp_path / "bad"
     argv = ["--layout", "tiny", "--quiet", *([] if "--resume" in args else ["--out", str(out)]), *args]

@@ -43,6 +43,8 @@ class TrainConfig:
     robots: int = 8
     robots_max: int = 0               # 0: every episode has `robots`; else training episodes draw their
                                       # fleet from robots..robots_max (log-uniform), validation keeps `robots`
+    fleet_draw: str = "episodes"      # with robots_max: episodes (each fleet size, by ratio, in as many episodes)
+                                      # or transitions (each in about as many transitions: fewer large fleets)
     random_floors: int = 0            # N > 0: training episodes also run on N floors drawn at random
                                       # (networks/random_floor.py) from seeds of their own; validation keeps `layout`
     random_floor_share: float = 0.5   # the share of training episodes on those floors (the rest on `layout`)
@@ -170,7 +172,7 @@ CHOICES = {
     "algo": ALGOS, "safety": ("none", "shield", "sumo"), "reward": ("paper", "shaped"),
     "obstacles": ("fixed", "random"), "allocator": ("optimal", "nearest"),
     "optimizer": ("rmsprop", "adam"), "target_update": ("soft", "hard"), "encoder": ("mlp", "conv"), "route_actions": ROUTE_ACTIONS, "zone_order": ZONE_ORDERS, "explore_teacher": ("random", "yielding"), "q_head": ("factored", "joint"),
-    "demand": ("saturated", "stream"),
+    "demand": ("saturated", "stream"), "fleet_draw": ("episodes", "transitions"),
     "replay": ("prioritized", "uniform"), "exploration": ("auto", "linear", "apex"),
     "device": ("auto", "cpu", "cuda"),
 }
@@ -243,6 +245,9 @@ def _check(cfg: TrainConfig) -> TrainConfig:
     if cfg.robots_max and cfg.robots_max < cfg.robots:
         raise ConfigError(f"robots_max={cfg.robots_max} is below robots={cfg.robots}; give the largest fleet "
                           "to train with, or 0 for a fixed fleet")
+    if cfg.fleet_draw != "episodes" and not cfg.robots_max:
+        raise ConfigError(f"fleet_draw={cfg.fleet_draw} says how training episodes draw their fleet from a range, "
+                          "which robots_max=0 does not give; set robots_max or drop fleet_draw")
     if cfg.zone_order != "arrival" and cfg.safety != "shield":
         raise ConfigError(f"zone_order={cfg.zone_order} orders the queues of the shield's junctions, which "
                           f"safety={cfg.safety} has none; use safety=shield or zone_order=arrival")

@@ -29,7 +29,7 @@ def load_policy(path, **env_overrides):
     payload = checkpoint.load(path)
     overrides = {k: v for k, v in env_overrides.items() if v is not None}
     if "robots" in overrides:  # evaluated on a fixed fleet, whatever range it was trained on
-        overrides["robots_max"] = 0
+        overrides["robots_max"], overrides["fleet_draw"] = 0, "episodes"
     overrides["eval_shift"] = 0.0  # how the run validated does not bind how its policy is evaluated
     cfg = make_config(payload["config"], overrides)
     learner = make_learner(cfg, payload["obs_size"])

@@ -164,13 +164,19 @@ class RolloutWorker:
     # ------------------------------------------------------------------ collecting
     def fleet_size(self, seed: int) -> int:
         """The fleet of the training episode with this seed: `robots`, or with `robots_max`
-        a size drawn log-uniformly from robots..robots_max (as many small fleets as large
-        ones by ratio; a 160-robot episode already gives 160 transitions a step)."""
+        a size drawn from robots..robots_max. fleet_draw=episodes draws it log-uniformly (as
+        many small fleets as large ones by ratio); but a fleet of n gives n transitions a
+        step, so then most of the replay is the large fleets'. fleet_draw=transitions draws
+        n with density 1/n^2, so that each size by ratio gives about as many transitions."""
         lo, hi = self.cfg.robots, self.cfg.robots_max
         if hi <= lo:
             return lo
-        draw = np.random.default_rng([seed, 11]).uniform(np.log(lo), np.log(hi + 1))
-        return int(min(hi, np.floor(np.exp(draw))))
+        rng = np.random.default_rng([seed, 11])
+        if self.cfg.fleet_draw == "transitions":
+            draw = 1.0 / (1.0 / lo - rng.uniform() * (1.0 / lo - 1.0 / (hi + 1)))
+        else:
+            draw = np.exp(rng.uniform(np.log(lo), np.log(hi + 1)))
+        return int(min(hi, np.floor(draw)))
 
     def floor(self, seed: int) -> str | None:
         """The floor of the training episode with this seed: None for the config's layout,
