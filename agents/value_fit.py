@@ -1,8 +1,8 @@
 """Does a learner's Q fit the returns it collects? python -m agents.value_fit --checkpoint F
 
 Greedy episodes of one checkpoint; prints fig. 10's R^2 of Q(s, a) against the discounted
-return each robot then collected, the mean bias and the RMSE, in all and by the steps left
-in the task, and how far an estimate that knew the exact steps left would get
+return each robot then collected, the mean bias and the RMSE, in all, by the steps left
+in the task and by the leg (to the pick-up or loaded to the drop-off), and how far an estimate that knew the exact steps left would get
 (agents/studies/value_fit.py).
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ import sys
 import pandas as pd
 
 from agents.studies.jobs import whole_number
-from agents.studies.value_fit import diagnosis, fit_points, steps_left_ceiling
+from agents.studies.value_fit import by_leg, diagnosis, fit_points, steps_left_ceiling
 from agents.training.checkpoint import CheckpointError
 from agents.training.config import ConfigError, make_env
 from agents.training.evaluation import load_policy
@@ -51,6 +51,8 @@ def main(argv=None) -> int:
     print(f"{args.checkpoint}: {cfg.layout}, {args.robots} robots, {args.episodes} {args.seeds} episodes, "
           f"{cut} robots cut by the time limit left out")
     print(table.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    print()
+    print(by_leg(points).to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     print(f"\nR^2 of an estimate that knew each point's exact steps left (the mean Y of the others with as "
           f"many): {steps_left_ceiling(points):.3f}")
     return 0

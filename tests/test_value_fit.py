@@ -22,6 +22,12 @@ def test_diagnosis_bias_and_bins_from_hand_made_points():
     assert table.loc["(0, 5]", "points"] == 2 and table.loc["(5, 20]", "points"] == 2
     assert table.loc["(20, 60]", "points"] == 2 and table.loc["(60, 150]", "points"] == 1
     assert table.loc["(150, inf]", "points"] == 1
+    points["loaded"] = [False, False, False, True, True, True, True, True]
+    points.loc[points["loaded"], "q"] -= 4.0      # Q 2 above Y on the way to the pick-up, 2 below it loaded
+    legs = value_fit.by_leg(points).set_index("leg")
+    assert legs.loc["to pick-up", "points"] == 3 and legs.loc["to drop-off", "points"] == 5
+    assert legs.loc["to pick-up", "bias"] == pytest.approx(2.0)
+    assert legs.loc["to drop-off", "bias"] == pytest.approx(-2.0)
 
 
 def test_steps_left_ceiling_from_hand_made_points():
@@ -57,6 +63,9 @@ def test_points_are_each_robots_discounted_return_and_the_sums_pool_them():
     for robot, own in points.groupby("robot"):
         np.testing.assert_allclose(own["y"].to_numpy(), discounted_returns(rewards[robot], cfg.gamma))
         assert own["steps_left"].iloc[-1] == 1 and own["steps_left"].iloc[0] == len(rewards[robot])
+        # a robot starts empty and ends its task loaded (it unloads at the drop-off), and never unloads midway
+        legs = own["loaded"].to_numpy()
+        assert not legs[0] and legs[-1] and (np.diff(legs.astype(int)) >= 0).all()
     assert stats["points"] == len(points)
     assert stats["sum_y"] == pytest.approx(points["y"].sum())
     assert r_squared_from_sums(stats["points"], stats["sum_y"], stats["sum_y2"], stats["sum_sq_error"]) \
@@ -77,6 +86,7 @@ def test_command_diagnoses_the_bundled_policy(capsys):
     out = capsys.readouterr().out
     assert "r_squared" in out and "all" in out and "bias" in out
     assert "knew each point's exact steps left" in out
+    assert "to pick-up" in out and "to drop-off" in out
 
 
 def test_command_refuses_an_unknown_floor_in_one_line(capsys):

@@ -11,7 +11,9 @@ truncated there; its points are left out, since their Y is not what Q estimates.
 
 `diagnosis` breaks the fit down by how many steps were left in the task, which tells a
 value that is off everywhere (the target) from one that is off near a task's end or far
-from it; `python -m agents.value_fit` prints it for one checkpoint.
+from it; `by_leg` by the leg a robot was on (to its pick-up, or loaded to its drop-off),
+which tells whether Q knows how much of the task is left beyond the station it drives
+to; `python -m agents.value_fit` prints both for one checkpoint.
 """
 from __future__ import annotations
 
@@ -27,18 +29,23 @@ STEPS_LEFT_BINS = ((0, 5), (5, 20), (20, 60), (60, 150), (150, np.inf))
 
 
 def fit_points(env, learner, seed: int, gamma: float) -> tuple[pd.DataFrame, int]:
-    """Run one greedy episode; return its points (robot, t, steps_left, y, q) and how many
-    robots were left out because the time limit cut their task."""
+    """Run one greedy episode; return its points (robot, t, steps_left, y, q, loaded: whether
+    the robot carried its load at t) and how many robots were left out because the time
+    limit cut their task."""
     values: dict[str, list] = {}
     rewards: dict[str, list] = {}
+    loaded: dict[str, list] = {}
     cut: set = set()
+    loaded_at = env.feature_names.index("loaded")
 
     def observe(observations, actions, reward, terminations, truncations):
         agents = list(observations)
-        q = learner.q_values(stack(observations, agents, "observation"), np.stack([actions[a] for a in agents]))
+        states = stack(observations, agents, "observation")
+        q = learner.q_values(states, np.stack([actions[a] for a in agents]))
         for k, a in enumerate(agents):
             values.setdefault(a, []).append(float(q[k]))
             rewards.setdefault(a, []).append(float(reward[a]))
+            loaded.setdefault(a, []).append(bool(states[k, loaded_at] > 0.5))
             if truncations[a]:
                 cut.add(a)
 
@@ -49,8 +56,8 @@ def fit_points(env, learner, seed: int, gamma: float) -> tuple[pd.DataFrame, int
             continue
         y = discounted_returns(rewards[a], gamma)
         parts.append(pd.DataFrame({"robot": a, "t": np.arange(len(y)), "steps_left": len(y) - np.arange(len(y)),
-                                   "y": y, "q": np.asarray(values[a])}))
-    columns = ["robot", "t", "steps_left", "y", "q"]
+                                   "y": y, "q": np.asarray(values[a]), "loaded": loaded[a]}))
+    columns = ["robot", "t", "steps_left", "y", "q", "loaded"]
     points = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
     return points, len(cut)
 
@@ -78,16 +85,29 @@ def steps_left_ceiling(points: pd.DataFrame) -> float:
     return r_squared(y, others)
 
 
+def _fit_row(label_column: str, label, p: pd.DataFrame) -> dict:
+    err = p["q"] - p["y"]
+    return {label_column: label, "points": len(p), "mean_y": p["y"].mean(), "mean_q": p["q"].mean(),
+            "bias": err.mean(), "rmse": float(np.sqrt((err ** 2).mean())),
+            "r_squared": r_squared(p["y"], p["q"]) if len(p) > 1 else float("nan")}
+
+
 def diagnosis(points: pd.DataFrame) -> pd.DataFrame:
     """R^2, mean Y, mean Q, bias (Q - Y) and RMSE, over all points and by steps left."""
-    def row(label, p):
-        err = p["q"] - p["y"]
-        return {"steps_left": label, "points": len(p), "mean_y": p["y"].mean(), "mean_q": p["q"].mean(),
-                "bias": err.mean(), "rmse": float(np.sqrt((err ** 2).mean())),
-                "r_squared": r_squared(p["y"], p["q"]) if len(p) > 1 else float("nan")}
-    rows = [row("all", points)]
+    rows = [_fit_row("steps_left", "all", points)]
     for lo, hi in STEPS_LEFT_BINS:
         p = points[(points["steps_left"] > lo) & (points["steps_left"] <= hi)]
         if len(p):
-            rows.append(row(f"({lo}, {hi:g}]", p))
+            rows.append(_fit_row("steps_left", f"({lo}, {hi:g}]", p))
+    return pd.DataFrame(rows)
+
+
+def by_leg(points: pd.DataFrame) -> pd.DataFrame:
+    """The same figures for the points on the way to the pick-up and those loaded, on the
+    way to the drop-off. A Q that does not know the leg after the one it drives (fed
+    only the way to the current station) shows as a bias of one sign on each leg."""
+    rows = []
+    for label, on_leg in (("to pick-up", ~points["loaded"].astype(bool)), ("to drop-off", points["loaded"].astype(bool))):
+        if on_leg.any():
+            rows.append(_fit_row("leg", label, points[on_leg]))
     return pd.DataFrame(rows)
