@@ -106,8 +106,8 @@ def by_leg(points: pd.DataFrame) -> pd.DataFrame:
     """The same figures for the points on the way to the pick-up and those loaded, on the
     way to the drop-off. A Q that does not know the leg after the one it drives (fed
     only the way to the current station) shows as a bias of one sign on each leg."""
-    rows = []
-    for label, on_leg in (("to pick-up", ~points["loaded"].astype(bool)), ("to drop-off", points["loaded"].astype(bool))):
+    rows, loaded = [], points["loaded"].astype(bool)
+    for label, on_leg in (("to pick-up", ~loaded), ("to drop-off", loaded)):
         if on_leg.any():
             rows.append(_fit_row("leg", label, points[on_leg]))
     return pd.DataFrame(rows)

@@ -63,7 +63,7 @@ def imitate(cfg, fleets: list[int], rounds: int, updates: int, batch: int = 512,
     obs_size = probe.observation_space(probe.possible_agents[0])["observation"].shape[0]
     probe.close()
     with tempfile.TemporaryDirectory(prefix="imitation-floors-") as folder:
-        floor_cfg = replace(cfg, robots=floor_robots, robots_max=0, fleet_draw="episodes", random_floors=floors)
+        floor_cfg = replace(cfg, robots=floor_robots, robots_max=0, random_floors=floors)
         drives = [(None, robots) for robots in fleets]
         drives += [(layout, floor_robots) for layout in (training_floors(floor_cfg, folder) if floors else [])]
         return _rounds(cfg, drives, rounds, updates, batch, on_round, obs_size)
