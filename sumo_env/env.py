@@ -124,30 +124,19 @@ class AGVFleetEnv(ParallelEnv):
         self.obstacle_mode = _choice("obstacles", obstacles, OBSTACLE_MODES)
         self.backend = _choice("backend", backend, BACKENDS)
         self.route_actions = _choice("route_actions", route_actions, act.ROUTE_ACTIONS)
-        if not isinstance(junction_windows, bool):
-            raise ConfigError(f"junction_windows={junction_windows!r} must be true or false")
-        self.junction_windows = junction_windows
-        if not isinstance(exit_traffic, bool):
-            raise ConfigError(f"exit_traffic={exit_traffic!r} must be true or false")
-        self.exit_traffic = exit_traffic
-        if not isinstance(leg_ahead, bool):
-            raise ConfigError(f"leg_ahead={leg_ahead!r} must be true or false")
-        self.leg_ahead = leg_ahead
-        if not isinstance(lane_ahead, bool):
-            raise ConfigError(f"lane_ahead={lane_ahead!r} must be true or false")
-        self.lane_ahead = lane_ahead
-        if not isinstance(exit_room, bool):
-            raise ConfigError(f"exit_room={exit_room!r} must be true or false")
-        self.exit_room = exit_room
-        if not isinstance(junction_tie, bool):
-            raise ConfigError(f"junction_tie={junction_tie!r} must be true or false")
+        # the observation's optional features, each on or off
+        flags = {"junction_windows": junction_windows, "exit_traffic": exit_traffic, "leg_ahead": leg_ahead,
+                 "lane_ahead": lane_ahead, "exit_room": exit_room, "junction_tie": junction_tie,
+                 "fleet_density": fleet_density}
+        for name, value in flags.items():
+            if not isinstance(value, bool):
+                raise ConfigError(f"{name}={value!r} must be true or false")
         if junction_tie and not junction_windows:
             raise ConfigError("junction_tie=true reads the junction's windows (who still holds it for the robot): "
                               "set junction_windows=true too")
-        self.junction_tie = junction_tie
-        if not isinstance(fleet_density, bool):
-            raise ConfigError(f"fleet_density={fleet_density!r} must be true or false")
-        self.fleet_density = fleet_density
+        self.junction_windows, self.exit_traffic, self.leg_ahead = junction_windows, exit_traffic, leg_ahead
+        self.lane_ahead, self.exit_room = lane_ahead, exit_room
+        self.junction_tie, self.fleet_density = junction_tie, fleet_density
         if (isinstance(station_admission, bool) or not isinstance(station_admission, (int, np.integer))
                 or station_admission < 0):
             raise ConfigError(f"station_admission={station_admission!r} must be a whole number of robots "
