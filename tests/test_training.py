@@ -13,7 +13,7 @@ from agents.controllers.rules import TrackingController
 from agents.evaluate import main as evaluate_main
 from agents.training import checkpoint, evaluation
 from agents.training.config import ConfigError, make_config, make_env, read_config_file
-from agents.training.run import exploration, lr_scale
+from agents.training.run import Progress, Run, exploration, lr_scale
 from agents.training.seeds import TEST_SEED_BASE
 from agents.training.worker import NStepAccumulator
 from analysis.metrics import deliveries_per_hour
@@ -435,3 +435,12 @@ def test_init_policy_refuses_what_it_cannot_start_from(tmp_path, capsys, algo, p
     err = capsys.readouterr().err.strip()
     assert code != 0 and expected in err and len(err.splitlines()) == 1
     assert not out.exists()
+
+
+def test_the_progress_bar_shows_how_often_each_transition_was_replayed(tmp_path):
+    """updates x batch / transitions: 100 updates of 120 over 2400 transitions is 5.0."""
+    cfg = make_config(overrides={"layout": "tiny", "robots": 1})
+    run = Run(cfg, tmp_path, Progress(transitions=2400, updates=100))
+    run.recent = [{"success_rate": 1.0, "reward_per_step": 0.5, "transitions_per_s": 900.0, "robots": 1}]
+    assert run.postfix()["replays"] == "5.0"
+    assert Run(cfg, tmp_path / "fresh").postfix() == {}

@@ -223,11 +223,15 @@ class Run:
                         progress=progress, policy_only=True)
 
     def postfix(self) -> dict:
-        """What the progress bar shows: the last 10 episodes."""
+        """What the progress bar shows: the last 10 episodes, and how often the learner has
+        sampled each stored transition on average (updates x batch / transitions; the
+        learner's fit follows it, and a learner that falls behind shows it here)."""
         if not self.recent:
             return {}
+        p = self.progress
         score = ({"deliveries/h": f"{_finite([r['deliveries_per_hour'] for r in self.recent]):.1f}"} if self.cfg.lifelong
                  else {"success": f"{_finite([r['success_rate'] for r in self.recent]):.2f}"})
         return {**score,
                 "reward": f"{_finite([r['reward_per_step'] for r in self.recent]):.2f}",
-                "tps": f"{self.recent[-1]['transitions_per_s']:.0f}", "robots": self.recent[-1]["robots"]}
+                "tps": f"{self.recent[-1]['transitions_per_s']:.0f}", "robots": self.recent[-1]["robots"],
+                "replays": f"{p.updates * self.cfg.batch_size / max(p.transitions, 1):.1f}"}
