@@ -52,12 +52,13 @@ def kill_own(trainer: psutil.Process, actor: str):
 
 
 def test_sigkilled_rollout_worker_and_replay_shard_are_replaced_and_no_episode_is_lost_or_doubled(tmp_path):
-    """One 2-worker Ray training of 8 episodes takes both faults: after two episodes one of its
+    """One 2-worker Ray training of 24 episodes takes both faults: after two episodes one of its
     rollout workers is SIGKILLed, after four one of its replay shards. The worker is
     replaced and no episode is lost or recorded twice; the shard is replaced empty and its
-    transitions are counted as lost."""
+    transitions are counted as lost. (Tiny episodes end two a second or faster: the 20 after
+    the shard's kill leave the learner time to find it dead while the run goes on.)"""
     out = tmp_path / "ray"
-    proc = subprocess.Popen(train_command(out, "--episodes", "8", "--workers", "2", "--set", "eval_every=0",
+    proc = subprocess.Popen(train_command(out, "--episodes", "24", "--workers", "2", "--set", "eval_every=0",
                                           "--set", "learning_starts=100", "--set", "collect_steps=50"),
                             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -74,7 +75,7 @@ def test_sigkilled_rollout_worker_and_replay_shard_are_replaced_and_no_episode_i
     assert "starting a replacement" in stderr
     assert "replay shard" in stderr and "starting an empty replacement" in stderr
     metrics = pd.read_csv(out / "metrics.csv")
-    assert list(metrics["episode"]) == list(range(1, 9))
+    assert list(metrics["episode"]) == list(range(1, 25))
     assert not metrics.duplicated(["worker", "seed"]).any()  # no episode recorded twice
     assert metrics["replay_lost"].iloc[0] == 0 and metrics["replay_lost"].is_monotonic_increasing
     progress = checkpoint.load(out / "checkpoint.pt")["progress"]

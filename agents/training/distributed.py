@@ -415,8 +415,10 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
         for s, ref in enumerate([shard.stats.remote() for shard in shards]):
             try:
                 stats = ray.get(ref)
-            except RayActorError:  # died since the learner last sampled from it
+            except RayActorError as exc:  # died since the learner last sampled from it
                 p.replay_lost += int(shard_size[s])
+                print(f"\nreplay shard {s} died before the run ended ({type(exc).__name__}); "
+                      f"{int(shard_size[s])} transitions lost ({p.replay_lost} so far)", file=sys.stderr, flush=True)
                 continue
             p.replay_by_worker.update({str(w): n for w, n in stats["by_worker"].items()})
         if p.episodes >= cfg.episodes:
