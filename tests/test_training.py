@@ -47,15 +47,22 @@ def test_double_dqn_learns_the_tiny_floor(tmp_path):
 
 
 def test_ray_runner_two_workers_two_shards(tmp_path):
-    """Both workers fill their shards. The run is long enough (30 one-robot episodes) that
+    """Both workers fill their shards, and the learner makes the updates a step it is asked
+    for, however fast the workers run (on tiny they outran it: 0.51 a step asked for 2
+    before the workers waited for it). The run is long enough (30 one-robot episodes) that
     neither worker can finish it alone while the other's actor is still starting: with 4
     episodes one worker did so when the machine was busy."""
+    from agents.training.distributed import lag_limit
     out = tmp_path / "ray"
     code = run_train("--episodes", "30", "--workers", "2", "--out", str(out),
                      "--set", "replay_shards=2", "--set", "learning_starts=100", "--set", "eval_every=0",
-                     "--set", "collect_steps=50")
+                     "--set", "collect_steps=50", "--set", "updates_per_step=1")
     assert code == 0
     payload = checkpoint.load(out / "checkpoint.pt")
+    p = payload["progress"]
+    # owed from the first collects after learning starts, and at most lag_limit left at the end
+    slack = 100 + 2 * 50 * 2 + lag_limit(make_config(overrides={"updates_per_step": 1, "collect_steps": 50}), 2)
+    assert p["env_steps"] - slack <= p["updates"] <= p["env_steps"], p
     by_worker = payload["progress"]["transitions_by_worker"]
     assert set(by_worker) == {"0", "1"} and min(by_worker.values()) > 0
     in_shards = payload["progress"]["replay_by_worker"]

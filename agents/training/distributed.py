@@ -18,6 +18,12 @@ from changes. `--ray-address auto|HOST:PORT` joins an existing cluster (`join_cl
 node needs this package installed); otherwise the run starts a local Ray of its own, never
 an existing one, and shuts it down at the end. A dead rollout worker or replay shard is
 replaced and the run goes on (a dead shard's transitions are lost: `replay_lost`).
+
+The learner keeps to `updates_per_step`: a worker whose collect comes back while the learner
+owes more than one round of collects' updates (`lag_limit`) waits until it has caught up.
+Without that, workers that take the CPU from the learner (2 workers on 2 cores) leave it
+short of what the recipe asks (2.8 updates a step asked for 4), and the replay ratio
+would depend on the machine.
 """
 from __future__ import annotations
 
@@ -268,6 +274,11 @@ def join_cluster(address: str) -> None:
                            "same Ray version as this machine") from None
 
 
+def lag_limit(cfg, n_workers: int) -> float:
+    """Updates the learner may owe before returning workers wait: one round of collects."""
+    return max(1.0, cfg.updates_per_step * cfg.collect_steps * n_workers)
+
+
 def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
     started_here = _start_ray(cfg)
     p = run.progress
@@ -323,6 +334,7 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
             for i in range(s, n_workers, n_shards):
                 workers[i].set_shard.remote(shards[s])
             in_flight[:] = [(t, r) for t, r in in_flight if t != s]
+            release_held()  # the new shard fills only from its workers' collects
 
         def evaluate(weights):
             nonlocal evaluator
@@ -344,6 +356,13 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
         pending: dict = {}
         generation_at: dict = {}  # collect -> the generation of its shard when it was sent
         in_flight: list = []
+        held: list = []  # workers waiting for the learner to catch up
+        limit = lag_limit(cfg, n_workers)
+
+        def release_held():
+            for i in held:
+                submit(i)
+            held.clear()
         for i in range(n_workers):
             submit(i, first=True)
         owed = 0.0
@@ -352,7 +371,7 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
         while p.episodes < cfg.episodes and not stop:
             can_learn = (p.transitions >= max(cfg.learning_starts, cfg.batch_size) and owed >= 1
                          and shard_size.sum() > 0)
-            ready, _ = ray.wait(list(pending), num_returns=1, timeout=0 if can_learn else 1.0)
+            ready = ray.wait(list(pending), num_returns=1, timeout=0 if can_learn else 1.0)[0] if pending else []
             for ref in ready:
                 i = pending.pop(ref)
                 generation = generation_at.pop(ref)
@@ -388,7 +407,12 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
                     if run.checkpoint_due() or p.episodes >= cfg.episodes or stop:
                         run.save(learner, obs_size)
                     bar.set_postfix(run.postfix())
-                submit(i)
+                if owed > limit:
+                    held.append(i)
+                else:
+                    submit(i)
+            if held and (not can_learn or owed <= limit):
+                release_held()
             if not can_learn or stop:
                 continue
             # keep PREFETCH sample requests in flight, each to a shard chosen by its size
@@ -401,7 +425,8 @@ def train_on_ray(cfg, run, learner, obs_size: int, bar) -> None:
             except RayActorError as exc:
                 replace_shard(s, exc)
                 continue
-            if batch is None:  # that shard is still filling
+            if batch is None:  # that shard is still filling: its workers must write first
+                release_held()
                 continue
             shard_restarts_in_a_row[s] = 0
             batch = {k: np.array(v) for k, v in batch.items()}  # Ray hands out read-only arrays
