@@ -2,8 +2,9 @@
 
 Greedy episodes of one checkpoint (one trained with the rule's observation options,
 junction_windows, lane_ahead and exit_room); prints, per speed command the rule would give, how many
-robot steps it gave it and the share where the policy's action was the rule's
-(agents/studies/agreement.py).
+robot steps it gave it, the share where the policy's action was the rule's, and the share
+where the policy's speed command left the robot at the rule's speed, whatever its lane and
+route (on paper decelerating stops a robot as stopping does; agents/studies/agreement.py).
 """
 from __future__ import annotations
 

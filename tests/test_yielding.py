@@ -197,7 +197,10 @@ def test_the_margin_loss_makes_the_teachers_action_greedy():
 
 def test_agreement_counts_the_steps_a_policy_acts_as_the_rule(make_env):
     """A policy that is the rule agrees on every step of every speed command it gives; one
-    that never brakes agrees on none of the braking steps."""
+    that never brakes agrees on none of the braking steps; one that decelerates where the
+    rule stops agrees on none of them exactly, yet leaves the robot at the rule's speed on
+    every one: paper's robots brake by 1 m/s a step from at most 1 m/s, so decelerating
+    stops them too."""
     from agents.studies.agreement import agreement
     env = make_env(layout="paper", num_robots=40, safety="none", **YieldingController.env_options)
     rule = YieldingController(env)
@@ -212,11 +215,21 @@ def test_agreement_counts_the_steps_a_policy_acts_as_the_rule(make_env):
         def act(self, obs, mask, explore, rng):
             return rule.actions(obs, mask) % 12
 
+    class DecelerateForStop(Rule):   # the rule, but decelerate where it stops
+        def act(self, obs, mask, explore, rng):
+            taught = rule.actions(obs, mask)
+            return np.where(taught // 12 == 3, taught - 12, taught)
+
     same = agreement(env, Rule(), [1_500_700_003]).set_index("rule's speed")
     assert same.loc["accelerate", "robot_steps"] > 1000 and (same["agreed_share"].dropna() == 1.0).all()
+    assert (same["same_speed_share"].dropna() == 1.0).all()
     cruise = agreement(env, Cruise(), [1_500_700_003]).set_index("rule's speed")
     assert cruise.loc["stop", "robot_steps"] > 0 and cruise.loc["stop", "agreed_share"] == 0.0
+    assert cruise.loc["stop", "same_speed_share"] == 0.0   # accelerating never leaves a robot standing
     assert cruise.loc["accelerate", "agreed_share"] == 1.0
+    soft = agreement(env, DecelerateForStop(), [1_500_700_003]).set_index("rule's speed")
+    assert soft.loc["stop", "robot_steps"] > 0 and soft.loc["stop", "agreed_share"] == 0.0
+    assert env.layout.robot.decel >= env.layout.robot.max_speed and soft.loc["stop", "same_speed_share"] == 1.0
 
 
 def test_agreement_refuses_a_policy_without_the_rules_observation(capsys):

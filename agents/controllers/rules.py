@@ -155,6 +155,13 @@ class YieldingController:
         routes[~routes.any(axis=1)] = True
         return speeds[:, :, None] & routes[:, None, :]
 
+    def next_speeds(self, obs: np.ndarray) -> np.ndarray:
+        """(n, 4) speeds each speed command leaves a robot at after the step, in m/s: from a
+        standstill, hold, decelerate and stop all leave it standing."""
+        v = self._column(obs, "speed") * self._max_speed
+        return np.stack([np.minimum(v + self._up, self._max_speed), v, np.maximum(v - self._down, 0.0),
+                         np.maximum(v - 2 * self._down, 0.0)], axis=1)   # ACCELERATE, HOLD, DECELERATE, STOP
+
     def actions(self, obs: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
         """The rule's discrete action for each row of `obs` (n, features) with its `mask`
         (n, 48), or without one the moves the observation implies: a function of the
@@ -175,8 +182,7 @@ class YieldingController:
         free_ok = route_ok & has_room
         stuck = near & (v < self.MOVING) & ~has_room[np.arange(n), route] & free_ok.any(axis=1)
         route = np.where(stuck, np.argmin(np.where(free_ok, detours, np.inf), axis=1), route)
-        new_speed = np.stack([np.minimum(v + self._up, self._max_speed), v, np.maximum(v - self._down, 0.0),
-                              np.maximum(v - 2 * self._down, 0.0)], axis=1)   # ACCELERATE, HOLD, DECELERATE, STOP
+        new_speed = self.next_speeds(obs)
         d = col("lane_ahead_distance")
         # inside a junction (0 to it) the line of travel cuts the curve: a robot standing on it
         # waits at another aisle's end (the room on the exit lane was checked on entry); one
